@@ -1,0 +1,32 @@
+# The library targets. Core: standard library + Eigen. Optional components pull their own dependency.
+find_package(Eigen3 3.4 CONFIG REQUIRED)
+find_package(pugixml CONFIG QUIET)
+find_package(ZLIB QUIET)
+
+add_library(dynroute INTERFACE)
+add_library(dynroute::dynroute ALIAS dynroute)
+target_compile_features(dynroute INTERFACE cxx_std_20)
+target_include_directories(dynroute INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(dynroute INTERFACE Eigen3::Eigen)
+set(DYNROUTE_EXPORTED_TARGETS dynroute)
+
+# <dynroute/io/sumo_net.hpp>: the SUMO .net.xml reader.
+if(TARGET pugixml::pugixml)
+  add_library(dynroute_sumo INTERFACE)
+  add_library(dynroute::sumo ALIAS dynroute_sumo)
+  set_target_properties(dynroute_sumo PROPERTIES EXPORT_NAME sumo)
+  target_link_libraries(dynroute_sumo INTERFACE dynroute pugixml::pugixml)
+  list(APPEND DYNROUTE_EXPORTED_TARGETS dynroute_sumo)
+endif()
+
+# gzip input for every reader (.net.xml.gz, .gr.gz): defines DYNROUTE_WITH_ZLIB.
+if(TARGET ZLIB::ZLIB)
+  add_library(dynroute_gzip INTERFACE)
+  add_library(dynroute::gzip ALIAS dynroute_gzip)
+  set_target_properties(dynroute_gzip PROPERTIES EXPORT_NAME gzip)
+  target_link_libraries(dynroute_gzip INTERFACE dynroute ZLIB::ZLIB)
+  target_compile_definitions(dynroute_gzip INTERFACE DYNROUTE_WITH_ZLIB=1)
+  list(APPEND DYNROUTE_EXPORTED_TARGETS dynroute_gzip)
+endif()

@@ -1,0 +1,9 @@
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+if(NOT TARGET dynroute::sumo OR NOT TARGET dynroute::gzip)
+  message(FATAL_ERROR "the examples need pugixml and zlib (apt-get install libpugixml-dev zlib1g-dev)")
+endif()
+
+add_executable(dynroute-ksp ksp/dynroute_ksp.cpp)
+target_link_libraries(dynroute-ksp PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
+                      CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)

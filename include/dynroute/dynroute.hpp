@@ -1,0 +1,28 @@
+// Umbrella header: every part of dynroute that needs only the standard library (and Eigen).
+// Optional parts are included on their own: <dynroute/io/sumo_net.hpp> (pugixml, target
+// dynroute::sumo); gzip input in every reader comes with the target dynroute::gzip (zlib).
+#pragma once
+
+#include "dynroute/version.hpp"
+
+#include "dynroute/core/error.hpp"
+#include "dynroute/core/ids.hpp"
+
+#include "dynroute/graph/concepts.hpp"
+#include "dynroute/graph/reverse_view.hpp"
+#include "dynroute/graph/static_digraph.hpp"
+#include "dynroute/graph/weighted_graph.hpp"
+
+#include "dynroute/io/file.hpp"
+#include "dynroute/io/grid.hpp"
+#include "dynroute/io/text_graph.hpp"
+
+#include "dynroute/road/heuristics.hpp"
+#include "dynroute/road/road_network.hpp"
+#include "dynroute/road/turn_graph.hpp"
+
+#include "dynroute/search/astar.hpp"
+#include "dynroute/search/bidirectional.hpp"
+#include "dynroute/search/dijkstra.hpp"
+#include "dynroute/search/path.hpp"
+#include "dynroute/search/reverse_tree.hpp"

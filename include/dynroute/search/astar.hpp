@@ -1,0 +1,55 @@
+// A*: goal-directed shortest path search as a reusable query object.
+//
+// Contract
+//   Exact s-t shortest path when the heuristic h is consistent: h(t) == 0 and
+//   h(u) <= w(u,v) + h(v) for every arc (which implies admissible, h(u) <= dist(u, t)). Consistency is
+//   the caller's promise and is not checked; an inconsistent h can return a longer path.
+//   Same filters, weight checks, tie rule and O(touched) reset as Dijkstra.
+//   Complexity: at most Dijkstra's; fewer nodes settled the tighter h is.
+//   Reference: Hart, Nilsson, Raphael, "A Formal Basis for the Heuristic Determination of Minimum
+//   Cost Paths", 1968. For SUMO turn graphs see straight_line_heuristic in road/heuristics.hpp.
+#pragma once
+
+#include <concepts>
+#include <optional>
+
+#include "dynroute/graph/concepts.hpp"
+#include "dynroute/search/detail/search_core.hpp"
+#include "dynroute/search/path.hpp"
+
+namespace dynroute {
+
+// A lower bound on the remaining distance from a node to the (fixed) target.
+template <class H>
+concept NodePotential = std::invocable<const H&, NodeId> &&
+                        std::is_arithmetic_v<std::remove_cvref_t<std::invoke_result_t<const H&, NodeId>>>;
+
+template <Digraph G, class Dist = double>
+class AStar {
+ public:
+  using distance_type = Dist;
+
+  // Allocates the scratch arrays once, here, so queries never allocate them.
+  explicit AStar(const G& g) : g_(&g) { labels_.prepare(g.num_nodes()); }
+
+  template <ArcWeights W, NodePotential H, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  std::optional<Path<Dist>> shortest_path(const W& w, const H& h, NodeId s, NodeId t,
+                                          const AF& arc_ok = {}, const NF& node_ok = {}) {
+    detail::check_node(t, g_->num_nodes(), "target");
+    if (!detail::label_setting(*g_, labels_, heap_, w, s, t, arc_ok, node_ok, h,
+                               detail::infinity<Dist>())) {
+      return std::nullopt;
+    }
+    return detail::extract_path(*g_, labels_, t);
+  }
+
+  // Nodes the last query labelled (a measure of how well h directs the search).
+  std::size_t touched_count() const noexcept { return labels_.touched().size(); }
+
+ private:
+  const G* g_;
+  detail::Labels<Dist> labels_;
+  detail::LazyHeap<Dist> heap_;
+};
+
+}  // namespace dynroute

@@ -1,0 +1,179 @@
+// Internals shared by the label-setting searches: distance labels that reset in O(touched), a lazy
+// binary heap with a deterministic tie-break, weight and id checks.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "dynroute/core/error.hpp"
+#include "dynroute/core/ids.hpp"
+#include "dynroute/search/path.hpp"
+
+namespace dynroute::detail {
+
+template <class Dist>
+constexpr Dist infinity() noexcept {
+  if constexpr (std::numeric_limits<Dist>::has_infinity) {
+    return std::numeric_limits<Dist>::infinity();
+  } else {
+    return std::numeric_limits<Dist>::max();
+  }
+}
+
+template <class T>
+std::string number_to_string(T value) {
+  if constexpr (std::is_floating_point_v<T>) {
+    if (std::isnan(value)) return "NaN";
+  }
+  return std::to_string(value);
+}
+
+// Throws unless w is a usable arc weight (>= 0; NaN and negatives are rejected).
+template <class W>
+inline void check_weight(ArcId a, W w) {
+  if constexpr (std::is_signed_v<W> || std::is_floating_point_v<W>) {
+    if (!(w >= W(0))) {
+      throw InvalidArgument("arc " + std::to_string(a.value()) + " has weight " +
+                            number_to_string(w) + "; weights must be >= 0 and not NaN");
+    }
+  }
+}
+
+inline void check_node(NodeId v, std::size_t num_nodes, const char* role) {
+  if (!v.valid() || v.index() >= num_nodes) {
+    throw InvalidArgument(std::string(role) + " node " +
+                          (v.valid() ? std::to_string(v.value()) : std::string("<invalid>")) +
+                          " is out of range: the graph has " + std::to_string(num_nodes) +
+                          " nodes");
+  }
+}
+
+// Distances and parent arcs by node; reset() costs O(nodes touched since the last reset).
+template <class Dist>
+class Labels {
+ public:
+  void prepare(std::size_t n) {
+    if (dist_.size() != n) {
+      dist_.assign(n, infinity<Dist>());
+      parent_.assign(n, ArcId::invalid());
+      touched_.clear();
+    } else {
+      reset();
+    }
+  }
+  void reset() noexcept {
+    for (NodeId v : touched_) {
+      dist_[v.index()] = infinity<Dist>();
+      parent_[v.index()] = ArcId::invalid();
+    }
+    touched_.clear();
+  }
+  bool reached(NodeId v) const noexcept { return dist_[v.index()] != infinity<Dist>(); }
+  Dist dist(NodeId v) const noexcept { return dist_[v.index()]; }
+  ArcId parent(NodeId v) const noexcept { return parent_[v.index()]; }
+  void set(NodeId v, Dist d, ArcId parent) {
+    if (dist_[v.index()] == infinity<Dist>()) touched_.push_back(v);
+    dist_[v.index()] = d;
+    parent_[v.index()] = parent;
+  }
+  std::size_t size() const noexcept { return dist_.size(); }
+  const std::vector<NodeId>& touched() const noexcept { return touched_; }
+
+ private:
+  std::vector<Dist> dist_;
+  std::vector<ArcId> parent_;
+  std::vector<NodeId> touched_;
+};
+
+// Binary min-heap of (key, node) with lazy deletion (stale entries are skipped by the caller).
+// Equal keys pop in increasing node id, so every search is deterministic.
+template <class Key>
+class LazyHeap {
+ public:
+  struct Entry {
+    Key key;
+    NodeId node;
+  };
+  void clear() noexcept { items_.clear(); }
+  bool empty() const noexcept { return items_.empty(); }
+  const Entry& top() const noexcept { return items_.front(); }
+  void push(Key key, NodeId v) {
+    items_.push_back({key, v});
+    std::push_heap(items_.begin(), items_.end(), later);
+  }
+  Entry pop() {
+    std::pop_heap(items_.begin(), items_.end(), later);
+    Entry e = items_.back();
+    items_.pop_back();
+    return e;
+  }
+
+ private:
+  static bool later(const Entry& a, const Entry& b) noexcept {
+    return a.key > b.key || (a.key == b.key && a.node > b.node);
+  }
+  std::vector<Entry> items_;
+};
+
+struct ZeroPotential {
+  constexpr int operator()(NodeId) const noexcept { return 0; }
+};
+
+// One label-setting search (Dijkstra, or A* with a consistent potential) from s until t is settled
+// (t invalid: until the heap is empty or the next distance exceeds `bound`). Returns whether t was
+// settled.
+template <class G, class Dist, class W, class AF, class NF, class P>
+bool label_setting(const G& g, Labels<Dist>& labels, LazyHeap<Dist>& heap, const W& w, NodeId s,
+                   NodeId t, const AF& arc_ok, const NF& node_ok, const P& potential, Dist bound) {
+  check_node(s, g.num_nodes(), "source");
+  if (t.valid()) check_node(t, g.num_nodes(), "target");
+  labels.prepare(g.num_nodes());
+  heap.clear();
+  labels.set(s, Dist(0), ArcId::invalid());
+  heap.push(static_cast<Dist>(potential(s)), s);
+  while (!heap.empty()) {
+    const auto [key, u] = heap.pop();
+    const Dist du = labels.dist(u);
+    if (key > du + static_cast<Dist>(potential(u))) continue;  // stale entry
+    if (u == t) return true;
+    if (du > bound) return false;
+    for (ArcId a : g.out_arcs(u)) {
+      if (!arc_ok(a)) continue;
+      const auto wa = w(a);
+      check_weight(a, wa);
+      const NodeId v = g.head(a);
+      if (!node_ok(v)) continue;
+      const Dist dv = du + static_cast<Dist>(wa);
+      if (dv < labels.dist(v)) {
+        labels.set(v, dv, a);
+        heap.push(dv + static_cast<Dist>(potential(v)), v);
+      }
+    }
+  }
+  return false;
+}
+
+// The path from the search root to v along parent arcs (v must be reached).
+template <class G, class Dist>
+Path<Dist> extract_path(const G& g, const Labels<Dist>& labels, NodeId v) {
+  Path<Dist> p;
+  p.cost = labels.dist(v);
+  for (NodeId x = v;;) {
+    p.nodes.push_back(x);
+    const ArcId a = labels.parent(x);
+    if (!a.valid()) break;
+    p.arcs.push_back(a);
+    x = g.tail(a);
+  }
+  std::reverse(p.nodes.begin(), p.nodes.end());
+  std::reverse(p.arcs.begin(), p.arcs.end());
+  return p;
+}
+
+}  // namespace dynroute::detail
