@@ -35,6 +35,7 @@ class AStar {
   template <ArcWeights W, NodePotential H, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   std::optional<Path<Dist>> shortest_path(const W& w, const H& h, NodeId s, NodeId t,
                                           const AF& arc_ok = {}, const NF& node_ok = {}) {
+    detail::check_node(s, g_->num_nodes(), "source");
     detail::check_node(t, g_->num_nodes(), "target");
     if (!detail::label_setting(*g_, labels_, heap_, w, s, t, arc_ok, node_ok, h,
                                detail::infinity<Dist>())) {

@@ -34,6 +34,7 @@ class Dijkstra {
   // Searches from s until t is settled; returns whether t is reachable.
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   bool run(const W& w, NodeId s, NodeId t, const AF& arc_ok = {}, const NF& node_ok = {}) {
+    detail::check_node(s, g_->num_nodes(), "source");
     detail::check_node(t, g_->num_nodes(), "target");
     return detail::label_setting(*g_, labels_, heap_, w, s, t, arc_ok, node_ok,
                                  detail::ZeroPotential{}, detail::infinity<Dist>());

@@ -1,0 +1,276 @@
+// Every search against brute-force oracles (Floyd-Warshall, Bellman-Ford) on many small random
+// multigraphs with fixed seeds: parallel arcs, self-loops, zero weights, ties, unreachable pairs.
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "dynroute/dynroute.hpp"
+#include "support/random_graphs.hpp"
+
+using namespace dynroute;
+using dynroute::testing::unreachable;
+
+namespace {
+
+constexpr int graphs_per_test = 1500;
+
+// A path is valid if its arcs chain from s to t, its nodes match, the filters allow it, and its
+// cost is the sum of its arc weights.
+template <class W, class AF = AllowAll, class NF = AllowAll>
+void check_path(const StaticDigraph& g, const W& w, const Path<std::int64_t>& p, NodeId s, NodeId t,
+                const AF& arc_ok = {}, const NF& node_ok = {}) {
+  REQUIRE(p.nodes.size() == p.arcs.size() + 1);
+  CHECK(p.nodes.front() == s);
+  CHECK(p.nodes.back() == t);
+  std::int64_t sum = 0;
+  for (std::size_t i = 0; i < p.arcs.size(); ++i) {
+    CHECK(g.tail(p.arcs[i]) == p.nodes[i]);
+    CHECK(g.head(p.arcs[i]) == p.nodes[i + 1]);
+    CHECK(arc_ok(p.arcs[i]));
+    CHECK(node_ok(p.nodes[i + 1]));
+    sum += w(p.arcs[i]);
+  }
+  CHECK(sum == p.cost);
+}
+
+struct RandomFilters {
+  std::vector<bool> arc_ok, node_ok;
+  bool arc(ArcId a) const { return arc_ok[a.index()]; }
+  bool node(NodeId v) const { return node_ok[v.index()]; }
+};
+
+RandomFilters random_filters(std::mt19937_64& rng, const StaticDigraph& g, double p_arc, double p_node) {
+  std::bernoulli_distribution drop_arc(p_arc), drop_node(p_node);
+  RandomFilters f;
+  for (std::size_t a = 0; a < g.num_arcs(); ++a) f.arc_ok.push_back(!drop_arc(rng));
+  for (std::size_t v = 0; v < g.num_nodes(); ++v) f.node_ok.push_back(!drop_node(rng));
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("oracles agree with each other (Floyd-Warshall vs Bellman-Ford)") {
+  std::mt19937_64 rng(11);
+  for (int round = 0; round < 300; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng);
+    const auto fw = dynroute::testing::floyd_warshall(wg.graph, wg.weight, AllowAll{}, AllowAll{});
+    for (std::uint32_t s = 0; s < wg.graph.num_nodes(); ++s) {
+      CHECK(dynroute::testing::bellman_ford(wg.graph, wg.weight, NodeId(s)) == fw[s]);
+    }
+  }
+}
+
+TEST_CASE("Dijkstra, A*, bidirectional Dijkstra match Floyd-Warshall on random graphs") {
+  std::mt19937_64 rng(20261214);
+  int reachable_pairs = 0, unreachable_pairs = 0;
+  for (int round = 0; round < graphs_per_test; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng);
+    const StaticDigraph& g = wg.graph;
+    const auto oracle = dynroute::testing::floyd_warshall(g, wg.weight, AllowAll{}, AllowAll{});
+    Dijkstra<StaticDigraph, std::int64_t> dij(g);  // reused across every pair of the graph
+    AStar<StaticDigraph, std::int64_t> astar(g);
+    BidirectionalDijkstra<StaticDigraph, std::int64_t> bidir(g);
+    std::uniform_real_distribution<double> lambda(0.0, 1.0);
+    for (std::uint32_t s = 0; s < g.num_nodes(); ++s) {
+      for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
+        const NodeId S(s), T(t);
+        const std::int64_t want = oracle[s][t];
+        // A consistent potential: a fraction of the exact distance to t (huge where t is unreachable).
+        const double scale = lambda(rng);
+        auto h = [&](NodeId v) {
+          const std::int64_t d = oracle[v.index()][t];
+          return d == unreachable ? std::int64_t{1} << 40 : static_cast<std::int64_t>(scale * static_cast<double>(d));
+        };
+        const auto p1 = dij.shortest_path(wg.weight, S, T);
+        const auto p2 = astar.shortest_path(wg.weight, h, S, T);
+        const auto p3 = bidir.shortest_path(wg.weight, S, T);
+        if (want == unreachable) {
+          ++unreachable_pairs;
+          CHECK_FALSE(p1.has_value());
+          CHECK_FALSE(p2.has_value());
+          CHECK_FALSE(p3.has_value());
+          continue;
+        }
+        ++reachable_pairs;
+        REQUIRE(p1.has_value());
+        REQUIRE(p2.has_value());
+        REQUIRE(p3.has_value());
+        CHECK(p1->cost == want);
+        CHECK(p2->cost == want);
+        CHECK(p3->cost == want);
+        check_path(g, wg.weight, *p1, S, T);
+        check_path(g, wg.weight, *p2, S, T);
+        check_path(g, wg.weight, *p3, S, T);
+      }
+    }
+  }
+  MESSAGE(reachable_pairs << " reachable and " << unreachable_pairs << " unreachable pairs checked");
+  CHECK(reachable_pairs > 10000);
+  CHECK(unreachable_pairs > 1000);
+}
+
+TEST_CASE("full trees and reverse trees match Bellman-Ford and Floyd-Warshall") {
+  std::mt19937_64 rng(7);
+  for (int round = 0; round < graphs_per_test; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng);
+    const StaticDigraph& g = wg.graph;
+    const auto oracle = dynroute::testing::floyd_warshall(g, wg.weight, AllowAll{}, AllowAll{});
+    Dijkstra<StaticDigraph, std::int64_t> dij(g);
+    ReverseShortestPathTree<StaticDigraph, std::int64_t> rtree(g);
+    for (std::uint32_t r = 0; r < g.num_nodes(); ++r) {
+      const NodeId R(r);
+      dij.grow_tree(wg.weight, R);
+      rtree.build(wg.weight, R);
+      const auto bf = dynroute::testing::bellman_ford(g, wg.weight, R);
+      for (std::uint32_t v = 0; v < g.num_nodes(); ++v) {
+        const NodeId V(v);
+        CHECK(dij.reached(V) == (bf[v] != unreachable));
+        CHECK(rtree.reaches_target(V) == (oracle[v][r] != unreachable));
+        if (bf[v] != unreachable) {
+          CHECK(dij.distance(V) == bf[v]);
+          check_path(g, wg.weight, dij.path_to(V), R, V);
+        }
+        if (oracle[v][r] != unreachable) {
+          CHECK(rtree.distance_to_target(V) == oracle[v][r]);
+          const auto p = rtree.path_from(V);
+          CHECK(p.cost == oracle[v][r]);
+          check_path(g, wg.weight, p, V, R);
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("arc and node filters are honoured by every search") {
+  std::mt19937_64 rng(99);
+  int checked = 0;
+  for (int round = 0; round < graphs_per_test; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng);
+    const StaticDigraph& g = wg.graph;
+    const RandomFilters f = random_filters(rng, g, 0.25, 0.2);
+    auto arc_ok = [&](ArcId a) { return f.arc(a); };
+    auto node_ok = [&](NodeId v) { return f.node(v); };
+    const auto oracle = dynroute::testing::floyd_warshall(g, wg.weight, arc_ok, node_ok);
+    Dijkstra<StaticDigraph, std::int64_t> dij(g);
+    BidirectionalDijkstra<StaticDigraph, std::int64_t> bidir(g);
+    AStar<StaticDigraph, std::int64_t> astar(g);
+    for (std::uint32_t s = 0; s < g.num_nodes(); ++s) {
+      for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
+        const NodeId S(s), T(t);
+        // The source is exempt from the node filter; a forbidden target is unreachable (unless s == t).
+        const std::int64_t want = (s != t && !f.node(T)) ? unreachable : oracle[s][t];
+        const auto p1 = dij.shortest_path(wg.weight, S, T, arc_ok, node_ok);
+        const auto p2 = bidir.shortest_path(wg.weight, S, T, arc_ok, node_ok);
+        const auto p3 = astar.shortest_path(wg.weight, [](NodeId) { return 0; }, S, T, arc_ok, node_ok);
+        CHECK(p1.has_value() == (want != unreachable));
+        CHECK(p2.has_value() == (want != unreachable));
+        CHECK(p3.has_value() == (want != unreachable));
+        if (want == unreachable || !p1 || !p2 || !p3) continue;
+        ++checked;
+        CHECK(p1->cost == want);
+        CHECK(p2->cost == want);
+        CHECK(p3->cost == want);
+        check_path(g, wg.weight, *p1, S, T, arc_ok, node_ok);
+        check_path(g, wg.weight, *p2, S, T, arc_ok, node_ok);
+        check_path(g, wg.weight, *p3, S, T, arc_ok, node_ok);
+      }
+    }
+  }
+  CHECK(checked > 5000);
+}
+
+TEST_CASE("query objects reset between queries: interleaved queries equal fresh ones") {
+  std::mt19937_64 rng(5);
+  for (int round = 0; round < 300; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {20, 40, 2.5, 20});
+    Dijkstra<StaticDigraph, std::int64_t> reused(wg.graph);
+    std::uniform_int_distribution<std::uint32_t> pick(0, static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    for (int q = 0; q < 20; ++q) {
+      const NodeId s(pick(rng)), t(pick(rng));
+      Dijkstra<StaticDigraph, std::int64_t> fresh(wg.graph);
+      CHECK(reused.shortest_path(wg.weight, s, t) == fresh.shortest_path(wg.weight, s, t));
+      // Only the last query's nodes are labelled.
+      std::size_t labelled = 0;
+      for (std::uint32_t v = 0; v < wg.graph.num_nodes(); ++v) labelled += reused.reached(NodeId(v)) ? 1 : 0;
+      CHECK(labelled == reused.touched_nodes().size());
+    }
+  }
+}
+
+TEST_CASE("floating-point weights: searches agree on random graphs") {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 10.0);
+  for (int round = 0; round < 500; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {2, 12, 2.5, 1});
+    ArcArray<double> w(wg.graph.num_arcs());
+    for (auto& x : w) x = u(rng);
+    Dijkstra<StaticDigraph, double> dij(wg.graph);
+    BidirectionalDijkstra<StaticDigraph, double> bidir(wg.graph);
+    for (std::uint32_t s = 0; s < wg.graph.num_nodes(); ++s) {
+      dij.grow_tree(w, NodeId(s));
+      for (std::uint32_t t = 0; t < wg.graph.num_nodes(); ++t) {
+        const auto p = bidir.shortest_path(w, NodeId(s), NodeId(t));
+        CHECK(p.has_value() == dij.reached(NodeId(t)));
+        if (p) CHECK(p->cost == doctest::Approx(dij.distance(NodeId(t))).epsilon(1e-12));
+      }
+    }
+  }
+}
+
+TEST_CASE("bad input to searches throws, naming the value") {
+  const auto wg = make_grid(2, 2);
+  Dijkstra<StaticDigraph, std::int64_t> dij(wg.graph);
+  CHECK_THROWS_WITH_AS(dij.shortest_path(wg.weight, NodeId(4), NodeId(0)),
+                       "source node 4 is out of range: the graph has 4 nodes", InvalidArgument);
+  CHECK_THROWS_WITH_AS(dij.shortest_path(wg.weight, NodeId(0), NodeId(17)),
+                       "target node 17 is out of range: the graph has 4 nodes", InvalidArgument);
+  CHECK_THROWS_WITH_AS(dij.shortest_path(wg.weight, NodeId::invalid(), NodeId(0)),
+                       "source node <invalid> is out of range: the graph has 4 nodes", InvalidArgument);
+
+  ArcArray<double> w(wg.graph.num_arcs(), 1.0);
+  w[ArcId(0)] = -2.5;
+  Dijkstra<StaticDigraph, double> fdij(wg.graph);
+  CHECK_THROWS_WITH_AS(fdij.shortest_path(w, NodeId(0), NodeId(3)),
+                       "arc 0 has weight -2.500000; weights must be >= 0 and not NaN", InvalidArgument);
+  w[ArcId(0)] = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH_AS(fdij.shortest_path(w, NodeId(0), NodeId(3)),
+                       "arc 0 has weight NaN; weights must be >= 0 and not NaN", InvalidArgument);
+  BidirectionalDijkstra<StaticDigraph, double> bd(wg.graph);
+  CHECK_THROWS_AS(bd.shortest_path(w, NodeId(0), NodeId(3)), InvalidArgument);
+
+  const StaticDigraph empty;
+  Dijkstra<StaticDigraph, double> e(empty);
+  CHECK_THROWS_WITH_AS(e.shortest_path(w, NodeId(0), NodeId(0)),
+                       "source node 0 is out of range: the graph has 0 nodes", InvalidArgument);
+  Dijkstra<StaticDigraph, std::int64_t> unreached(wg.graph);
+  CHECK_THROWS_WITH_AS(unreached.path_to(NodeId(2)), "node 2 was not reached by the last search",
+                       InvalidArgument);
+}
+
+TEST_CASE("s == t is the empty path of cost 0") {
+  const auto wg = make_grid(3, 3);
+  Dijkstra<StaticDigraph, std::int64_t> dij(wg.graph);
+  const auto p = dij.shortest_path(wg.weight, NodeId(4), NodeId(4));
+  REQUIRE(p);
+  CHECK(p->cost == 0);
+  CHECK(p->arcs.empty());
+  CHECK(p->nodes == std::vector<NodeId>{NodeId(4)});
+  BidirectionalDijkstra<StaticDigraph, std::int64_t> bd(wg.graph);
+  CHECK(bd.shortest_path(wg.weight, NodeId(4), NodeId(4)) == p);
+}
+
+TEST_CASE("grid 300x300 from corner to corner costs 142825 with every search") {
+  const auto wg = make_grid(300, 300);
+  Dijkstra<StaticDigraph, std::int64_t> dij(wg.graph);
+  BidirectionalDijkstra<StaticDigraph, std::int64_t> bd(wg.graph);
+  const auto p = dij.shortest_path(wg.weight, NodeId(0), NodeId(89999));
+  REQUIRE(p);
+  CHECK(p->cost == 142825);
+  check_path(wg.graph, wg.weight, *p, NodeId(0), NodeId(89999));
+  const auto q = bd.shortest_path(wg.weight, NodeId(0), NodeId(89999));
+  REQUIRE(q);
+  CHECK(q->cost == 142825);
+  ReverseShortestPathTree<StaticDigraph, std::int64_t> rt(wg.graph);
+  rt.build(wg.weight, NodeId(89999));
+  CHECK(rt.distance_to_target(NodeId(0)) == 142825);
+}
