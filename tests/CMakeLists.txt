@@ -29,3 +29,4 @@ endfunction()
 
 dynroute_add_test(test_graph_io SOURCES test_graph_io.cpp)
 dynroute_add_test(test_search SOURCES test_search.cpp)
+dynroute_add_test(test_sumo_parse SOURCES test_sumo_parse.cpp LIBS dynroute::sumo)

@@ -39,13 +39,21 @@ class UnknownId : public Error {
 class ParseError : public Error {
  public:
   ParseError(std::string source, std::size_t line, const std::string& message)
-      : Error(source + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message),
-        source_(std::move(source)),
-        line_(line) {}
+      : Error(format(source, line, message)), source_(std::move(source)), line_(line) {}
   const std::string& source() const noexcept { return source_; }
   std::size_t line() const noexcept { return line_; }
 
  private:
+  static std::string format(const std::string& source, std::size_t line, const std::string& message) {
+    std::string out = source;
+    if (line > 0) {
+      out += ':';
+      out += std::to_string(line);
+    }
+    out += ": ";
+    out += message;
+    return out;
+  }
   std::string source_;
   std::size_t line_;
 };

@@ -233,8 +233,8 @@ class SumoNetParser {
     light.id = id;
     light.program_id = tl.attribute("programID").value();
     light.type = tl.attribute("type").value();
-    std::size_t links = 0;
-    for (pugi::xml_node ph : tl.children("phase")) links = std::max(links, std::strlen(ph.attribute("state").value()));
+    // The first phase fixes the number of links; every other phase must agree.
+    const std::size_t links = std::strlen(tl.child("phase").attribute("state").value());
     light.green.assign(links, 0.0);
     for (pugi::xml_node ph : tl.children("phase")) {
       const double duration = number(ph, "duration");
@@ -242,7 +242,8 @@ class SumoNetParser {
       const std::string state = required(ph, "state");
       if (state.size() != links) {
         fail(ph, "phase state '" + state + "' has " + std::to_string(state.size()) +
-                     " links; other phases of traffic light '" + id + "' have " + std::to_string(links));
+                     " links; the first phase of traffic light '" + id + "' has " +
+                     std::to_string(links));
       }
       light.cycle += duration;
       for (std::size_t k = 0; k < links; ++k) {

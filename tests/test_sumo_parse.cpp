@@ -1,0 +1,181 @@
+// The SUMO net reader and the turn graph on a small net written here, and the reader's bad-input
+// matrix (every error names file:line and the value).
+#include <doctest/doctest.h>
+
+#include <string>
+
+#include "dynroute/dynroute.hpp"
+#include "dynroute/io/sumo_net.hpp"
+
+using namespace dynroute;
+using namespace dynroute::road;
+
+namespace {
+
+// J0 --E0--> J1 (signalised) --E1--> J2, plus E2 back from J2 to J0. E1's lane 0 is a bus lane.
+// The turn E0 -> E1 crosses two internal lanes (an internal junction), 5 m then 3 m.
+const std::string tiny_net = R"(<?xml version="1.0" encoding="UTF-8"?>
+<net version="1.9">
+    <edge id=":J1_0" function="internal">
+        <lane id=":J1_0_0" index="0" speed="5.00" length="5.00" shape="0,0 1,1"/>
+    </edge>
+    <edge id=":J1_1" function="internal">
+        <lane id=":J1_1_0" index="0" speed="3.00" length="3.00" shape="0,0 1,1"/>
+    </edge>
+    <edge id=":J1_2" function="internal">
+        <lane id=":J1_2_0" index="0" speed="4.00" length="2.00" shape="0,0 1,1"/>
+    </edge>
+    <edge id="E0" from="J0" to="J1" priority="1" name="Main Street">
+        <lane id="E0_0" index="0" speed="10.00" length="100.00" shape="0,0 100,0"/>
+    </edge>
+    <edge id="E1" from="J1" to="J2" priority="1">
+        <lane id="E1_0" index="0" allow="bus" speed="20.00" length="200.00" shape="100,0 300,0"/>
+        <lane id="E1_1" index="1" disallow="truck" speed="12.50" length="200.00" shape="100,0 300,0"/>
+    </edge>
+    <edge id="E2" from="J2" to="J0" priority="1">
+        <lane id="E2_0" index="0" allow="pedestrian bicycle" speed="5.00" length="300.00" shape="300,0 0,0"/>
+    </edge>
+    <tlLogic id="J1" type="static" programID="0" offset="0">
+        <phase duration="30" state="Gr"/>
+        <phase duration="5"  state="yr"/>
+        <phase duration="25" state="rG"/>
+    </tlLogic>
+    <junction id="J0" type="priority" x="0.00" y="0.00"/>
+    <junction id="J1" type="traffic_light" x="100.00" y="0.00"/>
+    <junction id=":J1_9_0" type="internal" x="101.00" y="0.00"/>
+    <junction id="J2" type="dead_end" x="300.00" y="0.00"/>
+    <connection from="E0" to="E1" fromLane="0" toLane="1" via=":J1_0_0" tl="J1" linkIndex="0" dir="s" state="O"/>
+    <connection from="E0" to="E1" fromLane="0" toLane="0" via=":J1_2_0" tl="J1" linkIndex="1" dir="s" state="O"/>
+    <connection from="E1" to="E2" fromLane="1" toLane="0" dir="t" state="M"/>
+    <connection from=":J1_0" to="E1" fromLane="0" toLane="1" via=":J1_1_0" dir="s" state="M"/>
+    <connection from=":J1_1" to="E1" fromLane="0" toLane="1" dir="s" state="M"/>
+</net>
+)";
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  REQUIRE_MESSAGE(pos != std::string::npos, "test bug: '" << from << "' not in the net");
+  return text.replace(pos, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("the reader keeps edges, lanes, classes, junctions, signals and via chains") {
+  const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
+  CHECK(net.edges.size() == 3);  // internal edges skipped
+  CHECK(net.junctions.size() == 3);  // internal junction skipped
+  CHECK(net.lanes.size() == 4);
+  CHECK(net.connections.size() == 3);
+  CHECK(net.traffic_lights.size() == 1);
+
+  const Edge& e0 = net.edges[net.edge("E0")];
+  CHECK(e0.name == "Main Street");
+  CHECK(net.junctions[e0.from].id == "J0");
+  CHECK(net.junctions[e0.to].type == "traffic_light");
+  CHECK(net.junctions[net.junction("J1")].x == 100.0);
+
+  const EdgeId e1 = net.edge("E1");
+  CHECK(net.lane(e1, 0).allowed == vehicle_class_bit("bus"));
+  CHECK((net.lane(e1, 1).allowed & passenger) != 0);
+  CHECK((net.lane(e1, 1).allowed & vehicle_class_bit("truck")) == 0);
+  CHECK(net.edge_speed(e1, passenger) == 12.5);  // the faster bus lane does not count for cars
+  CHECK_FALSE(net.edge_allows(net.edge("E2"), passenger));
+
+  const TrafficLight& tl = net.traffic_lights[TrafficLightId(0)];
+  CHECK(tl.cycle == 60.0);
+  CHECK(tl.green == std::vector<double>{30.0, 25.0});
+
+  const Connection& straight = net.connections[ConnectionId(0)];
+  CHECK(straight.via_length == doctest::Approx(8.0));         // 5 m + 3 m through the internal junction
+  CHECK(straight.via_time == doctest::Approx(5.0 / 5.0 + 3.0 / 3.0));
+  CHECK(straight.traffic_light == TrafficLightId(0));
+  CHECK(straight.link_index == 0);
+  CHECK(straight.direction == 's');
+  const Connection& uturn = net.connections[ConnectionId(2)];
+  CHECK(uturn.via_length == 0.0);
+  CHECK_FALSE(uturn.traffic_light.valid());
+}
+
+TEST_CASE("the turn graph has car edges as nodes and permitted car turns as arcs") {
+  const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
+  const TurnGraph tg = build_turn_graph(net);
+  CHECK(tg.graph.num_nodes() == 2);  // E2 admits no cars
+  REQUIRE(tg.graph.num_arcs() == 1);  // E0 -> E1 (the bus-lane connection is not a car turn)
+  const ArcId a(0);
+  CHECK(tg.sumo_id(net, tg.graph.tail(a)) == "E0");
+  CHECK(tg.sumo_id(net, tg.graph.head(a)) == "E1");
+  CHECK(tg.connection[a] == ConnectionId(0));
+  const auto t = free_flow_times(net, tg);
+  CHECK(t[a] == doctest::Approx(2.0 + 200.0 / 12.5));
+  CHECK(turn_lengths(net, tg)[a] == doctest::Approx(208.0));
+
+  // Buses may use both lanes; the faster connection (the bus lane's, 2 m at 4 m/s) represents the turn.
+  const TurnGraph bus = build_turn_graph(net, vehicle_class_bit("bus"));
+  REQUIRE(bus.graph.num_arcs() == 1);
+  CHECK(bus.connection[ArcId(0)] == ConnectionId(1));
+
+  CHECK_THROWS_WITH_AS(tg.node_of(net, "nope"), "unknown edge id 'nope'", UnknownId);
+  CHECK_THROWS_WITH_AS(tg.node_of(net, "E2"),
+                       "edge 'E2' has no lane that admits the vehicle class of this turn graph",
+                       InvalidArgument);
+  CHECK(tg.route(net, {tg.node_of(net, "E0"), tg.node_of(net, "E1")}) ==
+        std::vector<std::string>{"E0", "E1"});
+}
+
+TEST_CASE("A* with the straight-line bound equals Dijkstra on the tiny net") {
+  const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
+  const TurnGraph tg = build_turn_graph(net);
+  const auto w = free_flow_times(net, tg);
+  const StraightLineHeuristic h(net, tg, w);
+  CHECK(h.ratio() > 0);
+  AStar<StaticDigraph, double> astar(tg.graph);
+  const auto p = astar.shortest_path(w, h.to(NodeId(1)), NodeId(0), NodeId(1));
+  REQUIRE(p);
+  CHECK(p->cost == doctest::Approx(w[ArcId(0)]));
+}
+
+TEST_CASE("bad-input matrix for the SUMO reader") {
+  struct Case {
+    const char* name;
+    std::string text;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"malformed XML", replace(tiny_net, "<junction id=\"J0\" type=\"priority\" x=\"0.00\" y=\"0.00\"/>",
+                                "<junction id=\"J0\" type=\"priority\" x=\"0.00\" y=\"0.00\">"),
+       "n.xml:36: malformed XML: Start-end tags mismatch"},
+      {"not a net", "<routes>\n</routes>\n", "n.xml:1: not a SUMO network: the root element is <routes>, expected <net>"},
+      {"unknown vehicle class", replace(tiny_net, "allow=\"bus\"", "allow=\"bus hovercraft\""),
+       "n.xml:16: unknown vehicle class 'hovercraft' in allow=\"bus hovercraft\""},
+      {"missing lane length", replace(tiny_net, "speed=\"10.00\" length=\"100.00\"", "speed=\"10.00\""),
+       "n.xml:13: <lane> lacks the attribute 'length'"},
+      {"bad number", replace(tiny_net, "length=\"100.00\"", "length=\"1o0\""),
+       "n.xml:13: <lane> attribute length='1o0' is not a number"},
+      {"NaN speed", replace(tiny_net, "speed=\"10.00\"", "speed=\"nan\""),
+       "n.xml:13: <lane> attribute speed='nan' is not a number"},
+      {"negative length", replace(tiny_net, "length=\"100.00\"", "length=\"-4\""),
+       "n.xml:13: lane 'E0_0' has length -4.000000 and speed 10.000000; need length >= 0 and speed > 0"},
+      {"unknown junction", replace(tiny_net, "from=\"J0\" to=\"J1\"", "from=\"J7\" to=\"J1\""),
+       "n.xml:12: edge 'E0' names unknown junction 'J7'"},
+      {"unknown edge in connection", replace(tiny_net, "<connection from=\"E1\" to=\"E2\"", "<connection from=\"E9\" to=\"E2\""),
+       "n.xml:33: connection names unknown edge 'E9'"},
+      {"lane past the edge", replace(tiny_net, "from=\"E1\" to=\"E2\" fromLane=\"1\"", "from=\"E1\" to=\"E2\" fromLane=\"4\""),
+       "n.xml:33: connection names lane 4 of edge 'E1', which has 2 lanes"},
+      {"unknown traffic light", replace(tiny_net, "tl=\"J1\" linkIndex=\"0\"", "tl=\"J5\" linkIndex=\"0\""),
+       "n.xml:31: connection names unknown traffic light 'J5'"},
+      {"link index past the program", replace(tiny_net, "tl=\"J1\" linkIndex=\"1\"", "tl=\"J1\" linkIndex=\"2\""),
+       "n.xml:32: linkIndex 2 is past the 2 links of traffic light 'J1'"},
+      {"unknown via lane", replace(tiny_net, "via=\":J1_2_0\"", "via=\":J1_8_0\""),
+       "n.xml:32: connection's via names unknown internal lane ':J1_8_0'"},
+      {"duplicate edge", replace(tiny_net, "<edge id=\"E2\"", "<edge id=\"E1\""),
+       "n.xml:19: edge id 'E1' appears twice"},
+      {"phase of wrong width", replace(tiny_net, "state=\"yr\"", "state=\"yrr\""),
+       "n.xml:24: phase state 'yrr' has 3 links; the first phase of traffic light 'J1' has 2"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    CHECK_THROWS_WITH_AS(io::parse_sumo_net(c.text, "n.xml"), c.message.c_str(), ParseError);
+  }
+  CHECK_THROWS_WITH_AS(io::read_sumo_net("/nonexistent/a.net.xml"), "/nonexistent/a.net.xml: cannot open file",
+                       ParseError);
+}
