@@ -1,0 +1,232 @@
+// Needs ../shared (the paper's five SUMO networks and Bad Hersfeld); skipped without it, failed
+// without it under CI=true. Needs SUMO (apt-get install sumo) and python3 for the last two cases.
+//
+// 1. The reader's counts equal those of an independent Python script over the same XML.
+// 2. Dijkstra, A* (straight-line bound) and bidirectional Dijkstra agree on every net.
+// 3. SUMO accepts and drives routes produced by our turn graph between far-apart edges.
+#include <doctest/doctest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "dynroute/dynroute.hpp"
+#include "dynroute/io/sumo_net.hpp"
+#include "support/shared_data.hpp"
+
+using namespace dynroute;
+using namespace dynroute::road;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct NetCase {
+  std::string_view name;
+  std::string_view path;  // under shared/
+};
+
+constexpr std::array<NetCase, 5> paper_nets = {{
+    {"Manhattan", "data/xrouting_manhattan/scenario.net.xml"},
+    {"Grid 4x4", "data/resco/grid4x4/grid4x4.net.xml"},
+    {"Hangzhou 4x4", "data/hangzhou4x4/hangzhou_4x4_gudang_18041610_1h.net.xml"},
+    {"Cologne3", "data/resco/cologne3/cologne3.net.xml"},
+    {"Ingolstadt21", "data/resco/ingolstadt21/ingolstadt21.net.xml"},
+}};
+constexpr NetCase bad_hersfeld = {"Bad Hersfeld", "data/roadgraphs/sumo_badhersfeld/osm_edited.net.xml.gz"};
+
+struct CommandResult {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult run_command(const std::string& command) {
+  CommandResult r;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  REQUIRE_MESSAGE(pipe != nullptr, "cannot run: " << command);
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr) r.output += buf.data();
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+fs::path scratch_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("dynroute-test-" + std::to_string(::getpid())) / name;
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::map<std::string, long long> python_counts(const fs::path& net) {
+  const auto r = run_command("python3 " + quoted(fs::path(DYNROUTE_TEST_SCRIPTS) / "sumo_counts.py") + " " + quoted(net));
+  REQUIRE_MESSAGE(r.status == 0, r.output);
+  std::map<std::string, long long> counts;
+  std::istringstream in(r.output);
+  std::string key;
+  long long value = 0;
+  while (in >> key >> value) counts[key] = value;
+  return counts;
+}
+
+struct Loaded {
+  RoadNetwork net;
+  TurnGraph tg;
+  ArcArray<double> time;
+};
+
+Loaded load(const NetCase& c) {
+  Loaded l{io::read_sumo_net(dynroute::testing::shared_path(std::string(c.path)).string()), {}, {}};
+  l.tg = build_turn_graph(l.net);
+  l.time = free_flow_times(l.net, l.tg);
+  return l;
+}
+
+void compare_counts(const NetCase& c) {
+  const std::string name(c.name);
+  CAPTURE(name);
+  const Loaded l = load(c);
+  const auto want = python_counts(dynroute::testing::shared_path(std::string(c.path)));
+  CHECK(static_cast<long long>(l.net.junctions.size()) == want.at("junctions"));
+  CHECK(static_cast<long long>(l.net.edges.size()) == want.at("edges"));
+  CHECK(static_cast<long long>(l.net.lanes.size()) == want.at("lanes"));
+  CHECK(static_cast<long long>(l.tg.graph.num_nodes()) == want.at("car_edges"));
+  CHECK(static_cast<long long>(l.net.connections.size()) == want.at("connections"));
+  CHECK(static_cast<long long>(l.tg.graph.num_arcs()) == want.at("car_turns"));
+  CHECK(static_cast<long long>(l.net.traffic_lights.size()) == want.at("traffic_lights"));
+  long long signalised = 0;
+  for (const Connection& conn : l.net.connections) signalised += conn.traffic_light.valid() ? 1 : 0;
+  CHECK(signalised == want.at("signalised_connections"));
+  double cycles = 0;
+  for (const TrafficLight& t : l.net.traffic_lights) cycles += t.cycle;
+  CHECK(std::llround(cycles * 1000) == want.at("cycle_sum_ms"));
+  MESSAGE(name << ": " << l.net.junctions.size() << " junctions, " << l.net.edges.size() << " edges, "
+                 << l.tg.graph.num_nodes() << " car edges, " << l.tg.graph.num_arcs() << " car turns, "
+                 << l.net.traffic_lights.size() << " traffic lights");
+}
+
+// Far-apart reachable pairs: the pair of greatest straight-line distance, then random long ones.
+std::vector<std::pair<NodeId, NodeId>> far_pairs(const Loaded& l, std::size_t count) {
+  const auto& g = l.tg.graph;
+  auto position = [&](NodeId v) {
+    const Junction& j = l.net.junctions[l.net.edges[l.tg.edge[v]].to];
+    return std::pair{j.x, j.y};
+  };
+  Dijkstra<StaticDigraph, double> dij(g);
+  std::vector<std::tuple<double, NodeId, NodeId>> candidates;
+  std::mt19937_64 rng(42);
+  std::uniform_int_distribution<std::uint32_t> pick(0, static_cast<std::uint32_t>(g.num_nodes() - 1));
+  const std::size_t sources = std::min<std::size_t>(g.num_nodes(), 60);
+  for (std::size_t i = 0; i < sources; ++i) {
+    const NodeId s = g.num_nodes() <= 60 ? NodeId(static_cast<std::uint32_t>(i)) : NodeId(pick(rng));
+    dij.grow_tree(l.time, s);
+    for (NodeId t : dij.touched_nodes()) {
+      if (t == s) continue;
+      const auto [x0, y0] = position(s);
+      const auto [x1, y1] = position(t);
+      candidates.emplace_back(std::hypot(x1 - x0, y1 - y0), s, t);
+    }
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return std::get<0>(a) > std::get<0>(b); });
+  std::vector<std::pair<NodeId, NodeId>> out;
+  for (std::size_t i = 0; i < candidates.size() && out.size() < count; i += 1 + candidates.size() / (4 * count)) {
+    out.emplace_back(std::get<1>(candidates[i]), std::get<2>(candidates[i]));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("reader counts equal an independent Python count (Manhattan, Grid 4x4 and the others)") {
+  for (const NetCase& c : paper_nets) compare_counts(c);
+  compare_counts(bad_hersfeld);
+}
+
+TEST_CASE("Dijkstra, A* and bidirectional Dijkstra agree on the SUMO turn graphs") {
+  std::vector<NetCase> nets(paper_nets.begin(), paper_nets.end());
+  nets.push_back(bad_hersfeld);
+  for (const NetCase& c : nets) {
+    const std::string name(c.name);
+  CAPTURE(name);
+    const Loaded l = load(c);
+    const StaticDigraph& g = l.tg.graph;
+    const StraightLineHeuristic h(l.net, l.tg, l.time);
+    Dijkstra<StaticDigraph, double> dij(g);
+    AStar<StaticDigraph, double> astar(g);
+    BidirectionalDijkstra<StaticDigraph, double> bidir(g);
+    std::mt19937_64 rng(2026);
+    std::uniform_int_distribution<std::uint32_t> pick(0, static_cast<std::uint32_t>(g.num_nodes() - 1));
+    int found = 0;
+    std::size_t astar_touched = 0, dijkstra_touched = 0;
+    for (int q = 0; q < 300; ++q) {
+      const NodeId s(pick(rng)), t(pick(rng));
+      const auto p1 = dij.shortest_path(l.time, s, t);
+      dijkstra_touched += dij.touched_nodes().size();
+      const auto p2 = astar.shortest_path(l.time, h.to(t), s, t);
+      astar_touched += astar.touched_count();
+      const auto p3 = bidir.shortest_path(l.time, s, t);
+      REQUIRE(p1.has_value() == p2.has_value());
+      REQUIRE(p1.has_value() == p3.has_value());
+      if (!p1) continue;
+      ++found;
+      CHECK(p2->cost == doctest::Approx(p1->cost).epsilon(1e-9));
+      CHECK(p3->cost == doctest::Approx(p1->cost).epsilon(1e-9));
+    }
+    MESSAGE(name << ": " << found << " of 300 random pairs connected; A* labelled "
+                   << astar_touched << " nodes, Dijkstra " << dijkstra_touched);
+    CHECK(found > 30);
+    CHECK(astar_touched <= dijkstra_touched);
+  }
+}
+
+TEST_CASE("SUMO accepts and completes turn-graph routes between far-apart edges on the five paper nets") {
+  if (std::getenv("SUMO_HOME") == nullptr) setenv("SUMO_HOME", "/usr/share/sumo", 1);
+  const auto version = run_command("sumo --version");
+  REQUIRE_MESSAGE(version.status == 0, "SUMO is needed for this test (apt-get install sumo): " << version.output);
+  for (const NetCase& c : paper_nets) {
+    const std::string name(c.name);
+  CAPTURE(name);
+    const Loaded l = load(c);
+    const auto pairs = far_pairs(l, 5);
+    REQUIRE(pairs.size() == 5);
+    const fs::path dir = scratch_dir(fs::path(std::string(c.path)).stem().string());
+    const fs::path routes = dir / "routes.rou.xml";
+    const fs::path trips = dir / "tripinfo.xml";
+    {
+      std::ofstream out(routes);
+      out << "<routes>\n";
+      Dijkstra<StaticDigraph, double> dij(l.tg.graph);
+      for (std::size_t i = 0; i < pairs.size(); ++i) {
+        const auto p = dij.shortest_path(l.time, pairs[i].first, pairs[i].second);
+        REQUIRE(p);
+        out << "  <vehicle id=\"probe" << i << "\" depart=\"" << 10 * i << "\"><route edges=\"";
+        for (std::size_t k = 0; k < p->nodes.size(); ++k) out << (k ? " " : "") << l.tg.sumo_id(l.net, p->nodes[k]);
+        out << "\"/></vehicle>\n";
+      }
+      out << "</routes>\n";
+    }
+    const auto r = run_command("sumo -n " + quoted(dynroute::testing::shared_path(std::string(c.path))) + " -r " + quoted(routes) +
+                               " --tripinfo-output " + quoted(trips) +
+                               " --no-step-log true --end 20000 --time-to-teleport -1");
+    CHECK_MESSAGE(r.status == 0, r.output);
+    CHECK_MESSAGE(r.output.find("Error") == std::string::npos, r.output);
+    CHECK_MESSAGE(r.output.find("No connection") == std::string::npos, r.output);
+    std::ifstream in(trips);
+    const std::string tripinfo((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      CHECK_MESSAGE(tripinfo.find("id=\"probe" + std::to_string(i) + "\"") != std::string::npos,
+                    "vehicle probe" << i << " did not arrive");
+    }
+    MESSAGE(name << ": SUMO drove " << pairs.size() << " routes to their ends");
+  }
+  fs::remove_all(fs::temp_directory_path() / ("dynroute-test-" + std::to_string(::getpid())));
+}
