@@ -33,3 +33,60 @@ dynroute_add_test(test_sumo_parse SOURCES test_sumo_parse.cpp LIBS dynroute::sum
 dynroute_add_test(test_sumo_nets SHARED SOURCES test_sumo_nets.cpp LIBS dynroute::sumo dynroute::gzip)
 target_compile_definitions(test_sumo_nets PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 dynroute_add_test(test_roadgraphs SHARED SOURCES test_roadgraphs.cpp)
+
+# Named concepts reject wrong types with a readable message (and the control compiles).
+foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights)
+  string(REPLACE ":" ";" parts ${case})
+  list(GET parts 0 file)
+  list(GET parts 1 concept)
+  set(cf_cmd ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only -I${PROJECT_SOURCE_DIR}/include
+      ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/${file}.cpp)
+  add_test(NAME compile_fail_${file}
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${cf_cmd}" -DEXIT=1
+                   "-DSTDERR=(constraints not satisfied|required for the satisfaction).*${concept}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+  add_test(NAME compile_control_${file}
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${cf_cmd};-DDYNROUTE_CONTROL" -DEXIT=0
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+endforeach()
+
+# The package as consumers use it.
+foreach(mode find_package add_subdirectory)
+  add_test(NAME consumer_${mode}
+           COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DSOURCE=${PROJECT_SOURCE_DIR} -DBUILD=${PROJECT_BINARY_DIR}
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_${mode}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+endforeach()
+
+# The command-line tool: the issue's grid query, and exit code 2 with a message for bad input.
+if(TARGET dynroute-ksp)
+  set(ksp $<TARGET_FILE:dynroute-ksp>)
+  function(ksp_test name exit)
+    cmake_parse_arguments(K "" "STDOUT;STDERR" "ARGS" ${ARGN})
+    set(extra)
+    if(K_STDOUT)
+      list(APPEND extra "-DSTDOUT=${K_STDOUT}")
+    endif()
+    if(K_STDERR)
+      list(APPEND extra "-DSTDERR=${K_STDERR}")
+    endif()
+    add_test(NAME ksp_${name}
+             COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ksp};${K_ARGS}" -DEXIT=${exit} ${extra}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+  endfunction()
+  ksp_test(grid_300 0 ARGS --grid 300x300 --from 0 --to 89999 -k 1 --json
+           STDOUT "\"paths\":\\[\\{\"cost\":142825,\"nodes\":\\[0,")
+  ksp_test(unreachable 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/two_islands.gr --format dimacs
+           --from 1 --to 3 --json STDOUT "\"paths\":\\[\\]")
+  ksp_test(from_equals_to 2 ARGS --grid 3x3 --from 4 --to 4
+           STDERR "--from and --to are both '4'")
+  ksp_test(out_of_range 2 ARGS --grid 3x3 --from 0 --to 9 STDERR "--to 9 is out of range \\[0, 8\\]")
+  ksp_test(missing_file 2 ARGS --graph /nonexistent.gr --format dimacs --from 1 --to 2
+           STDERR "/nonexistent.gr: cannot open file")
+  ksp_test(bad_format 2 ARGS --graph x --format csv --from 1 --to 2 STDERR "format")
+  ksp_test(no_graph 2 ARGS --from 1 --to 2 STDERR "one of --graph or --grid is required")
+  ksp_test(sumo_unknown_edge 2 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml --format sumo
+           --from E0 --to nowhere STDERR "unknown edge id 'nowhere'")
+  ksp_test(sumo_route 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml --format sumo
+           --from E0 --to E1 --json STDOUT "\"edges\":\\[\"E0\",\"E1\"\\]")
+endif()

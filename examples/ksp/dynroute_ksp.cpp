@@ -153,7 +153,16 @@ void print_text(const nlohmann::json& r) {
   for (const auto& p : r["paths"]) {
     const auto& seq = p.contains("edges") ? p["edges"] : p["nodes"];
     std::cout << "cost " << p["cost"] << ", " << seq.size() << (p.contains("edges") ? " edges" : " nodes")
-              << ": " << seq.dump() << "\n";
+              << ":";
+    // Long paths are shown by their ends; --json prints them whole.
+    for (std::size_t i = 0; i < seq.size(); ++i) {
+      if (seq.size() > 16 && i == 8) {
+        std::cout << " ... (" << seq.size() - 12 << " more)";
+        i = seq.size() - 4;
+      }
+      std::cout << " " << seq[i].dump();
+    }
+    std::cout << "\n";
   }
   std::cout << "query: " << r["query_ms"].get<double>() << " ms\n";
 }

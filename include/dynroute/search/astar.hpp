@@ -30,7 +30,10 @@ class AStar {
   using distance_type = Dist;
 
   // Allocates the scratch arrays once, here, so queries never allocate them.
-  explicit AStar(const G& g) : g_(&g) { labels_.prepare(g.num_nodes()); }
+  explicit AStar(const G& g) : g_(&g) {
+    labels_.prepare(g.num_nodes());
+    heap_.reserve(g.num_nodes());
+  }
 
   template <ArcWeights W, NodePotential H, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   std::optional<Path<Dist>> shortest_path(const W& w, const H& h, NodeId s, NodeId t,

@@ -27,6 +27,8 @@ class BidirectionalDijkstra {
   explicit BidirectionalDijkstra(const G& g) : g_(&g) {
     fwd_.prepare(g.num_nodes());
     bwd_.prepare(g.num_nodes());
+    fheap_.reserve(g.num_nodes());
+    bheap_.reserve(g.num_nodes());
   }
 
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>

@@ -29,7 +29,10 @@ class Dijkstra {
   using distance_type = Dist;
 
   // Allocates the scratch arrays once, here, so queries never allocate them.
-  explicit Dijkstra(const G& g) : g_(&g) { labels_.prepare(g.num_nodes()); }
+  explicit Dijkstra(const G& g) : g_(&g) {
+    labels_.prepare(g.num_nodes());
+    heap_.reserve(g.num_nodes());
+  }
 
   // Searches from s until t is settled; returns whether t is reachable.
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>

@@ -62,6 +62,8 @@ class Labels {
     if (dist_.size() != n) {
       dist_.assign(n, infinity<Dist>());
       parent_.assign(n, ArcId::invalid());
+      // Size the touched list for the worst case and fault its pages in now, not during a query.
+      touched_.assign(n, NodeId::invalid());
       touched_.clear();
     } else {
       reset();
@@ -101,6 +103,11 @@ class LazyHeap {
     NodeId node;
   };
   void clear() noexcept { items_.clear(); }
+  // Room for n entries, with its pages faulted in now rather than during the first query.
+  void reserve(std::size_t n) {
+    items_.assign(n, Entry{Key(), NodeId::invalid()});
+    items_.clear();
+  }
   bool empty() const noexcept { return items_.empty(); }
   const Entry& top() const noexcept { return items_.front(); }
   void push(Key key, NodeId v) {

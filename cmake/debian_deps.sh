@@ -1,0 +1,34 @@
+# Sourced by examples/run_demo.sh and tests/run_tests.sh: installs, with apt on Debian bookworm,
+# every package dynroute's build, tests, examples and benchmarks use. Skips apt if all are present.
+DYNROUTE_DEBIAN_PACKAGES=(
+  g++ cmake ninja-build pkg-config python3 xz-utils
+  libeigen3-dev doctest-dev libbenchmark-dev libpugixml-dev zlib1g-dev liblzma-dev
+  libcli11-dev nlohmann-json3-dev libboost-graph-dev libigraph-dev python3-matplotlib
+  sumo sumo-tools
+)
+
+dynroute_install_debian_deps() {
+  local missing=()
+  local p
+  for p in "${DYNROUTE_DEBIAN_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    return 0
+  fi
+  echo "dynroute: installing ${missing[*]}" >&2
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then
+    if command -v sudo >/dev/null 2>&1; then
+      sudo="sudo"
+    else
+      echo "dynroute: need root (or sudo) to apt-get install: ${missing[*]}" >&2
+      return 1
+    fi
+  fi
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+}
+
+# SUMO needs SUMO_HOME in every process that starts it (Debian sets it only for login shells).
+export SUMO_HOME="${SUMO_HOME:-/usr/share/sumo}"

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The test command of the README. On a fresh Debian bookworm (as root, or with sudo) it installs what
+# the tests need, then builds with -Wall -Wextra -Wpedantic -Werror and runs every test, then does the
+# same again under AddressSanitizer + UndefinedBehaviorSanitizer.
+#   bash tests/run_tests.sh            # both passes
+#   DYNROUTE_SKIP_SANITIZERS=1 bash tests/run_tests.sh   # the first pass only
+# Tests that read ../shared are skipped when it is absent, and fail under CI=true.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$root/cmake/debian_deps.sh"
+dynroute_install_debian_deps
+
+jobs="$(nproc 2>/dev/null || echo 2)"
+build_and_test() {
+  local dir="$1"
+  shift
+  cmake -S "$root" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDYNROUTE_WERROR=ON "$@"
+  cmake --build "$dir" -j "$jobs"
+  ctest --test-dir "$dir" --output-on-failure -j "$jobs"
+}
+
+echo "== dynroute: warnings as errors"
+build_and_test "$root/build/werror"
+if [ "${DYNROUTE_SKIP_SANITIZERS:-0}" != "1" ]; then
+  echo "== dynroute: AddressSanitizer + UndefinedBehaviorSanitizer"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    build_and_test "$root/build/sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDYNROUTE_SANITIZE=ON \
+    -DDYNROUTE_BUILD_BENCHMARKS=OFF
+fi
