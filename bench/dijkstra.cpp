@@ -23,7 +23,8 @@ std::int64_t ours(const WeightedGraph<std::uint32_t>& wg, NodeId s, NodeId t) {
 }
 
 void check(benchmark::State& state, std::int64_t got, std::int64_t want) {
-  if (got != want) state.SkipWithError(("cost " + std::to_string(got) + " != " + std::to_string(want)).c_str());
+  if (got != want)
+    state.SkipWithError(("cost " + std::to_string(got) + " != " + std::to_string(want)).c_str());
 }
 
 template <class Run>
@@ -77,25 +78,28 @@ struct StopAt : boost::default_dijkstra_visitor {
 
 void BM_BoostDijkstra(benchmark::State& state) {
   const auto& wg = grid(static_cast<std::size_t>(state.range(0)));
-  using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property,
-                                                   boost::property<boost::edge_weight_t, std::int64_t>>;
+  using Graph =
+      boost::compressed_sparse_row_graph<boost::directedS, boost::no_property,
+                                         boost::property<boost::edge_weight_t, std::int64_t>>;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
   std::vector<std::int64_t> weights;
   for (std::uint32_t a = 0; a < wg.graph.num_arcs(); ++a) {
     edges.emplace_back(wg.graph.tail(ArcId(a)).value(), wg.graph.head(ArcId(a)).value());
     weights.push_back(wg.weight[ArcId(a)]);
   }
-  const Graph g(boost::edges_are_sorted, edges.begin(), edges.end(), weights.begin(), wg.graph.num_nodes());
+  const Graph g(boost::edges_are_sorted, edges.begin(), edges.end(), weights.begin(),
+                wg.graph.num_nodes());
   const std::uint32_t s = 0, t = static_cast<std::uint32_t>(wg.graph.num_nodes() - 1);
   std::vector<std::int64_t> dist(wg.graph.num_nodes());
   std::vector<Graph::vertex_descriptor> pred(wg.graph.num_nodes());
   const auto index = get(boost::vertex_index, g);
   auto run = [&] {
     try {
-      boost::dijkstra_shortest_paths(g, s,
-                                     boost::distance_map(boost::make_iterator_property_map(dist.begin(), index))
-                                         .predecessor_map(boost::make_iterator_property_map(pred.begin(), index))
-                                         .visitor(StopAt(t)));
+      boost::dijkstra_shortest_paths(
+          g, s,
+          boost::distance_map(boost::make_iterator_property_map(dist.begin(), index))
+              .predecessor_map(boost::make_iterator_property_map(pred.begin(), index))
+              .visitor(StopAt(t)));
     } catch (const FoundTarget&) {
     }
     return dist[t];

@@ -90,3 +90,11 @@ if(TARGET dynroute-ksp)
   ksp_test(sumo_route 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml --format sumo
            --from E0 --to E1 --json STDOUT "\"edges\":\\[\"E0\",\"E1\"\\]")
 endif()
+
+# The house format (.clang-format) is enforced, not just shipped.
+find_program(DYNROUTE_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(DYNROUTE_CLANG_FORMAT)
+  add_test(NAME format COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                                 -DCLANG_FORMAT=${DYNROUTE_CLANG_FORMAT}
+                                 -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_format.cmake)
+endif()

@@ -72,7 +72,8 @@ TEST_CASE("topology plus one float weight fits in 32 bytes per arc") {
 
 TEST_CASE("StaticDigraph rejects endpoints out of range, naming them") {
   const std::vector<ArcEnds> arcs = {{NodeId(0), NodeId(1)}, {NodeId(1), NodeId(5)}};
-  CHECK_THROWS_WITH_AS(StaticDigraph(3, arcs), "StaticDigraph: arc 1 has endpoint 5, but the graph has 3 nodes",
+  CHECK_THROWS_WITH_AS(StaticDigraph(3, arcs),
+                       "StaticDigraph: arc 1 has endpoint 5, but the graph has 3 nodes",
                        InvalidArgument);
 }
 
@@ -107,7 +108,8 @@ TEST_CASE("make_grid: ids r*C + c, 4-neighbour, both directions, symmetric weigh
     CHECK((horizontal || vertical));
     CHECK(wg.weight[arc] == splitmix_weight(u, v));
   }
-  CHECK_THROWS_WITH_AS(make_grid(0, 5), "make_grid: 0x5 has no nodes; rows and columns must be >= 1",
+  CHECK_THROWS_WITH_AS(make_grid(0, 5),
+                       "make_grid: 0x5 has no nodes; rows and columns must be >= 1",
                        InvalidArgument);
 }
 
@@ -122,7 +124,8 @@ TEST_CASE("DIMACS reader") {
   CHECK(tg.first_id == 1);
   CHECK(tg.weighted.graph.num_nodes() == 3);
   CHECK(tg.weighted.graph.num_arcs() == 3);
-  const auto p = shortest_path<std::int64_t>(tg.weighted.graph, tg.weighted.weight, NodeId(0), NodeId(2));
+  const auto p =
+      shortest_path<std::int64_t>(tg.weighted.graph, tg.weighted.weight, NodeId(0), NodeId(2));
   REQUIRE(p);
   CHECK(p->cost == 7);
 }
@@ -131,7 +134,8 @@ TEST_CASE("PACE reader: both directions, splitmix weights from the file's ids") 
   const std::string text = "c x\np tw 3 2\n1 2\n2 3\n";
   const TextGraph tg = parse_pace(text, "tiny.gr");
   CHECK(tg.weighted.graph.num_arcs() == 4);
-  const auto p = shortest_path<std::int64_t>(tg.weighted.graph, tg.weighted.weight, NodeId(2), NodeId(0));
+  const auto p =
+      shortest_path<std::int64_t>(tg.weighted.graph, tg.weighted.weight, NodeId(2), NodeId(0));
   REQUIRE(p);
   CHECK(p->cost == static_cast<std::int64_t>(splitmix_weight(1, 2)) + splitmix_weight(2, 3));
 }
@@ -144,21 +148,33 @@ TEST_CASE("bad-input matrix for the text readers: each error names file:line and
     std::string message;
   };
   const std::vector<Case> cases = {
-      {"negative weight", false, "p sp 2 1\na 1 2 -5\n", "g.gr:2: weight -5 is outside [0, 4294967295]"},
+      {"negative weight", false, "p sp 2 1\na 1 2 -5\n",
+       "g.gr:2: weight -5 is outside [0, 4294967295]"},
       {"weight not a number", false, "p sp 2 1\na 1 2 x\n", "g.gr:2: weight 'x' is not an integer"},
       {"id out of range", false, "p sp 2 1\na 1 3 4\n", "g.gr:2: node id 3 is out of range [1, 2]"},
       {"id zero", false, "p sp 2 1\na 0 1 4\n", "g.gr:2: node id 0 is out of range [1, 2]"},
-      {"empty graph", false, "c nothing\np sp 0 0\n", "g.gr:2: empty graph: the problem line announces 0 nodes"},
-      {"no problem line", false, "c only comments\n", "g.gr: no problem line 'p sp <nodes> <edges>'"},
-      {"arc before problem line", false, "a 1 2 3\n", "g.gr:1: 'a' line before the problem line 'p sp <nodes> <edges>'"},
-      {"second problem line", false, "p sp 2 0\np sp 2 0\n", "g.gr:2: second problem line (the first is on line 1)"},
-      {"malformed problem line", false, "p sp two 1\n", "g.gr:1: malformed problem line; expected 'p sp <nodes> <edges>'"},
-      {"wrong problem kind", false, "p tw 2 1\n", "g.gr:1: malformed problem line; expected 'p sp <nodes> <edges>'"},
-      {"arc count mismatch", false, "p sp 2 2\na 1 2 3\n", "g.gr:1: the problem line announces 2 arcs, but the file has 1"},
-      {"short arc line", false, "p sp 2 1\na 1 2\n", "g.gr:2: malformed arc line; expected 'a <tail> <head> <weight>'"},
-      {"unknown line type", false, "p sp 2 1\nx 1 2 3\n", "g.gr:2: unexpected line type 'x'; expected 'c', 'p' or 'a'"},
-      {"pace edge count", true, "p tw 3 1\n1 2\n2 3\n", "g.gr:1: the problem line announces 1 edges, but the file has 2"},
-      {"pace bad id", true, "p tw 3 1\n1 q\n", "g.gr:2: node id 'q' is not an integer; expected '<u> <v>'"},
+      {"empty graph", false, "c nothing\np sp 0 0\n",
+       "g.gr:2: empty graph: the problem line announces 0 nodes"},
+      {"no problem line", false, "c only comments\n",
+       "g.gr: no problem line 'p sp <nodes> <edges>'"},
+      {"arc before problem line", false, "a 1 2 3\n",
+       "g.gr:1: 'a' line before the problem line 'p sp <nodes> <edges>'"},
+      {"second problem line", false, "p sp 2 0\np sp 2 0\n",
+       "g.gr:2: second problem line (the first is on line 1)"},
+      {"malformed problem line", false, "p sp two 1\n",
+       "g.gr:1: malformed problem line; expected 'p sp <nodes> <edges>'"},
+      {"wrong problem kind", false, "p tw 2 1\n",
+       "g.gr:1: malformed problem line; expected 'p sp <nodes> <edges>'"},
+      {"arc count mismatch", false, "p sp 2 2\na 1 2 3\n",
+       "g.gr:1: the problem line announces 2 arcs, but the file has 1"},
+      {"short arc line", false, "p sp 2 1\na 1 2\n",
+       "g.gr:2: malformed arc line; expected 'a <tail> <head> <weight>'"},
+      {"unknown line type", false, "p sp 2 1\nx 1 2 3\n",
+       "g.gr:2: unexpected line type 'x'; expected 'c', 'p' or 'a'"},
+      {"pace edge count", true, "p tw 3 1\n1 2\n2 3\n",
+       "g.gr:1: the problem line announces 1 edges, but the file has 2"},
+      {"pace bad id", true, "p tw 3 1\n1 q\n",
+       "g.gr:2: node id 'q' is not an integer; expected '<u> <v>'"},
       {"pace short line", true, "p tw 3 1\n1\n", "g.gr:2: malformed edge line; expected '<u> <v>'"},
   };
   for (const Case& c : cases) {
@@ -176,5 +192,6 @@ TEST_CASE("bad-input matrix for the text readers: each error names file:line and
     CHECK(e.source() == "where.gr");
     CHECK(e.line() == 3);
   }
-  CHECK_THROWS_WITH_AS(read_dimacs("/nonexistent/x.gr"), "/nonexistent/x.gr: cannot open file", ParseError);
+  CHECK_THROWS_WITH_AS(read_dimacs("/nonexistent/x.gr"), "/nonexistent/x.gr: cannot open file",
+                       ParseError);
 }

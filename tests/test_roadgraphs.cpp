@@ -17,10 +17,13 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path decompress(const std::string& name) {
-  const fs::path out = fs::temp_directory_path() / ("dynroute-" + std::to_string(::getpid()) + "-" + name);
-  const fs::path in = dynroute::testing::shared_path("data/roadgraphs/dimacs9_pace16/" + name + ".xz");
+  const fs::path out =
+      fs::temp_directory_path() / ("dynroute-" + std::to_string(::getpid()) + "-" + name);
+  const fs::path in =
+      dynroute::testing::shared_path("data/roadgraphs/dimacs9_pace16/" + name + ".xz");
   const std::string cmd = "xz -dc '" + in.string() + "' > '" + out.string() + "'";
-  REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "failed: " << cmd << " (apt-get install xz-utils)");
+  REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0,
+                  "failed: " << cmd << " (apt-get install xz-utils)");
   return out;
 }
 

@@ -39,7 +39,8 @@ struct RandomFilters {
   bool node(NodeId v) const { return node_ok[v.index()]; }
 };
 
-RandomFilters random_filters(std::mt19937_64& rng, const StaticDigraph& g, double p_arc, double p_node) {
+RandomFilters random_filters(std::mt19937_64& rng, const StaticDigraph& g, double p_arc,
+                             double p_node) {
   std::bernoulli_distribution drop_arc(p_arc), drop_node(p_node);
   RandomFilters f;
   for (std::size_t a = 0; a < g.num_arcs(); ++a) f.arc_ok.push_back(!drop_arc(rng));
@@ -75,11 +76,13 @@ TEST_CASE("Dijkstra, A*, bidirectional Dijkstra match Floyd-Warshall on random g
       for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
         const NodeId S(s), T(t);
         const std::int64_t want = oracle[s][t];
-        // A consistent potential: a fraction of the exact distance to t (huge where t is unreachable).
+        // A consistent potential: a fraction of the exact distance to t (huge where t is
+        // unreachable).
         const double scale = lambda(rng);
         auto h = [&](NodeId v) {
           const std::int64_t d = oracle[v.index()][t];
-          return d == unreachable ? std::int64_t{1} << 40 : static_cast<std::int64_t>(scale * static_cast<double>(d));
+          return d == unreachable ? std::int64_t{1} << 40
+                                  : static_cast<std::int64_t>(scale * static_cast<double>(d));
         };
         const auto p1 = dij.shortest_path(wg.weight, S, T);
         const auto p2 = astar.shortest_path(wg.weight, h, S, T);
@@ -104,7 +107,8 @@ TEST_CASE("Dijkstra, A*, bidirectional Dijkstra match Floyd-Warshall on random g
       }
     }
   }
-  MESSAGE(reachable_pairs << " reachable and " << unreachable_pairs << " unreachable pairs checked");
+  MESSAGE(reachable_pairs << " reachable and " << unreachable_pairs
+                          << " unreachable pairs checked");
   CHECK(reachable_pairs > 10000);
   CHECK(unreachable_pairs > 1000);
 }
@@ -157,11 +161,13 @@ TEST_CASE("arc and node filters are honoured by every search") {
     for (std::uint32_t s = 0; s < g.num_nodes(); ++s) {
       for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
         const NodeId S(s), T(t);
-        // The source is exempt from the node filter; a forbidden target is unreachable (unless s == t).
+        // The source is exempt from the node filter; a forbidden target is unreachable (unless s ==
+        // t).
         const std::int64_t want = (s != t && !f.node(T)) ? unreachable : oracle[s][t];
         const auto p1 = dij.shortest_path(wg.weight, S, T, arc_ok, node_ok);
         const auto p2 = bidir.shortest_path(wg.weight, S, T, arc_ok, node_ok);
-        const auto p3 = astar.shortest_path(wg.weight, [](NodeId) { return 0; }, S, T, arc_ok, node_ok);
+        const auto p3 = astar.shortest_path(
+            wg.weight, [](NodeId) { return 0; }, S, T, arc_ok, node_ok);
         CHECK(p1.has_value() == (want != unreachable));
         CHECK(p2.has_value() == (want != unreachable));
         CHECK(p3.has_value() == (want != unreachable));
@@ -184,14 +190,16 @@ TEST_CASE("query objects reset between queries: interleaved queries equal fresh 
   for (int round = 0; round < 300; ++round) {
     const auto wg = dynroute::testing::random_graph(rng, {20, 40, 2.5, 20});
     Dijkstra<StaticDigraph, std::int64_t> reused(wg.graph);
-    std::uniform_int_distribution<std::uint32_t> pick(0, static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
     for (int q = 0; q < 20; ++q) {
       const NodeId s(pick(rng)), t(pick(rng));
       Dijkstra<StaticDigraph, std::int64_t> fresh(wg.graph);
       CHECK(reused.shortest_path(wg.weight, s, t) == fresh.shortest_path(wg.weight, s, t));
       // Only the last query's nodes are labelled.
       std::size_t labelled = 0;
-      for (std::uint32_t v = 0; v < wg.graph.num_nodes(); ++v) labelled += reused.reached(NodeId(v)) ? 1 : 0;
+      for (std::uint32_t v = 0; v < wg.graph.num_nodes(); ++v)
+        labelled += reused.reached(NodeId(v)) ? 1 : 0;
       CHECK(labelled == reused.touched_nodes().size());
     }
   }
@@ -225,13 +233,15 @@ TEST_CASE("bad input to searches throws, naming the value") {
   CHECK_THROWS_WITH_AS(dij.shortest_path(wg.weight, NodeId(0), NodeId(17)),
                        "target node 17 is out of range: the graph has 4 nodes", InvalidArgument);
   CHECK_THROWS_WITH_AS(dij.shortest_path(wg.weight, NodeId::invalid(), NodeId(0)),
-                       "source node <invalid> is out of range: the graph has 4 nodes", InvalidArgument);
+                       "source node <invalid> is out of range: the graph has 4 nodes",
+                       InvalidArgument);
 
   ArcArray<double> w(wg.graph.num_arcs(), 1.0);
   w[ArcId(0)] = -2.5;
   Dijkstra<StaticDigraph, double> fdij(wg.graph);
   CHECK_THROWS_WITH_AS(fdij.shortest_path(w, NodeId(0), NodeId(3)),
-                       "arc 0 has weight -2.500000; weights must be >= 0 and not NaN", InvalidArgument);
+                       "arc 0 has weight -2.500000; weights must be >= 0 and not NaN",
+                       InvalidArgument);
   w[ArcId(0)] = std::numeric_limits<double>::quiet_NaN();
   CHECK_THROWS_WITH_AS(fdij.shortest_path(w, NodeId(0), NodeId(3)),
                        "arc 0 has weight NaN; weights must be >= 0 and not NaN", InvalidArgument);

@@ -41,7 +41,8 @@ constexpr std::array<NetCase, 5> paper_nets = {{
     {"Cologne3", "data/resco/cologne3/cologne3.net.xml"},
     {"Ingolstadt21", "data/resco/ingolstadt21/ingolstadt21.net.xml"},
 }};
-constexpr NetCase bad_hersfeld = {"Bad Hersfeld", "data/roadgraphs/sumo_badhersfeld/osm_edited.net.xml.gz"};
+constexpr NetCase bad_hersfeld = {"Bad Hersfeld",
+                                  "data/roadgraphs/sumo_badhersfeld/osm_edited.net.xml.gz"};
 
 struct CommandResult {
   int status = -1;
@@ -62,13 +63,15 @@ CommandResult run_command(const std::string& command) {
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("dynroute-test-" + std::to_string(::getpid())) / name;
+  const fs::path dir =
+      fs::temp_directory_path() / ("dynroute-test-" + std::to_string(::getpid())) / name;
   fs::create_directories(dir);
   return dir;
 }
 
 std::map<std::string, long long> python_counts(const fs::path& net) {
-  const auto r = run_command("python3 " + quoted(fs::path(DYNROUTE_TEST_SCRIPTS) / "sumo_counts.py") + " " + quoted(net));
+  const auto r = run_command(
+      "python3 " + quoted(fs::path(DYNROUTE_TEST_SCRIPTS) / "sumo_counts.py") + " " + quoted(net));
   REQUIRE_MESSAGE(r.status == 0, r.output);
   std::map<std::string, long long> counts;
   std::istringstream in(r.output);
@@ -109,9 +112,9 @@ void compare_counts(const NetCase& c) {
   double cycles = 0;
   for (const TrafficLight& t : l.net.traffic_lights) cycles += t.cycle;
   CHECK(std::llround(cycles * 1000) == want.at("cycle_sum_ms"));
-  MESSAGE(name << ": " << l.net.junctions.size() << " junctions, " << l.net.edges.size() << " edges, "
-                 << l.tg.graph.num_nodes() << " car edges, " << l.tg.graph.num_arcs() << " car turns, "
-                 << l.net.traffic_lights.size() << " traffic lights");
+  MESSAGE(name << ": " << l.net.junctions.size() << " junctions, " << l.net.edges.size()
+               << " edges, " << l.tg.graph.num_nodes() << " car edges, " << l.tg.graph.num_arcs()
+               << " car turns, " << l.net.traffic_lights.size() << " traffic lights");
 }
 
 // Far-apart reachable pairs: the pair of greatest straight-line distance, then random long ones.
@@ -124,10 +127,12 @@ std::vector<std::pair<NodeId, NodeId>> far_pairs(const Loaded& l, std::size_t co
   Dijkstra<StaticDigraph, double> dij(g);
   std::vector<std::tuple<double, NodeId, NodeId>> candidates;
   std::mt19937_64 rng(42);
-  std::uniform_int_distribution<std::uint32_t> pick(0, static_cast<std::uint32_t>(g.num_nodes() - 1));
+  std::uniform_int_distribution<std::uint32_t> pick(0,
+                                                    static_cast<std::uint32_t>(g.num_nodes() - 1));
   const std::size_t sources = std::min<std::size_t>(g.num_nodes(), 60);
   for (std::size_t i = 0; i < sources; ++i) {
-    const NodeId s = g.num_nodes() <= 60 ? NodeId(static_cast<std::uint32_t>(i)) : NodeId(pick(rng));
+    const NodeId s =
+        g.num_nodes() <= 60 ? NodeId(static_cast<std::uint32_t>(i)) : NodeId(pick(rng));
     dij.grow_tree(l.time, s);
     for (NodeId t : dij.touched_nodes()) {
       if (t == s) continue;
@@ -136,9 +141,11 @@ std::vector<std::pair<NodeId, NodeId>> far_pairs(const Loaded& l, std::size_t co
       candidates.emplace_back(std::hypot(x1 - x0, y1 - y0), s, t);
     }
   }
-  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return std::get<0>(a) > std::get<0>(b); });
+  std::sort(candidates.begin(), candidates.end(),
+            [](const auto& a, const auto& b) { return std::get<0>(a) > std::get<0>(b); });
   std::vector<std::pair<NodeId, NodeId>> out;
-  for (std::size_t i = 0; i < candidates.size() && out.size() < count; i += 1 + candidates.size() / (4 * count)) {
+  for (std::size_t i = 0; i < candidates.size() && out.size() < count;
+       i += 1 + candidates.size() / (4 * count)) {
     out.emplace_back(std::get<1>(candidates[i]), std::get<2>(candidates[i]));
   }
   return out;
@@ -156,7 +163,7 @@ TEST_CASE("Dijkstra, A* and bidirectional Dijkstra agree on the SUMO turn graphs
   nets.push_back(bad_hersfeld);
   for (const NetCase& c : nets) {
     const std::string name(c.name);
-  CAPTURE(name);
+    CAPTURE(name);
     const Loaded l = load(c);
     const StaticDigraph& g = l.tg.graph;
     const StraightLineHeuristic h(l.net, l.tg, l.time);
@@ -164,7 +171,8 @@ TEST_CASE("Dijkstra, A* and bidirectional Dijkstra agree on the SUMO turn graphs
     AStar<StaticDigraph, double> astar(g);
     BidirectionalDijkstra<StaticDigraph, double> bidir(g);
     std::mt19937_64 rng(2026);
-    std::uniform_int_distribution<std::uint32_t> pick(0, static_cast<std::uint32_t>(g.num_nodes() - 1));
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(g.num_nodes() - 1));
     int found = 0;
     std::size_t astar_touched = 0, dijkstra_touched = 0;
     for (int q = 0; q < 300; ++q) {
@@ -181,20 +189,22 @@ TEST_CASE("Dijkstra, A* and bidirectional Dijkstra agree on the SUMO turn graphs
       CHECK(p2->cost == doctest::Approx(p1->cost).epsilon(1e-9));
       CHECK(p3->cost == doctest::Approx(p1->cost).epsilon(1e-9));
     }
-    MESSAGE(name << ": " << found << " of 300 random pairs connected; A* labelled "
-                   << astar_touched << " nodes, Dijkstra " << dijkstra_touched);
+    MESSAGE(name << ": " << found << " of 300 random pairs connected; A* labelled " << astar_touched
+                 << " nodes, Dijkstra " << dijkstra_touched);
     CHECK(found > 30);
     CHECK(astar_touched <= dijkstra_touched);
   }
 }
 
-TEST_CASE("SUMO accepts and completes turn-graph routes between far-apart edges on the five paper nets") {
+TEST_CASE(
+    "SUMO accepts and completes turn-graph routes between far-apart edges on the five paper nets") {
   if (std::getenv("SUMO_HOME") == nullptr) setenv("SUMO_HOME", "/usr/share/sumo", 1);
   const auto version = run_command("sumo --version");
-  REQUIRE_MESSAGE(version.status == 0, "SUMO is needed for this test (apt-get install sumo): " << version.output);
+  REQUIRE_MESSAGE(version.status == 0,
+                  "SUMO is needed for this test (apt-get install sumo): " << version.output);
   for (const NetCase& c : paper_nets) {
     const std::string name(c.name);
-  CAPTURE(name);
+    CAPTURE(name);
     const Loaded l = load(c);
     const auto pairs = far_pairs(l, 5);
     REQUIRE(pairs.size() == 5);
@@ -209,19 +219,22 @@ TEST_CASE("SUMO accepts and completes turn-graph routes between far-apart edges 
         const auto p = dij.shortest_path(l.time, pairs[i].first, pairs[i].second);
         REQUIRE(p);
         out << "  <vehicle id=\"probe" << i << "\" depart=\"" << 10 * i << "\"><route edges=\"";
-        for (std::size_t k = 0; k < p->nodes.size(); ++k) out << (k ? " " : "") << l.tg.sumo_id(l.net, p->nodes[k]);
+        for (std::size_t k = 0; k < p->nodes.size(); ++k)
+          out << (k ? " " : "") << l.tg.sumo_id(l.net, p->nodes[k]);
         out << "\"/></vehicle>\n";
       }
       out << "</routes>\n";
     }
-    const auto r = run_command("sumo -n " + quoted(dynroute::testing::shared_path(std::string(c.path))) + " -r " + quoted(routes) +
-                               " --tripinfo-output " + quoted(trips) +
-                               " --no-step-log true --end 20000 --time-to-teleport -1");
+    const auto r =
+        run_command("sumo -n " + quoted(dynroute::testing::shared_path(std::string(c.path))) +
+                    " -r " + quoted(routes) + " --tripinfo-output " + quoted(trips) +
+                    " --no-step-log true --end 20000 --time-to-teleport -1");
     CHECK_MESSAGE(r.status == 0, r.output);
     CHECK_MESSAGE(r.output.find("Error") == std::string::npos, r.output);
     CHECK_MESSAGE(r.output.find("No connection") == std::string::npos, r.output);
     std::ifstream in(trips);
-    const std::string tripinfo((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string tripinfo((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
     for (std::size_t i = 0; i < pairs.size(); ++i) {
       CHECK_MESSAGE(tripinfo.find("id=\"probe" + std::to_string(i) + "\"") != std::string::npos,
                     "vehicle probe" << i << " did not arrive");

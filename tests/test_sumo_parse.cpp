@@ -62,7 +62,7 @@ std::string replace(std::string text, const std::string& from, const std::string
 
 TEST_CASE("the reader keeps edges, lanes, classes, junctions, signals and via chains") {
   const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
-  CHECK(net.edges.size() == 3);  // internal edges skipped
+  CHECK(net.edges.size() == 3);      // internal edges skipped
   CHECK(net.junctions.size() == 3);  // internal junction skipped
   CHECK(net.lanes.size() == 4);
   CHECK(net.connections.size() == 3);
@@ -86,7 +86,7 @@ TEST_CASE("the reader keeps edges, lanes, classes, junctions, signals and via ch
   CHECK(tl.green == std::vector<double>{30.0, 25.0});
 
   const Connection& straight = net.connections[ConnectionId(0)];
-  CHECK(straight.via_length == doctest::Approx(8.0));         // 5 m + 3 m through the internal junction
+  CHECK(straight.via_length == doctest::Approx(8.0));  // 5 m + 3 m through the internal junction
   CHECK(straight.via_time == doctest::Approx(5.0 / 5.0 + 3.0 / 3.0));
   CHECK(straight.traffic_light == TrafficLightId(0));
   CHECK(straight.link_index == 0);
@@ -99,7 +99,7 @@ TEST_CASE("the reader keeps edges, lanes, classes, junctions, signals and via ch
 TEST_CASE("the turn graph has car edges as nodes and permitted car turns as arcs") {
   const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
   const TurnGraph tg = build_turn_graph(net);
-  CHECK(tg.graph.num_nodes() == 2);  // E2 admits no cars
+  CHECK(tg.graph.num_nodes() == 2);   // E2 admits no cars
   REQUIRE(tg.graph.num_arcs() == 1);  // E0 -> E1 (the bus-lane connection is not a car turn)
   const ArcId a(0);
   CHECK(tg.sumo_id(net, tg.graph.tail(a)) == "E0");
@@ -109,7 +109,8 @@ TEST_CASE("the turn graph has car edges as nodes and permitted car turns as arcs
   CHECK(t[a] == doctest::Approx(2.0 + 200.0 / 12.5));
   CHECK(turn_lengths(net, tg)[a] == doctest::Approx(208.0));
 
-  // Buses may use both lanes; the faster connection (the bus lane's, 2 m at 4 m/s) represents the turn.
+  // Buses may use both lanes; the faster connection (the bus lane's, 2 m at 4 m/s) represents the
+  // turn.
   const TurnGraph bus = build_turn_graph(net, vehicle_class_bit("bus"));
   REQUIRE(bus.graph.num_arcs() == 1);
   CHECK(bus.connection[ArcId(0)] == ConnectionId(1));
@@ -141,29 +142,38 @@ TEST_CASE("bad-input matrix for the SUMO reader") {
     std::string message;
   };
   const std::vector<Case> cases = {
-      {"malformed XML", replace(tiny_net, "<junction id=\"J0\" type=\"priority\" x=\"0.00\" y=\"0.00\"/>",
-                                "<junction id=\"J0\" type=\"priority\" x=\"0.00\" y=\"0.00\">"),
+      {"malformed XML",
+       replace(tiny_net, "<junction id=\"J0\" type=\"priority\" x=\"0.00\" y=\"0.00\"/>",
+               "<junction id=\"J0\" type=\"priority\" x=\"0.00\" y=\"0.00\">"),
        "n.xml:36: malformed XML: Start-end tags mismatch"},
-      {"not a net", "<routes>\n</routes>\n", "n.xml:1: not a SUMO network: the root element is <routes>, expected <net>"},
+      {"not a net", "<routes>\n</routes>\n",
+       "n.xml:1: not a SUMO network: the root element is <routes>, expected <net>"},
       {"unknown vehicle class", replace(tiny_net, "allow=\"bus\"", "allow=\"bus hovercraft\""),
        "n.xml:16: unknown vehicle class 'hovercraft' in allow=\"bus hovercraft\""},
-      {"missing lane length", replace(tiny_net, "speed=\"10.00\" length=\"100.00\"", "speed=\"10.00\""),
+      {"missing lane length",
+       replace(tiny_net, "speed=\"10.00\" length=\"100.00\"", "speed=\"10.00\""),
        "n.xml:13: <lane> lacks the attribute 'length'"},
       {"bad number", replace(tiny_net, "length=\"100.00\"", "length=\"1o0\""),
        "n.xml:13: <lane> attribute length='1o0' is not a number"},
       {"NaN speed", replace(tiny_net, "speed=\"10.00\"", "speed=\"nan\""),
        "n.xml:13: <lane> attribute speed='nan' is not a number"},
       {"negative length", replace(tiny_net, "length=\"100.00\"", "length=\"-4\""),
-       "n.xml:13: lane 'E0_0' has length -4.000000 and speed 10.000000; need length >= 0 and speed > 0"},
+       "n.xml:13: lane 'E0_0' has length -4.000000 and speed 10.000000; need length >= 0 and speed "
+       "> 0"},
       {"unknown junction", replace(tiny_net, "from=\"J0\" to=\"J1\"", "from=\"J7\" to=\"J1\""),
        "n.xml:12: edge 'E0' names unknown junction 'J7'"},
-      {"unknown edge in connection", replace(tiny_net, "<connection from=\"E1\" to=\"E2\"", "<connection from=\"E9\" to=\"E2\""),
+      {"unknown edge in connection",
+       replace(tiny_net, "<connection from=\"E1\" to=\"E2\"", "<connection from=\"E9\" to=\"E2\""),
        "n.xml:33: connection names unknown edge 'E9'"},
-      {"lane past the edge", replace(tiny_net, "from=\"E1\" to=\"E2\" fromLane=\"1\"", "from=\"E1\" to=\"E2\" fromLane=\"4\""),
+      {"lane past the edge",
+       replace(tiny_net, "from=\"E1\" to=\"E2\" fromLane=\"1\"",
+               "from=\"E1\" to=\"E2\" fromLane=\"4\""),
        "n.xml:33: connection names lane 4 of edge 'E1', which has 2 lanes"},
-      {"unknown traffic light", replace(tiny_net, "tl=\"J1\" linkIndex=\"0\"", "tl=\"J5\" linkIndex=\"0\""),
+      {"unknown traffic light",
+       replace(tiny_net, "tl=\"J1\" linkIndex=\"0\"", "tl=\"J5\" linkIndex=\"0\""),
        "n.xml:31: connection names unknown traffic light 'J5'"},
-      {"link index past the program", replace(tiny_net, "tl=\"J1\" linkIndex=\"1\"", "tl=\"J1\" linkIndex=\"2\""),
+      {"link index past the program",
+       replace(tiny_net, "tl=\"J1\" linkIndex=\"1\"", "tl=\"J1\" linkIndex=\"2\""),
        "n.xml:32: linkIndex 2 is past the 2 links of traffic light 'J1'"},
       {"unknown via lane", replace(tiny_net, "via=\":J1_2_0\"", "via=\":J1_8_0\""),
        "n.xml:32: connection's via names unknown internal lane ':J1_8_0'"},
@@ -176,6 +186,6 @@ TEST_CASE("bad-input matrix for the SUMO reader") {
     CAPTURE(c.name);
     CHECK_THROWS_WITH_AS(io::parse_sumo_net(c.text, "n.xml"), c.message.c_str(), ParseError);
   }
-  CHECK_THROWS_WITH_AS(io::read_sumo_net("/nonexistent/a.net.xml"), "/nonexistent/a.net.xml: cannot open file",
-                       ParseError);
+  CHECK_THROWS_WITH_AS(io::read_sumo_net("/nonexistent/a.net.xml"),
+                       "/nonexistent/a.net.xml: cannot open file", ParseError);
 }

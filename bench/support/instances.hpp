@@ -37,7 +37,8 @@ inline PlainCsr to_plain(const WeightedGraph<std::uint32_t>& wg) {
 }
 
 inline std::filesystem::path shared_dir() {
-  if (const char* env = std::getenv("DYNROUTE_SHARED_DIR"); env != nullptr && *env != '\0') return env;
+  if (const char* env = std::getenv("DYNROUTE_SHARED_DIR"); env != nullptr && *env != '\0')
+    return env;
   return DYNROUTE_SHARED_DIR;
 }
 

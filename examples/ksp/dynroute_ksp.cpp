@@ -4,8 +4,8 @@
 //   dynroute-ksp --graph NY.gr --format pace --from 1 --to 84336
 //   dynroute-ksp --graph grid4x4.net.xml --format sumo --from top1B3 --to D2right2 --json
 //
-// Node ids are as in the input: 0-based for --grid, 1-based for DIMACS and PACE files, SUMO edge ids
-// for SUMO nets. Exit status: 0 on success (also when the target is unreachable: "paths": []),
+// Node ids are as in the input: 0-based for --grid, 1-based for DIMACS and PACE files, SUMO edge
+// ids for SUMO nets. Exit status: 0 on success (also when the target is unreachable: "paths": []),
 // 2 for bad arguments or unreadable input.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -53,15 +53,18 @@ std::uint64_t parse_id(const std::string& text, const char* flag) {
 
 std::pair<std::size_t, std::size_t> parse_grid(const std::string& spec) {
   const std::size_t x = spec.find('x');
-  if (x == std::string::npos) throw dynroute::InvalidArgument("--grid '" + spec + "': expected RxC, e.g. 300x300");
-  return {parse_id(spec.substr(0, x), "--grid rows"), parse_id(spec.substr(x + 1), "--grid columns")};
+  if (x == std::string::npos)
+    throw dynroute::InvalidArgument("--grid '" + spec + "': expected RxC, e.g. 300x300");
+  return {parse_id(spec.substr(0, x), "--grid rows"),
+          parse_id(spec.substr(x + 1), "--grid columns")};
 }
 
 void check_distinct(const Options& o) {
   if (o.from == o.to) {
-    throw dynroute::InvalidArgument("--from and --to are both '" + o.from +
-                                    "': a route from a place to itself is empty or a loop; give two "
-                                    "different nodes");
+    throw dynroute::InvalidArgument(
+        "--from and --to are both '" + o.from +
+        "': a route from a place to itself is empty or a loop; give two "
+        "different nodes");
   }
 }
 
@@ -145,15 +148,16 @@ nlohmann::json run(const Options& o) {
 }
 
 void print_text(const nlohmann::json& r) {
-  std::cout << "graph: " << r["graph"]["nodes"] << " nodes, " << r["graph"]["arcs"] << " arcs (loaded in "
-            << r["load_ms"].get<double>() << " ms)\n";
+  std::cout << "graph: " << r["graph"]["nodes"] << " nodes, " << r["graph"]["arcs"]
+            << " arcs (loaded in " << r["load_ms"].get<double>() << " ms)\n";
   if (r["paths"].empty()) {
-    std::cout << r["to"].get<std::string>() << " is unreachable from " << r["from"].get<std::string>() << "\n";
+    std::cout << r["to"].get<std::string>() << " is unreachable from "
+              << r["from"].get<std::string>() << "\n";
   }
   for (const auto& p : r["paths"]) {
     const auto& seq = p.contains("edges") ? p["edges"] : p["nodes"];
-    std::cout << "cost " << p["cost"] << ", " << seq.size() << (p.contains("edges") ? " edges" : " nodes")
-              << ":";
+    std::cout << "cost " << p["cost"] << ", " << seq.size()
+              << (p.contains("edges") ? " edges" : " nodes") << ":";
     // Long paths are shown by their ends; --json prints them whole.
     for (std::size_t i = 0; i < seq.size(); ++i) {
       if (seq.size() > 16 && i == 8) {
@@ -173,8 +177,10 @@ int main(int argc, char** argv) {
   CLI::App app{"dynroute-ksp: shortest paths on road graphs"};
   Options o;
   auto* graph = app.add_option("--graph", o.graph, "input graph file (.gr, .net.xml, .net.xml.gz)");
-  auto* grid = app.add_option("--grid", o.grid, "generated R x C grid with splitmix weights, e.g. 300x300");
-  app.add_option("--format", o.format, "format of --graph")->check(CLI::IsMember({"dimacs", "pace", "sumo"}));
+  auto* grid =
+      app.add_option("--grid", o.grid, "generated R x C grid with splitmix weights, e.g. 300x300");
+  app.add_option("--format", o.format, "format of --graph")
+      ->check(CLI::IsMember({"dimacs", "pace", "sumo"}));
   app.add_option("--from", o.from, "source (node id, or SUMO edge id)")->required();
   app.add_option("--to", o.to, "target (node id, or SUMO edge id)")->required();
   app.add_option("-k", o.k, "number of paths");
@@ -182,8 +188,10 @@ int main(int argc, char** argv) {
   graph->excludes(grid);
   try {
     app.parse(argc, argv);
-    if (o.grid.empty() && o.graph.empty()) throw CLI::ValidationError("one of --graph or --grid is required");
-    if (!o.graph.empty() && o.format.empty()) throw CLI::ValidationError("--graph needs --format dimacs|pace|sumo");
+    if (o.grid.empty() && o.graph.empty())
+      throw CLI::ValidationError("one of --graph or --grid is required");
+    if (!o.graph.empty() && o.format.empty())
+      throw CLI::ValidationError("--graph needs --format dimacs|pace|sumo");
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;

@@ -2,8 +2,8 @@
 // through the concept (ctest checks that the compiler names `Digraph`). With
 // -DDYNROUTE_CONTROL the same file uses a real graph and must compile, so the failure above is the
 // concept's doing and not a typo.
-#include "dynroute/search/dijkstra.hpp"
 #include "dynroute/graph/static_digraph.hpp"
+#include "dynroute/search/dijkstra.hpp"
 
 struct NotAGraph {
   std::size_t num_nodes() const { return 0; }

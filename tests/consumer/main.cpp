@@ -13,7 +13,7 @@ int main() {
       "<net><junction id='a' x='0' y='0'/><junction id='b' x='9' y='0'/>"
       "<edge id='e' from='a' to='b'><lane id='e_0' index='0' speed='10' length='9'/></edge></net>",
       "inline");
-  std::cout << "dynroute " << dynroute::version_major << "." << dynroute::version_minor << ": grid cost "
-            << path->cost << ", " << net.edges.size() << " SUMO edge\n";
+  std::cout << "dynroute " << dynroute::version_major << "." << dynroute::version_minor
+            << ": grid cost " << path->cost << ", " << net.edges.size() << " SUMO edge\n";
   return net.edges.size() == 1 ? 0 : 1;
 }

@@ -14,12 +14,13 @@ namespace dynroute::testing {
 struct RandomGraphSpec {
   std::size_t min_nodes = 1;
   std::size_t max_nodes = 8;
-  double arcs_per_node = 2.0;  // expected
+  double arcs_per_node = 2.0;    // expected
   std::uint32_t max_weight = 9;  // weights uniform in [0, max_weight]: zeros and ties are common
 };
 
 // A random multigraph (parallel arcs and self-loops allowed) with integer weights.
-inline WeightedGraph<std::int64_t> random_graph(std::mt19937_64& rng, const RandomGraphSpec& spec = {}) {
+inline WeightedGraph<std::int64_t> random_graph(std::mt19937_64& rng,
+                                                const RandomGraphSpec& spec = {}) {
   std::uniform_int_distribution<std::size_t> nodes(spec.min_nodes, spec.max_nodes);
   const std::size_t n = nodes(rng);
   std::uniform_int_distribution<std::size_t> pick(0, n - 1);
@@ -29,7 +30,8 @@ inline WeightedGraph<std::int64_t> random_graph(std::mt19937_64& rng, const Rand
   std::vector<ArcEnds> arcs;
   std::vector<std::int64_t> w;
   for (std::size_t i = 0; i < m; ++i) {
-    arcs.push_back({NodeId(static_cast<std::uint32_t>(pick(rng))), NodeId(static_cast<std::uint32_t>(pick(rng)))});
+    arcs.push_back({NodeId(static_cast<std::uint32_t>(pick(rng))),
+                    NodeId(static_cast<std::uint32_t>(pick(rng)))});
     w.push_back(weight(rng));
   }
   return make_weighted_graph<std::int64_t>(n, arcs, w);
@@ -40,8 +42,8 @@ inline constexpr std::int64_t unreachable = std::numeric_limits<std::int64_t>::m
 // All-pairs distances by Floyd-Warshall over the arcs and nodes the predicates allow. A forbidden
 // node is never entered, but a path may start at it (as in dynroute's searches).
 template <class W, class ArcOk, class NodeOk>
-std::vector<std::vector<std::int64_t>> floyd_warshall(const StaticDigraph& g, const W& w, ArcOk arc_ok,
-                                                      NodeOk node_ok) {
+std::vector<std::vector<std::int64_t>> floyd_warshall(const StaticDigraph& g, const W& w,
+                                                      ArcOk arc_ok, NodeOk node_ok) {
   const std::size_t n = g.num_nodes();
   std::vector<std::vector<std::int64_t>> d(n, std::vector<std::int64_t>(n, unreachable));
   for (std::size_t v = 0; v < n; ++v) d[v][v] = 0;

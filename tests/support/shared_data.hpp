@@ -15,11 +15,14 @@
 namespace dynroute::testing {
 
 inline std::filesystem::path shared_dir() {
-  if (const char* env = std::getenv("DYNROUTE_SHARED_DIR"); env != nullptr && *env != '\0') return env;
+  if (const char* env = std::getenv("DYNROUTE_SHARED_DIR"); env != nullptr && *env != '\0')
+    return env;
   return DYNROUTE_SHARED_DIR;
 }
 
-inline std::filesystem::path shared_path(const std::string& relative) { return shared_dir() / relative; }
+inline std::filesystem::path shared_path(const std::string& relative) {
+  return shared_dir() / relative;
+}
 
 inline bool running_in_ci() {
   const char* ci = std::getenv("CI");

@@ -6,7 +6,8 @@
 #include "shared_data.hpp"
 
 int main(int argc, char** argv) {
-  if (const int status = dynroute::testing::shared_data_status("data/README.md"); status != 0) return status;
+  if (const int status = dynroute::testing::shared_data_status("data/README.md"); status != 0)
+    return status;
   doctest::Context context(argc, argv);
   return context.run();
 }

@@ -44,7 +44,8 @@ class ParseError : public Error {
   std::size_t line() const noexcept { return line_; }
 
  private:
-  static std::string format(const std::string& source, std::size_t line, const std::string& message) {
+  static std::string format(const std::string& source, std::size_t line,
+                            const std::string& message) {
     std::string out = source;
     if (line > 0) {
       out += ':';

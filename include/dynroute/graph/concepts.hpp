@@ -1,5 +1,5 @@
-// The graph-layer concepts: topology (Digraph, BidirectionalDigraph) and what searches take beside it
-// (ArcWeights metrics, arc and node filters). Topology never holds weights.
+// The graph-layer concepts: topology (Digraph, BidirectionalDigraph) and what searches take beside
+// it (ArcWeights metrics, arc and node filters). Topology never holds weights.
 #pragma once
 
 #include <concepts>
@@ -34,7 +34,7 @@ concept BidirectionalDigraph = Digraph<G> && requires(const G& g, NodeId v) {
 // A metric: anything callable with an ArcId that returns a number (an ArcArray<W>, a lambda, ...).
 template <class W>
 concept ArcWeights = std::invocable<const W&, ArcId> &&
-                     std::is_arithmetic_v<std::remove_cvref_t<std::invoke_result_t<const W&, ArcId>>>;
+    std::is_arithmetic_v<std::remove_cvref_t<std::invoke_result_t<const W&, ArcId>>>;
 
 template <ArcWeights W>
 using weight_t = std::remove_cvref_t<std::invoke_result_t<const W&, ArcId>>;

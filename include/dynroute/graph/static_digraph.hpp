@@ -1,12 +1,12 @@
 // StaticDigraph: a compact CSR (compressed sparse row) digraph with a transposed index for in-arcs.
 //
 // Contract
-//   Builds from an arc list (tail, head) in O(n + m) time (counting sort by tail; arcs with the same
-//   tail keep their input order, so the build is deterministic). Arc ids are the CSR positions; the
-//   build reports which ArcId each input arc received, so metrics given in input order can be placed.
-//   Checked: every endpoint < num_nodes (InvalidArgument naming the arc and the value), and the counts
-//   fit in 32 bits. Parallel arcs and self-loops are kept.
-//   Memory: 12 bytes per arc (head, tail, in-arc index) + 8 bytes per node.
+//   Builds from an arc list (tail, head) in O(n + m) time (counting sort by tail; arcs with the
+//   same tail keep their input order, so the build is deterministic). Arc ids are the CSR
+//   positions; the build reports which ArcId each input arc received, so metrics given in input
+//   order can be placed. Checked: every endpoint < num_nodes (InvalidArgument naming the arc and
+//   the value), and the counts fit in 32 bits. Parallel arcs and self-loops are kept. Memory: 12
+//   bytes per arc (head, tail, in-arc index) + 8 bytes per node.
 #pragma once
 
 #include <cstddef>

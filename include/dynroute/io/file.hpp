@@ -1,7 +1,7 @@
 // Reading whole input files, gzip-compressed or not.
 //
-// Gzip input needs zlib: link the CMake target dynroute::gzip (it defines DYNROUTE_WITH_ZLIB). Without
-// it a gzip file is reported as such, with the fix, instead of being parsed as garbage.
+// Gzip input needs zlib: link the CMake target dynroute::gzip (it defines DYNROUTE_WITH_ZLIB).
+// Without it a gzip file is reported as such, with the fix, instead of being parsed as garbage.
 #pragma once
 
 #include <cstdio>

@@ -3,8 +3,8 @@
 // Contract
 //   make_grid(R, C): nodes r*C + c (0-based), 4-neighbour arcs in both directions. Arc order: for
 //   each node in id order, its neighbours up, left, right, down (those that exist). Each undirected
-//   pair {u, v} has the same weight both ways, splitmix_weight(u, v) in [1, 1000]. Checked: R, C >= 1
-//   and R*C within the 32-bit id range.
+//   pair {u, v} has the same weight both ways, splitmix_weight(u, v) in [1, 1000]. Checked: R, C >=
+//   1 and R*C within the 32-bit id range.
 #pragma once
 
 #include <algorithm>

@@ -4,8 +4,8 @@
 // Contract
 //   Keeps: normal edges (internal, crossing and walkingarea edges are skipped) with their lanes
 //   (length, speed, allowed vehicle classes from allow/disallow), non-internal junctions with type
-//   and coordinates, the first program of every traffic light (cycle length and, per link index, the
-//   green time per cycle), and every connection between two normal edges, with the length and
+//   and coordinates, the first program of every traffic light (cycle length and, per link index,
+//   the green time per cycle), and every connection between two normal edges, with the length and
 //   free-flow time of the internal lanes it crosses (the whole `via` chain, so internal junctions
 //   are counted where SUMO counts them).
 //   Checked, as ParseError naming file:line: malformed XML; a missing root <net>; missing or
@@ -57,7 +57,8 @@ class SumoNetParser {
     pugi::xml_document doc;
     const pugi::xml_parse_result ok = doc.load_buffer(text_.data(), text_.size());
     if (!ok) {
-      throw ParseError(source_, line_of(static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, ok.offset))),
+      throw ParseError(source_,
+                       line_of(static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, ok.offset))),
                        std::string("malformed XML: ") + ok.description());
     }
     const pugi::xml_node root = doc.child("net");
@@ -90,8 +91,9 @@ class SumoNetParser {
            1;
   }
   std::size_t line_of(pugi::xml_node node) const {
-    return node ? line_of(static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, node.offset_debug())))
-                : 0;
+    return node
+               ? line_of(static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, node.offset_debug())))
+               : 0;
   }
   [[noreturn]] void fail(pugi::xml_node node, const std::string& message) const {
     throw ParseError(source_, line_of(node), message);
@@ -102,10 +104,12 @@ class SumoNetParser {
     if (!a) fail(node, "<" + std::string(node.name()) + "> lacks the attribute '" + attr + "'");
     return a.value();
   }
-  double number(pugi::xml_node node, const char* attr, bool needed = true, double fallback = 0) const {
+  double number(pugi::xml_node node, const char* attr, bool needed = true,
+                double fallback = 0) const {
     const pugi::xml_attribute a = node.attribute(attr);
     if (!a) {
-      if (needed) fail(node, "<" + std::string(node.name()) + "> lacks the attribute '" + attr + "'");
+      if (needed)
+        fail(node, "<" + std::string(node.name()) + "> lacks the attribute '" + attr + "'");
       return fallback;
     }
     const char* begin = a.value();
@@ -208,15 +212,16 @@ class SumoNetParser {
     const std::string type = j.attribute("type").value();
     if (type == "internal") return;
     if (net_.junction_by_id.count(id) != 0) fail(j, "junction id '" + id + "' appears twice");
-    net_.junction_by_id.emplace(id, road::JunctionId(static_cast<std::uint32_t>(net_.junctions.size())));
+    net_.junction_by_id.emplace(
+        id, road::JunctionId(static_cast<std::uint32_t>(net_.junctions.size())));
     net_.junctions.push_back(road::Junction{id, type, number(j, "x"), number(j, "y")});
   }
 
   void resolve_edge_ends() {
     for (std::size_t i = 0; i < edge_ends_.size(); ++i) {
       road::Edge& edge = net_.edges[road::EdgeId(static_cast<std::uint32_t>(i))];
-      for (auto [name, slot] : {std::pair{&edge_ends_[i].from, &edge.from},
-                                std::pair{&edge_ends_[i].to, &edge.to}}) {
+      for (auto [name, slot] :
+           {std::pair{&edge_ends_[i].from, &edge.from}, std::pair{&edge_ends_[i].to, &edge.to}}) {
         const auto it = net_.junction_by_id.find(*name);
         if (it == net_.junction_by_id.end()) {
           fail(edge_ends_[i].node, "edge '" + edge.id + "' names unknown junction '" + *name + "'");
@@ -252,7 +257,8 @@ class SumoNetParser {
       }
     }
     if (light.cycle <= 0) fail(tl, "traffic light '" + id + "' has no phases of positive duration");
-    net_.traffic_light_by_id.emplace(id, road::TrafficLightId(static_cast<std::uint32_t>(net_.traffic_lights.size())));
+    net_.traffic_light_by_id.emplace(
+        id, road::TrafficLightId(static_cast<std::uint32_t>(net_.traffic_lights.size())));
     net_.traffic_lights.push_back(std::move(light));
   }
 
@@ -279,16 +285,19 @@ class SumoNetParser {
     }
     conn.from_lane = index(c, "fromLane");
     conn.to_lane = index(c, "toLane");
-    for (auto [lane, edge] : {std::pair{conn.from_lane, conn.from}, std::pair{conn.to_lane, conn.to}}) {
+    for (auto [lane, edge] :
+         {std::pair{conn.from_lane, conn.from}, std::pair{conn.to_lane, conn.to}}) {
       if (lane >= net_.edges[edge].lane_count) {
-        fail(c, "connection names lane " + std::to_string(lane) + " of edge '" + net_.edges[edge].id +
-                    "', which has " + std::to_string(net_.edges[edge].lane_count) + " lanes");
+        fail(c, "connection names lane " + std::to_string(lane) + " of edge '" +
+                    net_.edges[edge].id + "', which has " +
+                    std::to_string(net_.edges[edge].lane_count) + " lanes");
       }
     }
     std::string next = via;
     for (std::size_t hops = 0; !next.empty(); ++hops) {
       const auto it = internal_.find(next);
-      if (it == internal_.end()) fail(c, "connection's via names unknown internal lane '" + next + "'");
+      if (it == internal_.end())
+        fail(c, "connection's via names unknown internal lane '" + next + "'");
       if (hops > internal_.size()) fail(c, "connection's via chain from '" + via + "' loops");
       conn.via_length += it->second.length;
       conn.via_time += it->second.speed > 0 ? it->second.length / it->second.speed : 0;
@@ -300,8 +309,8 @@ class SumoNetParser {
       if (it == net_.traffic_light_by_id.end()) {
         // Rail crossings and rail signals are run by SUMO itself and have no <tlLogic>.
         const auto j = net_.junction_by_id.find(tl);
-        const std::string_view type =
-            j == net_.junction_by_id.end() ? "" : net_.junctions[j->second].type;
+        const std::string type =
+            j == net_.junction_by_id.end() ? std::string() : net_.junctions[j->second].type;
         if (type == "rail_crossing" || type == "rail_signal") {
           net_.connections.push_back(finish(conn, c));
           return;

@@ -7,9 +7,9 @@
 //   `<u> <v>` (1-based, undirected). Each edge becomes two arcs, u->v and v->u, both weighted
 //   splitmix_weight(u, v) with the ids as numbered in the file.
 //   Node i of the file is NodeId(i - 1) of the graph (TextGraph::first_id says so).
-//   Checked, as ParseError with file:line: a missing, repeated or malformed problem line; an unknown
-//   line type; a malformed arc or edge line; ids outside [1, n]; negative or oversized weights; a
-//   count of arcs/edges different from the problem line's; an empty graph (n == 0).
+//   Checked, as ParseError with file:line: a missing, repeated or malformed problem line; an
+//   unknown line type; a malformed arc or edge line; ids outside [1, n]; negative or oversized
+//   weights; a count of arcs/edges different from the problem line's; an empty graph (n == 0).
 //   gzip-compressed files are read when dynroute::gzip is linked (see io/file.hpp).
 //   Complexity: O(file size + n + m).
 #pragma once
@@ -34,8 +34,12 @@ struct TextGraph {
 
 TextGraph parse_dimacs(std::string_view text, const std::string& source);
 TextGraph parse_pace(std::string_view text, const std::string& source);
-inline TextGraph read_dimacs(const std::string& path) { return parse_dimacs(io::read_file(path), path); }
-inline TextGraph read_pace(const std::string& path) { return parse_pace(io::read_file(path), path); }
+inline TextGraph read_dimacs(const std::string& path) {
+  return parse_dimacs(io::read_file(path), path);
+}
+inline TextGraph read_pace(const std::string& path) {
+  return parse_pace(io::read_file(path), path);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Implementation
@@ -100,22 +104,26 @@ TextGraph parse_text_graph(std::string_view text, const std::string& source, std
     if (tok.empty() || tok[0] == "c") continue;
     if (tok[0] == "p") {
       if (problem_line != 0) {
-        throw ParseError(source, lines.line_no(),
-                         "second problem line (the first is on line " +
-                             std::to_string(problem_line) + ")");
+        throw ParseError(
+            source, lines.line_no(),
+            "second problem line (the first is on line " + std::to_string(problem_line) + ")");
       }
       if (!parse_problem_line(tok, kind, n, m)) {
-        throw ParseError(source, lines.line_no(), "malformed problem line; expected " + problem_shape);
+        throw ParseError(source, lines.line_no(),
+                         "malformed problem line; expected " + problem_shape);
       }
-      if (n == 0) throw ParseError(source, lines.line_no(), "empty graph: the problem line announces 0 nodes");
+      if (n == 0)
+        throw ParseError(source, lines.line_no(),
+                         "empty graph: the problem line announces 0 nodes");
       problem_line = lines.line_no();
       arcs.reserve(static_cast<std::size_t>(2 * m));
       weights.reserve(static_cast<std::size_t>(2 * m));
       continue;
     }
     if (problem_line == 0) {
-      throw ParseError(source, lines.line_no(),
-                       "'" + std::string(tok[0]) + "' line before the problem line " + problem_shape);
+      throw ParseError(
+          source, lines.line_no(),
+          "'" + std::string(tok[0]) + "' line before the problem line " + problem_shape);
     }
     auto node = [&](std::string_view token) {
       std::int64_t id = 0;
@@ -125,9 +133,9 @@ TextGraph parse_text_graph(std::string_view text, const std::string& source, std
                              std::string(usage));
       }
       if (id < 1 || id > n) {
-        throw ParseError(source, lines.line_no(),
-                         "node id " + std::to_string(id) + " is out of range [1, " +
-                             std::to_string(n) + "]");
+        throw ParseError(
+            source, lines.line_no(),
+            "node id " + std::to_string(id) + " is out of range [1, " + std::to_string(n) + "]");
       }
       return static_cast<std::uint32_t>(id);
     };
@@ -141,7 +149,8 @@ TextGraph parse_text_graph(std::string_view text, const std::string& source, std
                          (kind == "sp" ? "arcs" : "edges") + ", but the file has " +
                          std::to_string(seen));
   }
-  return TextGraph{make_weighted_graph<std::uint32_t>(static_cast<std::size_t>(n), arcs, weights), 1};
+  return TextGraph{make_weighted_graph<std::uint32_t>(static_cast<std::size_t>(n), arcs, weights),
+                   1};
 }
 
 }  // namespace detail
@@ -153,8 +162,9 @@ inline TextGraph parse_dimacs(std::string_view text, const std::string& source) 
       [&](const std::vector<std::string_view>& tok, std::size_t line, auto&& node,
           std::vector<ArcEnds>& arcs, std::vector<std::uint32_t>& weights) {
         if (tok[0] != "a") {
-          throw ParseError(source, line, "unexpected line type '" + std::string(tok[0]) +
-                                             "'; expected 'c', 'p' or 'a'");
+          throw ParseError(
+              source, line,
+              "unexpected line type '" + std::string(tok[0]) + "'; expected 'c', 'p' or 'a'");
         }
         if (tok.size() != 4) {
           throw ParseError(source, line, "malformed arc line; expected " + std::string(usage));

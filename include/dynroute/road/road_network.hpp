@@ -29,12 +29,11 @@ using TrafficLightId = StrongId<TrafficLightTag>;
 using VehicleClasses = std::uint64_t;
 
 inline constexpr std::array<std::string_view, 33> vehicle_class_names = {
-    "ignoring",  "private",    "emergency",     "authority", "army",       "vip",
-    "pedestrian", "passenger", "hov",           "taxi",      "bus",        "coach",
-    "delivery",  "truck",      "trailer",       "motorcycle", "moped",     "bicycle",
-    "evehicle",  "tram",       "rail_urban",    "rail",      "rail_electric", "rail_fast",
-    "ship",      "custom1",    "custom2",       "cable_car", "subway",     "aircraft",
-    "wheelchair", "scooter",   "drone"};
+    "ignoring",  "private",       "emergency",  "authority", "army",     "vip",      "pedestrian",
+    "passenger", "hov",           "taxi",       "bus",       "coach",    "delivery", "truck",
+    "trailer",   "motorcycle",    "moped",      "bicycle",   "evehicle", "tram",     "rail_urban",
+    "rail",      "rail_electric", "rail_fast",  "ship",      "custom1",  "custom2",  "cable_car",
+    "subway",    "aircraft",      "wheelchair", "scooter",   "drone"};
 
 inline constexpr VehicleClasses all_vehicle_classes =
     (VehicleClasses(1) << vehicle_class_names.size()) - 1;
@@ -66,7 +65,8 @@ inline constexpr VehicleClasses passenger = vehicle_class_bit("passenger");
 
 struct Junction {
   std::string id;
-  std::string type;  // SUMO's junction type: priority, traffic_light, traffic_light_right_on_red, ...
+  std::string
+      type;  // SUMO's junction type: priority, traffic_light, traffic_light_right_on_red, ...
   double x = 0;
   double y = 0;
 };

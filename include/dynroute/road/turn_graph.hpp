@@ -2,15 +2,14 @@
 //
 // Contract
 //   build_turn_graph(net, classes): one node per normal edge with a lane that admits one of
-//   `classes` (default: passenger cars), in the net's edge order; one arc e -> f per ordered pair of
-//   such edges joined by at least one connection whose from- and to-lanes both admit the classes.
-//   Each arc keeps one representative connection (the one with the shortest internal-lane time;
-//   the first in the file on ties). A path in this graph, read as its nodes' edge ids, is a route
-//   SUMO accepts for that class.
-//   Metrics are separate: free_flow_times() gives, per arc e -> f, the time through the junction
-//   (internal lanes) plus the time along f at its fastest admitted lane's speed limit; the start
-//   edge of a route is never counted (the vehicle is on it already). turn_lengths() is the same in m.
-//   Complexity: O(edges + lanes + connections).
+//   `classes` (default: passenger cars), in the net's edge order; one arc e -> f per ordered pair
+//   of such edges joined by at least one connection whose from- and to-lanes both admit the
+//   classes. Each arc keeps one representative connection (the one with the shortest internal-lane
+//   time; the first in the file on ties). A path in this graph, read as its nodes' edge ids, is a
+//   route SUMO accepts for that class. Metrics are separate: free_flow_times() gives, per arc e ->
+//   f, the time through the junction (internal lanes) plus the time along f at its fastest admitted
+//   lane's speed limit; the start edge of a route is never counted (the vehicle is on it already).
+//   turn_lengths() is the same in m. Complexity: O(edges + lanes + connections).
 #pragma once
 
 #include <string>
@@ -24,9 +23,9 @@ namespace dynroute::road {
 
 struct TurnGraph {
   StaticDigraph graph;
-  NodeArray<EdgeId> edge;              // the SUMO edge of each node
-  IdVector<EdgeId, NodeId> node;       // the node of each edge (invalid: not usable by the classes)
-  ArcArray<ConnectionId> connection;   // the connection representing each turn
+  NodeArray<EdgeId> edge;             // the SUMO edge of each node
+  IdVector<EdgeId, NodeId> node;      // the node of each edge (invalid: not usable by the classes)
+  ArcArray<ConnectionId> connection;  // the connection representing each turn
   VehicleClasses classes = passenger;
 
   // The node of a SUMO edge id. Throws UnknownId for an id the net lacks, InvalidArgument for an
@@ -39,7 +38,9 @@ struct TurnGraph {
     }
     return node[e];
   }
-  const std::string& sumo_id(const RoadNetwork& net, NodeId v) const { return net.edges[edge[v]].id; }
+  const std::string& sumo_id(const RoadNetwork& net, NodeId v) const {
+    return net.edges[edge[v]].id;
+  }
 
   // The SUMO route (edge ids) of a node sequence.
   std::vector<std::string> route(const RoadNetwork& net, const std::vector<NodeId>& nodes) const {

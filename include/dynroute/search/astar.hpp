@@ -2,12 +2,12 @@
 //
 // Contract
 //   Exact s-t shortest path when the heuristic h is consistent: h(t) == 0 and
-//   h(u) <= w(u,v) + h(v) for every arc (which implies admissible, h(u) <= dist(u, t)). Consistency is
-//   the caller's promise and is not checked; an inconsistent h can return a longer path.
-//   Same filters, weight checks, tie rule and O(touched) reset as Dijkstra.
-//   Complexity: at most Dijkstra's; fewer nodes settled the tighter h is.
-//   Reference: Hart, Nilsson, Raphael, "A Formal Basis for the Heuristic Determination of Minimum
-//   Cost Paths", 1968. For SUMO turn graphs see straight_line_heuristic in road/heuristics.hpp.
+//   h(u) <= w(u,v) + h(v) for every arc (which implies admissible, h(u) <= dist(u, t)). Consistency
+//   is the caller's promise and is not checked; an inconsistent h can return a longer path. Same
+//   filters, weight checks, tie rule and O(touched) reset as Dijkstra. Complexity: at most
+//   Dijkstra's; fewer nodes settled the tighter h is. Reference: Hart, Nilsson, Raphael, "A Formal
+//   Basis for the Heuristic Determination of Minimum Cost Paths", 1968. For SUMO turn graphs see
+//   straight_line_heuristic in road/heuristics.hpp.
 #pragma once
 
 #include <concepts>
@@ -22,7 +22,7 @@ namespace dynroute {
 // A lower bound on the remaining distance from a node to the (fixed) target.
 template <class H>
 concept NodePotential = std::invocable<const H&, NodeId> &&
-                        std::is_arithmetic_v<std::remove_cvref_t<std::invoke_result_t<const H&, NodeId>>>;
+    std::is_arithmetic_v<std::remove_cvref_t<std::invoke_result_t<const H&, NodeId>>>;
 
 template <Digraph G, class Dist = double>
 class AStar {

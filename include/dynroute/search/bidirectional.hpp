@@ -4,9 +4,10 @@
 //   Exact s-t shortest path over a BidirectionalDigraph (the backward search walks in-arcs). Stops
 //   when the two smallest queue keys sum to at least the best meeting cost found. The side with the
 //   smaller key advances (forward on ties). Same filters, weight checks and O(touched) reset as
-//   Dijkstra, with the same node-filter rule: the source is exempt, a forbidden target is unreachable.
-//   Complexity: O((m' + n') log n') over the touched part, typically about half of Dijkstra's ball.
-//   Reference: Pohl, "Bi-directional search", 1971; stopping rule as in Goldberg & Harrelson 2005.
+//   Dijkstra, with the same node-filter rule: the source is exempt, a forbidden target is
+//   unreachable. Complexity: O((m' + n') log n') over the touched part, typically about half of
+//   Dijkstra's ball. Reference: Pohl, "Bi-directional search", 1971; stopping rule as in Goldberg &
+//   Harrelson 2005.
 #pragma once
 
 #include <algorithm>

@@ -3,16 +3,16 @@
 // Contract
 //   Computes exact shortest-path distances from a source over a Digraph and an ArcWeights metric.
 //   run(w, s, t) stops as soon as t is settled; grow_tree(w, s) settles everything reachable (or
-//   everything within `bound`). Arc and node filters remove parts of the graph for one query: an arc
-//   whose filter says false is never relaxed; a node whose filter says false is never entered (the
-//   source is exempt, so a forbidden target is unreachable).
-//   Checked (InvalidArgument): source/target ids in range; every weight the search reads is >= 0 and
-//   not NaN (negative or NaN throws, naming the arc and value). An arc weighted +infinity is unusable.
-//   Not checked: that the metric covers every arc id (an ArcArray must have num_arcs() entries).
-//   Ties: equal keys are settled in increasing node id, so results are deterministic.
-//   Complexity: O((m' + n') log n') for the n' nodes and m' arcs touched; the query object keeps its
-//   arrays between queries and resets them in O(n'), never O(n).
-//   Reference: E. W. Dijkstra, "A note on two problems in connexion with graphs", 1959.
+//   everything within `bound`). Arc and node filters remove parts of the graph for one query: an
+//   arc whose filter says false is never relaxed; a node whose filter says false is never entered
+//   (the source is exempt, so a forbidden target is unreachable). Checked (InvalidArgument):
+//   source/target ids in range; every weight the search reads is >= 0 and not NaN (negative or NaN
+//   throws, naming the arc and value). An arc weighted +infinity is unusable. Not checked: that the
+//   metric covers every arc id (an ArcArray must have num_arcs() entries). Ties: equal keys are
+//   settled in increasing node id, so results are deterministic. Complexity: O((m' + n') log n')
+//   for the n' nodes and m' arcs touched; the query object keeps its arrays between queries and
+//   resets them in O(n'), never O(n). Reference: E. W. Dijkstra, "A note on two problems in
+//   connexion with graphs", 1959.
 #pragma once
 
 #include <optional>

@@ -4,9 +4,9 @@
 //
 // Contract
 //   build(w, t) settles every node that can reach t (through arcs and nodes the filters allow).
-//   distance_to_target(v) is then exact (infinity if v cannot reach t); next_arc(v) is the first arc
-//   of one shortest v-t path (the tie rule of Dijkstra decides which); path_from(v) is that path in
-//   forward orientation. Same checks and complexity as Dijkstra on the reverse graph.
+//   distance_to_target(v) is then exact (infinity if v cannot reach t); next_arc(v) is the first
+//   arc of one shortest v-t path (the tie rule of Dijkstra decides which); path_from(v) is that
+//   path in forward orientation. Same checks and complexity as Dijkstra on the reverse graph.
 #pragma once
 
 #include "dynroute/graph/reverse_view.hpp"
