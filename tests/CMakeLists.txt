@@ -98,3 +98,4 @@ if(DYNROUTE_CLANG_FORMAT)
                                  -DCLANG_FORMAT=${DYNROUTE_CLANG_FORMAT}
                                  -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_format.cmake)
 endif()
+dynroute_add_test(test_ksp SOURCES test_ksp.cpp)

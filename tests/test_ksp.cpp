@@ -1,0 +1,208 @@
+// k shortest simple paths against brute-force enumeration of every simple path, on many small
+// random multigraphs (fixed seeds): ties, parallel arcs, zero weights, disconnected pairs, s == t,
+// and k larger than the number of paths. Also the lazy generator against the batch call, and
+// textbook Yen against both.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include "dynroute/dynroute.hpp"
+#include "dynroute/ksp/yen.hpp"
+#include "support/random_graphs.hpp"
+
+using namespace dynroute;
+
+namespace {
+
+// Every simple s-t path (as arc sequences), with its cost, by depth-first enumeration.
+template <class AF, class NF>
+std::vector<std::pair<std::int64_t, std::vector<ArcId>>> all_simple_paths(
+    const WeightedGraph<std::int64_t>& wg, NodeId s, NodeId t, const AF& arc_ok,
+    const NF& node_ok) {
+  std::vector<std::pair<std::int64_t, std::vector<ArcId>>> out;
+  if (s == t) {
+    out.push_back({0, {}});
+    return out;
+  }
+  if (!node_ok(t)) return out;
+  std::vector<bool> on(wg.graph.num_nodes(), false);
+  std::vector<ArcId> arcs;
+  auto dfs = [&](auto&& self, NodeId u, std::int64_t cost) -> void {
+    if (u == t) {
+      out.push_back({cost, arcs});
+      return;
+    }
+    on[u.index()] = true;
+    for (ArcId a : wg.graph.out_arcs(u)) {
+      const NodeId v = wg.graph.head(a);
+      if (on[v.index()] || !arc_ok(a) || !node_ok(v)) continue;
+      arcs.push_back(a);
+      self(self, v, cost + wg.weight[a]);
+      arcs.pop_back();
+    }
+    on[u.index()] = false;
+  };
+  dfs(dfs, s, 0);
+  return out;
+}
+
+// The checks every returned list must pass.
+template <class AF = AllowAll, class NF = AllowAll>
+void check_paths(const WeightedGraph<std::int64_t>& wg, NodeId s, NodeId t,
+                 const KShortestPaths<std::int64_t>& got, std::size_t k, const AF& arc_ok = {},
+                 const NF& node_ok = {}) {
+  auto oracle = all_simple_paths(wg, s, t, arc_ok, node_ok);
+  std::vector<std::int64_t> want;
+  for (const auto& [c, arcs] : oracle) want.push_back(c);
+  std::sort(want.begin(), want.end());
+  want.resize(std::min(want.size(), k));
+  REQUIRE(got.paths.size() == got.costs.size());
+  CHECK(got.costs == want);
+  std::set<std::vector<ArcId>> distinct;
+  for (std::size_t i = 0; i < got.paths.size(); ++i) {
+    const auto& p = got.paths[i];
+    CHECK(p.cost == got.costs[i]);
+    if (i > 0) CHECK(got.costs[i - 1] <= got.costs[i]);
+    REQUIRE(p.nodes.size() == p.arcs.size() + 1);
+    CHECK(p.nodes.front() == s);
+    CHECK(p.nodes.back() == t);
+    std::int64_t sum = 0;
+    std::set<NodeId> seen(p.nodes.begin(), p.nodes.end());
+    CHECK(seen.size() == p.nodes.size());  // simple
+    for (std::size_t j = 0; j < p.arcs.size(); ++j) {
+      CHECK(wg.graph.tail(p.arcs[j]) == p.nodes[j]);
+      CHECK(wg.graph.head(p.arcs[j]) == p.nodes[j + 1]);
+      CHECK(arc_ok(p.arcs[j]));
+      CHECK(node_ok(p.nodes[j + 1]));
+      sum += wg.weight[p.arcs[j]];
+    }
+    CHECK(sum == p.cost);
+    distinct.insert(p.arcs);
+  }
+  CHECK(distinct.size() == got.paths.size());
+}
+
+}  // namespace
+
+TEST_CASE("k shortest simple paths equal brute-force enumeration on random multigraphs") {
+  std::mt19937_64 rng(314159);
+  std::size_t graphs = 0, queries = 0, paths = 0, short_lists = 0, long_lists = 0;
+  for (int round = 0; round < 700; ++round) {
+    const auto wg = dynroute::testing::random_graph(
+        rng, {round % 2 == 0 ? 1u : 5u, 8, round % 2 == 0 ? 2.0 : 4.0, round % 3 == 0 ? 1u : 6u});
+    ++graphs;
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    for (int q = 0; q < 6; ++q) {
+      const NodeId s(pick(rng)), t(pick(rng));
+      const std::size_t k = std::uniform_int_distribution<std::size_t>(1, 25)(rng);
+      const auto got = k_shortest_paths(wg.graph, wg.weight, s, t, k);
+      check_paths(wg, s, t, got, k);
+      ++queries;
+      paths += got.paths.size();
+      if (got.paths.size() < k) ++short_lists;
+      if (got.paths.size() >= 10) ++long_lists;
+    }
+  }
+  MESSAGE(graphs << " graphs, " << queries << " queries, " << paths << " paths; " << short_lists
+                 << " queries had fewer than k paths, " << long_lists << " had 10 or more");
+  CHECK(short_lists > 100);  // k larger than the number of paths is well covered
+  CHECK(long_lists > 300);   // and so are long lists
+}
+
+TEST_CASE("textbook Yen returns the same cost lists") {
+  std::mt19937_64 rng(2718);
+  for (int round = 0; round < 500; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {1, 7, 2.2, 4});
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    const NodeId s(pick(rng)), t(pick(rng));
+    const std::size_t k = std::uniform_int_distribution<std::size_t>(1, 20)(rng);
+    const auto yen = yen_k_shortest_paths(wg.graph, wg.weight, s, t, k);
+    CHECK_FALSE(yen.timed_out);
+    check_paths(wg, s, t, yen, k);
+    CHECK(yen.costs == k_shortest_paths(wg.graph, wg.weight, s, t, k).costs);
+  }
+}
+
+TEST_CASE("the lazy generator yields exactly the batch result, path by path") {
+  std::mt19937_64 rng(1618);
+  for (int round = 0; round < 500; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {2, 8, 2.0, 5});
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    const NodeId s(pick(rng)), t(pick(rng));
+    const auto batch = k_shortest_paths(wg.graph, wg.weight, s, t, 30);
+    KShortestPathsGenerator gen(wg.graph, wg.weight, s, t);
+    for (const auto& p : batch.paths) {
+      const auto q = gen.next();
+      REQUIRE(q.has_value());
+      CHECK(*q == p);
+    }
+    if (batch.paths.size() < 30) CHECK_FALSE(gen.next().has_value());
+  }
+}
+
+TEST_CASE("forbidden arcs and nodes are honoured") {
+  std::mt19937_64 rng(42);
+  for (int round = 0; round < 600; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {2, 7, 2.5, 5});
+    std::bernoulli_distribution drop_arc(0.2), drop_node(0.15);
+    std::vector<bool> arc_allowed, node_allowed;
+    for (std::size_t a = 0; a < wg.graph.num_arcs(); ++a) arc_allowed.push_back(!drop_arc(rng));
+    for (std::size_t v = 0; v < wg.graph.num_nodes(); ++v) node_allowed.push_back(!drop_node(rng));
+    auto arc_ok = [&](ArcId a) { return static_cast<bool>(arc_allowed[a.index()]); };
+    auto node_ok = [&](NodeId v) { return static_cast<bool>(node_allowed[v.index()]); };
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    const NodeId s(pick(rng)), t(pick(rng));
+    const auto got = k_shortest_paths(wg.graph, wg.weight, s, t, 15, arc_ok, node_ok);
+    check_paths(wg, s, t, got, 15, arc_ok, node_ok);
+  }
+}
+
+TEST_CASE("output is deterministic and ties follow the documented order") {
+  // Four equal-cost routes through a diamond chain: the first is the tree path, then ready paths
+  // in lexicographic node order.
+  std::vector<ArcEnds> arcs = {{NodeId(0), NodeId(1)}, {NodeId(0), NodeId(2)},
+                               {NodeId(1), NodeId(3)}, {NodeId(2), NodeId(3)},
+                               {NodeId(3), NodeId(4)}, {NodeId(3), NodeId(5)},
+                               {NodeId(4), NodeId(6)}, {NodeId(5), NodeId(6)}};
+  std::vector<std::int64_t> w(arcs.size(), 1);
+  const auto wg = make_weighted_graph<std::int64_t>(7, arcs, w);
+  const auto a = k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(6), 10);
+  const auto b = k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(6), 10);
+  REQUIRE(a.paths.size() == 4);
+  CHECK(a.costs == std::vector<std::int64_t>{4, 4, 4, 4});
+  for (std::size_t i = 0; i < 4; ++i) CHECK(a.paths[i] == b.paths[i]);
+  // Paths 2..4 were all ready when path 2 was chosen, or derived later: never out of order.
+  CHECK(a.paths[1].nodes < a.paths[2].nodes);
+}
+
+TEST_CASE("bad input to k-shortest paths throws, naming the value") {
+  const auto wg = make_grid(3, 3);
+  CHECK_THROWS_WITH_AS(k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(8), 0),
+                       "k_shortest_paths: k is 0; ask for at least one path", InvalidArgument);
+  CHECK_THROWS_WITH_AS(k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(9), 3),
+                       "target node 9 is out of range: the graph has 9 nodes", InvalidArgument);
+  ArcArray<double> w(wg.graph.num_arcs(), 1.0);
+  w[ArcId(5)] = -1.0;
+  CHECK_THROWS_AS(k_shortest_paths(wg.graph, w, NodeId(0), NodeId(8), 3), InvalidArgument);
+}
+
+TEST_CASE("grid 300x300 k = 10 gives the issue's cost list") {
+  const auto wg = make_grid(300, 300);
+  const auto r = k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(89999), 10);
+  CHECK(r.costs == std::vector<std::int64_t>{142825, 142825, 142830, 142830, 142833, 142833, 142833,
+                                             142833, 142834, 142834});
+}
+
+TEST_CASE("grid 100x100 agrees with textbook Yen for k = 12") {
+  const auto wg = make_grid(100, 100);
+  const auto fast = k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(9999), 12);
+  const auto yen = yen_k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(9999), 12);
+  CHECK(fast.costs == yen.costs);
+  CHECK(fast.costs.front() == 45952);
+}
