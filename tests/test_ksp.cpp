@@ -9,6 +9,8 @@
 #include <set>
 
 #include "dynroute/dynroute.hpp"
+#include "dynroute/ksp/alternatives.hpp"
+#include "dynroute/ksp/mandatory.hpp"
 #include "dynroute/ksp/yen.hpp"
 #include "support/random_graphs.hpp"
 
@@ -205,4 +207,145 @@ TEST_CASE("grid 100x100 agrees with textbook Yen for k = 12") {
   const auto yen = yen_k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(9999), 12);
   CHECK(fast.costs == yen.costs);
   CHECK(fast.costs.front() == 45952);
+}
+
+TEST_CASE("mandatory arcs: exactly the simple paths using them in order, against enumeration") {
+  std::mt19937_64 rng(777);
+  std::size_t nonempty = 0;
+  for (int round = 0; round < 500; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {3, 8, 3.0, 6});
+    if (wg.graph.num_arcs() == 0) continue;
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    std::uniform_int_distribution<std::uint32_t> pick_arc(
+        0, static_cast<std::uint32_t>(wg.graph.num_arcs() - 1));
+    const NodeId s(pick(rng)), t(pick(rng));
+    // Half the time the arcs come from some simple s-t path (so a path exists), else at random.
+    const auto every = all_simple_paths(wg, s, t, AllowAll{}, AllowAll{});
+    std::vector<ArcId> mandatory{ArcId(pick_arc(rng))};
+    if (round % 2 == 0) mandatory.push_back(ArcId(pick_arc(rng)));
+    if (round % 4 < 2 && !every.empty()) {
+      const auto& arcs = every[rng() % every.size()].second;
+      if (arcs.size() >= 2) mandatory = {arcs[arcs.size() / 3], arcs[(2 * arcs.size()) / 3]};
+    }
+    const std::size_t k = 8;
+    const auto got = k_shortest_paths_through(wg.graph, wg.weight, s, mandatory, t, k);
+    CHECK_FALSE(got.budget_exhausted);
+    std::vector<std::int64_t> want;
+    for (const auto& [cost, arcs] : every) {
+      std::size_t next = 0;  // mandatory arcs matched so far, in order
+      for (ArcId a : arcs) {
+        if (next < mandatory.size() && a == mandatory[next]) ++next;
+      }
+      if (next == mandatory.size()) want.push_back(cost);
+    }
+    std::sort(want.begin(), want.end());
+    want.resize(std::min(want.size(), k));
+    CHECK(got.costs == want);
+    for (const auto& p : got.paths) {
+      std::set<NodeId> distinct(p.nodes.begin(), p.nodes.end());
+      CHECK(distinct.size() == p.nodes.size());
+      std::size_t next = 0;
+      for (ArcId a : p.arcs) {
+        if (next < mandatory.size() && a == mandatory[next]) ++next;
+      }
+      CHECK(next == mandatory.size());
+    }
+    nonempty += got.paths.empty() ? 0 : 1;
+  }
+  MESSAGE(nonempty << " of 500 queries had a path through the mandatory arcs");
+  CHECK(nonempty > 100);
+}
+
+TEST_CASE("alternatives: exact_filter equals the definition on random graphs without ties") {
+  std::mt19937_64 rng(4242);
+  for (int round = 0; round < 400; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {4, 8, 3.0, 1000000});
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    const NodeId s(pick(rng)), t(pick(rng));
+    if (s == t) continue;
+    AlternativesOptions o;
+    o.method = AlternativesMethod::exact_filter;
+    o.k = 3;
+    o.theta = 0.4;
+    o.max_stretch = 1e18;  // the definition has no stretch bound
+    const auto got = alternatives(wg.graph, wg.weight, s, t, o);
+    // The definition: walk all simple paths by cost, keep each dissimilar enough to those kept.
+    auto all = all_simple_paths(wg, s, t, AllowAll{}, AllowAll{});
+    std::sort(all.begin(), all.end());
+    std::vector<Path<std::int64_t>> kept;
+    for (const auto& [cost, arcs] : all) {
+      if (kept.size() == o.k) break;
+      Path<std::int64_t> p{{}, arcs, cost};
+      bool ok = true;
+      for (const auto& q : kept) ok = ok && path_similarity(p, q, wg.weight) <= o.theta;
+      if (ok) kept.push_back(p);
+    }
+    REQUIRE(got.paths.size() == kept.size());
+    for (std::size_t i = 0; i < kept.size(); ++i) CHECK(got.costs[i] == kept[i].cost);
+  }
+}
+
+TEST_CASE("alternatives: every method returns valid, dissimilar paths with stretch") {
+  std::mt19937_64 rng(99);
+  for (auto method :
+       {AlternativesMethod::exact_filter, AlternativesMethod::esx, AlternativesMethod::penalty}) {
+    CAPTURE(to_string(method));
+    std::size_t found_three = 0;
+    for (int round = 0; round < 40; ++round) {
+      const auto wg = make_grid(12, 12);
+      std::uniform_int_distribution<std::uint32_t> pick(0, 143);
+      const NodeId s(pick(rng)), t(pick(rng));
+      if (s == t) continue;
+      AlternativesOptions o;
+      o.method = method;
+      o.k = 3;
+      o.theta = 0.5;
+      o.max_examined = 20000;
+      const auto got = alternatives(wg.graph, wg.weight, s, t, o);
+      REQUIRE_FALSE(got.paths.empty());
+      const auto best = shortest_path<std::int64_t>(wg.graph, wg.weight, s, t);
+      CHECK(got.costs[0] == best->cost);
+      REQUIRE(got.similarity.size() == got.paths.size());
+      for (std::size_t i = 0; i < got.paths.size(); ++i) {
+        const auto& p = got.paths[i];
+        std::int64_t sum = 0;
+        for (std::size_t j = 0; j < p.arcs.size(); ++j) {
+          CHECK(wg.graph.tail(p.arcs[j]) == p.nodes[j]);
+          sum += wg.weight[p.arcs[j]];
+        }
+        CHECK(sum == got.costs[i]);
+        CHECK(got.stretch[i] == doctest::Approx(static_cast<double>(got.costs[i]) /
+                                                static_cast<double>(got.costs[0])));
+        CHECK(got.stretch[i] >= 1.0);
+        for (std::size_t j = 0; j < got.paths.size(); ++j) {
+          if (i != j) CHECK(got.similarity[i][j] <= 0.5);
+          CHECK(got.similarity[i][j] ==
+                doctest::Approx(path_similarity(p, got.paths[j], wg.weight)));
+        }
+      }
+      found_three += got.paths.size() == 3 ? 1 : 0;
+    }
+    CHECK(found_three >= 20);
+  }
+}
+
+TEST_CASE("alternatives: bad options throw, naming the value") {
+  const auto wg = make_grid(3, 3);
+  AlternativesOptions o;
+  o.theta = 1.5;
+  CHECK_THROWS_WITH_AS(alternatives(wg.graph, wg.weight, NodeId(0), NodeId(8), o),
+                       "alternatives: theta 1.500000 is outside [0, 1]", InvalidArgument);
+  o.theta = 0.5;
+  o.k = 0;
+  CHECK_THROWS_WITH_AS(alternatives(wg.graph, wg.weight, NodeId(0), NodeId(8), o),
+                       "alternatives: k is 0; ask for at least one path", InvalidArgument);
+  CHECK_THROWS_WITH_AS(
+      parse_alternatives_method("fastest"),
+      "unknown alternatives method 'fastest'; expected exact_filter, esx or penalty",
+      InvalidArgument);
+  CHECK_THROWS_WITH_AS(
+      k_shortest_paths_through(wg.graph, wg.weight, NodeId(0), {ArcId(99)}, NodeId(8), 2),
+      "mandatory arc #0 (99) is out of range: the graph has 24 arcs", InvalidArgument);
 }

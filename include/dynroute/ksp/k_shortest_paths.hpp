@@ -50,14 +50,28 @@ struct KShortestPaths {
   std::vector<Dist> costs;        // costs[i] == paths[i].cost
 };
 
-template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+// The identity on node ids: paths are simple in the graph itself.
+struct SameNode {
+  std::uint32_t operator()(NodeId v) const noexcept { return v.value(); }
+};
+
+template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll,
+          class Key = SameNode>
 class KShortestPathsGenerator {
  public:
   using Dist = distance_for_t<W>;
 
   // Keeps references to g and w: both must outlive the generator.
   KShortestPathsGenerator(const G& g, const W& w, NodeId s, NodeId t, AF arc_ok = {},
-                          NF node_ok = {});
+                          NF node_ok = {})
+      : KShortestPathsGenerator(g, w, s, t, std::move(arc_ok), std::move(node_ok), Key{},
+                                g.num_nodes()) {}
+
+  // Advanced: simplicity is judged on key(v) in [0, key_count) instead of v (used by the
+  // mandatory-arc search, whose layered graph has several copies of each road node). Prefixes
+  // never repeat a key; a reported path may, and the caller drops it.
+  KShortestPathsGenerator(const G& g, const W& w, NodeId s, NodeId t, AF arc_ok, NF node_ok,
+                          Key key, std::size_t key_count);
 
   // The next path in cost order, or nullopt when every simple s-t path has been reported.
   std::optional<Path<Dist>> next();
@@ -91,7 +105,8 @@ class KShortestPathsGenerator {
   void accept(Path<Dist> p, std::int64_t deviation);
   void load_marks(std::uint32_t path_index);
   bool in_prefix(NodeId v, std::uint32_t position) const noexcept {
-    return mark_[v.index()] == stamp_ && pos_[v.index()] <= position;
+    const std::uint32_t k = key_(v);
+    return mark_[k] == stamp_ && pos_[k] <= position;
   }
   std::optional<Path<Dist>> resolve(const Sidetrack& st);
   static bool later_bound(const Sidetrack& a, const Sidetrack& b) noexcept;
@@ -102,6 +117,9 @@ class KShortestPathsGenerator {
   NodeId s_, t_;
   AF arc_ok_;
   NF node_ok_;
+  Key key_;
+  std::uint32_t repeat_at_ =
+      0;  // first position of the loaded path whose key repeats (or its size)
   bool started_ = false;
   bool finished_ = false;
   ReverseShortestPathTree<G, Dist> tree_;
@@ -124,56 +142,66 @@ KShortestPaths<distance_for_t<W>> k_shortest_paths(const G& g, const W& w, NodeI
 // ---------------------------------------------------------------------------------------------
 // Implementation
 
-template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF>
-KShortestPathsGenerator<G, W, AF, NF>::KShortestPathsGenerator(const G& g, const W& w, NodeId s,
-                                                               NodeId t, AF arc_ok, NF node_ok)
+template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF, class Key>
+KShortestPathsGenerator<G, W, AF, NF, Key>::KShortestPathsGenerator(const G& g, const W& w,
+                                                                    NodeId s, NodeId t, AF arc_ok,
+                                                                    NF node_ok, Key key,
+                                                                    std::size_t key_count)
     : g_(&g),
       w_(&w),
       s_(s),
       t_(t),
       arc_ok_(std::move(arc_ok)),
       node_ok_(std::move(node_ok)),
+      key_(std::move(key)),
       tree_(g),
       astar_(g),
-      mark_(g.num_nodes(), 0),
-      pos_(g.num_nodes(), 0) {
+      mark_(key_count, 0),
+      pos_(key_count, 0) {
   detail::check_node(s, g.num_nodes(), "source");
   detail::check_node(t, g.num_nodes(), "target");
 }
 
-template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF>
-bool KShortestPathsGenerator<G, W, AF, NF>::later_bound(const Sidetrack& a,
-                                                        const Sidetrack& b) noexcept {
+template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF, class Key>
+bool KShortestPathsGenerator<G, W, AF, NF, Key>::later_bound(const Sidetrack& a,
+                                                             const Sidetrack& b) noexcept {
   if (a.bound != b.bound) return a.bound > b.bound;
   if (a.path != b.path) return a.path > b.path;
   if (a.position != b.position) return a.position > b.position;
   return a.arc > b.arc;
 }
 
-template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF>
-bool KShortestPathsGenerator<G, W, AF, NF>::later_ready(const Ready& a, const Ready& b) noexcept {
+template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF, class Key>
+bool KShortestPathsGenerator<G, W, AF, NF, Key>::later_ready(const Ready& a,
+                                                             const Ready& b) noexcept {
   if (a.path.cost != b.path.cost) return a.path.cost > b.path.cost;
   if (a.path.nodes != b.path.nodes) return b.path.nodes < a.path.nodes;
   return b.path.arcs < a.path.arcs;
 }
 
-template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF>
-void KShortestPathsGenerator<G, W, AF, NF>::load_marks(std::uint32_t path_index) {
+template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF, class Key>
+void KShortestPathsGenerator<G, W, AF, NF, Key>::load_marks(std::uint32_t path_index) {
   if (loaded_ == path_index) return;
   if (++stamp_ == 0) {  // wrapped: clear and start again
     std::fill(mark_.begin(), mark_.end(), 0);
     stamp_ = 1;
   }
   const auto& nodes = accepted_[path_index].path.nodes;
+  repeat_at_ = static_cast<std::uint32_t>(nodes.size());
   for (std::uint32_t i = 0; i < nodes.size(); ++i) {
-    mark_[nodes[i].index()] = stamp_;
-    pos_[nodes[i].index()] = i;
+    const std::uint32_t k = key_(nodes[i]);
+    if (mark_[k] == stamp_) {  // a repeated key: keep its first position
+      repeat_at_ = std::min(repeat_at_, i);
+      continue;
+    }
+    mark_[k] = stamp_;
+    pos_[k] = i;
   }
   loaded_ = path_index;
 }
 
-template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF>
-void KShortestPathsGenerator<G, W, AF, NF>::accept(Path<Dist> p, std::int64_t deviation) {
+template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF, class Key>
+void KShortestPathsGenerator<G, W, AF, NF, Key>::accept(Path<Dist> p, std::int64_t deviation) {
   Accepted acc;
   acc.prefix_cost.resize(p.arcs.size() + 1);
   acc.prefix_cost[0] = Dist(0);
@@ -186,8 +214,10 @@ void KShortestPathsGenerator<G, W, AF, NF>::accept(Path<Dist> p, std::int64_t de
   const auto index = static_cast<std::uint32_t>(accepted_.size() - 1);
   load_marks(index);
   const Accepted& q = accepted_.back();
-  // Sidetracks at every position after the deviation, up to the node before t.
-  for (std::size_t i = static_cast<std::size_t>(deviation + 1); i + 1 < q.path.nodes.size(); ++i) {
+  // Sidetracks at every position after the deviation, up to the node before t (or before the
+  // first repeated key: every path through that prefix would repeat it too).
+  for (std::size_t i = static_cast<std::size_t>(deviation + 1);
+       i + 1 < q.path.nodes.size() && i < repeat_at_; ++i) {
     const NodeId u = q.path.nodes[i];
     for (ArcId a : g_->out_arcs(u)) {
       if (a == q.path.arcs[i] || !arc_ok_(a)) continue;
@@ -205,9 +235,9 @@ void KShortestPathsGenerator<G, W, AF, NF>::accept(Path<Dist> p, std::int64_t de
   }
 }
 
-template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF>
-std::optional<Path<typename KShortestPathsGenerator<G, W, AF, NF>::Dist>>
-KShortestPathsGenerator<G, W, AF, NF>::resolve(const Sidetrack& st) {
+template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF, class Key>
+std::optional<Path<typename KShortestPathsGenerator<G, W, AF, NF, Key>::Dist>>
+KShortestPathsGenerator<G, W, AF, NF, Key>::resolve(const Sidetrack& st) {
   load_marks(st.path);
   const Accepted& q = accepted_[st.path];
   const NodeId v = g_->head(st.arc);
@@ -245,9 +275,9 @@ KShortestPathsGenerator<G, W, AF, NF>::resolve(const Sidetrack& st) {
   return p;
 }
 
-template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF>
-std::optional<Path<typename KShortestPathsGenerator<G, W, AF, NF>::Dist>>
-KShortestPathsGenerator<G, W, AF, NF>::next() {
+template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF, NodeFilter NF, class Key>
+std::optional<Path<typename KShortestPathsGenerator<G, W, AF, NF, Key>::Dist>>
+KShortestPathsGenerator<G, W, AF, NF, Key>::next() {
   if (finished_) return std::nullopt;
   if (!started_) {
     started_ = true;
