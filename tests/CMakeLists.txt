@@ -76,6 +76,14 @@ if(TARGET dynroute-ksp)
   endfunction()
   ksp_test(grid_300 0 ARGS --grid 300x300 --from 0 --to 89999 -k 1 --json
            STDOUT "\"paths\":\\[\\{\"cost\":142825,\"nodes\":\\[0,")
+  ksp_test(grid_300_k10 0 ARGS --grid 300x300 --from 0 --to 89999 -k 10 --json
+           STDOUT "142825,.*142825,.*142830,.*142830,.*142833,.*142833,.*142833,.*142833,.*142834,.*142834,")
+  ksp_test(yen_grid_30 0 ARGS --grid 30x30 --from 0 --to 899 -k 5 --algorithm yen --json
+           STDOUT "\"timed_out\":false")
+  ksp_test(esx_grid_30 0 ARGS --grid 30x30 --from 0 --to 899 -k 3 --algorithm esx --theta 0.5 --json
+           STDOUT "\"similarity\":\\[1.0,")
+  ksp_test(bad_algorithm 2 ARGS --grid 3x3 --from 0 --to 8 --algorithm dijkstra STDERR "algorithm")
+  ksp_test(k_zero 2 ARGS --grid 3x3 --from 0 --to 8 -k 0 STDERR "-k 0: ask for at least one path")
   ksp_test(unreachable 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/two_islands.gr --format dimacs
            --from 1 --to 3 --json STDOUT "\"paths\":\\[\\]")
   ksp_test(from_equals_to 2 ARGS --grid 3x3 --from 4 --to 4

@@ -53,3 +53,13 @@ TEST_CASE("COL: counts as in the data README") {
   CHECK(col.weighted.graph.num_nodes() == 435666);
   CHECK(col.weighted.graph.num_arcs() == 2 * 521200);
 }
+
+TEST_CASE("NY: k = 10 from 1 to 84336 gives the issue's cost list") {
+  const fs::path file = decompress("NY.gr");
+  const TextGraph ny = read_pace(file.string());
+  fs::remove(file);
+  const auto r =
+      k_shortest_paths(ny.weighted.graph, ny.weighted.weight, NodeId(0), NodeId(84335), 10);
+  CHECK(r.costs == std::vector<std::int64_t>{294715, 294724, 294733, 294737, 294742, 294742, 294746,
+                                             294751, 294754, 294755});
+}

@@ -243,3 +243,56 @@ TEST_CASE(
   }
   fs::remove_all(fs::temp_directory_path() / ("dynroute-test-" + std::to_string(::getpid())));
 }
+
+TEST_CASE("Ingolstadt21, the paper's request OD: 3 alternatives with theta 0.5, each method") {
+  const Loaded l = load(paper_nets[4]);
+  const NodeId s = l.tg.node_of(l.net, "-30482615#4"), t = l.tg.node_of(l.net, "-315358244");
+  const auto lengths = turn_lengths(l.net, l.tg);
+  for (auto method :
+       {AlternativesMethod::exact_filter, AlternativesMethod::esx, AlternativesMethod::penalty}) {
+    const std::string name = to_string(method);
+    CAPTURE(name);
+    AlternativesOptions o;
+    o.method = method;
+    o.k = 3;
+    o.theta = 0.5;
+    const auto alt = alternatives(l.tg.graph, l.time, lengths, s, t, o);
+    REQUIRE(alt.paths.size() == 3);
+    std::ostringstream report;
+    for (std::size_t i = 0; i < 3; ++i) {
+      report << "  path " << i << ": " << alt.costs[i] << " s, stretch " << alt.stretch[i]
+             << ", similarity";
+      for (std::size_t j = 0; j < 3; ++j) {
+        if (i != j) CHECK(alt.similarity[i][j] <= 0.5);
+        report << " " << alt.similarity[i][j];
+      }
+      report << "\n";
+      CHECK(alt.stretch[i] >= 1.0);
+    }
+    CHECK(alt.stretch[0] == 1.0);
+    MESSAGE("Ingolstadt21 alternatives (" << name << "):\n" << report.str());
+  }
+}
+
+TEST_CASE("k shortest paths on SUMO turn graphs equal textbook Yen (Ingolstadt21, Bad Hersfeld)") {
+  for (const NetCase& c : {paper_nets[4], bad_hersfeld}) {
+    const std::string name(c.name);
+    CAPTURE(name);
+    const Loaded l = load(c);
+    std::mt19937_64 rng(8);
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(l.tg.graph.num_nodes() - 1));
+    int compared = 0;
+    for (int q = 0; q < 30 && compared < 10; ++q) {
+      const NodeId s(pick(rng)), t(pick(rng));
+      const auto fast = k_shortest_paths(l.tg.graph, l.time, s, t, 8);
+      if (fast.paths.empty()) continue;
+      const auto yen = yen_k_shortest_paths(l.tg.graph, l.time, s, t, 8);
+      REQUIRE(fast.costs.size() == yen.costs.size());
+      for (std::size_t i = 0; i < fast.costs.size(); ++i)
+        CHECK(fast.costs[i] == doctest::Approx(yen.costs[i]));
+      ++compared;
+    }
+    CHECK(compared == 10);
+  }
+}

@@ -1,6 +1,9 @@
-// dynroute-ksp: shortest paths between two nodes of a road graph, from the command line.
+// dynroute-ksp: k shortest paths, or k alternatives that differ, between two nodes of a road graph.
 //
-//   dynroute-ksp --grid 300x300 --from 0 --to 89999 -k 1 --json
+//   dynroute-ksp --grid 300x300 --from 0 --to 89999 -k 10 --json
+//   dynroute-ksp --grid 300x300 --from 0 --to 89999 -k 10 --algorithm yen --time-cap-ms 60000
+//   dynroute-ksp --graph ingolstadt21.net.xml --format sumo --from=-30482615#4 --to=-315358244
+//                -k 3 --algorithm esx --theta 0.5
 //   dynroute-ksp --graph NY.gr --format pace --from 1 --to 84336
 //   dynroute-ksp --graph grid4x4.net.xml --format sumo --from top1B3 --to D2right2 --json
 //
@@ -34,8 +37,15 @@ struct Options {
   std::string from;
   std::string to;
   int k = 1;
+  std::string algorithm = "exact";
+  double theta = 0.5;
+  double time_cap_ms = 0;  // yen only; 0 = none
   bool json = false;
 };
+
+bool is_alternatives(const std::string& algorithm) {
+  return algorithm == "exact_filter" || algorithm == "esx" || algorithm == "penalty";
+}
 
 std::uint64_t parse_id(const std::string& text, const char* flag) {
   std::size_t used = 0;
@@ -68,7 +78,68 @@ void check_distinct(const Options& o) {
   }
 }
 
-// Runs the query on a graph with integer weights whose file ids start at first_id.
+// Runs the query of the options on (g, w); describe(path) gives the path's "nodes" or "edges".
+template <class W, class Describe>
+nlohmann::json query(const dynroute::StaticDigraph& g, const W& w, dynroute::NodeId s,
+                     dynroute::NodeId t, const Options& o, Describe&& describe) {
+  nlohmann::json out;
+  out["paths"] = nlohmann::json::array();
+  const auto k = static_cast<std::size_t>(o.k);
+  const auto t0 = Clock::now();
+  if (is_alternatives(o.algorithm)) {
+    dynroute::AlternativesOptions ao;
+    ao.method = dynroute::parse_alternatives_method(o.algorithm);
+    ao.k = k;
+    ao.theta = o.theta;
+    const auto r = dynroute::alternatives(g, w, s, t, ao);
+    out["query_ms"] = ms_since(t0);
+    for (std::size_t i = 0; i < r.paths.size(); ++i) {
+      nlohmann::json p = describe(r.paths[i]);
+      p["cost"] = r.costs[i];
+      p["stretch"] = r.stretch[i];
+      p["similarity"] = r.similarity[i];
+      out["paths"].push_back(std::move(p));
+    }
+    out["theta"] = o.theta;
+    out["searches"] = r.searches;
+    out["budget_exhausted"] = r.budget_exhausted;
+  } else if (o.algorithm == "yen") {
+    std::optional<Clock::time_point> deadline;
+    if (o.time_cap_ms > 0) {
+      deadline = t0 + std::chrono::microseconds(static_cast<std::int64_t>(o.time_cap_ms * 1000));
+    }
+    const auto r = dynroute::yen_k_shortest_paths(g, w, s, t, k, deadline);
+    out["query_ms"] = ms_since(t0);
+    out["timed_out"] = r.timed_out;
+    for (const auto& path : r.paths) {
+      nlohmann::json p = describe(path);
+      p["cost"] = path.cost;
+      out["paths"].push_back(std::move(p));
+    }
+  } else {
+    // The generator's scratch memory is allocated before the clock starts, as a long-running
+    // user would allocate it once; query_ms is the search itself.
+    dynroute::KShortestPathsGenerator gen(g, w, s, t);
+    const auto t1 = Clock::now();
+    std::vector<dynroute::Path<typename decltype(gen)::Dist>> paths;
+    while (paths.size() < k) {
+      auto path = gen.next();
+      if (!path) break;
+      paths.push_back(std::move(*path));
+    }
+    out["query_ms"] = ms_since(t1);
+    for (const auto& path : paths) {
+      nlohmann::json p = describe(path);
+      p["cost"] = path.cost;
+      out["paths"].push_back(std::move(p));
+    }
+  }
+  out["algorithm"] = o.algorithm;
+  out["graph"] = {{"nodes", g.num_nodes()}, {"arcs", g.num_arcs()}};
+  return out;
+}
+
+// A graph with integer weights whose file ids start at first_id.
 nlohmann::json run_numeric(const dynroute::WeightedGraph<std::uint32_t>& wg, std::uint32_t first_id,
                            const Options& o) {
   const std::size_t n = wg.graph.num_nodes();
@@ -83,19 +154,11 @@ nlohmann::json run_numeric(const dynroute::WeightedGraph<std::uint32_t>& wg, std
   };
   const dynroute::NodeId s = node(o.from, "--from");
   const dynroute::NodeId t = node(o.to, "--to");
-  dynroute::Dijkstra<dynroute::StaticDigraph, std::int64_t> search(wg.graph);
-  const auto t0 = Clock::now();
-  const auto path = search.shortest_path(wg.weight, s, t);
-  nlohmann::json out;
-  out["query_ms"] = ms_since(t0);
-  out["paths"] = nlohmann::json::array();
-  if (path) {
+  return query(wg.graph, wg.weight, s, t, o, [&](const auto& path) {
     nlohmann::json nodes = nlohmann::json::array();
-    for (dynroute::NodeId v : path->nodes) nodes.push_back(v.value() + first_id);
-    out["paths"].push_back({{"cost", path->cost}, {"nodes", nodes}});
-  }
-  out["graph"] = {{"nodes", n}, {"arcs", wg.graph.num_arcs()}};
-  return out;
+    for (dynroute::NodeId v : path.nodes) nodes.push_back(v.value() + first_id);
+    return nlohmann::json{{"nodes", nodes}};
+  });
 }
 
 nlohmann::json run_sumo(const Options& o, double& load_ms) {
@@ -106,22 +169,15 @@ nlohmann::json run_sumo(const Options& o, double& load_ms) {
   load_ms = ms_since(t0);
   const dynroute::NodeId s = tg.node_of(net, o.from);
   const dynroute::NodeId t = tg.node_of(net, o.to);
-  dynroute::Dijkstra<dynroute::StaticDigraph, double> search(tg.graph);
-  const auto t1 = Clock::now();
-  const auto path = search.shortest_path(w, s, t);
-  nlohmann::json out;
-  out["query_ms"] = ms_since(t1);
-  out["paths"] = nlohmann::json::array();
-  if (path) out["paths"].push_back({{"cost", path->cost}, {"edges", tg.route(net, path->nodes)}});
-  out["graph"] = {{"nodes", tg.graph.num_nodes()}, {"arcs", tg.graph.num_arcs()}};
-  return out;
+  return query(tg.graph, w, s, t, o, [&](const auto& path) {
+    return nlohmann::json{{"edges", tg.route(net, path.nodes)}};
+  });
 }
 
 nlohmann::json run(const Options& o) {
   check_distinct(o);
-  if (o.k != 1) {
-    throw dynroute::InvalidArgument("-k " + std::to_string(o.k) +
-                                    ": this version computes the single shortest path only (-k 1)");
+  if (o.k < 1) {
+    throw dynroute::InvalidArgument("-k " + std::to_string(o.k) + ": ask for at least one path");
   }
   double load_ms = 0;
   nlohmann::json out;
@@ -156,8 +212,9 @@ void print_text(const nlohmann::json& r) {
   }
   for (const auto& p : r["paths"]) {
     const auto& seq = p.contains("edges") ? p["edges"] : p["nodes"];
-    std::cout << "cost " << p["cost"] << ", " << seq.size()
-              << (p.contains("edges") ? " edges" : " nodes") << ":";
+    std::cout << "cost " << p["cost"];
+    if (p.contains("stretch")) std::cout << " (stretch " << p["stretch"].get<double>() << ")";
+    std::cout << ", " << seq.size() << (p.contains("edges") ? " edges" : " nodes") << ":";
     // Long paths are shown by their ends; --json prints them whole.
     for (std::size_t i = 0; i < seq.size(); ++i) {
       if (seq.size() > 16 && i == 8) {
@@ -168,13 +225,19 @@ void print_text(const nlohmann::json& r) {
     }
     std::cout << "\n";
   }
-  std::cout << "query: " << r["query_ms"].get<double>() << " ms\n";
+  if (r.contains("theta")) {
+    std::cout << "pairwise similarity (max " << r["theta"].get<double>() << "):\n";
+    for (const auto& p : r["paths"]) std::cout << "  " << p["similarity"].dump() << "\n";
+  }
+  if (r.value("timed_out", false)) std::cout << "stopped at the time cap\n";
+  std::cout << r["algorithm"].get<std::string>() << " query: " << r["query_ms"].get<double>()
+            << " ms\n";
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"dynroute-ksp: shortest paths on road graphs"};
+  CLI::App app{"dynroute-ksp: k shortest paths and alternatives on road graphs"};
   Options o;
   auto* graph = app.add_option("--graph", o.graph, "input graph file (.gr, .net.xml, .net.xml.gz)");
   auto* grid =
@@ -183,7 +246,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"dimacs", "pace", "sumo"}));
   app.add_option("--from", o.from, "source (node id, or SUMO edge id)")->required();
   app.add_option("--to", o.to, "target (node id, or SUMO edge id)")->required();
-  app.add_option("-k", o.k, "number of paths");
+  app.add_option("-k", o.k, "number of paths (default 1)");
+  app.add_option("--algorithm", o.algorithm,
+                 "exact (k shortest simple paths, default), yen (textbook reference), or the "
+                 "alternatives methods exact_filter, esx, penalty")
+      ->check(CLI::IsMember({"exact", "yen", "exact_filter", "esx", "penalty"}));
+  app.add_option("--theta", o.theta, "alternatives: maximum pairwise similarity (default 0.5)");
+  app.add_option("--time-cap-ms", o.time_cap_ms, "yen: stop after this many ms (timed_out: true)");
   app.add_flag("--json", o.json, "print one JSON object");
   graph->excludes(grid);
   try {

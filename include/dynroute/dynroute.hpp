@@ -17,6 +17,11 @@
 #include "dynroute/io/grid.hpp"
 #include "dynroute/io/text_graph.hpp"
 
+#include "dynroute/ksp/alternatives.hpp"
+#include "dynroute/ksp/k_shortest_paths.hpp"
+#include "dynroute/ksp/mandatory.hpp"
+#include "dynroute/ksp/yen.hpp"
+
 #include "dynroute/road/heuristics.hpp"
 #include "dynroute/road/road_network.hpp"
 #include "dynroute/road/turn_graph.hpp"

@@ -17,7 +17,8 @@
 //     the
 //                   shortest path of the graph minus excluded arcs; if too similar to a kept path,
 //                   exclude the shared arcs of the most similar kept path in order of decreasing
-//                   length, a batch at a time (options.esx_batch of them), and search again.
+//                   length, a batch at a time (options.esx_batch of them), and search again; a
+//                   batch whose exclusion cuts s from t is put back and never excluded again.
 //     penalty       the penalty method: after each search multiply the weight of every arc of the
 //                   found path by (1 + options.penalty); keep the path if dissimilar enough and
 //                   within options.max_stretch. options.max_iterations searches at most.
@@ -224,12 +225,19 @@ Alternatives<distance_for_t<W>> alternatives(const G& g, const W& w, const L& le
 
   if (o.method == AlternativesMethod::esx) {
     BidirectionalDijkstra<G, Dist> search(g);
-    std::vector<bool> excluded(g.num_arcs(), false);
-    auto arc_ok = [&](ArcId a) { return !excluded[a.index()]; };
+    // 0: usable, 1: excluded, 2: protected (excluding it cut s from t once, so it stays).
+    std::vector<std::uint8_t> state(g.num_arcs(), 0);
+    std::vector<ArcId> last_batch;
+    auto arc_ok = [&](ArcId a) { return state[a.index()] != 1; };
     while (!b.done() && b.out.searches < o.max_iterations) {
       ++b.out.searches;
       auto p = search.shortest_path(w, s, t, arc_ok);
-      if (!p) break;
+      if (!p) {
+        if (last_batch.empty()) break;
+        for (ArcId a : last_batch) state[a.index()] = 2;  // undo the batch that disconnected s, t
+        last_batch.clear();
+        continue;
+      }
       if (!b.out.costs.empty() &&
           static_cast<double>(p->cost) > o.max_stretch * static_cast<double>(b.out.costs[0])) {
         break;  // every later candidate is at least as long
@@ -237,19 +245,21 @@ Alternatives<distance_for_t<W>> alternatives(const G& g, const W& w, const L& le
       if (b.offer(*p)) continue;
       // Exclude the longest arcs that p shares with its most similar kept path.
       const auto& q = b.out.paths[b.most_similar(*p)];
-      std::vector<ArcId> shared;
       std::vector<ArcId> qa(q.arcs);
       std::sort(qa.begin(), qa.end());
+      std::vector<ArcId> shared;
       for (ArcId a : p->arcs) {
-        if (std::binary_search(qa.begin(), qa.end(), a)) shared.push_back(a);
+        if (state[a.index()] == 0 && std::binary_search(qa.begin(), qa.end(), a)) {
+          shared.push_back(a);
+        }
       }
+      if (shared.empty()) break;  // only protected arcs are shared: no way to differ more
       std::stable_sort(shared.begin(), shared.end(), [&](ArcId x, ArcId y) {
         return static_cast<double>(length(x)) > static_cast<double>(length(y));
       });
-      if (shared.empty()) break;  // cannot happen for a rejected dissimilar path; be safe
-      for (std::size_t i = 0; i < std::min(shared.size(), o.esx_batch); ++i) {
-        excluded[shared[i].index()] = true;
-      }
+      shared.resize(std::min(shared.size(), o.esx_batch));
+      for (ArcId a : shared) state[a.index()] = 1;
+      last_batch = std::move(shared);
     }
     b.out.budget_exhausted = !b.done() && b.out.searches >= o.max_iterations;
     return b.finish();

@@ -123,7 +123,7 @@ class KShortestPathsGenerator {
   bool started_ = false;
   bool finished_ = false;
   ReverseShortestPathTree<G, Dist> tree_;
-  AStar<G, Dist> astar_;
+  std::optional<AStar<G, Dist>> astar_;  // made on the first search: many queries need none
   std::vector<Accepted> accepted_;
   std::vector<Sidetrack> sidetracks_;  // a heap on `bound`
   std::vector<Ready> ready_;           // a heap on (cost, nodes, arcs)
@@ -155,7 +155,6 @@ KShortestPathsGenerator<G, W, AF, NF, Key>::KShortestPathsGenerator(const G& g, 
       node_ok_(std::move(node_ok)),
       key_(std::move(key)),
       tree_(g),
-      astar_(g),
       mark_(key_count, 0),
       pos_(key_count, 0) {
   detail::check_node(s, g.num_nodes(), "source");
@@ -260,8 +259,9 @@ KShortestPathsGenerator<G, W, AF, NF, Key>::resolve(const Sidetrack& st) {
       return !in_prefix(x, st.position) && tree_.reaches_target(x) && node_ok_(x);
     };
     auto potential = [&](NodeId x) { return tree_.distance_to_target(x); };
-    auto found = astar_.shortest_path(*w_, potential, v, t_, arc_ok_, node_ok);
-    stats_.search_nodes += astar_.touched_count();
+    if (!astar_) astar_.emplace(*g_);
+    auto found = astar_->shortest_path(*w_, potential, v, t_, arc_ok_, node_ok);
+    stats_.search_nodes += astar_->touched_count();
     if (!found) return std::nullopt;
     tail = std::move(*found);
   }
