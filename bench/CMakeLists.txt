@@ -13,3 +13,13 @@ function(dynroute_add_bench name)
 endfunction()
 
 dynroute_add_bench(dijkstra Boost::headers)
+
+find_package(igraph CONFIG REQUIRED)
+if(NOT TARGET dynroute::sumo OR NOT TARGET dynroute::gzip)
+  message(FATAL_ERROR "the benchmarks need pugixml and zlib (apt-get install libpugixml-dev zlib1g-dev)")
+endif()
+dynroute_add_bench(ksp_exact dynroute::sumo dynroute::gzip)
+dynroute_add_bench(ksp_yen dynroute::sumo dynroute::gzip)
+dynroute_add_bench(ksp_igraph dynroute::sumo dynroute::gzip igraph::igraph)
+dynroute_add_bench(alternatives dynroute::sumo dynroute::gzip)
+dynroute_add_bench(decision dynroute::sumo dynroute::gzip)

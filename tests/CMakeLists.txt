@@ -35,11 +35,12 @@ target_compile_definitions(test_sumo_nets PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE
 dynroute_add_test(test_roadgraphs SHARED SOURCES test_roadgraphs.cpp)
 
 # Named concepts reject wrong types with a readable message (and the control compiles).
-foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights)
+foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights not_a_policy:DecisionPolicy)
   string(REPLACE ":" ";" parts ${case})
   list(GET parts 0 file)
   list(GET parts 1 concept)
   set(cf_cmd ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only -I${PROJECT_SOURCE_DIR}/include
+      -I${EIGEN3_INCLUDE_DIR}
       ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/${file}.cpp)
   add_test(NAME compile_fail_${file}
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${cf_cmd}" -DEXIT=1
@@ -107,3 +108,6 @@ if(DYNROUTE_CLANG_FORMAT)
                                  -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_format.cmake)
 endif()
 dynroute_add_test(test_ksp SOURCES test_ksp.cpp)
+
+dynroute_add_test(test_decision SOURCES test_decision.cpp)
+dynroute_add_test(test_decision_nets SHARED SOURCES test_decision_nets.cpp LIBS dynroute::sumo dynroute::gzip)

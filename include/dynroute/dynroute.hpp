@@ -8,6 +8,11 @@
 #include "dynroute/core/error.hpp"
 #include "dynroute/core/ids.hpp"
 
+#include "dynroute/decision/bayes.hpp"
+#include "dynroute/decision/context.hpp"
+#include "dynroute/decision/features.hpp"
+#include "dynroute/decision/policy.hpp"
+
 #include "dynroute/graph/concepts.hpp"
 #include "dynroute/graph/reverse_view.hpp"
 #include "dynroute/graph/static_digraph.hpp"
@@ -31,3 +36,6 @@
 #include "dynroute/search/dijkstra.hpp"
 #include "dynroute/search/path.hpp"
 #include "dynroute/search/reverse_tree.hpp"
+
+#include "dynroute/traffic/markov.hpp"
+#include "dynroute/traffic/travel_time.hpp"

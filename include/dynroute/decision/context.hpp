@@ -1,0 +1,86 @@
+// What a decision is made from (DecisionContext) and what it returns (Decision with its Rationale).
+// Plain data: no simulator, no HTTP, no graph searches.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace dynroute::decision {
+
+// One candidate route from the current edge to the target, with every feature a policy may use.
+struct Candidate {
+  std::vector<std::string> edges;              // SUMO edge ids, current edge first
+  double expected_time = 0;                    // s, predicted (arrival-time aware)
+  double variance = 0;                         // s^2
+  double length = 0;                           // m
+  int traffic_lights = 0;                      // signalised junctions crossed
+  double static_cost = 0;                      // s, free-flow cost (for the prior)
+  std::vector<std::string> forbidden_hit;      // preference.avoid edges on this route
+  std::vector<std::string> mandatory_covered;  // preference.mandatory edges on this route
+  // Bayesian scores (filled by BayesianScorer; all in natural log, posterior normalised).
+  double log_prior = 0;
+  double log_likelihood = 0;
+  double posterior = 0;
+};
+
+struct Junction {
+  std::string id;
+  std::string type;  // SUMO junction type, e.g. traffic_light_right_on_red
+  bool traffic_light = false;
+};
+
+struct Preferences {
+  std::vector<std::string> mandatory;  // edges the route must use
+  std::vector<std::string> avoid;      // edges the route must not use (closures, emergencies)
+  double time_weight = 1.0;            // for policies that combine criteria
+  double light_weight = 0.0;           // seconds one traffic light is worth
+};
+
+struct DecisionContext {
+  std::string vehicle;
+  std::string current_edge;
+  Junction next_junction;
+  std::string target_edge;
+  std::vector<Candidate> candidates;
+  Preferences preferences;
+  double time = 0;  // simulation time, s
+};
+
+// How the candidates compare on one criterion: order[0] is the best candidate.
+struct CriterionRanking {
+  std::string criterion;  // "expected time", "traffic lights", "posterior", ...
+  std::vector<std::size_t> order;
+  std::vector<double> values;  // by candidate index
+};
+
+struct Violation {
+  std::size_t candidate;
+  std::string kind;  // "forbidden edge" or "mandatory edge missing"
+  std::string edge;
+};
+
+// Why a candidate was not chosen: how much worse it is than the chosen one, per criterion.
+struct Counterfactual {
+  std::size_t candidate;
+  double extra_time = 0;  // s, expected_time - chosen's
+  int extra_lights = 0;
+  double posterior_gap = 0;  // chosen's posterior - this one's
+  std::string reason;        // the deciding criterion, in words
+};
+
+struct Rationale {
+  std::string policy;  // which policy decided (after any fallbacks)
+  std::vector<CriterionRanking> rankings;
+  std::vector<Violation> violations;
+  std::vector<Counterfactual> rejected;
+  std::vector<std::string> fallbacks;  // "policy: why it failed", in order tried
+  std::string text;                    // one paragraph, like the paper's appendix
+};
+
+struct Decision {
+  std::size_t chosen = 0;
+  Rationale rationale;
+};
+
+}  // namespace dynroute::decision

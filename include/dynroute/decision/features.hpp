@@ -1,0 +1,75 @@
+// From routes in the turn graph to decision candidates: every feature a policy looks at.
+//
+// Contract
+//   make_candidate(net, tg, model, markov, nodes, prefs, start_offset): a route given as turn-graph
+//   nodes (its SUMO edges, the vehicle's current edge first) becomes a Candidate:
+//     expected_time  the Markov prediction of each later edge at the time the vehicle reaches it
+//                    (arrival-time aware), plus junction times and signal waits of the turns;
+//                    without a Markov model, the TravelTimeModel's current times;
+//     variance       the Markov prediction's (0 without one);
+//     static_cost    free-flow time of the turns (for the Bayesian prior);
+//     length, traffic_lights (signalised turns), forbidden_hit and mandatory_covered (by edge id,
+//     in route order).
+//   Checked (InvalidArgument): an empty route; consecutive nodes without a turn arc between them.
+//   Complexity: O(route length * out-degree) plus the Markov predictions.
+#pragma once
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "dynroute/decision/context.hpp"
+#include "dynroute/road/turn_graph.hpp"
+#include "dynroute/traffic/markov.hpp"
+#include "dynroute/traffic/travel_time.hpp"
+
+namespace dynroute::decision {
+
+inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGraph& tg,
+                                const traffic::TravelTimeModel& model,
+                                const traffic::MarkovEdgeStates* markov,
+                                const std::vector<NodeId>& nodes, const Preferences& prefs,
+                                double start_offset = 0) {
+  if (nodes.empty()) throw InvalidArgument("make_candidate: the route has no edges");
+  Candidate c;
+  c.edges = tg.route(net, nodes);
+  std::vector<NodeId> later(nodes.begin() + 1, nodes.end());
+  double fixed = 0;  // junction times and signal waits
+  for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
+    ArcId turn = ArcId::invalid();
+    for (ArcId a : tg.graph.out_arcs(nodes[i])) {
+      if (tg.graph.head(a) == nodes[i + 1]) {
+        turn = a;
+        break;
+      }
+    }
+    if (!turn.valid()) {
+      throw InvalidArgument("make_candidate: no turn from edge '" + c.edges[i] + "' to edge '" +
+                            c.edges[i + 1] + "'");
+    }
+    const road::Connection& conn = net.connections[tg.connection[turn]];
+    fixed += conn.via_time + model.signal_wait(turn);
+    c.static_cost +=
+        conn.via_time + model.free_flow_edge_time(nodes[i + 1]) + model.static_signal_wait(turn);
+    c.length += conn.via_length + model.length(nodes[i + 1]);
+    c.traffic_lights += model.signalised(turn) ? 1 : 0;
+  }
+  if (markov != nullptr) {
+    const auto p = markov->predict_path(later, start_offset);
+    c.expected_time = p.mean + fixed;
+    c.variance = p.variance;
+  } else {
+    c.expected_time = fixed;
+    for (NodeId v : later) c.expected_time += model.edge_time(v);
+  }
+  for (const auto& e : c.edges) {
+    if (std::find(prefs.avoid.begin(), prefs.avoid.end(), e) != prefs.avoid.end())
+      c.forbidden_hit.push_back(e);
+    if (std::find(prefs.mandatory.begin(), prefs.mandatory.end(), e) != prefs.mandatory.end()) {
+      c.mandatory_covered.push_back(e);
+    }
+  }
+  return c;
+}
+
+}  // namespace dynroute::decision

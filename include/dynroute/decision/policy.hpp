@@ -1,0 +1,349 @@
+// The DecisionPolicy concept and the policies that need no language model: argmin, rule-based,
+// Bayesian, and a fallback chain that takes the first policy that succeeds.
+//
+// Contract
+//   A DecisionPolicy is any type with `Decision decide(const DecisionContext&)`. It returns the
+//   index of a candidate and a Rationale: rankings per criterion, violations of the driver's
+//   preferences, for each rejected candidate how much worse it is and why, and a paragraph of text
+//   in the shape of the paper's appendix. A policy that cannot decide (an LLM that times out or
+//   answers nonsense) throws PolicyFailure; FallbackChain then asks the next one.
+//   Policies:
+//     ArgminPolicy     least expected time (ties: fewer traffic lights, then lower index); it
+//                      ignores the preferences, which the rationale still reports as violations.
+//     RuleBasedPolicy  lexicographic: no forbidden edge if any candidate has none; then the most
+//                      mandatory edges covered; then expected time; then traffic lights; then
+//                      index.
+//     BayesianPolicy   scores the candidates that the rules' first two criteria allow (the
+//                      preferences are hard constraints) with a BayesianScorer and takes the
+//                      largest posterior (ties: lower expected time, then index); the others get
+//                      posterior 0.
+//   Checked: an empty candidate list throws InvalidArgument.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <concepts>
+#include <cstdio>
+#include <numeric>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "dynroute/core/error.hpp"
+#include "dynroute/decision/bayes.hpp"
+#include "dynroute/decision/context.hpp"
+
+namespace dynroute::decision {
+
+// A policy could not decide (and says why); FallbackChain moves on to the next policy.
+class PolicyFailure : public Error {
+ public:
+  using Error::Error;
+};
+
+template <class P>
+concept DecisionPolicy = requires(P& policy, const DecisionContext& context) {
+  { policy.decide(context) } -> std::same_as<Decision>;
+};
+
+// Builds the rationale of a choice from the context: shared by every policy (and the LLM adapter).
+// `posterior`, if given, replaces the candidates' own posterior fields.
+Rationale explain(const DecisionContext& ctx, std::size_t chosen, std::string policy,
+                  const std::string& deciding_reason,
+                  const std::vector<double>* posterior = nullptr);
+
+// Candidates with no forbidden edge if there are any, narrowed to those covering the most
+// mandatory edges: the set every constraint-respecting policy chooses from.
+std::vector<std::size_t> admissible(const DecisionContext& ctx);
+
+struct ArgminPolicy {
+  Decision decide(const DecisionContext& ctx) const;
+};
+
+struct RuleBasedPolicy {
+  Decision decide(const DecisionContext& ctx) const;
+};
+
+class BayesianPolicy {
+ public:
+  explicit BayesianPolicy(BayesOptions options = {}) : scorer_(options) {}
+  Decision decide(const DecisionContext& ctx) const;
+  const BayesianScorer& scorer() const noexcept { return scorer_; }
+
+ private:
+  BayesianScorer scorer_;
+};
+
+// Asks each policy in turn; the first that returns a valid index decides. If all fail, throws
+// PolicyFailure listing every failure.
+template <DecisionPolicy... Ps>
+class FallbackChain {
+ public:
+  explicit FallbackChain(Ps... policies) : policies_(std::move(policies)...) {}
+  Decision decide(const DecisionContext& ctx) {
+    std::vector<std::string> failures;
+    std::optional<Decision> out;
+    std::apply([&](auto&... p) { (try_one(p, ctx, failures, out), ...); }, policies_);
+    if (!out) {
+      std::string all;
+      for (const auto& f : failures) all += (all.empty() ? "" : "; ") + f;
+      throw PolicyFailure("every policy of the chain failed: " + all);
+    }
+    out->rationale.fallbacks = std::move(failures);
+    return std::move(*out);
+  }
+
+ private:
+  template <class P>
+  static void try_one(P& p, const DecisionContext& ctx, std::vector<std::string>& failures,
+                      std::optional<Decision>& out) {
+    if (out) return;
+    try {
+      Decision d = p.decide(ctx);
+      if (d.chosen >= ctx.candidates.size()) {
+        failures.push_back(policy_name(p) + ": chose candidate " + std::to_string(d.chosen) +
+                           " of " + std::to_string(ctx.candidates.size()));
+        return;
+      }
+      out = std::move(d);
+    } catch (const PolicyFailure& e) {
+      failures.push_back(policy_name(p) + ": " + e.what());
+    }
+  }
+  template <class P>
+  static std::string policy_name(const P& p) {
+    if constexpr (requires { p.name(); }) {
+      return std::string(p.name());
+    } else if constexpr (std::same_as<P, ArgminPolicy>) {
+      return "argmin";
+    } else if constexpr (std::same_as<P, RuleBasedPolicy>) {
+      return "rules";
+    } else if constexpr (std::same_as<P, BayesianPolicy>) {
+      return "bayes";
+    } else {
+      return "policy";
+    }
+  }
+  std::tuple<Ps...> policies_;
+};
+
+static_assert(DecisionPolicy<ArgminPolicy>);
+static_assert(DecisionPolicy<RuleBasedPolicy>);
+static_assert(DecisionPolicy<BayesianPolicy>);
+static_assert(DecisionPolicy<FallbackChain<BayesianPolicy, RuleBasedPolicy>>);
+
+// ---------------------------------------------------------------------------------------------
+// Implementation
+
+namespace detail {
+
+inline void require_candidates(const DecisionContext& ctx) {
+  if (ctx.candidates.empty()) {
+    throw InvalidArgument("decide: vehicle '" + ctx.vehicle + "' at junction '" +
+                          ctx.next_junction.id + "' has no candidate routes");
+  }
+}
+
+inline std::string path_name(std::size_t i) {
+  std::string s = "path";
+  s += std::to_string(i + 1);
+  return s;
+}
+
+inline std::string number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", x);
+  return buf;
+}
+
+// "path1 < path2 = path3" for values by candidate (smaller first).
+inline std::string order_text(const CriterionRanking& r) {
+  std::string s;
+  for (std::size_t k = 0; k < r.order.size(); ++k) {
+    if (k > 0) {
+      const double a = r.values[r.order[k - 1]], b = r.values[r.order[k]];
+      s += std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(a)) ? " = " : " < ";
+    }
+    s += path_name(r.order[k]);
+  }
+  return s;
+}
+
+inline CriterionRanking rank(std::string criterion, std::vector<double> values) {
+  CriterionRanking r{std::move(criterion), std::vector<std::size_t>(values.size()),
+                     std::move(values)};
+  std::iota(r.order.begin(), r.order.end(), std::size_t{0});
+  std::stable_sort(r.order.begin(), r.order.end(),
+                   [&](std::size_t a, std::size_t b) { return r.values[a] < r.values[b]; });
+  return r;
+}
+
+}  // namespace detail
+
+inline std::vector<std::size_t> admissible(const DecisionContext& ctx) {
+  std::vector<std::size_t> legal;
+  for (std::size_t i = 0; i < ctx.candidates.size(); ++i) {
+    if (ctx.candidates[i].forbidden_hit.empty()) legal.push_back(i);
+  }
+  if (legal.empty()) {  // nothing is legal: keep all, the rationale says so
+    legal.resize(ctx.candidates.size());
+    std::iota(legal.begin(), legal.end(), std::size_t{0});
+  }
+  std::size_t most = 0;
+  for (std::size_t i : legal) most = std::max(most, ctx.candidates[i].mandatory_covered.size());
+  std::vector<std::size_t> out;
+  for (std::size_t i : legal) {
+    if (ctx.candidates[i].mandatory_covered.size() == most) out.push_back(i);
+  }
+  return out;
+}
+
+inline Rationale explain(const DecisionContext& ctx, std::size_t chosen, std::string policy,
+                         const std::string& deciding_reason, const std::vector<double>* posterior) {
+  Rationale r;
+  r.policy = std::move(policy);
+  const auto& cs = ctx.candidates;
+  std::vector<double> time, lights, post;
+  bool have_posterior = false;
+  for (std::size_t i = 0; i < cs.size(); ++i) {
+    const double p = posterior ? (*posterior)[i] : cs[i].posterior;
+    time.push_back(cs[i].expected_time);
+    lights.push_back(cs[i].traffic_lights);
+    post.push_back(-p);
+    have_posterior = have_posterior || p > 0;
+  }
+  r.rankings.push_back(detail::rank("expected time", time));
+  r.rankings.push_back(detail::rank("traffic lights", lights));
+  if (have_posterior) r.rankings.push_back(detail::rank("posterior", post));
+  for (std::size_t i = 0; i < cs.size(); ++i) {
+    for (const auto& e : cs[i].forbidden_hit) r.violations.push_back({i, "forbidden edge", e});
+    for (const auto& m : ctx.preferences.mandatory) {
+      if (std::find(cs[i].mandatory_covered.begin(), cs[i].mandatory_covered.end(), m) ==
+          cs[i].mandatory_covered.end()) {
+        r.violations.push_back({i, "mandatory edge missing", m});
+      }
+    }
+  }
+  const Candidate& best = cs[chosen];
+  for (std::size_t i = 0; i < cs.size(); ++i) {
+    if (i == chosen) continue;
+    Counterfactual cf{i, cs[i].expected_time - best.expected_time,
+                      cs[i].traffic_lights - best.traffic_lights, post[i] - post[chosen], ""};
+    if (!cs[i].forbidden_hit.empty() && best.forbidden_hit.empty()) {
+      cf.reason = "uses forbidden edge " + cs[i].forbidden_hit.front();
+    } else if (cs[i].mandatory_covered.size() < best.mandatory_covered.size()) {
+      cf.reason = "misses mandatory edges";
+    } else if (cf.extra_time > 0) {
+      cf.reason = detail::number(cf.extra_time) + " s slower";
+    } else if (cf.extra_lights > 0) {
+      cf.reason = std::to_string(cf.extra_lights) + " more traffic lights";
+    } else if (cf.posterior_gap > 0) {
+      cf.reason = "lower posterior";
+    } else {
+      cf.reason = "tie, broken by order";
+    }
+    r.rejected.push_back(std::move(cf));
+  }
+  // The paragraph, in the shape of the paper's appendix.
+  std::string t = "Vehicle " + ctx.vehicle + " is approaching junction " + ctx.next_junction.id;
+  if (!ctx.next_junction.type.empty()) t += " (" + ctx.next_junction.type + ")";
+  t += " with target edge " + ctx.target_edge +
+       ". Total time: " + detail::order_text(r.rankings[0]) +
+       ". Traffic light count: " + detail::order_text(r.rankings[1]) + ". Error edges: ";
+  std::vector<std::string> errors;
+  for (const auto& c : cs) {
+    for (const auto& e : c.forbidden_hit) {
+      if (std::find(errors.begin(), errors.end(), e) == errors.end()) errors.push_back(e);
+    }
+  }
+  if (errors.empty()) {
+    t += "none";
+  } else {
+    for (std::size_t i = 0; i < errors.size(); ++i) t += (i ? ", " : "") + errors[i];
+  }
+  t += ".";
+  if (!ctx.preferences.mandatory.empty()) {
+    t += " Mandatory path: ";
+    for (std::size_t i = 0; i < ctx.preferences.mandatory.size(); ++i) {
+      t += (i ? ", " : "") + ctx.preferences.mandatory[i];
+    }
+    t += ".";
+  }
+  if (have_posterior) t += " Posterior: " + detail::order_text(r.rankings[2]) + ".";
+  t += " Taking all factors into consideration, " + detail::path_name(chosen) + " is selected (" +
+       deciding_reason + ", expected " + detail::number(best.expected_time) + " s)";
+  for (const auto& cf : r.rejected) t += "; " + detail::path_name(cf.candidate) + " " + cf.reason;
+  t += ".";
+  r.text = std::move(t);
+  return r;
+}
+
+inline Decision ArgminPolicy::decide(const DecisionContext& ctx) const {
+  detail::require_candidates(ctx);
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < ctx.candidates.size(); ++i) {
+    const auto& a = ctx.candidates[i];
+    const auto& b = ctx.candidates[best];
+    if (std::tie(a.expected_time, a.traffic_lights) < std::tie(b.expected_time, b.traffic_lights)) {
+      best = i;
+    }
+  }
+  return {best, explain(ctx, best, "argmin", "least expected time")};
+}
+
+inline Decision RuleBasedPolicy::decide(const DecisionContext& ctx) const {
+  detail::require_candidates(ctx);
+  const auto allowed = admissible(ctx);
+  std::size_t best = allowed.front();
+  for (std::size_t i : allowed) {
+    const auto& a = ctx.candidates[i];
+    const auto& b = ctx.candidates[best];
+    if (std::tie(a.expected_time, a.traffic_lights) < std::tie(b.expected_time, b.traffic_lights)) {
+      best = i;
+    }
+  }
+  const auto& c = ctx.candidates[best];
+  std::string why =
+      c.forbidden_hit.empty() ? "no forbidden edge" : "every candidate hits a forbidden edge";
+  if (!ctx.preferences.mandatory.empty())
+    why += ", covers " + std::to_string(c.mandatory_covered.size()) + " of " +
+           std::to_string(ctx.preferences.mandatory.size()) + " mandatory edges";
+  why += ", then least expected time";
+  return {best, explain(ctx, best, "rules", why)};
+}
+
+inline Decision BayesianPolicy::decide(const DecisionContext& ctx) const {
+  detail::require_candidates(ctx);
+  // The posterior is taken over the admissible candidates (the preferences are hard
+  // constraints); the others get posterior 0.
+  const auto allowed = admissible(ctx);
+  std::vector<Candidate> pool;
+  pool.reserve(allowed.size());
+  for (std::size_t i : allowed) {
+    Candidate c;  // the numbers only: the scorer needs no edge lists
+    c.expected_time = ctx.candidates[i].expected_time;
+    c.variance = ctx.candidates[i].variance;
+    c.static_cost = ctx.candidates[i].static_cost;
+    if (scorer_.options().history_weight > 0) c.edges = ctx.candidates[i].edges;
+    pool.push_back(std::move(c));
+  }
+  scorer_.score(pool);
+  std::vector<double> posterior(ctx.candidates.size(), 0.0);
+  for (std::size_t k = 0; k < allowed.size(); ++k) posterior[allowed[k]] = pool[k].posterior;
+  std::size_t best = allowed.front();
+  for (std::size_t i : allowed) {
+    if (posterior[i] > posterior[best] ||
+        (posterior[i] == posterior[best] &&
+         ctx.candidates[i].expected_time < ctx.candidates[best].expected_time)) {
+      best = i;
+    }
+  }
+  return {best,
+          explain(ctx, best, "bayes",
+                  "largest posterior " + detail::number(100 * posterior[best]) + " %", &posterior)};
+}
+
+}  // namespace dynroute::decision

@@ -1,0 +1,179 @@
+// Real-time turn travel times: t(e -> f) = junction time + l(f) / v_avg(f) + signal_wait(e -> f).
+//
+// Contract
+//   TravelTimeModel is a metric (ArcWeights) over a turn graph. Per edge it keeps a smoothed
+//   average speed (or a smoothed measured travel time, when the simulator gives one) from
+//   observations, exponentially as SUMO's rerouting device does: value = w * old + (1 - w) * new
+//   with w = adaptation_weight. An edge never observed, or observed empty (no vehicles, no speed),
+//   falls back to free flow (its speed limit). Speeds are clamped below at min_speed so a standing
+//   queue gives a large finite time, never infinity.
+//   Signal wait per turn: for a signalised link of cycle C and green g, red r = C - g, a uniformly
+//   arriving vehicle waits r^2 / (2C) on average (the expected red wait). A live value, when the
+//   simulator knows the current phase, replaces it with set_live_signal_wait().
+//   Checked (InvalidArgument): adaptation_weight in [0, 1), min_speed > 0, node and arc ids, and
+//   observation values (finite, >= 0, or negative meaning "unknown").
+//   Complexity: O(1) per observation and per metric evaluation.
+#pragma once
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "dynroute/core/error.hpp"
+#include "dynroute/road/road_network.hpp"
+#include "dynroute/road/turn_graph.hpp"
+
+namespace dynroute::traffic {
+
+// Expected wait at a fixed-time signal for a uniformly arriving vehicle: r^2 / (2C), r = C - g.
+inline double expected_red_wait(double cycle, double green) {
+  if (!(cycle > 0) || !(green >= 0) || green > cycle + 1e-9) {
+    throw InvalidArgument("expected_red_wait: cycle " + std::to_string(cycle) + " and green " +
+                          std::to_string(green) + " need cycle > 0 and 0 <= green <= cycle");
+  }
+  const double red = std::max(0.0, cycle - green);
+  return red * red / (2.0 * cycle);
+}
+
+// The static expected signal wait of each turn (0 where the turn is not signalised).
+inline ArcArray<double> signal_waits(const road::RoadNetwork& net, const road::TurnGraph& tg) {
+  ArcArray<double> wait(tg.graph.num_arcs(), 0.0);
+  for (std::uint32_t i = 0; i < tg.graph.num_arcs(); ++i) {
+    const road::Connection& c = net.connections[tg.connection[ArcId(i)]];
+    if (!c.traffic_light.valid()) continue;
+    const road::TrafficLight& tl = net.traffic_lights[c.traffic_light];
+    wait[ArcId(i)] = expected_red_wait(tl.cycle, tl.green[static_cast<std::size_t>(c.link_index)]);
+  }
+  return wait;
+}
+
+// What a simulator reports about one edge over one interval. Negative means "not known".
+struct EdgeObservation {
+  double mean_speed = -1;   // m/s
+  double vehicles = -1;     // vehicles on the edge
+  double travel_time = -1;  // s, measured (e.g. SUMO's edge travel time)
+};
+
+struct TravelTimeOptions {
+  double adaptation_weight = 0.5;  // weight of the old value in the exponential smoothing
+  double min_speed = 0.1;          // m/s
+};
+
+class TravelTimeModel {
+ public:
+  TravelTimeModel(const road::RoadNetwork& net, const road::TurnGraph& tg,
+                  TravelTimeOptions options = {});
+
+  // Folds one observation of the edge that is turn-graph node v into its smoothed state.
+  void observe(NodeId v, const EdgeObservation& obs);
+  // Forgets every observation (free flow everywhere again).
+  void reset();
+
+  // The metric: seconds for the turn a (junction, then the next edge, plus the signal wait).
+  double operator()(ArcId a) const noexcept {
+    return junction_time_[a] + edge_time(tg_->graph.head(a)) + signal_wait(a);
+  }
+  // Seconds to drive the edge of node v at its current smoothed speed.
+  double edge_time(NodeId v) const noexcept { return edge_time_[v]; }
+  double free_flow_edge_time(NodeId v) const noexcept { return length_[v] / speed_limit_[v]; }
+  double length(NodeId v) const noexcept { return length_[v]; }
+  double signal_wait(ArcId a) const noexcept {
+    return live_wait_[a] >= 0 ? live_wait_[a] : static_wait_[a];
+  }
+  double static_signal_wait(ArcId a) const noexcept { return static_wait_[a]; }
+  bool signalised(ArcId a) const noexcept { return signalised_[a] != 0; }
+  // Replaces the turn's expected red wait by a live value (seconds); a negative value clears it.
+  void set_live_signal_wait(ArcId a, double seconds);
+  bool observed(NodeId v) const noexcept { return observed_[v] != 0; }
+
+  const road::TurnGraph& turn_graph() const noexcept { return *tg_; }
+
+ private:
+  const road::TurnGraph* tg_;
+  TravelTimeOptions o_;
+  NodeArray<double> length_, speed_limit_, edge_time_;
+  NodeArray<std::uint8_t> observed_;
+  ArcArray<double> junction_time_, static_wait_, live_wait_;
+  ArcArray<std::uint8_t> signalised_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Implementation
+
+inline TravelTimeModel::TravelTimeModel(const road::RoadNetwork& net, const road::TurnGraph& tg,
+                                        TravelTimeOptions options)
+    : tg_(&tg), o_(options) {
+  if (!(o_.adaptation_weight >= 0.0 && o_.adaptation_weight < 1.0)) {
+    throw InvalidArgument("TravelTimeModel: adaptation_weight " +
+                          std::to_string(o_.adaptation_weight) + " is outside [0, 1)");
+  }
+  if (!(o_.min_speed > 0.0)) {
+    throw InvalidArgument("TravelTimeModel: min_speed " + std::to_string(o_.min_speed) +
+                          " must be > 0");
+  }
+  const std::size_t n = tg.graph.num_nodes(), m = tg.graph.num_arcs();
+  length_.resize(n);
+  speed_limit_.resize(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const road::EdgeId e = tg.edge[NodeId(i)];
+    length_[NodeId(i)] = net.edge_length(e);
+    speed_limit_[NodeId(i)] = net.edge_speed(e, tg.classes);
+  }
+  junction_time_.resize(m);
+  live_wait_.assign(m, -1.0);
+  signalised_.assign(m, 0);
+  static_wait_ = signal_waits(net, tg);
+  for (std::uint32_t i = 0; i < m; ++i) {
+    const road::Connection& c = net.connections[tg.connection[ArcId(i)]];
+    junction_time_[ArcId(i)] = c.via_time;
+    signalised_[ArcId(i)] = c.traffic_light.valid() ? 1 : 0;
+  }
+  reset();
+}
+
+inline void TravelTimeModel::reset() {
+  edge_time_.resize(length_.size());
+  observed_.assign(length_.size(), 0);
+  for (std::uint32_t i = 0; i < length_.size(); ++i) {
+    edge_time_[NodeId(i)] = free_flow_edge_time(NodeId(i));
+  }
+}
+
+inline void TravelTimeModel::observe(NodeId v, const EdgeObservation& obs) {
+  if (!v.valid() || v.index() >= length_.size()) {
+    throw InvalidArgument("TravelTimeModel::observe: node " +
+                          (v.valid() ? std::to_string(v.value()) : std::string("<invalid>")) +
+                          " is out of range: the turn graph has " + std::to_string(length_.size()) +
+                          " nodes");
+  }
+  for (double x : {obs.mean_speed, obs.vehicles, obs.travel_time}) {
+    if (!std::isfinite(x)) {
+      throw InvalidArgument("TravelTimeModel::observe: edge '" + std::to_string(v.value()) +
+                            "' got a non-finite observation value");
+    }
+  }
+  double now = -1;
+  if (obs.travel_time > 0) {
+    now = obs.travel_time;
+  } else if (obs.mean_speed >= 0 && obs.vehicles != 0) {
+    now = length_[v] / std::max(o_.min_speed, std::min(obs.mean_speed, speed_limit_[v]));
+  }
+  if (now < 0) now = free_flow_edge_time(v);  // empty edge: free flow
+  const double w = observed_[v] ? o_.adaptation_weight : 0.0;
+  edge_time_[v] = w * edge_time_[v] + (1.0 - w) * now;
+  observed_[v] = 1;
+}
+
+inline void TravelTimeModel::set_live_signal_wait(ArcId a, double seconds) {
+  if (!a.valid() || a.index() >= live_wait_.size()) {
+    throw InvalidArgument("TravelTimeModel::set_live_signal_wait: arc " +
+                          (a.valid() ? std::to_string(a.value()) : std::string("<invalid>")) +
+                          " is out of range");
+  }
+  if (!std::isfinite(seconds)) {
+    throw InvalidArgument("TravelTimeModel::set_live_signal_wait: wait is not finite");
+  }
+  live_wait_[a] = seconds;
+}
+
+}  // namespace dynroute::traffic
