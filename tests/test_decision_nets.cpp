@@ -79,6 +79,14 @@ TEST_CASE("appendix case 1: standard route selection picks path 1") {
     CHECK(ranking_text(d.rationale, "traffic lights") == "123");
     CHECK(d.rationale.violations.empty());  // error edges: none
     CHECK(d.rationale.text.find("Error edges: none") != std::string::npos);
+    if (d.rationale.policy == "bayes") {
+      REQUIRE(d.rationale.scores.size() == 3);
+      double sum = 0;
+      for (const auto& sc : d.rationale.scores) sum += sc.posterior;
+      CHECK(sum == doctest::Approx(1.0));
+      CHECK(d.rationale.scores[0].log_likelihood > d.rationale.scores[1].log_likelihood);
+      CHECK(d.rationale.scores[0].log_prior > d.rationale.scores[2].log_prior);
+    }
     MESSAGE(d.rationale.policy << ": " << d.rationale.text);
   }
   CHECK(g.tg.route(g.net, {g.tg.node_of(g.net, "top1B3")}).front() == "top1B3");
@@ -212,4 +220,54 @@ TEST_CASE(
                                             << err_markov / n << " s, last value MAE "
                                             << err_last / n << " s");
   CHECK(err_markov < err_last);
+}
+
+TEST_CASE("turn travel times: free flow, smoothing as SUMO's rerouting, signal waits, live waits") {
+  const road::RoadNetwork net =
+      io::read_sumo_net(dynroute::testing::shared_path(grid_net).string());
+  const road::TurnGraph tg = road::build_turn_graph(net);
+  traffic::TravelTimeModel model(net, tg, {0.25, 0.1});
+  const NodeId a2b2 = tg.node_of(net, "A2B2"), a3a2 = tg.node_of(net, "A3A2");
+  ArcId turn = ArcId::invalid();
+  for (ArcId a : tg.graph.out_arcs(a3a2)) {
+    if (tg.graph.head(a) == a2b2) turn = a;
+  }
+  REQUIRE(turn.valid());
+  const double len = model.length(a2b2), limit = len / model.free_flow_edge_time(a2b2);
+  CHECK(model.edge_time(a2b2) == doctest::Approx(len / limit));  // never observed: free flow
+  // The turn's signal: A3A2 -> A2B2 at junction A2, r^2 / 2C from the net's program.
+  const road::Connection& c = net.connections[tg.connection[turn]];
+  REQUIRE(c.traffic_light.valid());
+  const road::TrafficLight& tl = net.traffic_lights[c.traffic_light];
+  const double red = tl.cycle - tl.green[static_cast<std::size_t>(c.link_index)];
+  CHECK(model.signal_wait(turn) == doctest::Approx(red * red / (2 * tl.cycle)));
+  CHECK(model(turn) == doctest::Approx(c.via_time + len / limit + model.signal_wait(turn)));
+  // First observation replaces free flow; later ones are smoothed with weight 0.25 on the old.
+  model.observe(a2b2, {limit / 2, 4, -1});
+  CHECK(model.edge_time(a2b2) == doctest::Approx(2 * len / limit));
+  model.observe(a2b2, {limit / 4, 6, -1});
+  CHECK(model.edge_time(a2b2) == doctest::Approx(0.25 * 2 * len / limit + 0.75 * 4 * len / limit));
+  // A measured travel time wins over speed; an empty edge means free flow; a standing queue is
+  // finite.
+  model.observe(a2b2, {-1, -1, 100.0});
+  CHECK(model.edge_time(a2b2) ==
+        doctest::Approx(0.25 * (0.5 * len / limit + 3 * len / limit) + 0.75 * 100));
+  model.observe(a2b2, {0.0, 12, -1});
+  CHECK(std::isfinite(model.edge_time(a2b2)));
+  // A live signal wait replaces the expected red wait, and can be cleared again.
+  model.set_live_signal_wait(turn, 3.5);
+  CHECK(model.signal_wait(turn) == 3.5);
+  model.set_live_signal_wait(turn, -1);
+  CHECK(model.signal_wait(turn) == doctest::Approx(red * red / (2 * tl.cycle)));
+  CHECK_THROWS_WITH_AS(
+      model.observe(NodeId(9999), {}),
+      "TravelTimeModel::observe: node 9999 is out of range: the turn graph has 80 nodes",
+      InvalidArgument);
+  CHECK_THROWS_WITH_AS(traffic::TravelTimeModel(net, tg, {1.0, 0.1}),
+                       "TravelTimeModel: adaptation_weight 1.000000 is outside [0, 1)",
+                       InvalidArgument);
+  // It is a metric: searches run on it.
+  static_assert(ArcWeights<traffic::TravelTimeModel>);
+  Dijkstra<StaticDigraph, double> d(tg.graph);
+  CHECK(d.shortest_path(model, tg.node_of(net, "top1B3"), tg.node_of(net, "D2right2")).has_value());
 }

@@ -69,8 +69,16 @@ struct Counterfactual {
   std::string reason;        // the deciding criterion, in words
 };
 
+// The Bayesian terms of one candidate (natural logs; the posterior sums to 1 over candidates).
+struct CandidateScore {
+  double log_prior = 0;
+  double log_likelihood = 0;
+  double posterior = 0;
+};
+
 struct Rationale {
-  std::string policy;  // which policy decided (after any fallbacks)
+  std::string policy;                  // which policy decided (after any fallbacks)
+  std::vector<CandidateScore> scores;  // by candidate, when the policy computed them
   std::vector<CriterionRanking> rankings;
   std::vector<Violation> violations;
   std::vector<Counterfactual> rejected;

@@ -341,9 +341,14 @@ inline Decision BayesianPolicy::decide(const DecisionContext& ctx) const {
       best = i;
     }
   }
-  return {best,
-          explain(ctx, best, "bayes",
-                  "largest posterior " + detail::number(100 * posterior[best]) + " %", &posterior)};
+  Decision d{best, explain(ctx, best, "bayes",
+                           "largest posterior " + detail::number(100 * posterior[best]) + " %",
+                           &posterior)};
+  d.rationale.scores.resize(ctx.candidates.size());
+  for (std::size_t k = 0; k < allowed.size(); ++k) {
+    d.rationale.scores[allowed[k]] = {pool[k].log_prior, pool[k].log_likelihood, pool[k].posterior};
+  }
+  return d;
 }
 
 }  // namespace dynroute::decision
