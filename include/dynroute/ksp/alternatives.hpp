@@ -29,9 +29,8 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <limits>
+#include <iterator>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "dynroute/ksp/k_shortest_paths.hpp"
