@@ -10,8 +10,8 @@
 //   Order among equal costs (fixed for given graph, weights, s and t): a path is never reported
 //   before the path it deviates from; among the paths ready at the same time the one with the
 //   lexicographically smaller node sequence (then arc-id sequence) comes first.
-//   Checked (InvalidArgument): ids in range; weights >= 0 and not NaN (for every arc a search
-//   reads). Method (our own implementation of published ideas):
+//   Checked (InvalidArgument): ids in range; weights >= 0 and not NaN (every arc a search reads).
+//   Method (our own implementation of published ideas):
 //     1. one backward Dijkstra from t gives d(v) = dist(v, t) and a shortest tree path for every v
 //        (Martins & Pascoal 2003; the reverse SPT of SB/SB* by Kurz & Mutzel 2016);
 //     2. Lawler's partition (1972): after accepting path Q that deviated from its parent at
