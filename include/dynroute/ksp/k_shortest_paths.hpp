@@ -12,8 +12,10 @@
 //   lexicographically smaller node sequence (then arc-id sequence) comes first.
 //   Checked (InvalidArgument): ids in range; weights >= 0 and not NaN (every arc a search reads).
 //   Method (our own implementation of published ideas):
-//     1. one backward Dijkstra from t gives d(v) = dist(v, t) and a shortest tree path for every v
-//        (Martins & Pascoal 2003; the reverse SPT of SB/SB* by Kurz & Mutzel 2016);
+//     1. a backward Dijkstra from t gives d(v) = dist(v, t) and a shortest tree path for every v
+//        it settles (Martins & Pascoal 2003; the reverse SPT of SB/SB* by Kurz & Mutzel 2016). It
+//        runs only until s is settled and resumes when a sidetrack needs a node beyond it (until
+//        then the search radius bounds that node's distance), so local queries stay local;
 //     2. Lawler's partition (1972): after accepting path Q that deviated from its parent at
 //        position d, the unseen paths of Q's class are split by their first divergence from Q at a
 //        position i > d and the arc a taken there. Each part is a *sidetrack* (Q, i, a) entered in
@@ -22,7 +24,8 @@
 //        path from head(a) avoids Q[0..i], the bound is exact and the path is assembled; otherwise
 //        an A* search with the exact potential d() finds the shortest continuation that avoids
 //        Q[0..i], usually touching only a few nodes around the blocked prefix.
-//   Complexity: one Dijkstra, plus O(len) heap entries per accepted path, plus the resolutions;
+//   Complexity: at most one Dijkstra, plus O(len) heap entries per accepted path, plus the
+//   resolutions;
 //   scratch memory is allocated once per generator and reused by every resolution.
 #pragma once
 
@@ -96,6 +99,7 @@ class KShortestPathsGenerator {
     std::uint32_t path;
     std::uint32_t position;
     ArcId arc;
+    bool tree_bound;  // bound uses d(head); otherwise the tree's radius (head not settled yet)
   };
   struct Ready {
     Path<Dist> path;
@@ -109,6 +113,11 @@ class KShortestPathsGenerator {
     return mark_[k] == stamp_ && pos_[k] <= position;
   }
   std::optional<Path<Dist>> resolve(const Sidetrack& st);
+  // The tree's node filter: the source is exempt, also when the tree reaches it from t's side.
+  auto tree_filter() const {
+    return [this](NodeId v) { return v == s_ || node_ok_(v); };
+  }
+  bool settle(NodeId v) { return tree_.settle(*w_, v, arc_ok_, tree_filter()); }
   static bool later_bound(const Sidetrack& a, const Sidetrack& b) noexcept;
   static bool later_ready(const Ready& a, const Ready& b) noexcept;
 
@@ -221,13 +230,15 @@ void KShortestPathsGenerator<G, W, AF, NF, Key>::accept(Path<Dist> p, std::int64
     for (ArcId a : g_->out_arcs(u)) {
       if (a == q.path.arcs[i] || !arc_ok_(a)) continue;
       const NodeId v = g_->head(a);
-      if (in_prefix(v, static_cast<std::uint32_t>(i)) || !node_ok_(v) || !tree_.reaches_target(v)) {
-        continue;
-      }
+      if (in_prefix(v, static_cast<std::uint32_t>(i)) || !node_ok_(v)) continue;
+      // The tree grows on demand: an unsettled head is bounded by the tree's radius for now.
+      const bool known = tree_.settled(v);
+      if (!known && tree_.complete()) continue;  // v cannot reach t
       const auto wa = (*w_)(a);
       detail::check_weight(a, wa);
-      sidetracks_.push_back({q.prefix_cost[i] + static_cast<Dist>(wa) + tree_.distance_to_target(v),
-                             index, static_cast<std::uint32_t>(i), a});
+      const Dist rest = known ? tree_.distance_to_target(v) : tree_.radius();
+      sidetracks_.push_back({q.prefix_cost[i] + static_cast<Dist>(wa) + rest, index,
+                             static_cast<std::uint32_t>(i), a, known});
       std::push_heap(sidetracks_.begin(), sidetracks_.end(), later_bound);
       ++stats_.sidetracks;
     }
@@ -255,10 +266,16 @@ KShortestPathsGenerator<G, W, AF, NF, Key>::resolve(const Sidetrack& st) {
   } else {
     // 2. A* from v with the exact potential, never entering the prefix.
     ++stats_.resolved_by_search;
+    // Potential: d(x) where settled, else the radius (a lower bound there). Both are consistent
+    // together: a settled node's d is at most the radius, an unsettled one's at least.
+    const bool complete = tree_.complete();
+    const Dist radius = tree_.radius();
     auto node_ok = [&](NodeId x) {
-      return !in_prefix(x, st.position) && tree_.reaches_target(x) && node_ok_(x);
+      return !in_prefix(x, st.position) && (tree_.settled(x) || !complete) && node_ok_(x);
     };
-    auto potential = [&](NodeId x) { return tree_.distance_to_target(x); };
+    auto potential = [&](NodeId x) {
+      return tree_.settled(x) ? tree_.distance_to_target(x) : radius;
+    };
     if (!astar_) astar_.emplace(*g_);
     auto found = astar_->shortest_path(*w_, potential, v, t_, arc_ok_, node_ok);
     stats_.search_nodes += astar_->touched_count();
@@ -285,9 +302,9 @@ KShortestPathsGenerator<G, W, AF, NF, Key>::next() {
       finished_ = true;
       return Path<Dist>{{s_}, {}, Dist(0)};
     }
-    // The source is exempt from the node filter, also when the tree enters it from t's side.
-    tree_.build(*w_, t_, arc_ok_, [this](NodeId v) { return v == s_ || node_ok_(v); });
-    if (!node_ok_(t_) || !tree_.reaches_target(s_)) {
+    // The reverse tree grows only until s is settled; sidetracks grow it further on demand.
+    tree_.start(*w_, t_, arc_ok_, tree_filter());
+    if (!node_ok_(t_) || !settle(s_)) {
       finished_ = true;
       return std::nullopt;
     }
@@ -301,8 +318,22 @@ KShortestPathsGenerator<G, W, AF, NF, Key>::next() {
     while (!sidetracks_.empty() &&
            (ready_.empty() || !(ready_.front().path.cost < sidetracks_.front().bound))) {
       std::pop_heap(sidetracks_.begin(), sidetracks_.end(), later_bound);
-      const Sidetrack st = sidetracks_.back();
+      Sidetrack st = sidetracks_.back();
       sidetracks_.pop_back();
+      if (!st.tree_bound) {
+        // Grow the tree to the head, then bound it properly; back to the heap if that is larger.
+        const NodeId v = g_->head(st.arc);
+        if (!settle(v)) continue;  // v cannot reach t
+        const Dist exact = accepted_[st.path].prefix_cost[st.position] +
+                           static_cast<Dist>((*w_)(st.arc)) + tree_.distance_to_target(v);
+        st.tree_bound = true;
+        if (st.bound < exact) {
+          st.bound = exact;
+          sidetracks_.push_back(st);
+          std::push_heap(sidetracks_.begin(), sidetracks_.end(), later_bound);
+          continue;
+        }
+      }
       if (auto p = resolve(st)) {
         ready_.push_back({std::move(*p), static_cast<std::int64_t>(st.position)});
         std::push_heap(ready_.begin(), ready_.end(), later_ready);

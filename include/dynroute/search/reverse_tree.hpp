@@ -1,56 +1,128 @@
-// ReverseShortestPathTree: exact distances from every node *to* a target t, with the next arc to
-// take, from one backward Dijkstra over the transpose. The base of k-shortest paths (Yen with a
-// reverse tree, sidetrack algorithms) and of exact lower bounds for goal-directed searches.
+// ReverseShortestPathTree: exact distances from nodes *to* a target t, with the next arc to take,
+// from a backward Dijkstra over the transpose, grown in full or only as far as needed. The base of
+// k-shortest paths (Yen with a reverse tree, sidetrack algorithms) and of exact lower bounds for
+// goal-directed searches.
 //
 // Contract
 //   build(w, t) settles every node that can reach t (through arcs and nodes the filters allow).
-//   distance_to_target(v) is then exact (infinity if v cannot reach t); next_arc(v) is the first
-//   arc of one shortest v-t path (the tie rule of Dijkstra decides which); path_from(v) is that
-//   path in forward orientation. Same checks and complexity as Dijkstra on the reverse graph.
+//   Incremental use: start(w, t) settles nothing but t's label; settle(w, v) grows the same search
+//   until v is settled or no node is left (pass the same metric and filters as to start()).
+//   For a settled node v, distance_to_target(v) is exact and next_arc(v) is the first arc of one
+//   shortest v-t path (Dijkstra's tie rule decides which); path_from(v) is that path in forward
+//   orientation (every node on it is settled too). radius() is a lower bound on the distance of
+//   every node not settled yet (infinity once the search is complete).
+//   Same checks as Dijkstra on the reverse graph; reset costs O(nodes touched).
 #pragma once
 
+#include <vector>
+
 #include "dynroute/graph/reverse_view.hpp"
-#include "dynroute/search/dijkstra.hpp"
+#include "dynroute/search/detail/search_core.hpp"
+#include "dynroute/search/path.hpp"
 
 namespace dynroute {
 
 template <BidirectionalDigraph G, class Dist = double>
 class ReverseShortestPathTree {
  public:
-  explicit ReverseShortestPathTree(const G& g) : g_(&g), rev_(g), search_(rev_) {}
+  explicit ReverseShortestPathTree(const G& g) : g_(&g), rev_(g) {
+    labels_.prepare(g.num_nodes());
+    settled_.assign(g.num_nodes(), 0);
+    heap_.reserve(g.num_nodes());
+  }
 
+  // The whole tree: every node that can reach t.
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   void build(const W& w, NodeId t, const AF& arc_ok = {}, const NF& node_ok = {}) {
-    search_.grow_tree(w, t, arc_ok, node_ok);
+    start(w, t, arc_ok, node_ok);
+    settle(w, NodeId::invalid(), arc_ok, node_ok);
+  }
+
+  // Begins a search toward t that settle() grows on demand.
+  template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  void start(const W&, NodeId t, const AF& = {}, const NF& = {}) {
+    detail::check_node(t, g_->num_nodes(), "target");
+    for (NodeId v : labels_.touched()) settled_[v.index()] = 0;
+    labels_.prepare(g_->num_nodes());
+    heap_.clear();
+    labels_.set(t, Dist(0), ArcId::invalid());
+    heap_.push(Dist(0), t);
     target_ = t;
   }
 
-  NodeId target() const noexcept { return target_; }
-  bool reaches_target(NodeId v) const noexcept { return search_.reached(v); }
-  Dist distance_to_target(NodeId v) const noexcept { return search_.distance(v); }
-  ArcId next_arc(NodeId v) const noexcept { return search_.parent_arc(v); }
+  // Grows the search until v is settled (v invalid: until it is complete). Returns settled(v).
+  template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  bool settle(const W& w, NodeId v, const AF& arc_ok = {}, const NF& node_ok = {});
 
-  Path<Dist> path_from(NodeId v) const {
-    detail::check_node(v, g_->num_nodes(), "path start");
-    if (!reaches_target(v)) {
-      throw InvalidArgument("node " + std::to_string(v.value()) + " cannot reach the target " +
-                            std::to_string(target_.value()));
-    }
-    Path<Dist> p;
-    p.cost = distance_to_target(v);
-    p.nodes.push_back(v);
-    for (ArcId a = next_arc(v); a.valid(); a = next_arc(g_->head(a))) {
-      p.arcs.push_back(a);
-      p.nodes.push_back(g_->head(a));
-    }
-    return p;
+  NodeId target() const noexcept { return target_; }
+  bool settled(NodeId v) const noexcept { return settled_[v.index()] != 0; }
+  bool complete() const noexcept { return heap_.empty(); }
+  Dist radius() const noexcept {
+    return heap_.empty() ? detail::infinity<Dist>() : heap_.top().key;
   }
+
+  // For settled nodes (after build(): every node that can reach t).
+  bool reaches_target(NodeId v) const noexcept { return settled(v); }
+  Dist distance_to_target(NodeId v) const noexcept {
+    return settled(v) ? labels_.dist(v) : detail::infinity<Dist>();
+  }
+  ArcId next_arc(NodeId v) const noexcept {
+    return settled(v) ? labels_.parent(v) : ArcId::invalid();
+  }
+  Path<Dist> path_from(NodeId v) const;
 
  private:
   const G* g_;
   ReverseView<G> rev_;
-  Dijkstra<ReverseView<G>, Dist> search_;
+  detail::Labels<Dist> labels_;
+  detail::LazyHeap<Dist> heap_;
+  std::vector<std::uint8_t> settled_;
   NodeId target_ = NodeId::invalid();
 };
+
+// ---------------------------------------------------------------------------------------------
+// Implementation
+
+template <BidirectionalDigraph G, class Dist>
+template <ArcWeights W, ArcFilter AF, NodeFilter NF>
+bool ReverseShortestPathTree<G, Dist>::settle(const W& w, NodeId v, const AF& arc_ok,
+                                              const NF& node_ok) {
+  if (v.valid()) detail::check_node(v, g_->num_nodes(), "node");
+  while (!heap_.empty() && !(v.valid() && settled(v))) {
+    const auto [key, u] = heap_.pop();
+    if (settled(u) || key > labels_.dist(u)) continue;  // stale entry
+    settled_[u.index()] = 1;
+    for (ArcId a : rev_.out_arcs(u)) {
+      if (!arc_ok(a)) continue;
+      const auto wa = w(a);
+      detail::check_weight(a, wa);
+      const NodeId x = rev_.head(a);
+      if (!node_ok(x)) continue;
+      const Dist dx = key + static_cast<Dist>(wa);
+      if (dx < labels_.dist(x)) {
+        labels_.set(x, dx, a);
+        heap_.push(dx, x);
+      }
+    }
+  }
+  return v.valid() && settled(v);
+}
+
+template <BidirectionalDigraph G, class Dist>
+Path<Dist> ReverseShortestPathTree<G, Dist>::path_from(NodeId v) const {
+  detail::check_node(v, g_->num_nodes(), "path start");
+  if (!settled(v)) {
+    throw InvalidArgument("node " + std::to_string(v.value()) + " cannot reach the target " +
+                          std::to_string(target_.value()) + " (or is not settled yet)");
+  }
+  Path<Dist> p;
+  p.cost = distance_to_target(v);
+  p.nodes.push_back(v);
+  for (ArcId a = next_arc(v); a.valid(); a = next_arc(g_->head(a))) {
+    p.arcs.push_back(a);
+    p.nodes.push_back(g_->head(a));
+  }
+  return p;
+}
 
 }  // namespace dynroute
