@@ -153,6 +153,7 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build", "werror"))
     ap.add_argument("--cap", type=float, default=10.0, help="time cap for the peers, seconds")
     args = ap.parse_args()
+    revision = commit()  # before this script writes its own outputs
 
     exact_r = run_bench(args.build, "ksp_exact", args.cap)
     yen_r = run_bench(args.build, "ksp_yen", args.cap)
@@ -207,7 +208,7 @@ def main():
     md = [
         "# k shortest simple paths: dynroute against peers",
         "",
-        f"Produced by `{cmd}` on {now}; commit {commit()}; machine: {machine()}.",
+        f"Produced by `{cmd}` on {now}; commit {revision}; machine: {machine()}.",
         "All numbers come from one run of the script; do not edit by hand.",
         "",
         "Instances (bench/support/ksp_instances.hpp): splitmix-weighted grids corner to corner,",
