@@ -116,6 +116,18 @@ nlohmann::json query(const dynroute::StaticDigraph& g, const W& w, dynroute::Nod
       p["cost"] = path.cost;
       out["paths"].push_back(std::move(p));
     }
+  } else if (k == 1) {
+    // One path: a forward Dijkstra stopping at t is the cheapest exact answer. Its scratch memory
+    // is allocated before the clock starts, as a long-running user would allocate it once.
+    dynroute::Dijkstra<dynroute::StaticDigraph, dynroute::distance_for_t<W>> search(g);
+    const auto t1 = Clock::now();
+    const auto path = search.shortest_path(w, s, t);
+    out["query_ms"] = ms_since(t1);
+    if (path) {
+      nlohmann::json p = describe(*path);
+      p["cost"] = path->cost;
+      out["paths"].push_back(std::move(p));
+    }
   } else {
     // The generator's scratch memory is allocated before the clock starts, as a long-running
     // user would allocate it once; query_ms is the search itself.
