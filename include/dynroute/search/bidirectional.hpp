@@ -73,22 +73,13 @@ std::optional<Path<Dist>> BidirectionalDijkstra<G, Dist>::shortest_path(const W&
                   const detail::Labels<Dist>& other) {
     const auto [key, u] = heap.pop();
     if (key > mine.dist(u)) return;  // stale
-    for (ArcId a : graph.out_arcs(u)) {
-      if (!arc_ok(a)) continue;
-      const auto wa = w(a);
-      detail::check_weight(a, wa);
-      const NodeId v = graph.head(a);
-      if (!node_ok(v)) continue;
-      const Dist dv = key + static_cast<Dist>(wa);
-      if (dv < mine.dist(v)) {
-        mine.set(v, dv, a);
-        heap.push(dv, v);
-        if (other.reached(v) && dv + other.dist(v) < best) {
-          best = dv + other.dist(v);
-          meet = v;
-        }
+    detail::relax_out_arcs(graph, u, key, w, arc_ok, node_ok, mine, [&](NodeId v, Dist dv) {
+      heap.push(dv, v);
+      if (other.reached(v) && dv + other.dist(v) < best) {
+        best = dv + other.dist(v);
+        meet = v;
       }
-    }
+    });
   };
 
   while (!fheap_.empty() && !bheap_.empty()) {

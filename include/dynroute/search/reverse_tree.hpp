@@ -92,18 +92,8 @@ bool ReverseShortestPathTree<G, Dist>::settle(const W& w, NodeId v, const AF& ar
     const auto [key, u] = heap_.pop();
     if (settled(u) || key > labels_.dist(u)) continue;  // stale entry
     settled_[u.index()] = 1;
-    for (ArcId a : rev_.out_arcs(u)) {
-      if (!arc_ok(a)) continue;
-      const auto wa = w(a);
-      detail::check_weight(a, wa);
-      const NodeId x = rev_.head(a);
-      if (!node_ok(x)) continue;
-      const Dist dx = key + static_cast<Dist>(wa);
-      if (dx < labels_.dist(x)) {
-        labels_.set(x, dx, a);
-        heap_.push(dx, x);
-      }
-    }
+    detail::relax_out_arcs(rev_, u, key, w, arc_ok, node_ok, labels_,
+                           [&](NodeId x, Dist dx) { heap_.push(dx, x); });
   }
   return v.valid() && settled(v);
 }

@@ -128,6 +128,26 @@ class LazyHeap {
   std::vector<Entry> items_;
 };
 
+// Relaxes the out-arcs of u, settled at distance du, that the filters allow (checking each weight);
+// for every node whose label it lowers it updates the label, then calls improved(v, dv).
+// The one relaxation loop of Dijkstra, A*, the bidirectional search and the reverse tree.
+template <class G, class Dist, class W, class AF, class NF, class OnImprove>
+void relax_out_arcs(const G& g, NodeId u, Dist du, const W& w, const AF& arc_ok, const NF& node_ok,
+                    Labels<Dist>& labels, OnImprove&& improved) {
+  for (ArcId a : g.out_arcs(u)) {
+    if (!arc_ok(a)) continue;
+    const auto wa = w(a);
+    check_weight(a, wa);
+    const NodeId v = g.head(a);
+    if (!node_ok(v)) continue;
+    const Dist dv = du + static_cast<Dist>(wa);
+    if (dv < labels.dist(v)) {
+      labels.set(v, dv, a);
+      improved(v, dv);
+    }
+  }
+}
+
 struct ZeroPotential {
   constexpr int operator()(NodeId) const noexcept { return 0; }
 };
@@ -150,18 +170,8 @@ bool label_setting(const G& g, Labels<Dist>& labels, LazyHeap<Dist>& heap, const
     if (key > du + static_cast<Dist>(potential(u))) continue;  // stale entry
     if (u == t) return true;
     if (du > bound) return false;
-    for (ArcId a : g.out_arcs(u)) {
-      if (!arc_ok(a)) continue;
-      const auto wa = w(a);
-      check_weight(a, wa);
-      const NodeId v = g.head(a);
-      if (!node_ok(v)) continue;
-      const Dist dv = du + static_cast<Dist>(wa);
-      if (dv < labels.dist(v)) {
-        labels.set(v, dv, a);
-        heap.push(dv + static_cast<Dist>(potential(v)), v);
-      }
-    }
+    relax_out_arcs(g, u, du, w, arc_ok, node_ok, labels,
+                   [&](NodeId v, Dist dv) { heap.push(dv + static_cast<Dist>(potential(v)), v); });
   }
   return false;
 }
