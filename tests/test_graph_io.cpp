@@ -124,8 +124,7 @@ TEST_CASE("DIMACS reader") {
   CHECK(tg.first_id == 1);
   CHECK(tg.weighted.graph.num_nodes() == 3);
   CHECK(tg.weighted.graph.num_arcs() == 3);
-  const auto p =
-      shortest_path<std::int64_t>(tg.weighted.graph, tg.weighted.weight, NodeId(0), NodeId(2));
+  const auto p = shortest_path(tg.weighted.graph, tg.weighted.weight, NodeId(0), NodeId(2));
   REQUIRE(p);
   CHECK(p->cost == 7);
 }
@@ -134,8 +133,7 @@ TEST_CASE("PACE reader: both directions, splitmix weights from the file's ids") 
   const std::string text = "c x\np tw 3 2\n1 2\n2 3\n";
   const TextGraph tg = parse_pace(text, "tiny.gr");
   CHECK(tg.weighted.graph.num_arcs() == 4);
-  const auto p =
-      shortest_path<std::int64_t>(tg.weighted.graph, tg.weighted.weight, NodeId(2), NodeId(0));
+  const auto p = shortest_path(tg.weighted.graph, tg.weighted.weight, NodeId(2), NodeId(0));
   REQUIRE(p);
   CHECK(p->cost == static_cast<std::int64_t>(splitmix_weight(1, 2)) + splitmix_weight(2, 3));
 }

@@ -305,7 +305,7 @@ TEST_CASE("alternatives: every method returns valid, dissimilar paths with stret
       o.max_examined = 20000;
       const auto got = alternatives(wg.graph, wg.weight, s, t, o);
       REQUIRE_FALSE(got.paths.empty());
-      const auto best = shortest_path<std::int64_t>(wg.graph, wg.weight, s, t);
+      const auto best = shortest_path(wg.graph, wg.weight, s, t);
       CHECK(got.costs[0] == best->cost);
       REQUIRE(got.similarity.size() == got.paths.size());
       for (std::size_t i = 0; i < got.paths.size(); ++i) {

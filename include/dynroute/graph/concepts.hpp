@@ -4,6 +4,7 @@
 
 #include <concepts>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <ranges>
 #include <type_traits>
@@ -38,6 +39,13 @@ concept ArcWeights = std::invocable<const W&, ArcId> &&
 
 template <ArcWeights W>
 using weight_t = std::remove_cvref_t<std::invoke_result_t<const W&, ArcId>>;
+
+// The one rule for distance types: what a metric's weights sum to is std::int64_t for integer
+// weights and double otherwise. Free functions (shortest_path, k_shortest_paths, alternatives)
+// return this type; query objects take it as their Dist parameter (default double), since their
+// metric is passed per query and may change between queries.
+template <ArcWeights W>
+using distance_for_t = std::conditional_t<std::is_integral_v<weight_t<W>>, std::int64_t, double>;
 
 // Predicates: true means the arc (node) may be used.
 template <class F>

@@ -1,40 +1,53 @@
-// Alternatives that differ: up to k s-t paths that do not share too much of each other.
+// Alternatives that differ: up to k paths that do not share too much of each other, as a reusable
+// query object.
 //
 // Contract
-//   alternatives(g, w, s, t, options) returns the shortest path first, then further simple paths,
-//   each with pairwise similarity to every earlier one at most options.theta, where
-//   similarity(p, q) = (length shared by p and q) / (length of the shorter of p, q), measured with
-//   `length` (the metric itself by default): the definition of k shortest paths with limited
-//   overlap (Chondrogiannis, Bouros, Gamper, Leser, VLDB J. 2020). Every result carries the
-//   pairwise similarity matrix and each path's stretch (cost / cost of the shortest).
-//   Methods:
+//   AlternativesQuery<G, Dist>::run(w, length, s, t, options) returns the shortest path first,
+//   then further simple paths, each with pairwise similarity to every earlier one at most
+//   options.theta, where similarity(p, q) = (length shared by p and q) / (length of the shorter of
+//   p, q), measured with `length`: the definition of k shortest paths with limited overlap
+//   (Chondrogiannis, Bouros, Gamper, Leser, VLDB J. 2020). Every result carries the pairwise
+//   similarity matrix and each path's stretch (cost / cost of the shortest). The edge-to-segment
+//   form run(w, length, sources, targets, options) answers the same from several sources with
+//   start offsets to several targets with end offsets (see KShortestPathsQuery); filters remove
+//   arcs and nodes as in Dijkstra. The query object owns all scratch (reverse tree, A* labels, arc
+//   states, penalties, the kept paths) and resets it in O(touched); after a first query of a given
+//   size it allocates nothing. The result is a view valid until the next query; alternatives()
+//   is the owning one-line wrapper. Metric convention as in Dijkstra (passed per query).
+//   Methods (one function each below):
 //     exact_filter  the exact answer by definition: walk the k shortest simple paths in cost order
-//                   (KShortestPathsGenerator) and keep each one that is dissimilar enough to all
-//                   kept so far. Stops after options.max_examined paths (budget_exhausted is then
-//                   true and the result may hold fewer than k paths). Exact, but on big graphs
-//                   with many near-equal paths the budget runs out first.
+//                   and keep each one that is dissimilar enough to all kept so far. Stops after
+//                   options.max_examined paths (budget_exhausted is then true and the result may
+//                   hold fewer than k paths). On big graphs with many near-equal paths the budget
+//                   runs out first.
 //     esx           edge-subset exclusion (the ESX heuristic of the same paper): repeatedly take
-//     the
-//                   shortest path of the graph minus excluded arcs; if too similar to a kept path,
-//                   exclude the shared arcs of the most similar kept path in order of decreasing
-//                   length, a batch at a time (options.esx_batch of them), and search again; a
-//                   batch whose exclusion cuts s from t is put back and never excluded again.
-//     penalty       the penalty method: after each search multiply the weight of every arc of the
-//                   found path by (1 + options.penalty); keep the path if dissimilar enough and
-//                   within options.max_stretch. options.max_iterations searches at most.
-//   Results are deterministic (the searches are). Paths longer than options.max_stretch times the
-//   shortest are never returned (by any method).
-//   Checked: k >= 1, 0 <= theta <= 1, penalty > 0, max_stretch >= 1, ids, weights.
+//                   the shortest path of the graph minus excluded arcs; if too similar to a kept
+//                   path, exclude the arcs it shares with the most similar kept path in order of
+//                   decreasing length, options.esx_batch at a time, and search again; a batch
+//                   whose exclusion cuts s from t is put back and never excluded again.
+//     penalty       after each search multiply the weight of every arc of the found path by
+//                   (1 + options.penalty); keep the path if dissimilar enough.
+//   ESX and penalty search with A* whose potential is the reverse shortest-path tree of the
+//   original metric, grown from t only until s is settled (its radius bounds the rest): excluding
+//   arcs or raising weights only lengthens paths, so the potential stays consistent, and each
+//   search touches little more than the detour it finds. Similarity is kept incrementally (a bit
+//   per kept path on each arc), never by re-sorting paths.
+//   Results are deterministic. Paths longer than options.max_stretch times the shortest are never
+//   returned (by any method). options.max_iterations bounds the searches of esx and penalty.
+//   Checked: 1 <= k <= 64, 0 <= theta <= 1, penalty > 0, max_stretch >= 1, ids, weights.
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <iterator>
 #include <string>
 #include <vector>
 
 #include "dynroute/ksp/k_shortest_paths.hpp"
-#include "dynroute/search/bidirectional.hpp"
+#include "dynroute/search/astar.hpp"
+#include "dynroute/search/reverse_tree.hpp"
+#include "dynroute/search/segment_graph.hpp"
 
 namespace dynroute {
 
@@ -51,6 +64,8 @@ struct AlternativesOptions {
   std::size_t max_iterations = 200;   // esx and penalty: searches at most
 };
 
+inline constexpr std::size_t max_alternatives = 64;
+
 template <class Dist>
 struct Alternatives {
   std::vector<Path<Dist>> paths;                // paths[0] is a shortest path
@@ -61,22 +76,237 @@ struct Alternatives {
   bool budget_exhausted = false;
 };
 
+// One query's alternatives, as views into the query object (valid until its next query).
+template <class Dist>
+class AlternativesView {
+ public:
+  AlternativesView(detail::PooledPaths<Dist> paths, std::span<const double> stretch,
+                   std::span<const double> similarity, std::size_t stride, std::size_t searches,
+                   bool budget_exhausted)
+      : paths_(paths),
+        stretch_(stretch),
+        similarity_(similarity),
+        stride_(stride),
+        searches_(searches),
+        budget_exhausted_(budget_exhausted) {}
+
+  std::size_t size() const noexcept { return paths_.size(); }
+  PathView<Dist> operator[](std::size_t i) const { return paths_[i]; }
+  Dist cost(std::size_t i) const noexcept { return paths_.cost(i); }
+  double stretch(std::size_t i) const noexcept { return stretch_[i]; }
+  double similarity(std::size_t i, std::size_t j) const noexcept {
+    return similarity_[i * stride_ + j];
+  }
+  std::size_t searches() const noexcept { return searches_; }
+  bool budget_exhausted() const noexcept { return budget_exhausted_; }
+  Alternatives<Dist> to_owned() const;
+
+ private:
+  detail::PooledPaths<Dist> paths_;
+  std::span<const double> stretch_;
+  std::span<const double> similarity_;
+  std::size_t stride_;
+  std::size_t searches_;
+  bool budget_exhausted_;
+};
+
 // similarity(p, q) as defined above, with arc lengths from `length`.
 template <ArcWeights L, class Dist>
 double path_similarity(const Path<Dist>& p, const Path<Dist>& q, const L& length);
 
+const char* to_string(AlternativesMethod m) noexcept;
+AlternativesMethod parse_alternatives_method(const std::string& name);
+
+namespace detail {
+
+template <class W, class L, class AF, class NF>
+struct AlternativesInputs {
+  const W& w;
+  const L& length;
+  const AF& arc_ok;
+  const NF& node_ok;
+};
+
+// The kept paths, their pairwise similarities and stretch, with one bit per kept path on every
+// arc it uses, so a candidate's similarity to all kept paths costs one pass over its arcs.
+template <class Dist>
+class KeptPaths {
+ public:
+  struct Offer {
+    bool kept;
+    std::size_t most_similar;  // the kept path the candidate shares most with
+  };
+
+  void reset(std::size_t num_arcs, const AlternativesOptions& o);
+  template <class L>
+  Offer offer(PathView<Dist> p, const L& length);
+  bool within_stretch(Dist cost) const noexcept {
+    return pool_.size() == 0 ||
+           static_cast<double>(cost) <= max_stretch_ * static_cast<double>(pool_.cost(0));
+  }
+  bool uses(ArcId a, std::size_t path) const noexcept { return (bits_[a.index()] >> path) & 1u; }
+  bool done() const noexcept { return pool_.size() >= k_; }
+  std::size_t size() const noexcept { return pool_.size(); }
+  void finish();
+  const PathPool<Dist>& pool() const noexcept { return pool_; }
+  std::span<const std::uint32_t> ids() const noexcept { return {ids_.data(), ids_.size()}; }
+  std::span<const double> stretch() const noexcept { return stretch_; }
+  std::span<const double> similarity() const noexcept { return similarity_; }
+  std::size_t stride() const noexcept { return k_; }
+
+ private:
+  static double overlap(double shared, double a, double b, bool identical) noexcept {
+    const double shorter = std::min(a, b);
+    if (shorter <= 0) return identical ? 1.0 : 0.0;
+    return shared / shorter;
+  }
+  std::size_t k_ = 0;
+  double theta_ = 0, max_stretch_ = 1;
+  PathPool<Dist> pool_;
+  std::vector<std::uint64_t> bits_;  // by arc: bit i set if kept path i uses it
+  std::vector<double> length_;       // by kept path
+  std::vector<double> shared_;       // scratch: length a candidate shares with each kept path
+  std::vector<double> similarity_;   // k x k, row-major
+  std::vector<double> stretch_;
+  std::vector<std::uint32_t> ids_;
+};
+
+// The three methods on one graph type (g, or its SegmentGraph), with their scratch.
+template <BidirectionalDigraph G, class Dist>
+class AlternativesEngine {
+ public:
+  explicit AlternativesEngine(const G& g) : g_(&g), tree_(g), state_(g.num_arcs(), usable) {}
+
+  template <class In>
+  const KeptPaths<Dist>& run(const In& in, NodeId s, NodeId t, const AlternativesOptions& o);
+  std::size_t searches() const noexcept { return searches_; }
+  bool budget_exhausted() const noexcept { return budget_exhausted_; }
+
+ private:
+  enum ArcState : std::uint8_t { usable, excluded, kept_for_good };
+
+  template <class In>
+  void exact_filter(const In& in, NodeId s, NodeId t, const AlternativesOptions& o);
+  template <class In>
+  void esx(const In& in, NodeId s, NodeId t, const AlternativesOptions& o);
+  template <class In>
+  void penalty(const In& in, NodeId s, NodeId t, const AlternativesOptions& o);
+  // Grows the reverse tree from t until s is settled and offers its path; false if unreachable.
+  template <class In>
+  bool offer_tree_path(const In& in, NodeId s, NodeId t);
+  template <class In>
+  auto tree_filter(const In& in, NodeId s) const {
+    return [&in, s](NodeId v) { return v == s || in.node_ok(v); };
+  }
+  // The A* potential from the tree, and the node filter that drops what cannot reach t.
+  template <class D>
+  auto potential() const {
+    return [this, radius = tree_.radius()](NodeId x) {
+      return static_cast<D>(tree_.settled(x) ? tree_.distance_to_target(x) : radius);
+    };
+  }
+  template <class In>
+  auto reachable(const In& in) const {
+    return [this, &in, complete = tree_.complete()](NodeId x) {
+      return (!complete || tree_.settled(x)) && in.node_ok(x);
+    };
+  }
+  template <class In>
+  void exclude_shared(const In& in, std::size_t most_similar, std::size_t batch);
+  void set_state(ArcId a, ArcState s) {
+    if (state_[a.index()] == usable) changed_.push_back(a);
+    state_[a.index()] = s;
+  }
+  void clear_scratch();
+
+  const G* g_;
+  ReverseShortestPathTree<G, Dist> tree_;
+  std::optional<AStar<G, Dist>> astar_;
+  std::optional<AStar<G, double>> penalised_astar_;
+  std::optional<KspEngine<G, Dist>> ksp_;
+  KeptPaths<Dist> kept_;
+  Path<Dist> candidate_;
+  Path<double> penalised_candidate_;
+  std::vector<std::uint8_t> state_;  // ArcState by arc
+  std::vector<ArcId> changed_;       // arcs whose state is not `usable`
+  std::vector<ArcId> last_batch_;
+  std::vector<ArcId> shared_;
+  std::vector<double> factor_;  // penalty: weight factor by arc
+  std::vector<ArcId> penalised_;
+  std::size_t searches_ = 0;
+  bool budget_exhausted_ = false;
+};
+
+void check_alternatives_options(const AlternativesOptions& o);
+
+}  // namespace detail
+
+template <BidirectionalDigraph G, class Dist = double>
+class AlternativesQuery {
+  using Segment = SegmentGraph<G, Dist>;
+
+ public:
+  using distance_type = Dist;
+
+  explicit AlternativesQuery(const G& g) : g_(&g), plain_(g) {}
+
+  template <ArcWeights W, ArcWeights L, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  AlternativesView<Dist> run(const W& w, const L& length, NodeId s, NodeId t,
+                             const AlternativesOptions& o, const AF& arc_ok = {},
+                             const NF& node_ok = {}) {
+    detail::check_alternatives_options(o);
+    const detail::AlternativesInputs<W, L, AF, NF> in{w, length, arc_ok, node_ok};
+    return view(plain_, plain_.run(in, s, t, o), nullptr, nullptr);
+  }
+
+  template <ArcWeights W, ArcWeights L, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  AlternativesView<Dist> run(const W& w, const L& length, std::span<const Endpoint<Dist>> sources,
+                             std::span<const Endpoint<Dist>> targets, const AlternativesOptions& o,
+                             const AF& arc_ok = {}, const NF& node_ok = {}) {
+    detail::check_alternatives_options(o);
+    if (!segment_graph_) {
+      segment_graph_.emplace(*g_);
+      segment_.emplace(*segment_graph_);
+    }
+    Segment& sg = *segment_graph_;
+    sg.assign(sources, targets);
+    const SegmentWeights<G, Dist, W> sw{&sg, &w};
+    const SegmentLengths<G, Dist, L> sl{&sg, &length};
+    const SegmentArcFilter<G, Dist, const AF&> sa{&sg, arc_ok};
+    const SegmentNodeFilter<G, Dist, const NF&> sn{&sg, node_ok};
+    const detail::AlternativesInputs<decltype(sw), decltype(sl), decltype(sa), decltype(sn)> in{
+        sw, sl, sa, sn};
+    return view(*segment_, segment_->run(in, sg.super_source(), sg.super_target(), o), &sg,
+                &detail::trim_segment<Dist, Segment>);
+  }
+
+ private:
+  template <class Engine>
+  static AlternativesView<Dist> view(const Engine& engine, const detail::KeptPaths<Dist>& kept,
+                                     const void* context,
+                                     typename detail::PooledPaths<Dist>::TrimFn trim) {
+    return AlternativesView<Dist>(
+        detail::PooledPaths<Dist>(&kept.pool(), kept.ids(), context, trim), kept.stretch(),
+        kept.similarity(), kept.stride(), engine.searches(), engine.budget_exhausted());
+  }
+
+  const G* g_;
+  detail::AlternativesEngine<G, Dist> plain_;
+  std::optional<Segment> segment_graph_;  // made on the first edge-to-segment query
+  std::optional<detail::AlternativesEngine<Segment, Dist>> segment_;
+};
+
 template <BidirectionalDigraph G, ArcWeights W, ArcWeights L>
 Alternatives<distance_for_t<W>> alternatives(const G& g, const W& w, const L& length, NodeId s,
-                                             NodeId t, const AlternativesOptions& options);
+                                             NodeId t, const AlternativesOptions& options) {
+  return AlternativesQuery<G, distance_for_t<W>>(g).run(w, length, s, t, options).to_owned();
+}
 
 template <BidirectionalDigraph G, ArcWeights W>
 Alternatives<distance_for_t<W>> alternatives(const G& g, const W& w, NodeId s, NodeId t,
                                              const AlternativesOptions& options) {
   return alternatives(g, w, w, s, t, options);
 }
-
-const char* to_string(AlternativesMethod m) noexcept;
-AlternativesMethod parse_alternatives_method(const std::string& name);
 
 // ---------------------------------------------------------------------------------------------
 // Implementation
@@ -121,163 +351,241 @@ double path_similarity(const Path<Dist>& p, const Path<Dist>& q, const L& length
   return common / shorter;
 }
 
-namespace detail {
-
-template <class Dist, class L>
-class AlternativesBuilder {
- public:
-  AlternativesBuilder(const L& length, const AlternativesOptions& o) : length_(length), o_(o) {}
-
-  // Keeps p if dissimilar enough to every kept path and within the stretch bound.
-  bool offer(const Path<Dist>& p) {
-    if (!out.paths.empty()) {
-      if (static_cast<double>(p.cost) > o_.max_stretch * static_cast<double>(out.costs[0])) {
-        return false;
-      }
-      for (const auto& q : out.paths) {
-        if (q.arcs == p.arcs || path_similarity(p, q, length_) > o_.theta) return false;
-      }
-    }
-    out.paths.push_back(p);
-    out.costs.push_back(p.cost);
-    return true;
-  }
-  // The index of the kept path most similar to p.
-  std::size_t most_similar(const Path<Dist>& p) const {
-    std::size_t best = 0;
-    double best_sim = -1;
-    for (std::size_t i = 0; i < out.paths.size(); ++i) {
-      const double sim = path_similarity(p, out.paths[i], length_);
-      if (sim > best_sim) best_sim = sim, best = i;
-    }
-    return best;
-  }
-  bool done() const { return out.paths.size() >= o_.k; }
-  Alternatives<Dist> finish() {
-    const std::size_t n = out.paths.size();
-    out.similarity.assign(n, std::vector<double>(n, 1.0));
-    for (std::size_t i = 0; i < n; ++i) {
-      out.stretch.push_back(out.costs[0] > Dist(0) ? static_cast<double>(out.costs[i]) /
-                                                         static_cast<double>(out.costs[0])
-                                                   : 1.0);
-      for (std::size_t j = i + 1; j < n; ++j) {
-        out.similarity[i][j] = out.similarity[j][i] =
-            path_similarity(out.paths[i], out.paths[j], length_);
-      }
-    }
-    return std::move(out);
-  }
-
+template <class Dist>
+Alternatives<Dist> AlternativesView<Dist>::to_owned() const {
   Alternatives<Dist> out;
-
- private:
-  const L& length_;
-  const AlternativesOptions& o_;
-};
-
-template <class Dist, class P, class W>
-Dist path_cost(const P& p, const W& w) {
-  Dist c = Dist(0);
-  for (ArcId a : p.arcs) c += static_cast<Dist>(w(a));
-  return c;
+  const std::size_t n = size();
+  out.similarity.assign(n, std::vector<double>(n, 1.0));
+  for (std::size_t i = 0; i < n; ++i) {
+    out.paths.push_back((*this)[i].to_path());
+    out.costs.push_back(cost(i));
+    out.stretch.push_back(stretch(i));
+    for (std::size_t j = 0; j < n; ++j) out.similarity[i][j] = similarity(i, j);
+  }
+  out.searches = searches_;
+  out.budget_exhausted = budget_exhausted_;
+  return out;
 }
 
-}  // namespace detail
+namespace detail {
 
-template <BidirectionalDigraph G, ArcWeights W, ArcWeights L>
-Alternatives<distance_for_t<W>> alternatives(const G& g, const W& w, const L& length, NodeId s,
-                                             NodeId t, const AlternativesOptions& o) {
-  using Dist = distance_for_t<W>;
+inline void check_alternatives_options(const AlternativesOptions& o) {
   if (o.k == 0) throw InvalidArgument("alternatives: k is 0; ask for at least one path");
+  if (o.k > max_alternatives) {
+    throw InvalidArgument("alternatives: k " + std::to_string(o.k) + " exceeds the maximum of " +
+                          std::to_string(max_alternatives));
+  }
   if (!(o.theta >= 0.0 && o.theta <= 1.0)) {
-    throw InvalidArgument("alternatives: theta " + detail::number_to_string(o.theta) +
+    throw InvalidArgument("alternatives: theta " + number_to_string(o.theta) +
                           " is outside [0, 1]");
   }
   if (!(o.max_stretch >= 1.0)) {
-    throw InvalidArgument("alternatives: max_stretch " + detail::number_to_string(o.max_stretch) +
+    throw InvalidArgument("alternatives: max_stretch " + number_to_string(o.max_stretch) +
                           " is below 1");
   }
   if (o.method == AlternativesMethod::penalty && !(o.penalty > 0.0)) {
-    throw InvalidArgument("alternatives: penalty " + detail::number_to_string(o.penalty) +
-                          " must be > 0");
+    throw InvalidArgument("alternatives: penalty " + number_to_string(o.penalty) + " must be > 0");
   }
-  detail::AlternativesBuilder<Dist, L> b(length, o);
-
-  if (o.method == AlternativesMethod::exact_filter) {
-    KShortestPathsGenerator gen(g, w, s, t);
-    while (!b.done()) {
-      if (b.out.searches >= o.max_examined) {
-        b.out.budget_exhausted = true;
-        break;
-      }
-      auto p = gen.next();
-      if (!p) break;
-      ++b.out.searches;
-      if (!b.out.costs.empty() &&
-          static_cast<double>(p->cost) > o.max_stretch * static_cast<double>(b.out.costs[0])) {
-        break;  // costs only grow from here
-      }
-      b.offer(*p);
-    }
-    return b.finish();
-  }
-
-  if (o.method == AlternativesMethod::esx) {
-    BidirectionalDijkstra<G, Dist> search(g);
-    // 0: usable, 1: excluded, 2: protected (excluding it cut s from t once, so it stays).
-    std::vector<std::uint8_t> state(g.num_arcs(), 0);
-    std::vector<ArcId> last_batch;
-    auto arc_ok = [&](ArcId a) { return state[a.index()] != 1; };
-    while (!b.done() && b.out.searches < o.max_iterations) {
-      ++b.out.searches;
-      auto p = search.shortest_path(w, s, t, arc_ok);
-      if (!p) {
-        if (last_batch.empty()) break;
-        for (ArcId a : last_batch) state[a.index()] = 2;  // undo the batch that disconnected s, t
-        last_batch.clear();
-        continue;
-      }
-      if (!b.out.costs.empty() &&
-          static_cast<double>(p->cost) > o.max_stretch * static_cast<double>(b.out.costs[0])) {
-        break;  // every later candidate is at least as long
-      }
-      if (b.offer(*p)) continue;
-      // Exclude the longest arcs that p shares with its most similar kept path.
-      const auto& q = b.out.paths[b.most_similar(*p)];
-      std::vector<ArcId> qa(q.arcs);
-      std::sort(qa.begin(), qa.end());
-      std::vector<ArcId> shared;
-      for (ArcId a : p->arcs) {
-        if (state[a.index()] == 0 && std::binary_search(qa.begin(), qa.end(), a)) {
-          shared.push_back(a);
-        }
-      }
-      if (shared.empty()) break;  // only protected arcs are shared: no way to differ more
-      std::stable_sort(shared.begin(), shared.end(), [&](ArcId x, ArcId y) {
-        return static_cast<double>(length(x)) > static_cast<double>(length(y));
-      });
-      shared.resize(std::min(shared.size(), o.esx_batch));
-      for (ArcId a : shared) state[a.index()] = 1;
-      last_batch = std::move(shared);
-    }
-    b.out.budget_exhausted = !b.done() && b.out.searches >= o.max_iterations;
-    return b.finish();
-  }
-
-  // Penalty method.
-  std::vector<double> factor(g.num_arcs(), 1.0);
-  auto penalised = [&](ArcId a) { return static_cast<double>(w(a)) * factor[a.index()]; };
-  BidirectionalDijkstra<G, double> psearch(g);
-  while (!b.done() && b.out.searches < o.max_iterations) {
-    ++b.out.searches;
-    auto p = psearch.shortest_path(penalised, s, t);
-    if (!p) break;
-    Path<Dist> real{p->nodes, p->arcs, detail::path_cost<Dist>(*p, w)};
-    b.offer(real);
-    for (ArcId a : p->arcs) factor[a.index()] *= 1.0 + o.penalty;
-  }
-  b.out.budget_exhausted = !b.done() && b.out.searches >= o.max_iterations;
-  return b.finish();
 }
+
+template <class Dist>
+void KeptPaths<Dist>::reset(std::size_t num_arcs, const AlternativesOptions& o) {
+  for (std::uint32_t p = 0; p < pool_.size(); ++p) {
+    for (ArcId a : pool_.arcs(p)) bits_[a.index()] = 0;
+  }
+  if (bits_.size() != num_arcs) bits_.assign(num_arcs, 0);
+  pool_.clear();
+  k_ = o.k;
+  theta_ = o.theta;
+  max_stretch_ = o.max_stretch;
+  length_.clear();
+  shared_.assign(k_, 0.0);
+  similarity_.assign(k_ * k_, 1.0);
+  stretch_.clear();
+  ids_.clear();
+}
+
+template <class Dist>
+template <class L>
+typename KeptPaths<Dist>::Offer KeptPaths<Dist>::offer(PathView<Dist> p, const L& length) {
+  const std::size_t n = pool_.size();
+  std::fill(shared_.begin(), shared_.begin() + static_cast<std::ptrdiff_t>(n), 0.0);
+  double total = 0;
+  for (ArcId a : p.arcs) {
+    const double len = static_cast<double>(length(a));
+    total += len;
+    for (std::uint64_t bits = bits_[a.index()]; bits != 0; bits &= bits - 1) {
+      shared_[static_cast<std::size_t>(std::countr_zero(bits))] += len;
+    }
+  }
+  Offer out{true, 0};
+  double most = -1;
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto q = pool_.arcs(static_cast<std::uint32_t>(j));
+    const bool identical = std::equal(p.arcs.begin(), p.arcs.end(), q.begin(), q.end());
+    const double sim = overlap(shared_[j], total, length_[j], identical);
+    shared_[j] = sim;
+    if (sim > most) most = sim, out.most_similar = j;
+    if (identical || sim > theta_) out.kept = false;
+  }
+  if (!out.kept) return out;
+  pool_.start(p.nodes.front());
+  for (std::size_t i = 0; i < p.arcs.size(); ++i) pool_.extend(p.arcs[i], Dist(0), p.nodes[i + 1]);
+  pool_.close(p.cost, -1);
+  for (ArcId a : p.arcs) bits_[a.index()] |= std::uint64_t{1} << n;
+  length_.push_back(total);
+  for (std::size_t j = 0; j < n; ++j)
+    similarity_[n * k_ + j] = similarity_[j * k_ + n] = shared_[j];
+  return out;
+}
+
+template <class Dist>
+void KeptPaths<Dist>::finish() {
+  const double shortest = pool_.size() == 0 ? 0.0 : static_cast<double>(pool_.cost(0));
+  for (std::uint32_t i = 0; i < pool_.size(); ++i) {
+    stretch_.push_back(shortest > 0 ? static_cast<double>(pool_.cost(i)) / shortest : 1.0);
+    ids_.push_back(i);
+  }
+}
+
+template <BidirectionalDigraph G, class Dist>
+void AlternativesEngine<G, Dist>::clear_scratch() {
+  for (ArcId a : changed_) state_[a.index()] = usable;
+  changed_.clear();
+  for (ArcId a : penalised_) factor_[a.index()] = 1.0;
+  penalised_.clear();
+  last_batch_.clear();
+  searches_ = 0;
+  budget_exhausted_ = false;
+}
+
+template <BidirectionalDigraph G, class Dist>
+template <class In>
+const KeptPaths<Dist>& AlternativesEngine<G, Dist>::run(const In& in, NodeId s, NodeId t,
+                                                        const AlternativesOptions& o) {
+  check_node(s, g_->num_nodes(), "source");
+  check_node(t, g_->num_nodes(), "target");
+  clear_scratch();
+  kept_.reset(g_->num_arcs(), o);
+  switch (o.method) {
+    case AlternativesMethod::exact_filter:
+      exact_filter(in, s, t, o);
+      break;
+    case AlternativesMethod::esx:
+      esx(in, s, t, o);
+      break;
+    case AlternativesMethod::penalty:
+      penalty(in, s, t, o);
+      break;
+  }
+  kept_.finish();
+  return kept_;
+}
+
+template <BidirectionalDigraph G, class Dist>
+template <class In>
+void AlternativesEngine<G, Dist>::exact_filter(const In& in, NodeId s, NodeId t,
+                                               const AlternativesOptions& o) {
+  if (!ksp_) ksp_.emplace(*g_, SameNode{}, g_->num_nodes());
+  ksp_->reset(s, t);
+  const KspInputs<decltype(in.w), decltype(in.arc_ok), decltype(in.node_ok)> ksp_in{in.w, in.arc_ok,
+                                                                                    in.node_ok};
+  while (!kept_.done()) {
+    if (searches_ >= o.max_examined) {
+      budget_exhausted_ = true;
+      return;
+    }
+    const auto p = ksp_->next(ksp_in);
+    if (!p) return;
+    ++searches_;
+    const PathView<Dist> path = ksp_->pool().view(*p);
+    if (!kept_.within_stretch(path.cost)) return;  // costs only grow from here
+    kept_.offer(path, in.length);
+  }
+}
+
+template <BidirectionalDigraph G, class Dist>
+template <class In>
+bool AlternativesEngine<G, Dist>::offer_tree_path(const In& in, NodeId s, NodeId t) {
+  ++searches_;
+  tree_.start(in.w, t, in.arc_ok, tree_filter(in, s));
+  if (!in.node_ok(t) && s != t) return false;
+  if (!tree_.settle(in.w, s, in.arc_ok, tree_filter(in, s))) return false;
+  tree_.path_from(s, candidate_);
+  kept_.offer({candidate_.nodes, candidate_.arcs, candidate_.cost}, in.length);
+  return true;
+}
+
+template <BidirectionalDigraph G, class Dist>
+template <class In>
+void AlternativesEngine<G, Dist>::exclude_shared(const In& in, std::size_t most_similar,
+                                                 std::size_t batch) {
+  shared_.clear();
+  for (ArcId a : candidate_.arcs) {
+    if (state_[a.index()] == usable && kept_.uses(a, most_similar)) shared_.push_back(a);
+  }
+  std::stable_sort(shared_.begin(), shared_.end(), [&](ArcId x, ArcId y) {
+    return static_cast<double>(in.length(x)) > static_cast<double>(in.length(y));
+  });
+  shared_.resize(std::min(shared_.size(), batch));
+  for (ArcId a : shared_) set_state(a, excluded);
+  last_batch_.assign(shared_.begin(), shared_.end());
+}
+
+template <BidirectionalDigraph G, class Dist>
+template <class In>
+void AlternativesEngine<G, Dist>::esx(const In& in, NodeId s, NodeId t,
+                                      const AlternativesOptions& o) {
+  if (!offer_tree_path(in, s, t)) return;
+  if (!astar_) astar_.emplace(*g_);
+  auto arc_ok = [&](ArcId a) { return state_[a.index()] != excluded && in.arc_ok(a); };
+  while (!kept_.done() && searches_ < o.max_iterations) {
+    ++searches_;
+    if (!astar_->run(in.w, potential<Dist>(), s, t, arc_ok, reachable(in))) {
+      if (last_batch_.empty()) break;
+      for (ArcId a : last_batch_) set_state(a, kept_for_good);  // undo the cutting batch
+      last_batch_.clear();
+      continue;
+    }
+    astar_->path(candidate_);
+    if (!kept_.within_stretch(candidate_.cost)) break;  // every later candidate is as long
+    const auto offer = kept_.offer({candidate_.nodes, candidate_.arcs, candidate_.cost}, in.length);
+    if (offer.kept) continue;
+    exclude_shared(in, offer.most_similar, o.esx_batch);
+    if (last_batch_.empty()) break;  // only protected arcs are shared: no way to differ more
+  }
+  budget_exhausted_ = !kept_.done() && searches_ >= o.max_iterations;
+}
+
+template <BidirectionalDigraph G, class Dist>
+template <class In>
+void AlternativesEngine<G, Dist>::penalty(const In& in, NodeId s, NodeId t,
+                                          const AlternativesOptions& o) {
+  if (factor_.size() != g_->num_arcs()) factor_.assign(g_->num_arcs(), 1.0);
+  auto penalise = [&](std::span<const ArcId> arcs) {
+    for (ArcId a : arcs) {
+      if (factor_[a.index()] == 1.0) penalised_.push_back(a);
+      factor_[a.index()] *= 1.0 + o.penalty;
+    }
+  };
+  if (!offer_tree_path(in, s, t)) return;
+  penalise(candidate_.arcs);
+  if (!penalised_astar_) penalised_astar_.emplace(*g_);
+  auto weight = [&](ArcId a) { return static_cast<double>(in.w(a)) * factor_[a.index()]; };
+  while (!kept_.done() && searches_ < o.max_iterations) {
+    ++searches_;
+    if (!penalised_astar_->run(weight, potential<double>(), s, t, in.arc_ok, reachable(in))) break;
+    penalised_astar_->path(penalised_candidate_);
+    Dist cost = Dist(0);
+    for (ArcId a : penalised_candidate_.arcs) cost += static_cast<Dist>(in.w(a));
+    if (kept_.within_stretch(cost)) {
+      kept_.offer({penalised_candidate_.nodes, penalised_candidate_.arcs, cost}, in.length);
+    }
+    penalise(penalised_candidate_.arcs);
+  }
+  budget_exhausted_ = !kept_.done() && searches_ >= o.max_iterations;
+}
+
+}  // namespace detail
 
 }  // namespace dynroute

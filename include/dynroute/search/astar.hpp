@@ -4,7 +4,8 @@
 //   Exact s-t shortest path when the heuristic h is consistent: h(t) == 0 and
 //   h(u) <= w(u,v) + h(v) for every arc (which implies admissible, h(u) <= dist(u, t)). Consistency
 //   is the caller's promise and is not checked; an inconsistent h can return a longer path. Same
-//   filters, weight checks, tie rule and O(touched) reset as Dijkstra. Complexity: at most
+//   filters, weight checks, tie rule, metric convention (passed per query) and O(touched) reset
+//   as Dijkstra. Complexity: at most
 //   Dijkstra's; fewer nodes settled the tighter h is. Reference: Hart, Nilsson, Raphael, "A Formal
 //   Basis for the Heuristic Determination of Minimum Cost Paths", 1968. For SUMO turn graphs see
 //   straight_line_heuristic in road/heuristics.hpp.
@@ -35,16 +36,32 @@ class AStar {
     heap_.reserve(g.num_nodes());
   }
 
+  // Searches from s until t is settled; returns whether t is reachable.
+  template <ArcWeights W, NodePotential H, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  bool run(const W& w, const H& h, NodeId s, NodeId t, const AF& arc_ok = {},
+           const NF& node_ok = {}) {
+    detail::check_node(s, g_->num_nodes(), "source");
+    detail::check_node(t, g_->num_nodes(), "target");
+    target_ = NodeId::invalid();
+    if (!detail::label_setting(*g_, labels_, heap_, w, s, t, arc_ok, node_ok, h,
+                               detail::infinity<Dist>())) {
+      return false;
+    }
+    target_ = t;
+    return true;
+  }
+
   template <ArcWeights W, NodePotential H, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   std::optional<Path<Dist>> shortest_path(const W& w, const H& h, NodeId s, NodeId t,
                                           const AF& arc_ok = {}, const NF& node_ok = {}) {
-    detail::check_node(s, g_->num_nodes(), "source");
-    detail::check_node(t, g_->num_nodes(), "target");
-    if (!detail::label_setting(*g_, labels_, heap_, w, s, t, arc_ok, node_ok, h,
-                               detail::infinity<Dist>())) {
-      return std::nullopt;
-    }
+    if (!run(w, h, s, t, arc_ok, node_ok)) return std::nullopt;
     return detail::extract_path(*g_, labels_, t);
+  }
+
+  // The path the last successful run() found, written into `out` (its memory reused).
+  void path(Path<Dist>& out) const {
+    if (!target_.valid()) throw InvalidArgument("the last A* search reached no target");
+    detail::extract_path(*g_, labels_, target_, out);
   }
 
   // Nodes the last query labelled (a measure of how well h directs the search).
@@ -52,6 +69,7 @@ class AStar {
 
  private:
   const G* g_;
+  NodeId target_ = NodeId::invalid();
   detail::Labels<Dist> labels_;
   detail::LazyHeap<Dist> heap_;
 };

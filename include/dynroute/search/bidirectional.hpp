@@ -32,12 +32,26 @@ class BidirectionalDijkstra {
     bheap_.reserve(g.num_nodes());
   }
 
+  // Returns whether t is reachable from s; path() then gives the path.
+  template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  bool run(const W& w, NodeId s, NodeId t, const AF& arc_ok = {}, const NF& node_ok = {});
+
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   std::optional<Path<Dist>> shortest_path(const W& w, NodeId s, NodeId t, const AF& arc_ok = {},
-                                          const NF& node_ok = {});
+                                          const NF& node_ok = {}) {
+    if (!run(w, s, t, arc_ok, node_ok)) return std::nullopt;
+    Path<Dist> p;
+    path(p);
+    return p;
+  }
+
+  // The path the last successful run() found, written into `out` (its memory reused).
+  void path(Path<Dist>& out) const;
 
  private:
   const G* g_;
+  NodeId meet_ = NodeId::invalid();
+  Dist best_{};
   detail::Labels<Dist> fwd_, bwd_;
   detail::LazyHeap<Dist> fheap_, bheap_;
 };
@@ -47,9 +61,8 @@ class BidirectionalDijkstra {
 
 template <BidirectionalDigraph G, class Dist>
 template <ArcWeights W, ArcFilter AF, NodeFilter NF>
-std::optional<Path<Dist>> BidirectionalDijkstra<G, Dist>::shortest_path(const W& w, NodeId s,
-                                                                        NodeId t, const AF& arc_ok,
-                                                                        const NF& node_ok) {
+bool BidirectionalDijkstra<G, Dist>::run(const W& w, NodeId s, NodeId t, const AF& arc_ok,
+                                         const NF& node_ok) {
   const std::size_t n = g_->num_nodes();
   detail::check_node(s, n, "source");
   detail::check_node(t, n, "target");
@@ -57,8 +70,15 @@ std::optional<Path<Dist>> BidirectionalDijkstra<G, Dist>::shortest_path(const W&
   bwd_.prepare(n);
   fheap_.clear();
   bheap_.clear();
-  if (s == t) return Path<Dist>{{s}, {}, Dist(0)};
-  if (!node_ok(t)) return std::nullopt;
+  meet_ = NodeId::invalid();
+  if (s == t) {
+    fwd_.set(s, Dist(0), ArcId::invalid());
+    bwd_.set(t, Dist(0), ArcId::invalid());
+    meet_ = s;
+    best_ = Dist(0);
+    return true;
+  }
+  if (!node_ok(t)) return false;
 
   const ReverseView<G> rev(*g_);
   fwd_.set(s, Dist(0), ArcId::invalid());
@@ -92,18 +112,23 @@ std::optional<Path<Dist>> BidirectionalDijkstra<G, Dist>::shortest_path(const W&
       step(rev, bwd_, bheap_, fwd_);
     }
   }
-  if (!meet.valid()) return std::nullopt;
+  meet_ = meet;
+  best_ = best;
+  return meet.valid();
+}
 
-  Path<Dist> p = detail::extract_path(*g_, fwd_, meet);
-  for (NodeId x = meet;;) {  // walk the backward tree from the meeting node to t
+template <BidirectionalDigraph G, class Dist>
+void BidirectionalDijkstra<G, Dist>::path(Path<Dist>& out) const {
+  if (!meet_.valid()) throw InvalidArgument("the last bidirectional search reached no target");
+  detail::extract_path(*g_, fwd_, meet_, out);
+  for (NodeId x = meet_;;) {  // walk the backward tree from the meeting node to t
     const ArcId a = bwd_.parent(x);
     if (!a.valid()) break;
-    p.arcs.push_back(a);
+    out.arcs.push_back(a);
     x = g_->head(a);
-    p.nodes.push_back(x);
+    out.nodes.push_back(x);
   }
-  p.cost = best;
-  return p;
+  out.cost = best_;
 }
 
 }  // namespace dynroute

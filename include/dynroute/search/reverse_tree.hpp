@@ -7,6 +7,10 @@
 //   build(w, t) settles every node that can reach t (through arcs and nodes the filters allow).
 //   Incremental use: start(w, t) settles nothing but t's label; settle(w, v) grows the same search
 //   until v is settled or no node is left (pass the same metric and filters as to start()).
+//   Several targets: start(w, targets) roots the tree at every target with its end offset (the
+//   cost still to come there), so distance_to_target(v) is min over targets of dist(v, t) + offset
+//   and path_from(v) ends at the target that attains it.
+//   Metric convention as in Dijkstra: passed per query (start, settle), never bound.
 //   For a settled node v, distance_to_target(v) is exact and next_arc(v) is the first arc of one
 //   shortest v-t path (Dijkstra's tie rule decides which); path_from(v) is that path in forward
 //   orientation (every node on it is settled too). radius() is a lower bound on the distance of
@@ -14,6 +18,8 @@
 //   Same checks as Dijkstra on the reverse graph; reset costs O(nodes touched).
 #pragma once
 
+#include <span>
+#include <string>
 #include <vector>
 
 #include "dynroute/graph/reverse_view.hpp"
@@ -42,18 +48,30 @@ class ReverseShortestPathTree {
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   void start(const W&, NodeId t, const AF& = {}, const NF& = {}) {
     detail::check_node(t, g_->num_nodes(), "target");
-    for (NodeId v : labels_.touched()) settled_[v.index()] = 0;
-    labels_.prepare(g_->num_nodes());
-    heap_.clear();
+    begin();
     labels_.set(t, Dist(0), ArcId::invalid());
     heap_.push(Dist(0), t);
     target_ = t;
+  }
+
+  // Begins a search toward the nearest of several targets, each with its end offset.
+  template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  void start(const W&, std::span<const Endpoint<Dist>> targets, const AF& = {}, const NF& = {}) {
+    begin();
+    // The tree's sources are the query's targets.
+    try {
+      detail::seed_sources(g_->num_nodes(), labels_, heap_, targets, detail::ZeroPotential{});
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(std::string("target set: ") + e.what());
+    }
+    target_ = targets.empty() ? NodeId::invalid() : targets.front().node;
   }
 
   // Grows the search until v is settled (v invalid: until it is complete). Returns settled(v).
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   bool settle(const W& w, NodeId v, const AF& arc_ok = {}, const NF& node_ok = {});
 
+  // The (first) target of the last start().
   NodeId target() const noexcept { return target_; }
   bool settled(NodeId v) const noexcept { return settled_[v.index()] != 0; }
   bool complete() const noexcept { return heap_.empty(); }
@@ -69,9 +87,21 @@ class ReverseShortestPathTree {
   ArcId next_arc(NodeId v) const noexcept {
     return settled(v) ? labels_.parent(v) : ArcId::invalid();
   }
-  Path<Dist> path_from(NodeId v) const;
+  Path<Dist> path_from(NodeId v) const {
+    Path<Dist> p;
+    path_from(v, p);
+    return p;
+  }
+  // The same, written into `out` (its memory reused).
+  void path_from(NodeId v, Path<Dist>& out) const;
 
  private:
+  void begin() {
+    for (NodeId v : labels_.touched()) settled_[v.index()] = 0;
+    labels_.prepare(g_->num_nodes());
+    heap_.clear();
+  }
+
   const G* g_;
   ReverseView<G> rev_;
   detail::Labels<Dist> labels_;
@@ -99,20 +129,20 @@ bool ReverseShortestPathTree<G, Dist>::settle(const W& w, NodeId v, const AF& ar
 }
 
 template <BidirectionalDigraph G, class Dist>
-Path<Dist> ReverseShortestPathTree<G, Dist>::path_from(NodeId v) const {
+void ReverseShortestPathTree<G, Dist>::path_from(NodeId v, Path<Dist>& p) const {
   detail::check_node(v, g_->num_nodes(), "path start");
   if (!settled(v)) {
     throw InvalidArgument("node " + std::to_string(v.value()) + " cannot reach the target " +
                           std::to_string(target_.value()) + " (or is not settled yet)");
   }
-  Path<Dist> p;
+  p.nodes.clear();
+  p.arcs.clear();
   p.cost = distance_to_target(v);
   p.nodes.push_back(v);
   for (ArcId a = next_arc(v); a.valid(); a = next_arc(g_->head(a))) {
     p.arcs.push_back(a);
     p.nodes.push_back(g_->head(a));
   }
-  return p;
 }
 
 }  // namespace dynroute

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -51,6 +52,18 @@ inline void check_node(NodeId v, std::size_t num_nodes, const char* role) {
                           (v.valid() ? std::to_string(v.value()) : std::string("<invalid>")) +
                           " is out of range: the graph has " + std::to_string(num_nodes) +
                           " nodes");
+  }
+}
+
+// Throws unless an endpoint's offset is >= 0 and finite.
+template <class Dist>
+void check_offset(const Endpoint<Dist>& e, std::size_t index, const char* role) {
+  bool ok = e.offset >= Dist(0);
+  if constexpr (std::is_floating_point_v<Dist>) ok = ok && std::isfinite(e.offset);
+  if (!ok) {
+    throw InvalidArgument(std::string(role) + " #" + std::to_string(index) + " (node " +
+                          std::to_string(e.node.value()) + ") has offset " +
+                          number_to_string(e.offset) + "; offsets must be >= 0 and finite");
   }
 }
 
@@ -152,44 +165,138 @@ struct ZeroPotential {
   constexpr int operator()(NodeId) const noexcept { return 0; }
 };
 
-// One label-setting search (Dijkstra, or A* with a consistent potential) from s until t is settled
-// (t invalid: until the heap is empty or the next distance exceeds `bound`). Returns whether t was
-// settled.
+// Clears labels and heap for a new search over g's nodes.
+template <class G, class Dist>
+void begin_search(const G& g, Labels<Dist>& labels, LazyHeap<Dist>& heap) {
+  labels.prepare(g.num_nodes());
+  heap.clear();
+}
+
+// Labels the sources of a new search (checked: ids, offsets, no node twice) and queues them.
+template <class Dist, class P>
+void seed_sources(std::size_t num_nodes, Labels<Dist>& labels, LazyHeap<Dist>& heap,
+                  std::span<const Endpoint<Dist>> sources, const P& potential) {
+  for (std::size_t i = 0; i < sources.size(); ++i) {
+    const Endpoint<Dist>& e = sources[i];
+    check_node(e.node, num_nodes, "source");
+    check_offset(e, i, "source");
+    if (labels.reached(e.node)) {
+      throw InvalidArgument("source node " + std::to_string(e.node.value()) +
+                            " is listed twice; give each node once");
+    }
+    labels.set(e.node, e.offset, ArcId::invalid());
+    heap.push(e.offset + static_cast<Dist>(potential(e.node)), e.node);
+  }
+}
+
+// The label-setting loop (Dijkstra, or A* with a consistent potential) over the queued nodes:
+// stop(u, du) is asked before each node u is settled and ends the search by returning true.
+template <class G, class Dist, class W, class AF, class NF, class P, class Stop>
+void settle_until(const G& g, Labels<Dist>& labels, LazyHeap<Dist>& heap, const W& w,
+                  const AF& arc_ok, const NF& node_ok, const P& potential, Stop&& stop) {
+  while (!heap.empty()) {
+    const auto [key, u] = heap.pop();
+    const Dist du = labels.dist(u);
+    if (key > du + static_cast<Dist>(potential(u))) continue;  // stale entry
+    if (stop(u, du)) return;
+    relax_out_arcs(g, u, du, w, arc_ok, node_ok, labels,
+                   [&](NodeId v, Dist dv) { heap.push(dv + static_cast<Dist>(potential(v)), v); });
+  }
+}
+
+// One label-setting search from s until t is settled (t invalid: until the heap is empty or the
+// next distance exceeds `bound`). Returns whether t was settled.
 template <class G, class Dist, class W, class AF, class NF, class P>
 bool label_setting(const G& g, Labels<Dist>& labels, LazyHeap<Dist>& heap, const W& w, NodeId s,
                    NodeId t, const AF& arc_ok, const NF& node_ok, const P& potential, Dist bound) {
   check_node(s, g.num_nodes(), "source");
   if (t.valid()) check_node(t, g.num_nodes(), "target");
-  labels.prepare(g.num_nodes());
-  heap.clear();
+  begin_search(g, labels, heap);
   labels.set(s, Dist(0), ArcId::invalid());
   heap.push(static_cast<Dist>(potential(s)), s);
-  while (!heap.empty()) {
-    const auto [key, u] = heap.pop();
-    const Dist du = labels.dist(u);
-    if (key > du + static_cast<Dist>(potential(u))) continue;  // stale entry
-    if (u == t) return true;
-    if (du > bound) return false;
-    relax_out_arcs(g, u, du, w, arc_ok, node_ok, labels,
-                   [&](NodeId v, Dist dv) { heap.push(dv + static_cast<Dist>(potential(v)), v); });
-  }
-  return false;
+  bool found = false;
+  settle_until(g, labels, heap, w, arc_ok, node_ok, potential, [&](NodeId u, Dist du) {
+    found = u == t;
+    return found || du > bound;
+  });
+  return found;
 }
 
-// The path from the search root to v along parent arcs (v must be reached).
+// Target offsets by node for a search to any of several targets; reset in O(targets).
+template <class Dist>
+class TargetSet {
+ public:
+  // Checked: ids, offsets, no node twice.
+  void assign(std::span<const Endpoint<Dist>> targets, std::size_t num_nodes) {
+    clear();
+    if (offset_.size() != num_nodes) offset_.assign(num_nodes, infinity<Dist>());
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      const Endpoint<Dist>& e = targets[i];
+      check_node(e.node, num_nodes, "target");
+      check_offset(e, i, "target");
+      if (contains(e.node)) {
+        throw InvalidArgument("target node " + std::to_string(e.node.value()) +
+                              " is listed twice; give each node once");
+      }
+      offset_[e.node.index()] = e.offset;
+      nodes_.push_back(e.node);
+    }
+  }
+  void clear() noexcept {
+    for (NodeId v : nodes_) offset_[v.index()] = infinity<Dist>();
+    nodes_.clear();
+  }
+  bool contains(NodeId v) const noexcept { return offset_[v.index()] != infinity<Dist>(); }
+  Dist offset(NodeId v) const noexcept { return offset_[v.index()]; }
+  void reserve(std::size_t n) { nodes_.reserve(n); }
+
+ private:
+  std::vector<Dist> offset_;
+  std::vector<NodeId> nodes_;
+};
+
+// A search from the seeded sources to the nearest of `targets` counting their offsets: settles
+// nodes until the next distance reaches the best total found. Returns the best target (invalid if
+// none is reachable) and its total cost.
+template <class G, class Dist, class W, class AF, class NF, class P>
+std::pair<NodeId, Dist> settle_to_targets(const G& g, Labels<Dist>& labels, LazyHeap<Dist>& heap,
+                                          const W& w, const TargetSet<Dist>& targets,
+                                          const AF& arc_ok, const NF& node_ok, const P& potential) {
+  NodeId best_target = NodeId::invalid();
+  Dist best = infinity<Dist>();
+  settle_until(g, labels, heap, w, arc_ok, node_ok, potential, [&](NodeId u, Dist du) {
+    if (!(du < best)) return true;
+    if (targets.contains(u) && du + targets.offset(u) < best) {
+      best = du + targets.offset(u);
+      best_target = u;
+    }
+    return false;
+  });
+  return {best_target, best};
+}
+
+// The path from the search root to v along parent arcs, written into `out` (its memory reused);
+// v must be reached. The cost is v's label.
+template <class G, class Dist>
+void extract_path(const G& g, const Labels<Dist>& labels, NodeId v, Path<Dist>& out) {
+  out.nodes.clear();
+  out.arcs.clear();
+  out.cost = labels.dist(v);
+  for (NodeId x = v;;) {
+    out.nodes.push_back(x);
+    const ArcId a = labels.parent(x);
+    if (!a.valid()) break;
+    out.arcs.push_back(a);
+    x = g.tail(a);
+  }
+  std::reverse(out.nodes.begin(), out.nodes.end());
+  std::reverse(out.arcs.begin(), out.arcs.end());
+}
+
 template <class G, class Dist>
 Path<Dist> extract_path(const G& g, const Labels<Dist>& labels, NodeId v) {
   Path<Dist> p;
-  p.cost = labels.dist(v);
-  for (NodeId x = v;;) {
-    p.nodes.push_back(x);
-    const ArcId a = labels.parent(x);
-    if (!a.valid()) break;
-    p.arcs.push_back(a);
-    x = g.tail(a);
-  }
-  std::reverse(p.nodes.begin(), p.nodes.end());
-  std::reverse(p.arcs.begin(), p.arcs.end());
+  extract_path(g, labels, v, p);
   return p;
 }
 
