@@ -87,8 +87,11 @@ if(TARGET dynroute-ksp)
   ksp_test(k_zero 2 ARGS --grid 3x3 --from 0 --to 8 -k 0 STDERR "-k 0: ask for at least one path")
   ksp_test(unreachable 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/two_islands.gr --format dimacs
            --from 1 --to 3 --json STDOUT "\"paths\":\\[\\]")
-  ksp_test(from_equals_to 2 ARGS --grid 3x3 --from 4 --to 4
-           STDERR "--from and --to are both '4'")
+  ksp_test(from_equals_to 0 ARGS --grid 3x3 --from 4 --to 4 -k 3 --json
+           STDOUT "\"paths\":\\[\\{\"cost\":0,\"nodes\":\\[4\\]\\}\\]")
+  ksp_test(repeat_grid 0 ARGS --grid 30x30 --repeat 50 --random-pairs 7 -k 3 --algorithm esx --json
+           STDOUT "\"repeat\":\\{\"max_us\":[0-9.e+-]+,\"median_us\":[0-9.e+-]+,\"p95_us\":[0-9.e+-]+,\"paths\":1[0-9][0-9],\"queries\":50,\"seed\":7\\}")
+  ksp_test(repeat_needs_no_from 2 ARGS --grid 3x3 --repeat 5 --from 1 STDERR "excludes")
   ksp_test(out_of_range 2 ARGS --grid 3x3 --from 0 --to 9 STDERR "--to 9 is out of range \\[0, 8\\]")
   ksp_test(missing_file 2 ARGS --graph /nonexistent.gr --format dimacs --from 1 --to 2
            STDERR "/nonexistent.gr: cannot open file")

@@ -7,17 +7,25 @@
 //   dynroute-ksp --graph NY.gr --format pace --from 1 --to 84336
 //   dynroute-ksp --graph grid4x4.net.xml --format sumo --from top1B3 --to D2right2 --json
 //
+//   dynroute-ksp --graph ingolstadt21.net.xml --format sumo --repeat 1000 --random-pairs 7 -k 3
+//                --algorithm esx --json        # per-query median / p95 / max over 1000 pairs
+//
 // Node ids are as in the input: 0-based for --grid, 1-based for DIMACS and PACE files, SUMO edge
 // ids for SUMO nets. Exit status: 0 on success (also when the target is unreachable: "paths": []),
 // 2 for bad arguments or unreadable input.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <iostream>
 #include <optional>
+#include <random>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "dynroute/dynroute.hpp"
 #include "dynroute/io/sumo_net.hpp"
@@ -40,6 +48,8 @@ struct Options {
   std::string algorithm = "exact";
   double theta = 0.5;
   double time_cap_ms = 0;  // yen only; 0 = none
+  std::size_t repeat = 0;  // 0: one query, --from to --to
+  std::uint64_t random_pairs_seed = 0;
   bool json = false;
 };
 
@@ -69,82 +79,156 @@ std::pair<std::size_t, std::size_t> parse_grid(const std::string& spec) {
           parse_id(spec.substr(x + 1), "--grid columns")};
 }
 
-void check_distinct(const Options& o) {
-  if (o.from == o.to) {
-    throw dynroute::InvalidArgument(
-        "--from and --to are both '" + o.from +
-        "': a route from a place to itself is empty or a loop; give two "
-        "different nodes");
-  }
+// The one JSON form of a path: its cost and its nodes (or SUMO edges, as describe() gives them).
+template <class Dist, class Describe>
+nlohmann::json path_json(const dynroute::PathView<Dist>& path, const Describe& describe) {
+  nlohmann::json p = describe(path.nodes);
+  p["cost"] = path.cost;
+  return p;
 }
 
-// Runs the query of the options on (g, w); describe(path) gives the path's "nodes" or "edges".
+// The query objects of one algorithm on one loaded graph, reused by every query.
+template <class W>
+class Solver {
+ public:
+  using Dist = dynroute::distance_for_t<W>;
+
+  Solver(const dynroute::StaticDigraph& g, const W& w, const Options& o)
+      : g_(g), w_(w), o_(o), ksp_(g), alternatives_(g) {
+    alternatives_options_.k = static_cast<std::size_t>(o.k);
+    alternatives_options_.theta = o.theta;
+    if (is_alternatives(o.algorithm)) {
+      alternatives_options_.method = dynroute::parse_alternatives_method(o.algorithm);
+    }
+  }
+
+  // Runs one query; its results stay readable until the next run().
+  void run(dynroute::NodeId s, dynroute::NodeId t) {
+    const auto k = static_cast<std::size_t>(o_.k);
+    if (is_alternatives(o_.algorithm)) {
+      alternative_paths_ = alternatives_.run(w_, w_, s, t, alternatives_options_);
+    } else if (o_.algorithm == "yen") {
+      std::optional<Clock::time_point> deadline;
+      if (o_.time_cap_ms > 0) {
+        deadline = Clock::now() +
+                   std::chrono::microseconds(static_cast<std::int64_t>(o_.time_cap_ms * 1000));
+      }
+      yen_ = dynroute::yen_k_shortest_paths(g_, w_, s, t, k, deadline);
+    } else {
+      shortest_paths_ = ksp_.run(w_, s, t, k);
+    }
+  }
+
+  std::size_t num_paths() const {
+    if (alternative_paths_) return alternative_paths_->size();
+    if (o_.algorithm == "yen") return yen_.paths.size();
+    return shortest_paths_.size();
+  }
+
+  // The last query's paths, with what the algorithm adds to each (stretch, similarity).
+  template <class Describe>
+  void write(nlohmann::json& out, const Describe& describe) const {
+    out["paths"] = nlohmann::json::array();
+    if (alternative_paths_) {
+      const auto& r = *alternative_paths_;
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        nlohmann::json p = path_json(r[i], describe);
+        p["stretch"] = r.stretch(i);
+        p["similarity"] = nlohmann::json::array();
+        for (std::size_t j = 0; j < r.size(); ++j) p["similarity"].push_back(r.similarity(i, j));
+        out["paths"].push_back(std::move(p));
+      }
+      out["theta"] = o_.theta;
+      out["searches"] = r.searches();
+      out["budget_exhausted"] = r.budget_exhausted();
+    } else if (o_.algorithm == "yen") {
+      for (const auto& path : yen_.paths) {
+        out["paths"].push_back(
+            path_json(dynroute::PathView<Dist>{path.nodes, path.arcs, path.cost}, describe));
+      }
+      out["timed_out"] = yen_.timed_out;
+    } else {
+      for (std::size_t i = 0; i < shortest_paths_.size(); ++i) {
+        out["paths"].push_back(path_json(shortest_paths_[i], describe));
+      }
+    }
+  }
+
+ private:
+  const dynroute::StaticDigraph& g_;
+  const W& w_;
+  const Options& o_;
+  dynroute::KShortestPathsQuery<dynroute::StaticDigraph, Dist> ksp_;
+  dynroute::AlternativesQuery<dynroute::StaticDigraph, Dist> alternatives_;
+  dynroute::AlternativesOptions alternatives_options_;
+  dynroute::KShortestPathsView<Dist> shortest_paths_;
+  std::optional<dynroute::AlternativesView<Dist>> alternative_paths_;
+  dynroute::YenResult<Dist> yen_;
+};
+
+// N pairs (s, t), s != t, t reachable from s, drawn with the seed: the same for every algorithm.
+template <class W>
+std::vector<std::pair<dynroute::NodeId, dynroute::NodeId>> random_pairs(
+    const dynroute::StaticDigraph& g, const W& w, std::size_t count, std::uint64_t seed) {
+  if (g.num_nodes() < 2) throw dynroute::InvalidArgument("--random-pairs needs two nodes");
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::uint32_t> pick(0,
+                                                    static_cast<std::uint32_t>(g.num_nodes() - 1));
+  dynroute::Dijkstra<dynroute::StaticDigraph, dynroute::distance_for_t<W>> search(g);
+  std::vector<std::pair<dynroute::NodeId, dynroute::NodeId>> pairs;
+  for (std::size_t draws = 0; pairs.size() < count; ++draws) {
+    if (draws > 1000 * count + 1000000) {
+      throw dynroute::InvalidArgument("--random-pairs: found only " + std::to_string(pairs.size()) +
+                                      " reachable pairs of " + std::to_string(count) + " in " +
+                                      std::to_string(draws) + " draws");
+    }
+    const dynroute::NodeId s(pick(rng)), t(pick(rng));
+    if (s != t && search.run(w, s, t)) pairs.emplace_back(s, t);
+  }
+  return pairs;
+}
+
+// {"queries", "median_us", "p95_us", "max_us"} of per-query times (nearest-rank percentiles).
+nlohmann::json time_summary(std::vector<double> us) {
+  std::sort(us.begin(), us.end());
+  auto rank = [&](double q) {
+    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(us.size())));
+    return us[std::min(us.size() - 1, i == 0 ? 0 : i - 1)];
+  };
+  return {{"queries", us.size()},
+          {"median_us", rank(0.5)},
+          {"p95_us", rank(0.95)},
+          {"max_us", us.back()}};
+}
+
+// Runs the query of the options on (g, w): one from s to t, or --repeat random pairs.
+// describe(nodes) gives a path's "nodes" or "edges". The query objects are made before any clock
+// starts, as a long-running user makes them once.
 template <class W, class Describe>
 nlohmann::json query(const dynroute::StaticDigraph& g, const W& w, dynroute::NodeId s,
-                     dynroute::NodeId t, const Options& o, Describe&& describe) {
+                     dynroute::NodeId t, const Options& o, const Describe& describe) {
+  Solver<W> solver(g, w, o);
   nlohmann::json out;
-  out["paths"] = nlohmann::json::array();
-  const auto k = static_cast<std::size_t>(o.k);
-  const auto t0 = Clock::now();
-  if (is_alternatives(o.algorithm)) {
-    dynroute::AlternativesOptions ao;
-    ao.method = dynroute::parse_alternatives_method(o.algorithm);
-    ao.k = k;
-    ao.theta = o.theta;
-    const auto r = dynroute::alternatives(g, w, s, t, ao);
-    out["query_ms"] = ms_since(t0);
-    for (std::size_t i = 0; i < r.paths.size(); ++i) {
-      nlohmann::json p = describe(r.paths[i]);
-      p["cost"] = r.costs[i];
-      p["stretch"] = r.stretch[i];
-      p["similarity"] = r.similarity[i];
-      out["paths"].push_back(std::move(p));
+  if (o.repeat > 0) {
+    const auto pairs = random_pairs(g, w, o.repeat, o.random_pairs_seed);
+    solver.run(pairs.front().first, pairs.front().second);  // scratch grows to its size once
+    std::vector<double> us;
+    std::size_t paths = 0;
+    for (const auto& [from, to] : pairs) {
+      const auto t0 = Clock::now();
+      solver.run(from, to);
+      us.push_back(ms_since(t0) * 1000.0);
+      paths += solver.num_paths();
     }
-    out["theta"] = o.theta;
-    out["searches"] = r.searches;
-    out["budget_exhausted"] = r.budget_exhausted;
-  } else if (o.algorithm == "yen") {
-    std::optional<Clock::time_point> deadline;
-    if (o.time_cap_ms > 0) {
-      deadline = t0 + std::chrono::microseconds(static_cast<std::int64_t>(o.time_cap_ms * 1000));
-    }
-    const auto r = dynroute::yen_k_shortest_paths(g, w, s, t, k, deadline);
-    out["query_ms"] = ms_since(t0);
-    out["timed_out"] = r.timed_out;
-    for (const auto& path : r.paths) {
-      nlohmann::json p = describe(path);
-      p["cost"] = path.cost;
-      out["paths"].push_back(std::move(p));
-    }
-  } else if (k == 1) {
-    // One path: a forward Dijkstra stopping at t is the cheapest exact answer. Its scratch memory
-    // is allocated before the clock starts, as a long-running user would allocate it once.
-    dynroute::Dijkstra<dynroute::StaticDigraph, dynroute::distance_for_t<W>> search(g);
-    const auto t1 = Clock::now();
-    const auto path = search.shortest_path(w, s, t);
-    out["query_ms"] = ms_since(t1);
-    if (path) {
-      nlohmann::json p = describe(*path);
-      p["cost"] = path->cost;
-      out["paths"].push_back(std::move(p));
-    }
+    out["repeat"] = time_summary(std::move(us));
+    out["repeat"]["seed"] = o.random_pairs_seed;
+    out["repeat"]["paths"] = paths;
+    out["query_ms"] = out["repeat"]["median_us"].get<double>() / 1000.0;
   } else {
-    // The generator's scratch memory is allocated before the clock starts, as a long-running
-    // user would allocate it once; query_ms is the search itself.
-    dynroute::KShortestPathsGenerator gen(g, w, s, t);
-    const auto t1 = Clock::now();
-    std::vector<dynroute::Path<typename decltype(gen)::Dist>> paths;
-    while (paths.size() < k) {
-      auto path = gen.next();
-      if (!path) break;
-      paths.push_back(std::move(*path));
-    }
-    out["query_ms"] = ms_since(t1);
-    for (const auto& path : paths) {
-      nlohmann::json p = describe(path);
-      p["cost"] = path.cost;
-      out["paths"].push_back(std::move(p));
-    }
+    const auto t0 = Clock::now();
+    solver.run(s, t);
+    out["query_ms"] = ms_since(t0);
+    solver.write(out, describe);
   }
   out["algorithm"] = o.algorithm;
   out["graph"] = {{"nodes", g.num_nodes()}, {"arcs", g.num_arcs()}};
@@ -164,11 +248,11 @@ nlohmann::json run_numeric(const dynroute::WeightedGraph<std::uint32_t>& wg, std
     }
     return dynroute::NodeId(static_cast<std::uint32_t>(id - first_id));
   };
-  const dynroute::NodeId s = node(o.from, "--from");
-  const dynroute::NodeId t = node(o.to, "--to");
-  return query(wg.graph, wg.weight, s, t, o, [&](const auto& path) {
+  const dynroute::NodeId s = o.repeat > 0 ? dynroute::NodeId() : node(o.from, "--from");
+  const dynroute::NodeId t = o.repeat > 0 ? dynroute::NodeId() : node(o.to, "--to");
+  return query(wg.graph, wg.weight, s, t, o, [&](std::span<const dynroute::NodeId> path) {
     nlohmann::json nodes = nlohmann::json::array();
-    for (dynroute::NodeId v : path.nodes) nodes.push_back(v.value() + first_id);
+    for (dynroute::NodeId v : path) nodes.push_back(v.value() + first_id);
     return nlohmann::json{{"nodes", nodes}};
   });
 }
@@ -179,15 +263,14 @@ nlohmann::json run_sumo(const Options& o, double& load_ms) {
   const dynroute::road::TurnGraph tg = dynroute::road::build_turn_graph(net);
   const auto w = dynroute::road::free_flow_times(net, tg);
   load_ms = ms_since(t0);
-  const dynroute::NodeId s = tg.node_of(net, o.from);
-  const dynroute::NodeId t = tg.node_of(net, o.to);
-  return query(tg.graph, w, s, t, o, [&](const auto& path) {
-    return nlohmann::json{{"edges", tg.route(net, path.nodes)}};
+  const dynroute::NodeId s = o.repeat > 0 ? dynroute::NodeId() : tg.node_of(net, o.from);
+  const dynroute::NodeId t = o.repeat > 0 ? dynroute::NodeId() : tg.node_of(net, o.to);
+  return query(tg.graph, w, s, t, o, [&](std::span<const dynroute::NodeId> path) {
+    return nlohmann::json{{"edges", tg.route(net, {path.begin(), path.end()})}};
   });
 }
 
 nlohmann::json run(const Options& o) {
-  check_distinct(o);
   if (o.k < 1) {
     throw dynroute::InvalidArgument("-k " + std::to_string(o.k) + ": ask for at least one path");
   }
@@ -208,8 +291,10 @@ nlohmann::json run(const Options& o) {
     load_ms = ms_since(t0);
     out = run_numeric(tgph.weighted, tgph.first_id, o);
   }
-  out["from"] = o.from;
-  out["to"] = o.to;
+  if (o.repeat == 0) {
+    out["from"] = o.from;
+    out["to"] = o.to;
+  }
   out["k"] = o.k;
   out["load_ms"] = load_ms;
   return out;
@@ -218,6 +303,14 @@ nlohmann::json run(const Options& o) {
 void print_text(const nlohmann::json& r) {
   std::cout << "graph: " << r["graph"]["nodes"] << " nodes, " << r["graph"]["arcs"]
             << " arcs (loaded in " << r["load_ms"].get<double>() << " ms)\n";
+  if (r.contains("repeat")) {
+    const auto& rep = r["repeat"];
+    std::cout << r["algorithm"].get<std::string>() << ", k = " << r["k"] << ": " << rep["queries"]
+              << " random reachable pairs (seed " << rep["seed"] << "), per query: median "
+              << rep["median_us"].get<double>() << " us, p95 " << rep["p95_us"].get<double>()
+              << " us, max " << rep["max_us"].get<double>() << " us\n";
+    return;
+  }
   if (r["paths"].empty()) {
     std::cout << r["to"].get<std::string>() << " is unreachable from "
               << r["from"].get<std::string>() << "\n";
@@ -256,8 +349,8 @@ int main(int argc, char** argv) {
       app.add_option("--grid", o.grid, "generated R x C grid with splitmix weights, e.g. 300x300");
   app.add_option("--format", o.format, "format of --graph")
       ->check(CLI::IsMember({"dimacs", "pace", "sumo"}));
-  app.add_option("--from", o.from, "source (node id, or SUMO edge id)")->required();
-  app.add_option("--to", o.to, "target (node id, or SUMO edge id)")->required();
+  auto* from = app.add_option("--from", o.from, "source (node id, or SUMO edge id)");
+  auto* to = app.add_option("--to", o.to, "target (node id, or SUMO edge id)");
   app.add_option("-k", o.k, "number of paths (default 1)");
   app.add_option("--algorithm", o.algorithm,
                  "exact (k shortest simple paths, default), yen (textbook reference), or the "
@@ -265,14 +358,22 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"exact", "yen", "exact_filter", "esx", "penalty"}));
   app.add_option("--theta", o.theta, "alternatives: maximum pairwise similarity (default 0.5)");
   app.add_option("--time-cap-ms", o.time_cap_ms, "yen: stop after this many ms (timed_out: true)");
+  auto* repeat = app.add_option("--repeat", o.repeat,
+                                "time N queries between random reachable pairs, query objects "
+                                "reused; prints per-query median, p95 and max instead of paths");
+  app.add_option("--random-pairs", o.random_pairs_seed, "seed of the --repeat pairs (default 0)")
+      ->needs(repeat);
   app.add_flag("--json", o.json, "print one JSON object");
   graph->excludes(grid);
+  repeat->excludes(from)->excludes(to);
   try {
     app.parse(argc, argv);
     if (o.grid.empty() && o.graph.empty())
       throw CLI::ValidationError("one of --graph or --grid is required");
     if (!o.graph.empty() && o.format.empty())
       throw CLI::ValidationError("--graph needs --format dimacs|pace|sumo");
+    if (o.repeat == 0 && (o.from.empty() || o.to.empty()))
+      throw CLI::ValidationError("--from and --to are required (or --repeat N)");
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;

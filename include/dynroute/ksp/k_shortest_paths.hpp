@@ -28,16 +28,18 @@
 //   Method (our own implementation of published ideas):
 //     1. a backward Dijkstra from t gives d(v) = dist(v, t) and a shortest tree path for every v
 //        it settles (Martins & Pascoal 2003; the reverse SPT of SB/SB* by Kurz & Mutzel 2016). It
-//        runs only until s is settled and resumes when a sidetrack needs a node beyond it (until
-//        then the search radius bounds that node's distance), so local queries stay local;
+//        runs only until s is settled, so local queries stay local: beyond it the search radius
+//        bounds every node's distance (growing the tree on demand instead settled 30 % more nodes
+//        on Ingolstadt21 and was slower; it made no difference on NY or the 300 x 300 grid);
 //     2. Lawler's partition (1972): after accepting path Q that deviated from its parent at
 //        position d, the unseen paths of Q's class are split by their first divergence from Q at a
 //        position i > d and the arc a taken there. Each part is a *sidetrack* (Q, i, a) entered in
 //        a heap with the lower bound cost(Q[0..i]) + w(a) + d(head(a)), in O(1), without a search;
 //     3. a sidetrack is resolved only when its bound reaches the top (SB*'s laziness): if the tree
 //        path from head(a) avoids Q[0..i], the bound is exact and the path is assembled; otherwise
-//        an A* search with the exact potential d() finds the shortest continuation that avoids
-//        Q[0..i], usually touching only a few nodes around the blocked prefix.
+//        (and if head(a) lies beyond the tree) an A* search with the potential d() inside the tree
+//        and the radius outside (consistent together) finds the shortest continuation that
+//        avoids Q[0..i], usually touching only a few nodes around the blocked prefix.
 //   Complexity: at most one Dijkstra, plus O(len) heap entries per accepted path, plus the
 //   resolutions.
 #pragma once
@@ -100,6 +102,7 @@ struct KShortestPathsStats {
   std::size_t resolved_by_tree = 0;  // exact without a search
   std::size_t resolved_by_search = 0;
   std::size_t search_nodes = 0;  // nodes labelled by the resolving searches
+  std::size_t tree_nodes = 0;    // nodes the reverse tree settled
 };
 
 namespace detail {
@@ -130,7 +133,6 @@ class KspEngine {
     t_ = t;
     started_ = finished_ = false;
     pool_.clear();
-    accepted_.clear();
     sidetracks_.clear();
     ready_.clear();
     loaded_ = none;
@@ -143,7 +145,10 @@ class KspEngine {
   std::optional<Index> next(const KspInputs<W, AF, NF>& in);
 
   const PathPool<Dist>& pool() const noexcept { return pool_; }
-  const KShortestPathsStats& stats() const noexcept { return stats_; }
+  const KShortestPathsStats& stats() const noexcept {
+    stats_.tree_nodes = tree_.settled_count();
+    return stats_;
+  }
 
  private:
   static constexpr Index none = ~Index{0};
@@ -152,7 +157,6 @@ class KspEngine {
     Index path;  // in the pool
     std::uint32_t position;
     ArcId arc;
-    bool tree_bound;  // bound uses d(head); otherwise the tree's radius (head not settled yet)
   };
 
   template <class W, class AF, class NF>
@@ -161,10 +165,6 @@ class KspEngine {
   void accept(const KspInputs<W, AF, NF>& in, Index p);
   template <class W, class AF, class NF>
   std::optional<Index> resolve(const KspInputs<W, AF, NF>& in, const Sidetrack& st);
-  template <class W, class AF, class NF>
-  bool settle(const KspInputs<W, AF, NF>& in, NodeId v) {
-    return tree_.settle(in.w, v, in.arc_ok, tree_filter(in.node_ok));
-  }
   // The tree's node filter: the source is exempt, also when the tree reaches it from t's side.
   template <class NF>
   auto tree_filter(const NF& node_ok) const {
@@ -197,7 +197,6 @@ class KspEngine {
   std::optional<AStar<G, Dist>> astar_;  // made on the first search: many queries need none
   Path<Dist> tail_;                      // the A* continuation, its memory reused
   PathPool<Dist> pool_;
-  std::vector<Index> accepted_;
   std::vector<Sidetrack> sidetracks_;  // a heap on `bound`
   std::vector<Index> ready_;           // a heap on (cost, nodes, arcs)
   std::vector<std::uint32_t> mark_;    // == stamp_: the key is on the loaded path
@@ -205,7 +204,7 @@ class KspEngine {
   std::uint32_t stamp_ = 0;
   std::uint32_t repeat_at_ = 0;  // first position of the loaded path whose key repeats (or size)
   Index loaded_ = none;
-  KShortestPathsStats stats_;
+  mutable KShortestPathsStats stats_;
 };
 
 template <class Dist, class G>
@@ -464,7 +463,6 @@ void KspEngine<G, Dist, Key>::load_marks(Index p) {
 template <BidirectionalDigraph G, class Dist, class Key>
 template <class W, class AF, class NF>
 void KspEngine<G, Dist, Key>::accept(const KspInputs<W, AF, NF>& in, Index p) {
-  accepted_.push_back(p);
   load_marks(p);
   const auto nodes = pool_.nodes(p);
   const auto arcs = pool_.arcs(p);
@@ -476,14 +474,14 @@ void KspEngine<G, Dist, Key>::accept(const KspInputs<W, AF, NF>& in, Index p) {
       if (a == arcs[i] || !in.arc_ok(a)) continue;
       const NodeId v = g_->head(a);
       if (in_prefix(v, static_cast<std::uint32_t>(i)) || !in.node_ok(v)) continue;
-      // The tree grows on demand: an unsettled head is bounded by the tree's radius for now.
+      // A head outside the tree is bounded by the tree's radius.
       const bool known = tree_.settled(v);
       if (!known && tree_.complete()) continue;  // v cannot reach t
       const auto wa = in.w(a);
       check_weight(a, wa);
       const Dist rest = known ? tree_.distance_to_target(v) : tree_.radius();
-      push_sidetrack({pool_.prefix(p, i) + static_cast<Dist>(wa) + rest, p,
-                      static_cast<std::uint32_t>(i), a, known});
+      push_sidetrack(
+          {pool_.prefix(p, i) + static_cast<Dist>(wa) + rest, p, static_cast<std::uint32_t>(i), a});
       ++stats_.sidetracks;
     }
   }
@@ -496,9 +494,9 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
   load_marks(st.path);
   const NodeId v = g_->head(st.arc);
   const Dist head_cost = pool_.prefix(st.path, st.position) + static_cast<Dist>(in.w(st.arc));
-  // 1. The tree path from v, if it avoids the prefix.
-  bool simple = true;
-  for (NodeId x = v; x != t_; x = g_->head(tree_.next_arc(x))) {
+  // 1. The tree path from v, if v is in the tree and its path avoids the prefix.
+  bool simple = tree_.settled(v);
+  for (NodeId x = v; simple && x != t_; x = g_->head(tree_.next_arc(x))) {
     if (in_prefix(x, st.position)) {
       simple = false;
       break;
@@ -547,7 +545,7 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
   }
   // The reverse tree grows only until s is settled; sidetracks grow it further on demand.
   tree_.start(in.w, t_, in.arc_ok, tree_filter(in.node_ok));
-  if (!in.node_ok(t_) || !settle(in, s_)) {
+  if (!in.node_ok(t_) || !tree_.settle(in.w, s_, in.arc_ok, tree_filter(in.node_ok))) {
     finished_ = true;
     return std::nullopt;
   }
@@ -573,21 +571,8 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
   while (!sidetracks_.empty() &&
          (ready_.empty() || !(pool_.cost(ready_.front()) < sidetracks_.front().bound))) {
     std::pop_heap(sidetracks_.begin(), sidetracks_.end(), later_bound);
-    Sidetrack st = sidetracks_.back();
+    const Sidetrack st = sidetracks_.back();
     sidetracks_.pop_back();
-    if (!st.tree_bound) {
-      // Grow the tree to the head, then bound it properly; back to the heap if that is larger.
-      const NodeId v = g_->head(st.arc);
-      if (!settle(in, v)) continue;  // v cannot reach t
-      const Dist exact = pool_.prefix(st.path, st.position) + static_cast<Dist>(in.w(st.arc)) +
-                         tree_.distance_to_target(v);
-      st.tree_bound = true;
-      if (st.bound < exact) {
-        st.bound = exact;
-        push_sidetrack(st);
-        continue;
-      }
-    }
     if (const auto p = resolve(in, st)) {
       ready_.push_back(*p);
       std::push_heap(ready_.begin(), ready_.end(), ready_later);

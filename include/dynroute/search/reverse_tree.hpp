@@ -75,6 +75,8 @@ class ReverseShortestPathTree {
   NodeId target() const noexcept { return target_; }
   bool settled(NodeId v) const noexcept { return settled_[v.index()] != 0; }
   bool complete() const noexcept { return heap_.empty(); }
+  // Nodes settled since the last start().
+  std::size_t settled_count() const noexcept { return settled_count_; }
   Dist radius() const noexcept {
     return heap_.empty() ? detail::infinity<Dist>() : heap_.top().key;
   }
@@ -100,6 +102,7 @@ class ReverseShortestPathTree {
     for (NodeId v : labels_.touched()) settled_[v.index()] = 0;
     labels_.prepare(g_->num_nodes());
     heap_.clear();
+    settled_count_ = 0;
   }
 
   const G* g_;
@@ -108,6 +111,7 @@ class ReverseShortestPathTree {
   detail::LazyHeap<Dist> heap_;
   std::vector<std::uint8_t> settled_;
   NodeId target_ = NodeId::invalid();
+  std::size_t settled_count_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -122,6 +126,7 @@ bool ReverseShortestPathTree<G, Dist>::settle(const W& w, NodeId v, const AF& ar
     const auto [key, u] = heap_.pop();
     if (settled(u) || key > labels_.dist(u)) continue;  // stale entry
     settled_[u.index()] = 1;
+    ++settled_count_;
     detail::relax_out_arcs(rev_, u, key, w, arc_ok, node_ok, labels_,
                            [&](NodeId x, Dist dx) { heap_.push(dx, x); });
   }
