@@ -111,6 +111,8 @@ if(DYNROUTE_CLANG_FORMAT)
                                  -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_format.cmake)
 endif()
 dynroute_add_test(test_ksp SOURCES test_ksp.cpp)
+dynroute_add_test(test_queries SOURCES test_queries.cpp)
+dynroute_add_test(test_allocations SOURCES test_allocations.cpp)
 
 dynroute_add_test(test_decision SOURCES test_decision.cpp)
 dynroute_add_test(test_decision_nets SHARED SOURCES test_decision_nets.cpp LIBS dynroute::sumo dynroute::gzip)

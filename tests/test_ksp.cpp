@@ -18,37 +18,7 @@ using namespace dynroute;
 
 namespace {
 
-// Every simple s-t path (as arc sequences), with its cost, by depth-first enumeration.
-template <class AF, class NF>
-std::vector<std::pair<std::int64_t, std::vector<ArcId>>> all_simple_paths(
-    const WeightedGraph<std::int64_t>& wg, NodeId s, NodeId t, const AF& arc_ok,
-    const NF& node_ok) {
-  std::vector<std::pair<std::int64_t, std::vector<ArcId>>> out;
-  if (s == t) {
-    out.push_back({0, {}});
-    return out;
-  }
-  if (!node_ok(t)) return out;
-  std::vector<bool> on(wg.graph.num_nodes(), false);
-  std::vector<ArcId> arcs;
-  auto dfs = [&](auto&& self, NodeId u, std::int64_t cost) -> void {
-    if (u == t) {
-      out.push_back({cost, arcs});
-      return;
-    }
-    on[u.index()] = true;
-    for (ArcId a : wg.graph.out_arcs(u)) {
-      const NodeId v = wg.graph.head(a);
-      if (on[v.index()] || !arc_ok(a) || !node_ok(v)) continue;
-      arcs.push_back(a);
-      self(self, v, cost + wg.weight[a]);
-      arcs.pop_back();
-    }
-    on[u.index()] = false;
-  };
-  dfs(dfs, s, 0);
-  return out;
-}
+using dynroute::testing::all_simple_paths;
 
 // The checks every returned list must pass.
 template <class AF = AllowAll, class NF = AllowAll>

@@ -1,13 +1,16 @@
 // Small random digraphs with fixed seeds, and brute-force oracles, shared by tests and benchmarks.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "dynroute/graph/weighted_graph.hpp"
+#include "dynroute/search/path.hpp"
 
 namespace dynroute::testing {
 
@@ -87,6 +90,84 @@ std::vector<std::int64_t> bellman_ford(const StaticDigraph& g, const W& w, NodeI
     if (!changed) break;
   }
   return d;
+}
+
+// Every simple s-t path (as arc sequences), with its cost, by depth-first enumeration. A forbidden
+// node is never entered (the source is exempt); s == t gives the empty path.
+template <class AF, class NF>
+std::vector<std::pair<std::int64_t, std::vector<ArcId>>> all_simple_paths(
+    const WeightedGraph<std::int64_t>& wg, NodeId s, NodeId t, const AF& arc_ok,
+    const NF& node_ok) {
+  std::vector<std::pair<std::int64_t, std::vector<ArcId>>> out;
+  if (s == t) {
+    out.push_back({0, {}});
+    return out;
+  }
+  if (!node_ok(t)) return out;
+  std::vector<bool> on(wg.graph.num_nodes(), false);
+  std::vector<ArcId> arcs;
+  auto dfs = [&](auto&& self, NodeId u, std::int64_t cost) -> void {
+    if (u == t) {
+      out.push_back({cost, arcs});
+      return;
+    }
+    on[u.index()] = true;
+    for (ArcId a : wg.graph.out_arcs(u)) {
+      const NodeId v = wg.graph.head(a);
+      if (on[v.index()] || !arc_ok(a) || !node_ok(v)) continue;
+      arcs.push_back(a);
+      self(self, v, cost + wg.weight[a]);
+      arcs.pop_back();
+    }
+    on[u.index()] = false;
+  };
+  dfs(dfs, s, 0);
+  return out;
+}
+
+// A path from one of several sources to one of several targets, found by enumeration.
+struct SegmentPath {
+  std::int64_t cost;  // start offset + arcs + end offset
+  NodeId source, target;
+  std::vector<ArcId> arcs;
+  friend bool operator<(const SegmentPath& a, const SegmentPath& b) { return a.cost < b.cost; }
+};
+
+// Every simple path from a source to a target (it may pass other endpoints on the way), by
+// depth-first enumeration from each source: the definition of an edge-to-segment query. Sources
+// are exempt from the node filter.
+template <class AF, class NF>
+std::vector<SegmentPath> all_segment_paths(const WeightedGraph<std::int64_t>& wg,
+                                           const std::vector<Endpoint<std::int64_t>>& sources,
+                                           const std::vector<Endpoint<std::int64_t>>& targets,
+                                           const AF& arc_ok, const NF& node_ok) {
+  const std::size_t n = wg.graph.num_nodes();
+  std::vector<std::int64_t> end_offset(n, -1);
+  std::vector<bool> is_source(n, false);
+  for (const auto& e : targets) end_offset[e.node.index()] = e.offset;
+  for (const auto& e : sources) is_source[e.node.index()] = true;
+  std::vector<SegmentPath> out;
+  std::vector<bool> on(n, false);
+  std::vector<ArcId> arcs;
+  for (const auto& src : sources) {
+    auto dfs = [&](auto&& self, NodeId u, std::int64_t cost) -> void {
+      if (end_offset[u.index()] >= 0) {
+        out.push_back({cost + end_offset[u.index()], src.node, u, arcs});
+      }
+      on[u.index()] = true;
+      for (ArcId a : wg.graph.out_arcs(u)) {
+        const NodeId v = wg.graph.head(a);
+        if (on[v.index()] || !arc_ok(a) || !(node_ok(v) || is_source[v.index()])) continue;
+        arcs.push_back(a);
+        self(self, v, cost + wg.weight[a]);
+        arcs.pop_back();
+      }
+      on[u.index()] = false;
+    };
+    dfs(dfs, src.node, src.offset);
+  }
+  std::stable_sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace dynroute::testing

@@ -13,15 +13,16 @@
 //   distance type (default double; distance_for_t<W> gives the library's rule for a metric W).
 //   Arc and node filters remove parts of the graph for one query: an arc whose filter says false
 //   is never relaxed; a node whose filter says false is never entered (sources are exempt, so a
-//   forbidden target is unreachable). Checked (InvalidArgument): ids in range; offsets >= 0 and
-//   finite, no node listed twice among the sources or among the targets; every weight the search
-//   reads is >= 0 and not NaN (negative or NaN throws, naming the arc and value). An arc weighted
-//   +infinity is unusable. Not checked: that the metric covers every arc id (an ArcArray must have
-//   num_arcs() entries). Ties: equal keys are settled in increasing node id, so results are
-//   deterministic. Complexity: O((m' + n') log n') for the n' nodes and m' arcs touched; the query
-//   object keeps its arrays between queries and resets them in O(n'), never O(n); after the first
-//   query no query allocates (path_to(v, out) reuses out's memory). Reference: E. W. Dijkstra,
-//   "A note on two problems in connexion with graphs", 1959.
+//   forbidden target is unreachable; in a query with several sources, a path may pass a source).
+//   Checked (InvalidArgument): ids in range; offsets >= 0 and finite, no node listed twice among
+//   the sources or among the targets; every weight the search reads is >= 0 and not NaN (negative
+//   or NaN throws, naming the arc and value). An arc weighted +infinity is unusable. Not checked:
+//   that the metric covers every arc id (an ArcArray must have num_arcs() entries). Ties: equal
+//   keys are settled in increasing node id, so results are deterministic. Complexity: O((m' + n')
+//   log n') for the n' nodes and m' arcs touched; the query object keeps its arrays between queries
+//   and resets them in O(n'), never O(n); after the first query no query allocates (path_to(v, out)
+//   reuses out's memory). Reference: E. W. Dijkstra, "A note on two problems in connexion with
+//   graphs", 1959.
 #pragma once
 
 #include <optional>
@@ -66,10 +67,16 @@ class Dijkstra {
   bool run(const W& w, std::span<const Endpoint<Dist>> sources,
            std::span<const Endpoint<Dist>> targets, const AF& arc_ok = {}, const NF& node_ok = {}) {
     detail::begin_search(*g_, labels_, heap_);
-    targets_.assign(targets, g_->num_nodes());
-    detail::seed_sources(g_->num_nodes(), labels_, heap_, sources, detail::ZeroPotential{});
+    sources_.assign(sources, g_->num_nodes(), "source");
+    targets_.assign(targets, g_->num_nodes(), "target");
+    for (NodeId v : sources_.nodes()) {
+      labels_.set(v, sources_.offset(v), ArcId::invalid());
+      heap_.push(sources_.offset(v), v);
+    }
+    // Sources are exempt from the node filter, also when a path passes through one.
+    auto allowed = [&](NodeId v) { return sources_.contains(v) || node_ok(v); };
     std::tie(target_, target_cost_) = detail::settle_to_targets(
-        *g_, labels_, heap_, w, targets_, arc_ok, node_ok, detail::ZeroPotential{});
+        *g_, labels_, heap_, w, targets_, arc_ok, allowed, detail::ZeroPotential{});
     return target_.valid();
   }
 
@@ -143,7 +150,7 @@ class Dijkstra {
   const G* g_;
   detail::Labels<Dist> labels_;
   detail::LazyHeap<Dist> heap_;
-  detail::TargetSet<Dist> targets_;
+  detail::EndpointSet<Dist> sources_, targets_;
   NodeId target_ = NodeId::invalid();
   Dist target_cost_{};
 };

@@ -222,20 +222,20 @@ bool label_setting(const G& g, Labels<Dist>& labels, LazyHeap<Dist>& heap, const
   return found;
 }
 
-// Target offsets by node for a search to any of several targets; reset in O(targets).
+// The offsets of a query's sources or targets by node; reset in O(endpoints).
 template <class Dist>
-class TargetSet {
+class EndpointSet {
  public:
-  // Checked: ids, offsets, no node twice.
-  void assign(std::span<const Endpoint<Dist>> targets, std::size_t num_nodes) {
+  // Checked: ids, offsets, no node twice. `role` names them in messages ("source", "target").
+  void assign(std::span<const Endpoint<Dist>> ends, std::size_t num_nodes, const char* role) {
     clear();
     if (offset_.size() != num_nodes) offset_.assign(num_nodes, infinity<Dist>());
-    for (std::size_t i = 0; i < targets.size(); ++i) {
-      const Endpoint<Dist>& e = targets[i];
-      check_node(e.node, num_nodes, "target");
-      check_offset(e, i, "target");
+    for (std::size_t i = 0; i < ends.size(); ++i) {
+      const Endpoint<Dist>& e = ends[i];
+      check_node(e.node, num_nodes, role);
+      check_offset(e, i, role);
       if (contains(e.node)) {
-        throw InvalidArgument("target node " + std::to_string(e.node.value()) +
+        throw InvalidArgument(std::string(role) + " node " + std::to_string(e.node.value()) +
                               " is listed twice; give each node once");
       }
       offset_[e.node.index()] = e.offset;
@@ -248,7 +248,7 @@ class TargetSet {
   }
   bool contains(NodeId v) const noexcept { return offset_[v.index()] != infinity<Dist>(); }
   Dist offset(NodeId v) const noexcept { return offset_[v.index()]; }
-  void reserve(std::size_t n) { nodes_.reserve(n); }
+  const std::vector<NodeId>& nodes() const noexcept { return nodes_; }
 
  private:
   std::vector<Dist> offset_;
@@ -260,7 +260,7 @@ class TargetSet {
 // none is reachable) and its total cost.
 template <class G, class Dist, class W, class AF, class NF, class P>
 std::pair<NodeId, Dist> settle_to_targets(const G& g, Labels<Dist>& labels, LazyHeap<Dist>& heap,
-                                          const W& w, const TargetSet<Dist>& targets,
+                                          const W& w, const EndpointSet<Dist>& targets,
                                           const AF& arc_ok, const NF& node_ok, const P& potential) {
   NodeId best_target = NodeId::invalid();
   Dist best = infinity<Dist>();
