@@ -99,8 +99,8 @@ ConstrainedKShortestPaths<distance_for_t<W>> simple_layered_paths(
   // Simplicity is judged on road nodes, so no prefix visits a road node in two copies.
   KShortestPathsGenerator<StaticDigraph, decltype(layered_weight), decltype(layered_arc_ok),
                           decltype(layered_node_ok), decltype(road_node)>
-      gen(lg.graph, layered_weight, lg.node(first_layer, s), lg.node(layers - 1, t),
-          layered_arc_ok, layered_node_ok, road_node, n);
+      gen(lg.graph, layered_weight, lg.node(first_layer, s), lg.node(layers - 1, t), layered_arc_ok,
+          layered_node_ok, road_node, n);
   std::vector<std::uint32_t> seen(n, 0);
   std::uint32_t stamp = 0;
   while (out.paths.size() < k) {
@@ -150,8 +150,8 @@ ConstrainedKShortestPaths<distance_for_t<W>> k_shortest_paths_through(
 
 template <BidirectionalDigraph G, ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
 ConstrainedKShortestPaths<distance_for_t<W>> k_shortest_paths_through_nodes(
-    const G& g, const W& w, NodeId s, const std::vector<NodeId>& mandatory, NodeId t,
-    std::size_t k, AF arc_ok = {}, NF node_ok = {}, std::size_t max_examined = 100000) {
+    const G& g, const W& w, NodeId s, const std::vector<NodeId>& mandatory, NodeId t, std::size_t k,
+    AF arc_ok = {}, NF node_ok = {}, std::size_t max_examined = 100000) {
   if (k == 0) {
     throw InvalidArgument("k_shortest_paths_through_nodes: k is 0; ask for at least one path");
   }
