@@ -114,5 +114,17 @@ dynroute_add_test(test_ksp SOURCES test_ksp.cpp)
 dynroute_add_test(test_queries SOURCES test_queries.cpp)
 dynroute_add_test(test_allocations SOURCES test_allocations.cpp)
 
+# io/file.hpp built with and without zlib in one program (the one-definition rule).
+if(TARGET dynroute::gzip)
+  add_executable(test_read_file_odr odr/main.cpp odr/with_zlib.cpp)
+  set_source_files_properties(odr/with_zlib.cpp PROPERTIES COMPILE_DEFINITIONS DYNROUTE_WITH_ZLIB)
+  find_package(ZLIB REQUIRED)
+  target_link_libraries(test_read_file_odr PRIVATE dynroute::dynroute doctest::doctest ZLIB::ZLIB
+                        dynroute_dev_flags)
+  # Calls go through the symbols, as in a debug build, so a merged definition would show.
+  target_compile_options(test_read_file_odr PRIVATE -fno-inline)
+  add_test(NAME test_read_file_odr COMMAND test_read_file_odr)
+endif()
+
 dynroute_add_test(test_decision SOURCES test_decision.cpp)
 dynroute_add_test(test_decision_nets SHARED SOURCES test_decision_nets.cpp LIBS dynroute::sumo dynroute::gzip)

@@ -174,6 +174,15 @@ TEST_CASE("bad-input matrix for the text readers: each error names file:line and
       {"pace bad id", true, "p tw 3 1\n1 q\n",
        "g.gr:2: node id 'q' is not an integer; expected '<u> <v>'"},
       {"pace short line", true, "p tw 3 1\n1\n", "g.gr:2: malformed edge line; expected '<u> <v>'"},
+      // Found by fuzzing: these headers made the reader reserve (or allocate) gigabytes for a few
+      // bytes of input, and std::bad_alloc escaped instead of a ParseError.
+      {"pace header announcing 365 M edges", true, "p tw 6 365051148",
+       "g.gr:1: the problem line announces 365051148 edges, but the file has 0"},
+      {"dimacs header announcing 365 M arcs", false, "p sp 1 365051148",
+       "g.gr:1: the problem line announces 365051148 arcs, but the file has 0"},
+      {"pace header announcing 264 M nodes", true, "p tw 264434346 1\n9 1\n",
+       "g.gr:1: the problem line announces 264434346 nodes; the limit is 33554432 "
+       "(TextGraphLimits::max_nodes)"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.name);
@@ -192,4 +201,7 @@ TEST_CASE("bad-input matrix for the text readers: each error names file:line and
   }
   CHECK_THROWS_WITH_AS(read_dimacs("/nonexistent/x.gr"), "/nonexistent/x.gr: cannot open file",
                        ParseError);
+  // A caller may raise the node limit; a file then reads as before.
+  CHECK(parse_pace("p tw 40 1\n1 2\n", "g.gr", {.max_nodes = 40}).weighted.graph.num_nodes() == 40);
+  CHECK_THROWS_AS(parse_pace("p tw 41 1\n1 2\n", "g.gr", {.max_nodes = 40}), ParseError);
 }

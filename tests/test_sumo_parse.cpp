@@ -154,9 +154,21 @@ TEST_CASE("bad-input matrix for the SUMO reader") {
        replace(tiny_net, "speed=\"10.00\" length=\"100.00\"", "speed=\"10.00\""),
        "n.xml:13: <lane> lacks the attribute 'length'"},
       {"bad number", replace(tiny_net, "length=\"100.00\"", "length=\"1o0\""),
-       "n.xml:13: <lane> attribute length='1o0' is not a number"},
+       "n.xml:13: <lane> attribute length='1o0' is not a finite number"},
       {"NaN speed", replace(tiny_net, "speed=\"10.00\"", "speed=\"nan\""),
-       "n.xml:13: <lane> attribute speed='nan' is not a number"},
+       "n.xml:13: <lane> attribute speed='nan' is not a finite number"},
+      // Found by fuzzing: from_chars takes "inf", which used to surface as a NaN weight later.
+      {"infinite speed", replace(tiny_net, "speed=\"10.00\"", "speed=\"inf\""),
+       "n.xml:13: <lane> attribute speed='inf' is not a finite number"},
+      // Found by fuzzing: internal lanes were not range-checked and gave negative turn weights.
+      {"negative internal length",
+       replace(tiny_net, "speed=\"5.00\" length=\"5.00\"", "speed=\"5.00\" length=\"-40\""),
+       "n.xml:4: lane ':J1_0_0' has length -40.000000 and speed 5.000000; need length >= 0 and "
+       "speed > 0"},
+      {"bad priority", replace(tiny_net, "priority=\"1\" name", "priority=\"high\" name"),
+       "n.xml:12: <edge> attribute priority='high' is not an integer"},
+      {"bad lane index", replace(tiny_net, "id=\"E0_0\" index=\"0\"", "id=\"E0_0\" index=\"-1\""),
+       "n.xml:13: <lane> attribute index='-1' is not an integer"},
       {"negative length", replace(tiny_net, "length=\"100.00\"", "length=\"-4\""),
        "n.xml:13: lane 'E0_0' has length -4.000000 and speed 10.000000; need length >= 0 and speed "
        "> 0"},

@@ -22,6 +22,15 @@ inline bool looks_gzipped(const std::string& bytes) noexcept {
          static_cast<unsigned char>(bytes[1]) == 0x8b;
 }
 
+// The two builds of read_file live in different inline namespaces, so translation units built
+// with and without DYNROUTE_WITH_ZLIB link together without two different inline definitions of
+// one function (the one-definition rule).
+#if defined(DYNROUTE_WITH_ZLIB)
+inline namespace with_zlib {
+#else
+inline namespace without_zlib {
+#endif
+
 // The file's contents, decompressed if it is gzip. Throws ParseError (line 0) if it cannot be read.
 inline std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -55,5 +64,7 @@ inline std::string read_file(const std::string& path) {
                    "target dynroute::gzip (or decompress the file first)");
 #endif
 }
+
+}  // inline namespace with_zlib / without_zlib
 
 }  // namespace dynroute::io

@@ -9,9 +9,11 @@
 //   free-flow time of the internal lanes it crosses (the whole `via` chain, so internal junctions
 //   are counted where SUMO counts them).
 //   Checked, as ParseError naming file:line: malformed XML; a missing root <net>; missing or
-//   non-numeric required attributes; unknown vehicle classes; edges naming unknown junctions;
-//   connections naming unknown edges, lanes past the edge's lane count, unknown traffic lights or
-//   a link index past the program's state length; a repeated edge or junction id.
+//   non-numeric required attributes (inf and NaN are not numbers here); optional integer
+//   attributes (priority, lane index) that do not parse whole; any lane, internal ones included,
+//   with a negative length or a speed <= 0; unknown vehicle classes; edges naming unknown
+//   junctions; connections naming unknown edges, lanes past the edge's lane count, unknown traffic
+//   lights or a link index past the program's state length; a repeated edge or junction id.
 //   Complexity: O(file size).
 #pragma once
 
@@ -19,6 +21,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -104,23 +107,37 @@ class SumoNetParser {
     if (!a) fail(node, "<" + std::string(node.name()) + "> lacks the attribute '" + attr + "'");
     return a.value();
   }
-  double number(pugi::xml_node node, const char* attr, bool needed = true,
-                double fallback = 0) const {
-    const pugi::xml_attribute a = node.attribute(attr);
-    if (!a) {
-      if (needed)
-        fail(node, "<" + std::string(node.name()) + "> lacks the attribute '" + attr + "'");
-      return fallback;
-    }
-    const char* begin = a.value();
-    const char* end = begin + std::strlen(begin);
+  // A required finite number (inf and NaN, which from_chars accepts, are rejected).
+  double number(pugi::xml_node node, const char* attr) const {
+    const std::string text = required(node, attr);
     double value = 0;
-    const auto [ptr, ec] = std::from_chars(begin, end, value);
-    if (ec != std::errc() || ptr != end || !(value == value)) {
-      fail(node, "<" + std::string(node.name()) + "> attribute " + attr + "='" + begin +
-                     "' is not a number");
+    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value)) {
+      fail(node, "<" + std::string(node.name()) + "> attribute " + attr + "='" + text +
+                     "' is not a finite number");
     }
     return value;
+  }
+  // An optional integer: `fallback` if the attribute is absent, else it must parse whole.
+  template <class Int>
+  Int integer(pugi::xml_node node, const char* attr, Int fallback) const {
+    const pugi::xml_attribute a = node.attribute(attr);
+    if (!a) return fallback;
+    const std::string_view text = a.value();
+    Int value = 0;
+    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || ptr != text.data() + text.size()) {
+      fail(node, "<" + std::string(node.name()) + "> attribute " + attr + "='" + std::string(text) +
+                     "' is not an integer");
+    }
+    return value;
+  }
+  // A lane's length must be >= 0 and its speed > 0 (internal lanes too: they time the turns).
+  void check_lane(pugi::xml_node l, const std::string& id, double length, double speed) const {
+    if (length < 0 || speed <= 0) {
+      fail(l, "lane '" + id + "' has length " + std::to_string(length) + " and speed " +
+                  std::to_string(speed) + "; need length >= 0 and speed > 0");
+    }
   }
   std::uint32_t index(pugi::xml_node node, const char* attr) const {
     const std::string text = required(node, attr);
@@ -161,7 +178,10 @@ class SumoNetParser {
     const std::string function = e.attribute("function").value();
     if (function == "internal") {
       for (pugi::xml_node l : e.children("lane")) {
-        internal_[required(l, "id")] = InternalLane{number(l, "length"), number(l, "speed"), {}};
+        const std::string lane_id = required(l, "id");
+        const double length = number(l, "length"), speed = number(l, "speed");
+        check_lane(l, lane_id, length, speed);
+        internal_[lane_id] = InternalLane{length, speed, {}};
       }
       return;
     }
@@ -174,7 +194,7 @@ class SumoNetParser {
     road::Edge edge;
     edge.id = id;
     edge.name = e.attribute("name").value();
-    edge.priority = e.attribute("priority").as_int(0);
+    edge.priority = integer<int>(e, "priority", 0);
     edge.first_lane = road::LaneId(static_cast<std::uint32_t>(net_.lanes.size()));
     edge_ends_.push_back({required(e, "from"), required(e, "to"), e});
     std::vector<road::Lane> lanes;
@@ -184,16 +204,13 @@ class SumoNetParser {
       lane.edge = eid;
       lane.length = number(l, "length");
       lane.speed = number(l, "speed");
-      if (lane.length < 0 || lane.speed <= 0) {
-        fail(l, "lane '" + lane.id + "' has length " + std::to_string(lane.length) + " and speed " +
-                    std::to_string(lane.speed) + "; need length >= 0 and speed > 0");
-      }
+      check_lane(l, lane.id, lane.length, lane.speed);
       if (l.attribute("allow")) {
         lane.allowed = classes(l, "allow");
       } else if (l.attribute("disallow")) {
         lane.allowed = road::all_vehicle_classes & ~classes(l, "disallow");
       }
-      const std::uint32_t idx = l.attribute("index").as_uint(static_cast<unsigned>(lanes.size()));
+      const auto idx = integer<std::uint32_t>(l, "index", static_cast<std::uint32_t>(lanes.size()));
       if (idx != lanes.size()) {
         fail(l, "lane '" + lane.id + "' has index " + std::to_string(idx) + ", expected " +
                     std::to_string(lanes.size()) + " (lanes in index order)");
@@ -300,7 +317,7 @@ class SumoNetParser {
         fail(c, "connection's via names unknown internal lane '" + next + "'");
       if (hops > internal_.size()) fail(c, "connection's via chain from '" + via + "' loops");
       conn.via_length += it->second.length;
-      conn.via_time += it->second.speed > 0 ? it->second.length / it->second.speed : 0;
+      conn.via_time += it->second.length / it->second.speed;
       next = it->second.next_via;
     }
     if (c.attribute("tl")) {

@@ -9,11 +9,16 @@
 //   Node i of the file is NodeId(i - 1) of the graph (TextGraph::first_id says so).
 //   Checked, as ParseError with file:line: a missing, repeated or malformed problem line; an
 //   unknown line type; a malformed arc or edge line; ids outside [1, n]; negative or oversized
-//   weights; a count of arcs/edges different from the problem line's; an empty graph (n == 0).
+//   weights; a count of arcs/edges different from the problem line's; an empty graph (n == 0);
+//   a problem line announcing more nodes than TextGraphLimits::max_nodes (default 2^25, above
+//   the 23.9 M nodes of the biggest DIMACS road graph; pass a larger limit for bigger inputs).
+//   Memory for arcs is reserved for at most what the input's bytes can hold, never for a count a
+//   header merely announces, so a short file cannot make the reader allocate gigabytes.
 //   gzip-compressed files are read when dynroute::gzip is linked (see io/file.hpp).
 //   Complexity: O(file size + n + m).
 #pragma once
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <string>
@@ -32,13 +37,20 @@ struct TextGraph {
   std::uint32_t first_id = 1;  // the file's id of NodeId(0)
 };
 
-TextGraph parse_dimacs(std::string_view text, const std::string& source);
-TextGraph parse_pace(std::string_view text, const std::string& source);
-inline TextGraph read_dimacs(const std::string& path) {
-  return parse_dimacs(io::read_file(path), path);
+// What a problem line may announce.
+struct TextGraphLimits {
+  std::size_t max_nodes = std::size_t{1} << 25;
+};
+
+TextGraph parse_dimacs(std::string_view text, const std::string& source,
+                       const TextGraphLimits& limits = {});
+TextGraph parse_pace(std::string_view text, const std::string& source,
+                     const TextGraphLimits& limits = {});
+inline TextGraph read_dimacs(const std::string& path, const TextGraphLimits& limits = {}) {
+  return parse_dimacs(io::read_file(path), path, limits);
 }
-inline TextGraph read_pace(const std::string& path) {
-  return parse_pace(io::read_file(path), path);
+inline TextGraph read_pace(const std::string& path, const TextGraphLimits& limits = {}) {
+  return parse_pace(io::read_file(path), path, limits);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -92,7 +104,8 @@ inline bool parse_problem_line(const std::vector<std::string_view>& tok, std::st
 
 template <class LineHandler>
 TextGraph parse_text_graph(std::string_view text, const std::string& source, std::string_view kind,
-                           std::string_view usage, LineHandler&& handle_line) {
+                           std::string_view usage, const TextGraphLimits& limits,
+                           LineHandler&& handle_line) {
   LineTokens lines(text);
   std::int64_t n = -1, m = -1, seen = 0;
   std::size_t problem_line = 0;
@@ -115,9 +128,17 @@ TextGraph parse_text_graph(std::string_view text, const std::string& source, std
       if (n == 0)
         throw ParseError(source, lines.line_no(),
                          "empty graph: the problem line announces 0 nodes");
+      if (static_cast<std::size_t>(n) > limits.max_nodes) {
+        throw ParseError(source, lines.line_no(),
+                         "the problem line announces " + std::to_string(n) +
+                             " nodes; the limit is " + std::to_string(limits.max_nodes) +
+                             " (TextGraphLimits::max_nodes)");
+      }
       problem_line = lines.line_no();
-      arcs.reserve(static_cast<std::size_t>(2 * m));
-      weights.reserve(static_cast<std::size_t>(2 * m));
+      // Every arc or edge line takes at least 4 bytes ("1 2\n"), and an edge gives two arcs.
+      const auto room = std::min<std::size_t>(static_cast<std::size_t>(m), text.size() / 4 + 1);
+      arcs.reserve(2 * room);
+      weights.reserve(2 * room);
       continue;
     }
     if (problem_line == 0) {
@@ -155,10 +176,11 @@ TextGraph parse_text_graph(std::string_view text, const std::string& source, std
 
 }  // namespace detail
 
-inline TextGraph parse_dimacs(std::string_view text, const std::string& source) {
+inline TextGraph parse_dimacs(std::string_view text, const std::string& source,
+                              const TextGraphLimits& limits) {
   constexpr std::string_view usage = "'a <tail> <head> <weight>'";
   return detail::parse_text_graph(
-      text, source, "sp", usage,
+      text, source, "sp", usage, limits,
       [&](const std::vector<std::string_view>& tok, std::size_t line, auto&& node,
           std::vector<ArcEnds>& arcs, std::vector<std::uint32_t>& weights) {
         if (tok[0] != "a") {
@@ -184,10 +206,11 @@ inline TextGraph parse_dimacs(std::string_view text, const std::string& source) 
       });
 }
 
-inline TextGraph parse_pace(std::string_view text, const std::string& source) {
+inline TextGraph parse_pace(std::string_view text, const std::string& source,
+                            const TextGraphLimits& limits) {
   constexpr std::string_view usage = "'<u> <v>'";
   return detail::parse_text_graph(
-      text, source, "tw", usage,
+      text, source, "tw", usage, limits,
       [&](const std::vector<std::string_view>& tok, std::size_t line, auto&& node,
           std::vector<ArcEnds>& arcs, std::vector<std::uint32_t>& weights) {
         if (tok.size() != 2) {
