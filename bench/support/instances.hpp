@@ -22,18 +22,22 @@ inline const WeightedGraph<std::uint32_t>& grid(std::size_t side) {
   return *slot;
 }
 
-inline PlainCsr to_plain(const WeightedGraph<std::uint32_t>& wg) {
-  PlainCsr p;
-  const auto& g = wg.graph;
+template <class W>
+PlainCsr<W> to_plain(const StaticDigraph& g, const ArcArray<W>& weight) {
+  PlainCsr<W> p;
   p.first_out.push_back(0);
   for (std::uint32_t v = 0; v < g.num_nodes(); ++v) {
     for (ArcId a : g.out_arcs(NodeId(v))) {
       p.head.push_back(g.head(a).value());
-      p.weight.push_back(wg.weight[a]);
+      p.weight.push_back(weight[a]);
     }
     p.first_out.push_back(static_cast<std::uint32_t>(p.head.size()));
   }
   return p;
+}
+
+inline PlainCsr<std::uint32_t> to_plain(const WeightedGraph<std::uint32_t>& wg) {
+  return to_plain(wg.graph, wg.weight);
 }
 
 inline std::filesystem::path shared_dir() {

@@ -50,9 +50,11 @@ inline const SumoInstance* sumo_instance(const std::string& which) {
   static std::map<std::string, std::unique_ptr<SumoInstance>> cache;
   auto it = cache.find(which);
   if (it != cache.end()) return it->second.get();
-  const auto path = shared_dir() / (which == "ingolstadt21"
-                                        ? "data/resco/ingolstadt21/ingolstadt21.net.xml"
-                                        : "data/roadgraphs/sumo_badhersfeld/osm_edited.net.xml.gz");
+  const std::map<std::string, std::string> files = {
+      {"ingolstadt21", "data/resco/ingolstadt21/ingolstadt21.net.xml"},
+      {"cologne3", "data/resco/cologne3/cologne3.net.xml"},
+      {"badhersfeld", "data/roadgraphs/sumo_badhersfeld/osm_edited.net.xml.gz"}};
+  const auto path = shared_dir() / files.at(which);
   std::unique_ptr<SumoInstance> inst;
   if (std::filesystem::exists(path)) {
     inst = std::make_unique<SumoInstance>();

@@ -12,21 +12,28 @@
 
 namespace dynroute::bench {
 
+template <class Weight = std::uint32_t>
 struct PlainCsr {
   std::vector<std::uint32_t> first_out;  // n + 1
   std::vector<std::uint32_t> head;       // m
-  std::vector<std::uint32_t> weight;     // m
+  std::vector<Weight> weight;            // m
 };
 
+template <class Weight = std::uint32_t, class Dist = std::int64_t>
 class PlainDijkstra {
- public:
-  explicit PlainDijkstra(const PlainCsr& g)
-      : g_(g), dist_(g.first_out.size() - 1, std::numeric_limits<std::int64_t>::max()) {}
+  static constexpr Dist unreached = std::numeric_limits<Dist>::max();
 
-  std::int64_t run(std::uint32_t s, std::uint32_t t) {
-    for (std::uint32_t v : touched_) dist_[v] = std::numeric_limits<std::int64_t>::max();
+ public:
+  explicit PlainDijkstra(const PlainCsr<Weight>& g)
+      : g_(g), dist_(g.first_out.size() - 1, unreached) {
+    touched_.reserve(dist_.size());
+  }
+
+  // The s-t distance, or -1 if t is unreachable.
+  Dist run(std::uint32_t s, std::uint32_t t) {
+    for (std::uint32_t v : touched_) dist_[v] = unreached;
     touched_.clear();
-    using Item = std::pair<std::int64_t, std::uint32_t>;
+    using Item = std::pair<Dist, std::uint32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
     dist_[s] = 0;
     touched_.push_back(s);
@@ -38,9 +45,9 @@ class PlainDijkstra {
       if (u == t) return d;
       for (std::uint32_t a = g_.first_out[u]; a < g_.first_out[u + 1]; ++a) {
         const std::uint32_t v = g_.head[a];
-        const std::int64_t dv = d + g_.weight[a];
+        const Dist dv = d + g_.weight[a];
         if (dv < dist_[v]) {
-          if (dist_[v] == std::numeric_limits<std::int64_t>::max()) touched_.push_back(v);
+          if (dist_[v] == unreached) touched_.push_back(v);
           dist_[v] = dv;
           q.push({dv, v});
         }
@@ -50,8 +57,8 @@ class PlainDijkstra {
   }
 
  private:
-  const PlainCsr& g_;
-  std::vector<std::int64_t> dist_;
+  const PlainCsr<Weight>& g_;
+  std::vector<Dist> dist_;
   std::vector<std::uint32_t> touched_;
 };
 

@@ -22,13 +22,13 @@
 #include <cstdint>
 #include <iostream>
 #include <optional>
-#include <random>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "dynroute/dynroute.hpp"
 #include "dynroute/io/sumo_net.hpp"
+#include "dynroute/search/random_pairs.hpp"
 
 namespace {
 
@@ -166,28 +166,6 @@ class Solver {
   dynroute::YenResult<Dist> yen_;
 };
 
-// N pairs (s, t), s != t, t reachable from s, drawn with the seed: the same for every algorithm.
-template <class W>
-std::vector<std::pair<dynroute::NodeId, dynroute::NodeId>> random_pairs(
-    const dynroute::StaticDigraph& g, const W& w, std::size_t count, std::uint64_t seed) {
-  if (g.num_nodes() < 2) throw dynroute::InvalidArgument("--random-pairs needs two nodes");
-  std::mt19937_64 rng(seed);
-  std::uniform_int_distribution<std::uint32_t> pick(0,
-                                                    static_cast<std::uint32_t>(g.num_nodes() - 1));
-  dynroute::Dijkstra<dynroute::StaticDigraph, dynroute::distance_for_t<W>> search(g);
-  std::vector<std::pair<dynroute::NodeId, dynroute::NodeId>> pairs;
-  for (std::size_t draws = 0; pairs.size() < count; ++draws) {
-    if (draws > 1000 * count + 1000000) {
-      throw dynroute::InvalidArgument("--random-pairs: found only " + std::to_string(pairs.size()) +
-                                      " reachable pairs of " + std::to_string(count) + " in " +
-                                      std::to_string(draws) + " draws");
-    }
-    const dynroute::NodeId s(pick(rng)), t(pick(rng));
-    if (s != t && search.run(w, s, t)) pairs.emplace_back(s, t);
-  }
-  return pairs;
-}
-
 // {"queries", "median_us", "p95_us", "max_us"} of per-query times (nearest-rank percentiles).
 nlohmann::json time_summary(std::vector<double> us) {
   std::sort(us.begin(), us.end());
@@ -210,7 +188,7 @@ nlohmann::json query(const dynroute::StaticDigraph& g, const W& w, dynroute::Nod
   Solver<W> solver(g, w, o);
   nlohmann::json out;
   if (o.repeat > 0) {
-    const auto pairs = random_pairs(g, w, o.repeat, o.random_pairs_seed);
+    const auto pairs = dynroute::random_reachable_pairs(g, w, o.repeat, o.random_pairs_seed);
     solver.run(pairs.front().first, pairs.front().second);  // scratch grows to its size once
     std::vector<double> us;
     std::size_t paths = 0;

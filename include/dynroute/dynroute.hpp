@@ -35,7 +35,9 @@
 #include "dynroute/search/bidirectional.hpp"
 #include "dynroute/search/dijkstra.hpp"
 #include "dynroute/search/path.hpp"
+#include "dynroute/search/random_pairs.hpp"
 #include "dynroute/search/reverse_tree.hpp"
+#include "dynroute/search/segment_graph.hpp"
 
 #include "dynroute/traffic/markov.hpp"
 #include "dynroute/traffic/travel_time.hpp"

@@ -32,7 +32,11 @@
 //                   mean stretch of 1.64 in a median of 4 searches; excluding a fixed 8 longest
 //                   shared arcs found 2,484 paths (stretch 1.76, 7 searches).
 //     penalty       after each search multiply the weight of every arc of the found path by
-//                   (1 + options.penalty); keep the path if dissimilar enough.
+//                   (1 + options.penalty); keep the path if dissimilar enough. Stops early once
+//                   one path has been found ceil(log(max_stretch) / log(1 + penalty)) + 1 times
+//                   (by then a path avoiding all its arcs within the stretch bound would have
+//                   come first; Cologne3's pairs have one or two paths, and without this rule
+//                   each query ran all max_iterations searches).
 //   ESX and penalty search with A* whose potential is the reverse shortest-path tree of the
 //   original metric, grown from t only until s is settled (its radius bounds the rest): excluding
 //   arcs or raising weights only lengthens paths, so the potential stays consistent, and each
@@ -45,6 +49,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <iterator>
 #include <string>
@@ -256,6 +261,7 @@ class AlternativesEngine {
   std::vector<std::pair<double, std::uint32_t>> by_length_;  // (length, position in the path)
   std::vector<double> factor_;                               // penalty: weight factor by arc
   std::vector<ArcId> penalised_;
+  std::vector<std::pair<std::uint64_t, std::size_t>> found_;  // penalty: path hash, times found
   std::size_t searches_ = 0;
   bool budget_exhausted_ = false;
 };
@@ -656,16 +662,33 @@ void AlternativesEngine<G, Dist>::penalty(const In& in, NodeId s, NodeId t,
   penalise(candidate_.arcs);
   if (!penalised_astar_) penalised_astar_.emplace(*g_);
   auto weight = [&](ArcId a) { return static_cast<double>(in.w(a)) * factor_[a.index()]; };
+  // Once one path has been found this many times, its own weights have grown by more than
+  // max_stretch: a path avoiding all its arcs within the stretch bound would have come first,
+  // and searching on only finds the same few paths again.
+  const auto repeat_limit =
+      static_cast<std::size_t>(std::ceil(std::log(o.max_stretch) / std::log1p(o.penalty)) + 1);
+  found_.clear();
+  auto found_again = [&](std::span<const ArcId> arcs) {
+    std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the arc ids
+    for (ArcId a : arcs) h = (h ^ a.value()) * 1099511628211ull;
+    for (auto& [hash, count] : found_) {
+      if (hash == h) return ++count >= repeat_limit;
+    }
+    found_.push_back({h, 1});
+    return false;
+  };
+  found_again(candidate_.arcs);
   while (!kept_.done() && searches_ < o.max_iterations) {
     ++searches_;
     if (!penalised_astar_->run(weight, potential<double>(), s, t, in.arc_ok, reachable(in))) break;
     penalised_astar_->path(penalised_candidate_);
+    const auto& arcs = penalised_candidate_.arcs;
+    if (found_again(arcs)) break;
     Dist cost = Dist(0);
-    for (ArcId a : penalised_candidate_.arcs) cost += static_cast<Dist>(in.w(a));
-    if (kept_.within_stretch(cost)) {
-      kept_.offer({penalised_candidate_.nodes, penalised_candidate_.arcs, cost}, in.length);
-    }
-    penalise(penalised_candidate_.arcs);
+    for (ArcId a : arcs) cost += static_cast<Dist>(in.w(a));
+    if (kept_.within_stretch(cost))
+      kept_.offer({penalised_candidate_.nodes, arcs, cost}, in.length);
+    penalise(arcs);
   }
   budget_exhausted_ = !kept_.done() && searches_ >= o.max_iterations;
 }

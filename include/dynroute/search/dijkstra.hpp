@@ -51,14 +51,16 @@ class Dijkstra {
   bool run(const W& w, NodeId s, NodeId t, const AF& arc_ok = {}, const NF& node_ok = {}) {
     detail::check_node(s, g_->num_nodes(), "source");
     detail::check_node(t, g_->num_nodes(), "target");
+    detail::begin_search(*g_, labels_, heap_);
+    labels_.set(s, Dist(0), ArcId::invalid());
+    heap_.push(Dist(0), s);
+    target_ = NodeId::invalid();
+    detail::settle_until(*g_, labels_, heap_, w, arc_ok, node_ok, detail::ZeroPotential{},
+                         [t](NodeId u, Dist) { return u == t; });
+    if (!labels_.reached(t)) return false;  // reached when the loop ends: settled
     target_ = t;
-    target_cost_ = Dist(0);
-    if (detail::label_setting(*g_, labels_, heap_, w, s, t, arc_ok, node_ok,
-                              detail::ZeroPotential{}, detail::infinity<Dist>())) {
-      target_cost_ = labels_.dist(t);
-      return true;
-    }
-    return false;
+    target_cost_ = labels_.dist(t);
+    return true;
   }
 
   // The edge-to-segment query: from any source (with its start offset) to the target of least

@@ -55,6 +55,10 @@ inline void check_node(NodeId v, std::size_t num_nodes, const char* role) {
   }
 }
 
+struct ZeroPotential {
+  constexpr int operator()(NodeId) const noexcept { return 0; }
+};
+
 // Throws unless an endpoint's offset is >= 0 and finite.
 template <class Dist>
 void check_offset(const Endpoint<Dist>& e, std::size_t index, const char* role) {
@@ -82,11 +86,10 @@ class Labels {
       reset();
     }
   }
+  // Parents need no reset: set() writes one with every distance, and an unreached node's parent
+  // is never read.
   void reset() noexcept {
-    for (NodeId v : touched_) {
-      dist_[v.index()] = infinity<Dist>();
-      parent_[v.index()] = ArcId::invalid();
-    }
+    for (NodeId v : touched_) dist_[v.index()] = infinity<Dist>();
     touched_.clear();
   }
   bool reached(NodeId v) const noexcept { return dist_[v.index()] != infinity<Dist>(); }
@@ -161,9 +164,6 @@ void relax_out_arcs(const G& g, NodeId u, Dist du, const W& w, const AF& arc_ok,
   }
 }
 
-struct ZeroPotential {
-  constexpr int operator()(NodeId) const noexcept { return 0; }
-};
 
 // Clears labels and heap for a new search over g's nodes.
 template <class G, class Dist>
@@ -194,13 +194,21 @@ void seed_sources(std::size_t num_nodes, Labels<Dist>& labels, LazyHeap<Dist>& h
 template <class G, class Dist, class W, class AF, class NF, class P, class Stop>
 void settle_until(const G& g, Labels<Dist>& labels, LazyHeap<Dist>& heap, const W& w,
                   const AF& arc_ok, const NF& node_ok, const P& potential, Stop&& stop) {
+  // key(v) = dist(v) + potential(v); without a potential no addition (x + 0.0 is not free).
+  auto key = [&](NodeId v, Dist d) {
+    if constexpr (std::is_same_v<P, ZeroPotential>) {
+      return d;
+    } else {
+      return d + static_cast<Dist>(potential(v));
+    }
+  };
   while (!heap.empty()) {
-    const auto [key, u] = heap.pop();
+    const auto [popped_key, u] = heap.pop();
     const Dist du = labels.dist(u);
-    if (key > du + static_cast<Dist>(potential(u))) continue;  // stale entry
+    if (popped_key > key(u, du)) continue;  // stale entry
     if (stop(u, du)) return;
     relax_out_arcs(g, u, du, w, arc_ok, node_ok, labels,
-                   [&](NodeId v, Dist dv) { heap.push(dv + static_cast<Dist>(potential(v)), v); });
+                   [&](NodeId v, Dist dv) { heap.push(key(v, dv), v); });
   }
 }
 
