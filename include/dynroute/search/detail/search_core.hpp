@@ -109,8 +109,9 @@ class Labels {
   std::vector<NodeId> touched_;
 };
 
-// Binary min-heap of (key, node) with lazy deletion (stale entries are skipped by the caller).
-// Equal keys pop in increasing node id, so every search is deterministic.
+// A 4-ary min-heap of (key, node) with lazy deletion (stale entries are skipped by the caller):
+// half the depth of a binary heap, and the four children of a node share a cache line. Equal keys
+// pop in increasing node id, so every search is deterministic.
 template <class Key>
 class LazyHeap {
  public:
@@ -127,19 +128,44 @@ class LazyHeap {
   bool empty() const noexcept { return items_.empty(); }
   const Entry& top() const noexcept { return items_.front(); }
   void push(Key key, NodeId v) {
-    items_.push_back({key, v});
-    std::push_heap(items_.begin(), items_.end(), later);
+    const Entry e{key, v};
+    std::size_t i = items_.size();
+    items_.push_back(e);
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / arity;
+      if (!before(e, items_[parent])) break;
+      items_[i] = items_[parent];
+      i = parent;
+    }
+    items_[i] = e;
   }
   Entry pop() {
-    std::pop_heap(items_.begin(), items_.end(), later);
-    Entry e = items_.back();
+    const Entry top = items_.front();
+    const Entry last = items_.back();
     items_.pop_back();
-    return e;
+    const std::size_t n = items_.size();
+    if (n == 0) return top;
+    std::size_t i = 0;
+    for (;;) {
+      const std::size_t first = arity * i + 1;
+      if (first >= n) break;
+      std::size_t best = first;
+      const std::size_t end = std::min(first + arity, n);
+      for (std::size_t c = first + 1; c < end; ++c) {
+        if (before(items_[c], items_[best])) best = c;
+      }
+      if (!before(items_[best], last)) break;
+      items_[i] = items_[best];
+      i = best;
+    }
+    items_[i] = last;
+    return top;
   }
 
  private:
-  static bool later(const Entry& a, const Entry& b) noexcept {
-    return a.key > b.key || (a.key == b.key && a.node > b.node);
+  static constexpr std::size_t arity = 4;
+  static bool before(const Entry& a, const Entry& b) noexcept {
+    return a.key < b.key || (a.key == b.key && a.node < b.node);
   }
   std::vector<Entry> items_;
 };
@@ -163,7 +189,6 @@ void relax_out_arcs(const G& g, NodeId u, Dist du, const W& w, const AF& arc_ok,
     }
   }
 }
-
 
 // Clears labels and heap for a new search over g's nodes.
 template <class G, class Dist>
