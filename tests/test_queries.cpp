@@ -35,8 +35,8 @@ Ends random_ends(std::mt19937_64& rng, std::size_t num_nodes, std::size_t count,
 
 // A returned segment path must chain from one of the sources to one of the targets in g, avoid
 // what the filters forbid (sources exempt), and cost start offset + arcs + end offset.
-template <class AF, class NF>
-void check_segment_path(const WeightedGraph<std::int64_t>& wg, const PathView<std::int64_t>& p,
+template <class Weight, class AF, class NF>
+void check_segment_path(const WeightedGraph<Weight>& wg, const PathView<std::int64_t>& p,
                         const Ends& sources, const Ends& targets, const AF& arc_ok,
                         const NF& node_ok) {
   REQUIRE(p.nodes.size() == p.arcs.size() + 1);
@@ -247,6 +247,40 @@ TEST_CASE("edge-to-segment alternatives (exact filter) equal the definition with
     with_three += kept.size() == 3 ? 1 : 0;
   }
   CHECK(with_three > 50);
+}
+
+TEST_CASE("edge-to-segment ESX and penalty: valid, dissimilar paths, the first a shortest one") {
+  std::mt19937_64 rng(7373);
+  std::size_t with_three = 0;
+  AlternativesQuery<StaticDigraph, std::int64_t> q(StaticDigraph{});
+  for (int round = 0; round < 300; ++round) {
+    const auto wg = make_grid(6 + round % 5, 6 + round % 4);
+    const std::size_t n = wg.graph.num_nodes();
+    // Endpoint counts vary from query to query (the view's arc count with them).
+    const Ends sources = random_ends(rng, n, 1 + round % 3, 500);
+    const Ends targets = random_ends(rng, n, 1 + (round / 3) % 3, 500);
+    AlternativesQuery<StaticDigraph, std::int64_t> alt(wg.graph);
+    Dijkstra<StaticDigraph, std::int64_t> d(wg.graph);
+    REQUIRE(d.run(wg.weight, sources, targets));
+    for (auto method : {AlternativesMethod::esx, AlternativesMethod::penalty}) {
+      CAPTURE(to_string(method));
+      AlternativesOptions o;
+      o.method = method;
+      o.k = 3;
+      o.theta = 0.5;
+      for (int repeat = 0; repeat < 2; ++repeat) {  // the second run reuses the scratch
+        const auto got = alt.run(wg.weight, wg.weight, sources, targets, o);
+        REQUIRE(got.size() >= 1);
+        CHECK(got.cost(0) == d.target_cost());
+        for (std::size_t i = 0; i < got.size(); ++i) {
+          check_segment_path(wg, got[i], sources, targets, AllowAll{}, AllowAll{});
+          for (std::size_t j = 0; j < i; ++j) CHECK(got.similarity(i, j) <= 0.5);
+        }
+        with_three += got.size() == 3 ? 1 : 0;
+      }
+    }
+  }
+  CHECK(with_three > 600);
 }
 
 TEST_CASE("a reused query object answers like a fresh one, query after query") {

@@ -422,7 +422,8 @@ void KeptPaths<Dist>::reset(std::size_t num_arcs, const AlternativesOptions& o) 
   for (std::uint32_t p = 0; p < pool_.size(); ++p) {
     for (ArcId a : pool_.arcs(p)) bits_[a.index()] = 0;
   }
-  if (bits_.size() != num_arcs) bits_.assign(num_arcs, 0);
+  // Grown, never shrunk: a SegmentGraph's arc count changes with its endpoints.
+  if (bits_.size() < num_arcs) bits_.resize(num_arcs, 0);
   pool_.clear();
   k_ = o.k;
   theta_ = o.theta;
@@ -498,6 +499,9 @@ const KeptPaths<Dist>& AlternativesEngine<G, Dist>::run(const In& in, NodeId s, 
   check_node(s, g_->num_nodes(), "source");
   check_node(t, g_->num_nodes(), "target");
   clear_scratch();
+  // Arrays by arc grow with the graph: a SegmentGraph's arc count changes with its endpoints.
+  if (state_.size() < g_->num_arcs()) state_.resize(g_->num_arcs(), usable);
+  if (factor_.size() < g_->num_arcs()) factor_.resize(g_->num_arcs(), 1.0);
   kept_.reset(g_->num_arcs(), o);
   switch (o.method) {
     case AlternativesMethod::exact_filter:
@@ -651,7 +655,6 @@ template <BidirectionalDigraph G, class Dist>
 template <class In>
 void AlternativesEngine<G, Dist>::penalty(const In& in, NodeId s, NodeId t,
                                           const AlternativesOptions& o) {
-  if (factor_.size() != g_->num_arcs()) factor_.assign(g_->num_arcs(), 1.0);
   auto penalise = [&](std::span<const ArcId> arcs) {
     for (ArcId a : arcs) {
       if (factor_[a.index()] == 1.0) penalised_.push_back(a);
