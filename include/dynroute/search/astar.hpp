@@ -38,17 +38,22 @@ class AStar {
 
   // Searches from s until t is settled; returns whether t is reachable.
   template <ArcWeights W, NodePotential H, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  // With a bound: gives up (returns false) once every path left costs more than `bound`.
   bool run(const W& w, const H& h, NodeId s, NodeId t, const AF& arc_ok = {},
-           const NF& node_ok = {}) {
+           const NF& node_ok = {}, Dist bound = detail::infinity<Dist>()) {
     detail::check_node(s, g_->num_nodes(), "source");
     detail::check_node(t, g_->num_nodes(), "target");
     target_ = NodeId::invalid();
-    if (!detail::label_setting(*g_, labels_, heap_, w, s, t, arc_ok, node_ok, h,
-                               detail::infinity<Dist>())) {
-      return false;
-    }
-    target_ = t;
-    return true;
+    detail::begin_search(*g_, labels_, heap_);
+    labels_.set(s, Dist(0), ArcId::invalid());
+    heap_.push(static_cast<Dist>(h(s)), s);
+    bool found = false;
+    detail::settle_until(*g_, labels_, heap_, w, arc_ok, node_ok, h, [&](NodeId u, Dist du) {
+      found = u == t;
+      return found || du + static_cast<Dist>(h(u)) > bound;
+    });
+    if (found) target_ = t;
+    return found;
   }
 
   template <ArcWeights W, NodePotential H, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
