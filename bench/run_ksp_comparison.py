@@ -5,7 +5,8 @@
 
 Runs, from one build: bench_ksp_exact (dynroute), bench_ksp_yen (textbook Yen on dynroute's
 Dijkstra), bench_ksp_igraph (igraph 0.10 igraph_get_k_shortest_paths), bench_alternatives and
-bench_dijkstra, on the instances of bench/support/ksp_instances.hpp. Peers run once under a time
+bench_dijkstra, on the instances of bench/support/ksp_instances.hpp, and bench_repeated_queries
+(1,000 seeded random pairs per graph, query objects reused, per-query median and p95). Peers run once under a time
 cap (reported "> cap"). Every system's cost list is checked against dynroute's on every instance it
 finishes; a mismatch fails the script (exit 1). Google Benchmark's console output is the progress.
 The chart needs matplotlib (Debian: python3-matplotlib; run with /usr/bin/python3).
@@ -72,6 +73,27 @@ def fmt_ms(row):
         return row["error"].replace(">", "&gt;")
     ms = row["ms"]
     return f"{ms:.3f}" if ms < 1 else (f"{ms:.1f}" if ms < 1000 else f"{ms:,.0f}")
+
+
+def repeated_lines(report):
+    """Rows of the repeated-queries table: per graph, each query type against the k = 1 query."""
+    rows = {}
+    for b in report["benchmarks"]:
+        if b.get("error_occurred"):
+            continue
+        kind, graph = b["run_name"].split("/")[:2] if "run_name" in b else b["name"].split("/")[:2]
+        rows.setdefault(graph, {})[kind] = (b["median_us"], b["p95_us"])
+    lines = []
+    for graph, kinds in rows.items():
+        base = kinds.get("ksp_exact_k1")
+        plain = kinds.get("plain_csr_dijkstra")
+        for kind, (med, p95) in kinds.items():
+            ref = plain if kind == "dijkstra" else base
+            note = " (vs plain)" if kind == "dijkstra" else ""
+            ratio = (f"{med / ref[0]:.2f}{note}", f"{p95 / ref[1]:.2f}{note}") if ref and kind not in (
+                "plain_csr_dijkstra", "ksp_exact_k1") else ("", "")
+            lines.append(f"| {graph} | {kind} | {med:,.1f} | {p95:,.1f} | {ratio[0]} | {ratio[1]} |")
+    return lines
 
 
 def machine():
@@ -160,6 +182,7 @@ def main():
     igraph_r = run_bench(args.build, "ksp_igraph", args.cap)
     alt_r = run_bench(args.build, "alternatives", args.cap)
     dij_r = run_bench(args.build, "dijkstra", args.cap, ["--benchmark_filter=/300|NewYork"])
+    rep_r = run_bench(args.build, "repeated_queries", args.cap)
 
     exact = by_instance(exact_r, "exact")
     yen = by_instance(yen_r, "yen")
@@ -201,6 +224,8 @@ def main():
             continue
         dij_lines.append(f"| {b['name']} | {b['real_time']:.2f} |")
 
+    rep_lines = repeated_lines(rep_r)
+
     png = os.path.join(HERE, "ksp_time_vs_size.png")
     have_chart = chart(exact, yen, igraph, args.cap, png)
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
@@ -230,6 +255,17 @@ def main():
         "| instance | method | time (ms) | costs, largest pairwise similarity |",
         "|---|---|---|---|",
         *alt_lines,
+        "",
+        "## Repeated queries on one loaded graph (bench_repeated_queries)",
+        "",
+        "The same 1,000 random reachable pairs (seed 7, `random_reachable_pairs`, as",
+        "`dynroute-ksp --repeat 1000 --random-pairs 7`) for every query type; query objects reused.",
+        "Per-query median and p95 over 5 passes (1 on the grid); ratios to dynroute's k = 1 query",
+        "(one forward Dijkstra) and, for the Dijkstra query object, to the plain CSR Dijkstra.",
+        "",
+        "| graph | query | median (us) | p95 (us) | median / k = 1 | p95 / k = 1 |",
+        "|---|---|---|---|---|---|",
+        *rep_lines,
         "",
         "## Single shortest path (bench_dijkstra, ms)",
         "",
