@@ -27,10 +27,12 @@
 //                   options.esx_batch), and search again. Every kept path, the shortest first, is
 //                   excluded from in the same way at once (searching the unchanged graph would
 //                   find it again), and every search stops at the stretch bound. A batch whose
-//                   exclusion cuts s from t is put back and never excluded again, and so are,
-//                   from the start, the forced arcs out of s and into t (one way on or in).
+//                   exclusion cuts s from t is put back and never excluded again (found by a
+//                   depth-first check, tree arcs first, before searching: a failing A* would
+//                   scan all s reaches; on Ingolstadt21 that was a third of ESX's search work),
+//                   and so are, from the start, the forced arcs out of s and into t.
 //                   On Ingolstadt21 (1,000 pairs, k = 3, theta 0.5) this found 2,913 paths at a
-//                   mean stretch of 1.64 in 4.6 searches a query; excluding a fixed 8 longest
+//                   mean stretch of 1.64 in 3.3 searches a query; excluding a fixed 8 longest
 //                   shared arcs of the most similar path found 2,484 (stretch 1.76, 7.6).
 //     penalty       after each search multiply the weight of every arc of the found path by
 //                   (1 + options.penalty); keep the path if dissimilar enough. Stops early once
@@ -253,6 +255,9 @@ class AlternativesEngine {
   void exclude_for_dissimilarity(const In& in, PathView<Dist> p, std::size_t batch);
   template <class In>
   void protect_forced_arcs(const In& in, NodeId s, NodeId t);
+  // Whether t is reachable from s without the excluded arcs (depth first, tree arcs first).
+  template <class In>
+  bool still_connected(const In& in, NodeId s, NodeId t);
   void set_state(ArcId a, ArcState s) {
     if (state_[a.index()] == usable) changed_.push_back(a);
     state_[a.index()] = s;
@@ -273,7 +278,10 @@ class AlternativesEngine {
   std::vector<std::pair<double, std::uint32_t>> by_length_;  // (length, position in the path)
   std::vector<double> factor_;                               // penalty: weight factor by arc
   std::vector<ArcId> penalised_;
-  std::vector<std::pair<std::uint64_t, std::size_t>> found_;  // penalty: path hash, times found
+  std::vector<std::pair<std::uint64_t, std::size_t>> found_;
+  std::vector<std::uint32_t> visit_;  // esx: == visit_stamp_ if the connectivity check saw it
+  std::uint32_t visit_stamp_ = 0;
+  std::vector<NodeId> stack_;  // penalty: path hash, times found
   std::size_t searches_ = 0;
   bool budget_exhausted_ = false;
 };
@@ -635,6 +643,40 @@ void AlternativesEngine<G, Dist>::protect_forced_arcs(const In& in, NodeId s, No
 
 template <BidirectionalDigraph G, class Dist>
 template <class In>
+bool AlternativesEngine<G, Dist>::still_connected(const In& in, NodeId s, NodeId t) {
+  if (visit_.size() < g_->num_nodes()) visit_.resize(g_->num_nodes(), 0);
+  if (++visit_stamp_ == 0) {  // wrapped: clear and start again
+    std::fill(visit_.begin(), visit_.end(), 0);
+    visit_stamp_ = 1;
+  }
+  auto enter = [&](ArcId a) {
+    const NodeId x = g_->head(a);
+    if (state_[a.index()] == excluded || !in.arc_ok(a) || visit_[x.index()] == visit_stamp_ ||
+        !in.node_ok(x)) {
+      return;
+    }
+    visit_[x.index()] = visit_stamp_;
+    stack_.push_back(x);
+  };
+  stack_.clear();
+  stack_.push_back(s);
+  visit_[s.index()] = visit_stamp_;
+  while (!stack_.empty()) {
+    const NodeId x = stack_.back();
+    stack_.pop_back();
+    if (x == t) return true;
+    // Depth first, the tree's arc last so that it is taken first: usually straight to t.
+    const ArcId tree_arc = tree_.settled(x) ? tree_.next_arc(x) : ArcId::invalid();
+    for (ArcId a : g_->out_arcs(x)) {
+      if (a != tree_arc) enter(a);
+    }
+    if (tree_arc.valid()) enter(tree_arc);
+  }
+  return false;
+}
+
+template <BidirectionalDigraph G, class Dist>
+template <class In>
 void AlternativesEngine<G, Dist>::esx(const In& in, NodeId s, NodeId t,
                                       const AlternativesOptions& o) {
   if (!offer_tree_path(in, s, t)) return;
@@ -662,6 +704,12 @@ void AlternativesEngine<G, Dist>::esx(const In& in, NodeId s, NodeId t,
       kept_.offer(p, in.length);  // rejected as identical: exclusions from p itself
     }
     exclude_for_dissimilarity(in, p, o.esx_batch);
+    // A batch that cuts s from t is put back for good before searching: a search that fails
+    // costs a full A* over all s reaches, the depth-first check (tree arcs first) far less.
+    while (!last_batch_.empty() && !still_connected(in, s, t)) {
+      for (ArcId a : last_batch_) set_state(a, kept_for_good);
+      exclude_for_dissimilarity(in, p, o.esx_batch);
+    }
     if (last_batch_.empty()) break;  // only protected arcs are shared: no way to differ more
   }
   budget_exhausted_ = !kept_.done() && searches_ >= o.max_iterations;
