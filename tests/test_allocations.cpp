@@ -25,7 +25,16 @@ void* operator new(std::size_t size) {
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  ++allocations;
+  return std::malloc(size == 0 ? 1 : size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
+  return operator new(size, tag);
+}
 void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
@@ -109,6 +118,18 @@ TEST_CASE("searches allocate nothing after warm-up") {
           REQUIRE(bidirectional.run(f.wg.weight, f.pairs[i].first, f.pairs[i].second));
           bidirectional.path(path);
         }) == 0);
+  AStar<StaticDigraph, std::int64_t> astar(f.wg.graph);
+  auto zero = [](NodeId) { return 0; };
+  CHECK(allocations_after_warm_up(1000, [&](std::size_t i) {
+          REQUIRE(astar.run(f.wg.weight, zero, f.pairs[i].first, f.pairs[i].second));
+          astar.path(path);
+        }) == 0);
+  ReverseShortestPathTree<StaticDigraph, std::int64_t> tree(f.wg.graph);
+  CHECK(allocations_after_warm_up(1000, [&](std::size_t i) {
+          tree.start(f.wg.weight, std::span<const Endpoint<std::int64_t>>(targets[i]));
+          REQUIRE(tree.settle(f.wg.weight, f.pairs[i].first));
+          tree.path_from(f.pairs[i].first, path);
+        }) == 0);
 }
 
 TEST_CASE("k shortest paths queries allocate nothing after warm-up") {
@@ -133,6 +154,10 @@ TEST_CASE("k shortest paths queries allocate nothing after warm-up") {
   }
   CHECK(allocations_after_warm_up(1000, [&](std::size_t i) {
           auto paths = query.enumerate(f.wg.weight, f.pairs[i].first, f.pairs[i].second);
+          for (int j = 0; j < 5; ++j) REQUIRE(paths.next().has_value());
+        }) == 0);
+  CHECK(allocations_after_warm_up(1000, [&](std::size_t i) {
+          auto paths = query.enumerate(f.wg.weight, sources[i], targets[i]);
           for (int j = 0; j < 5; ++j) REQUIRE(paths.next().has_value());
         }) == 0);
 }

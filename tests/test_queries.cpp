@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 
@@ -72,6 +73,25 @@ struct Filters {
   }
 };
 
+// The similarity of the definition, written out: shared length over the shorter length; paths
+// of length 0 are similar only to themselves (same ends, same arcs).
+template <class L>
+double similarity(const std::vector<ArcId>& p, NodeId p_source, NodeId p_target,
+                  const std::vector<ArcId>& q, NodeId q_source, NodeId q_target, const L& len) {
+  double shared = 0, lp = 0, lq = 0;
+  for (ArcId a : p) lp += static_cast<double>(len(a));
+  for (ArcId a : q) lq += static_cast<double>(len(a));
+  for (ArcId a : p)
+    if (std::find(q.begin(), q.end(), a) != q.end()) shared += static_cast<double>(len(a));
+  const bool same = p == q && p_source == q_source && p_target == q_target;
+  const double shorter = std::min(lp, lq);
+  return shorter <= 0 ? (same ? 1.0 : 0.0) : shared / shorter;
+}
+
+std::vector<ArcId> arcs_of(const PathView<std::int64_t>& p) {
+  return {p.arcs.begin(), p.arcs.end()};
+}
+
 }  // namespace
 
 TEST_CASE("edge-to-segment Dijkstra and reverse tree equal enumeration with offsets") {
@@ -123,7 +143,6 @@ TEST_CASE("edge-to-segment Dijkstra and reverse tree equal enumeration with offs
 
 TEST_CASE("edge-to-segment k shortest paths equal enumeration with offsets") {
   std::mt19937_64 rng(5151);
-  KShortestPathsQuery<StaticDigraph, std::int64_t> query(StaticDigraph{});
   std::size_t long_lists = 0;
   for (int round = 0; round < 800; ++round) {
     const auto wg = random_graph(rng, {2, 7, 2.5, 9});
@@ -161,6 +180,12 @@ TEST_CASE("edge-to-segment k shortest paths equal enumeration with offsets") {
     }
     if (all.size() <= 20) CHECK_FALSE(lazy.next().has_value());
     long_lists += got.size() >= 5 ? 1 : 0;
+    // The same object with other endpoints (other counts), then these again: a fresh answer.
+    const Ends other = random_ends(rng, wg.graph.num_nodes(), 1 + rng() % 3, 20);
+    q.run(wg.weight, other, sources, k, arc_ok, node_ok);
+    const auto again = q.run(wg.weight, sources, targets, k, arc_ok, node_ok);
+    REQUIRE(again.size() == std::min(k, all.size()));
+    for (std::size_t i = 0; i < again.size(); ++i) CHECK(again[i].cost == all[i].cost);
   }
   CHECK(long_lists > 200);
 }
@@ -208,20 +233,7 @@ TEST_CASE("a vehicle 40 m into its edge, target any of two edges: against enumer
 
 TEST_CASE("edge-to-segment alternatives (exact filter) equal the definition with offsets") {
   std::mt19937_64 rng(6262);
-  // The definition, written out: shared length over the shorter length; paths of length 0 are
-  // similar only to themselves (same ends, same arcs).
   using dynroute::testing::SegmentPath;
-  auto similarity = [](const SegmentPath& p, const SegmentPath& q, const auto& len) {
-    double shared = 0, lp = 0, lq = 0;
-    for (ArcId a : p.arcs) lp += static_cast<double>(len(a));
-    for (ArcId a : q.arcs) lq += static_cast<double>(len(a));
-    for (ArcId a : p.arcs)
-      if (std::find(q.arcs.begin(), q.arcs.end(), a) != q.arcs.end())
-        shared += static_cast<double>(len(a));
-    const bool same = p.arcs == q.arcs && p.source == q.source && p.target == q.target;
-    const double shorter = std::min(lp, lq);
-    return shorter <= 0 ? (same ? 1.0 : 0.0) : shared / shorter;
-  };
   std::size_t with_three = 0;
   for (int round = 0; round < 400; ++round) {
     const auto wg = random_graph(rng, {4, 8, 3.0, 1000000});
@@ -239,7 +251,10 @@ TEST_CASE("edge-to-segment alternatives (exact filter) equal the definition with
     for (const auto& p : all) {
       if (kept.size() == o.k) break;
       bool ok = true;
-      for (const auto* k : kept) ok = ok && similarity(p, *k, wg.weight) <= o.theta;
+      for (const auto* k : kept) {
+        ok = ok && similarity(p.arcs, p.source, p.target, k->arcs, k->source, k->target,
+                              wg.weight) <= o.theta;
+      }
       if (ok) kept.push_back(&p);
     }
     REQUIRE(got.size() == kept.size());
@@ -252,7 +267,6 @@ TEST_CASE("edge-to-segment alternatives (exact filter) equal the definition with
 TEST_CASE("edge-to-segment ESX and penalty: valid, dissimilar paths, the first a shortest one") {
   std::mt19937_64 rng(7373);
   std::size_t with_three = 0;
-  AlternativesQuery<StaticDigraph, std::int64_t> q(StaticDigraph{});
   for (int round = 0; round < 300; ++round) {
     const auto wg = make_grid(6 + round % 5, 6 + round % 4);
     const std::size_t n = wg.graph.num_nodes();
@@ -268,16 +282,34 @@ TEST_CASE("edge-to-segment ESX and penalty: valid, dissimilar paths, the first a
       o.method = method;
       o.k = 3;
       o.theta = 0.5;
+      std::vector<std::vector<ArcId>> first_run;
       for (int repeat = 0; repeat < 2; ++repeat) {  // the second run reuses the scratch
         const auto got = alt.run(wg.weight, wg.weight, sources, targets, o);
         REQUIRE(got.size() >= 1);
         CHECK(got.cost(0) == d.target_cost());
+        std::vector<std::vector<ArcId>> paths;
         for (std::size_t i = 0; i < got.size(); ++i) {
           check_segment_path(wg, got[i], sources, targets, AllowAll{}, AllowAll{});
-          for (std::size_t j = 0; j < i; ++j) CHECK(got.similarity(i, j) <= 0.5);
+          CHECK(got.stretch(i) <= o.max_stretch);
+          for (std::size_t j = 0; j < i; ++j) {
+            const double want =
+                similarity(arcs_of(got[i]), got[i].nodes.front(), got[i].nodes.back(),
+                           arcs_of(got[j]), got[j].nodes.front(), got[j].nodes.back(), wg.weight);
+            CHECK(want <= 0.5);
+            CHECK(got.similarity(i, j) == doctest::Approx(want));
+          }
+          paths.push_back(arcs_of(got[i]));
         }
+        if (repeat == 0) first_run = paths;
+        CHECK(paths == first_run);  // reuse changes nothing
         with_three += got.size() == 3 ? 1 : 0;
       }
+      // The same object, another endpoint set in between, then this one again: the same answer.
+      alt.run(wg.weight, wg.weight, Ends{{NodeId(0), 7}}, Ends{{NodeId(1), 0}, {NodeId(2), 3}}, o);
+      const auto again = alt.run(wg.weight, wg.weight, sources, targets, o);
+      std::vector<std::vector<ArcId>> paths;
+      for (std::size_t i = 0; i < again.size(); ++i) paths.push_back(arcs_of(again[i]));
+      CHECK(paths == first_run);
     }
   }
   CHECK(with_three > 600);
@@ -363,6 +395,15 @@ TEST_CASE("mandatory nodes: exactly the simple paths visiting them in order, aga
     for (const auto& p : got.paths) {
       CHECK(std::set<NodeId>(p.nodes.begin(), p.nodes.end()).size() == p.nodes.size());
       CHECK(visits_in_order(p.nodes.front(), p.arcs));
+      CHECK(p.nodes.front() == s);
+      CHECK(p.nodes.back() == t);
+      std::int64_t sum = 0;
+      for (std::size_t i = 0; i < p.arcs.size(); ++i) {
+        CHECK(wg.graph.tail(p.arcs[i]) == p.nodes[i]);
+        CHECK(wg.graph.head(p.arcs[i]) == p.nodes[i + 1]);
+        sum += wg.weight[p.arcs[i]];
+      }
+      CHECK(sum == p.cost);
     }
     nonempty += got.paths.empty() ? 0 : 1;
   }
@@ -376,13 +417,18 @@ TEST_CASE("bad endpoints throw, naming the value") {
   KShortestPathsQuery<StaticDigraph, std::int64_t> q(wg.graph);
   const Ends ok{{NodeId(0), 0}};
   CHECK_THROWS_WITH_AS(d.run(wg.weight, Ends{{NodeId(0), -5}}, ok),
-                       "source #0 (node 0) has offset -5; offsets must be >= 0 and finite",
+                       "source #0 (node 0) has offset -5; offsets must be >= 0 and finite (at "
+                       "most max / 4)",
                        InvalidArgument);
   CHECK_THROWS_WITH_AS(d.run(wg.weight, ok, Ends{{NodeId(1), 0}, {NodeId(1), 2}}),
                        "target node 1 is listed twice; give each node once", InvalidArgument);
   CHECK_THROWS_WITH_AS(q.run(wg.weight, Ends{{NodeId(9), 0}}, ok, 3),
                        "source node 9 is out of range: the graph has 9 nodes", InvalidArgument);
   Dijkstra<StaticDigraph, double> fd(wg.graph);
+  const std::vector<Endpoint<double>> inf_end{{NodeId(2), HUGE_VAL}};
+  CHECK_THROWS_WITH_AS(fd.run(wg.weight, std::vector<Endpoint<double>>{{NodeId(0), 0.0}}, inf_end),
+                       "target #0 (node 2) has offset inf; offsets must be >= 0 and finite",
+                       InvalidArgument);
   const std::vector<Endpoint<double>> nan_end{{NodeId(2), std::nan("")}};
   const std::vector<Endpoint<double>> src{{NodeId(0), 0.0}};
   CHECK_THROWS_WITH_AS(fd.run(wg.weight, src, nan_end),
@@ -391,4 +437,82 @@ TEST_CASE("bad endpoints throw, naming the value") {
   CHECK_THROWS_WITH_AS(
       k_shortest_paths_through_nodes(wg.graph, wg.weight, NodeId(0), {NodeId(12)}, NodeId(8), 2),
       "mandatory node #0 (12) is out of range: the graph has 9 nodes", InvalidArgument);
+}
+
+TEST_CASE("random_reachable_pairs: reproducible, s != t, t reachable, checked") {
+  std::mt19937_64 rng(99);
+  for (int round = 0; round < 100; ++round) {
+    const auto wg = random_graph(rng, {2, 8, 1.5, 9});
+    const auto fw = dynroute::testing::floyd_warshall(wg.graph, wg.weight, AllowAll{}, AllowAll{});
+    bool any = false;
+    for (std::size_t s = 0; s < fw.size(); ++s)
+      for (std::size_t t = 0; t < fw.size(); ++t)
+        any = any || (s != t && fw[s][t] != dynroute::testing::unreachable);
+    if (!any) {
+      CHECK_THROWS_AS(random_reachable_pairs(wg.graph, wg.weight, 3, 1), InvalidArgument);
+      continue;
+    }
+    const auto a = random_reachable_pairs(wg.graph, wg.weight, 50, 1234);
+    CHECK(a == random_reachable_pairs(wg.graph, wg.weight, 50, 1234));
+    REQUIRE(a.size() == 50);
+    std::set<std::pair<NodeId, NodeId>> distinct(a.begin(), a.end());
+    for (const auto& [s, t] : a) {
+      CHECK(s != t);
+      CHECK(fw[s.index()][t.index()] != dynroute::testing::unreachable);
+    }
+    if (distinct.size() > 3) CHECK(a != random_reachable_pairs(wg.graph, wg.weight, 50, 4321));
+  }
+  const auto one = make_grid(1, 1);
+  CHECK_THROWS_WITH_AS(random_reachable_pairs(one.graph, one.weight, 5, 1),
+                       "random_reachable_pairs: the graph has 1 nodes; need at least two",
+                       InvalidArgument);
+}
+
+TEST_CASE("the penalty method stops once a path keeps coming back; A* stops at its bound") {
+  // A chain 0 -> 1 -> ... -> 9: exactly one path. Without the early stop the penalty method
+  // would run all max_iterations (200) searches.
+  std::vector<ArcEnds> arcs;
+  std::vector<std::int64_t> w;
+  for (std::uint32_t v = 0; v + 1 < 10; ++v) {
+    arcs.push_back({NodeId(v), NodeId(v + 1)});
+    w.push_back(3);
+  }
+  const auto chain = make_weighted_graph<std::int64_t>(10, arcs, w);
+  AlternativesOptions o;
+  o.method = AlternativesMethod::penalty;
+  const auto got = alternatives(chain.graph, chain.weight, NodeId(0), NodeId(9), o);
+  CHECK(got.paths.size() == 1);
+  // ceil(log 10 / log 1.5) + 1 = 7 finds of the one path: the tree's and six searches.
+  CHECK(got.searches == 7);
+  CHECK_FALSE(got.budget_exhausted);
+  AStar<StaticDigraph, std::int64_t> astar(chain.graph);
+  auto zero = [](NodeId) { return 0; };
+  CHECK_FALSE(astar.run(chain.weight, zero, NodeId(0), NodeId(9), AllowAll{}, AllowAll{}, 26));
+  CHECK(astar.run(chain.weight, zero, NodeId(0), NodeId(9), AllowAll{}, AllowAll{}, 27));
+}
+
+TEST_CASE("ESX never excludes its way into a cut: a bridge stays, every path crosses it") {
+  // Two ladders joined by one bridge arc 4 -> 5: every 0 -> 9 path uses it, and ESX, which
+  // excludes the longest shared arcs first, must put the bridge back instead of failing.
+  std::vector<ArcEnds> arcs;
+  std::vector<std::int64_t> w;
+  auto add = [&](std::uint32_t u, std::uint32_t v, std::int64_t weight) {
+    arcs.push_back({NodeId(u), NodeId(v)});
+    w.push_back(weight);
+  };
+  add(0, 1, 1), add(0, 2, 2), add(1, 3, 1), add(2, 3, 2), add(1, 2, 1), add(3, 4, 1);
+  add(4, 5, 100);  // the bridge, by far the longest arc
+  add(5, 6, 1), add(5, 7, 2), add(6, 8, 1), add(7, 8, 2), add(8, 9, 1), add(6, 7, 1);
+  const auto g = make_weighted_graph<std::int64_t>(10, arcs, w);
+  AlternativesOptions o;
+  o.method = AlternativesMethod::esx;
+  o.theta = 0.99;  // dissimilar enough unless identical: the bridge alone is 100 / 104
+  o.k = 4;
+  const auto got = alternatives(g.graph, g.weight, NodeId(0), NodeId(9), o);
+  REQUIRE(got.paths.size() >= 2);
+  for (const auto& p : got.paths) {
+    CHECK(std::find(p.arcs.begin(), p.arcs.end(), *g.graph.out_arcs(NodeId(4)).begin()) !=
+          p.arcs.end());
+  }
+  CHECK(got.searches < 20);
 }

@@ -9,8 +9,10 @@
 #include <string>
 
 #include "dynroute/io/file.hpp"
+#include "dynroute/io/text_graph.hpp"
 
 std::string write_and_read_gzip(const std::string& path);
+std::size_t nodes_of_gzip_dimacs(const std::string& path);
 
 TEST_CASE("read_file with and without zlib in one program") {
   const auto path = (std::filesystem::temp_directory_path() / "dynroute-odr-test.gr.gz").string();
@@ -21,5 +23,8 @@ TEST_CASE("read_file with and without zlib in one program") {
                                "first)")
                            .c_str(),
                        dynroute::ParseError);
+  // The readers' read_* functions call read_file: each unit keeps its own build of them too.
+  CHECK(nodes_of_gzip_dimacs(path) == 1);
+  CHECK_THROWS_AS(dynroute::read_dimacs(path), dynroute::ParseError);
   std::filesystem::remove(path);
 }

@@ -22,14 +22,21 @@ inline bool looks_gzipped(const std::string& bytes) noexcept {
          static_cast<unsigned char>(bytes[1]) == 0x8b;
 }
 
-// The two builds of read_file live in different inline namespaces, so translation units built
-// with and without DYNROUTE_WITH_ZLIB link together without two different inline definitions of
-// one function (the one-definition rule).
+}  // namespace dynroute::io
+
+// The zlib and the plain build of read_file, and of every inline function that calls it (the
+// read_* functions of the readers), live in different inline namespaces: translation units built
+// with and without DYNROUTE_WITH_ZLIB then link together without two different definitions of
+// one inline function (the one-definition rule).
 #if defined(DYNROUTE_WITH_ZLIB)
-inline namespace with_zlib {
+#define DYNROUTE_FILE_ABI_BEGIN inline namespace with_zlib {
 #else
-inline namespace without_zlib {
+#define DYNROUTE_FILE_ABI_BEGIN inline namespace without_zlib {
 #endif
+#define DYNROUTE_FILE_ABI_END }
+
+namespace dynroute::io {
+DYNROUTE_FILE_ABI_BEGIN
 
 // The file's contents, decompressed if it is gzip. Throws ParseError (line 0) if it cannot be read.
 inline std::string read_file(const std::string& path) {
@@ -65,6 +72,6 @@ inline std::string read_file(const std::string& path) {
 #endif
 }
 
-}  // inline namespace with_zlib / without_zlib
+DYNROUTE_FILE_ABI_END
 
 }  // namespace dynroute::io

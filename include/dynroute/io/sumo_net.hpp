@@ -39,9 +39,12 @@ namespace dynroute::io {
 road::RoadNetwork parse_sumo_net(const std::string& text, const std::string& source);
 
 // Reads and parses a .net.xml or .net.xml.gz file.
-inline road::RoadNetwork read_sumo_net(const std::string& path) {
+DYNROUTE_FILE_ABI_BEGIN  // it calls read_file, whose body depends on DYNROUTE_WITH_ZLIB
+    inline road::RoadNetwork
+    read_sumo_net(const std::string& path) {
   return parse_sumo_net(read_file(path), path);
 }
+DYNROUTE_FILE_ABI_END
 
 // ---------------------------------------------------------------------------------------------
 // Implementation

@@ -46,12 +46,15 @@ TextGraph parse_dimacs(std::string_view text, const std::string& source,
                        const TextGraphLimits& limits = {});
 TextGraph parse_pace(std::string_view text, const std::string& source,
                      const TextGraphLimits& limits = {});
-inline TextGraph read_dimacs(const std::string& path, const TextGraphLimits& limits = {}) {
+DYNROUTE_FILE_ABI_BEGIN  // they call io::read_file, whose body depends on DYNROUTE_WITH_ZLIB
+    inline TextGraph
+    read_dimacs(const std::string& path, const TextGraphLimits& limits = {}) {
   return parse_dimacs(io::read_file(path), path, limits);
 }
 inline TextGraph read_pace(const std::string& path, const TextGraphLimits& limits = {}) {
   return parse_pace(io::read_file(path), path, limits);
 }
+DYNROUTE_FILE_ABI_END
 
 // ---------------------------------------------------------------------------------------------
 // Implementation

@@ -255,6 +255,11 @@ class AlternativesEngine {
   void exclude_for_dissimilarity(const In& in, PathView<Dist> p, std::size_t batch);
   template <class In>
   void protect_forced_arcs(const In& in, NodeId s, NodeId t);
+  // exclude_for_dissimilarity, then puts back (for good) every batch that would cut s from t and
+  // excludes the next arcs instead. Returns whether some arc was excluded.
+  template <class In>
+  bool exclude_keeping_connected(const In& in, PathView<Dist> p, NodeId s, NodeId t,
+                                 std::size_t batch);
   // Whether t is reachable from s without the excluded arcs (depth first, tree arcs first).
   template <class In>
   bool still_connected(const In& in, NodeId s, NodeId t);
@@ -677,40 +682,42 @@ bool AlternativesEngine<G, Dist>::still_connected(const In& in, NodeId s, NodeId
 
 template <BidirectionalDigraph G, class Dist>
 template <class In>
+bool AlternativesEngine<G, Dist>::exclude_keeping_connected(const In& in, PathView<Dist> p,
+                                                            NodeId s, NodeId t, std::size_t batch) {
+  exclude_for_dissimilarity(in, p, batch);
+  // A batch that cuts s from t is put back for good before searching: a search that fails would
+  // scan everything s reaches, the depth-first check (tree arcs first) far less.
+  while (!last_batch_.empty() && !still_connected(in, s, t)) {
+    for (ArcId a : last_batch_) set_state(a, kept_for_good);
+    exclude_for_dissimilarity(in, p, batch);
+  }
+  return !last_batch_.empty();
+}
+
+template <BidirectionalDigraph G, class Dist>
+template <class In>
 void AlternativesEngine<G, Dist>::esx(const In& in, NodeId s, NodeId t,
                                       const AlternativesOptions& o) {
   if (!offer_tree_path(in, s, t)) return;
   if (!astar_) astar_.emplace(*g_);
   protect_forced_arcs(in, s, t);
-  // The shortest path is kept; searching again unchanged would find it again, so exclude from it
-  // as from a rejected candidate (and so after every kept path).
-  kept_.offer({candidate_.nodes, candidate_.arcs, candidate_.cost}, in.length);
-  exclude_for_dissimilarity(in, {candidate_.nodes, candidate_.arcs, candidate_.cost}, o.esx_batch);
   auto arc_ok = [&](ArcId a) { return state_[a.index()] != excluded && in.arc_ok(a); };
+  // Kept or not, the next search must differ from the last path p: searching unchanged would
+  // find it again. A kept p is offered once more (rejected as identical to itself) so that the
+  // exclusions come from p itself.
+  PathView<Dist> p{candidate_.nodes, candidate_.arcs, candidate_.cost};
+  kept_.offer(p, in.length);
   while (!kept_.done() && searches_ < o.max_iterations) {
+    // Nothing left to exclude: only protected arcs are shared, no way to differ more.
+    if (!exclude_keeping_connected(in, p, s, t, o.esx_batch)) break;
     ++searches_;
+    // s and t are connected, so a search fails only at the stretch bound: nothing left within it.
     if (!astar_->run(in.w, potential<Dist>(), s, t, arc_ok, reachable(in), kept_.stretch_bound())) {
-      if (last_batch_.empty()) break;
-      for (ArcId a : last_batch_) set_state(a, kept_for_good);  // undo the cutting batch
-      last_batch_.clear();
-      continue;
+      break;
     }
     astar_->path(candidate_);
-    if (!kept_.within_stretch(candidate_.cost)) break;  // every later candidate is as long
-    const PathView<Dist> p{candidate_.nodes, candidate_.arcs, candidate_.cost};
-    // Kept or not, the next search must differ from p: searching unchanged would find it again.
-    if (kept_.offer(p, in.length).kept) {
-      if (kept_.done()) break;
-      kept_.offer(p, in.length);  // rejected as identical: exclusions from p itself
-    }
-    exclude_for_dissimilarity(in, p, o.esx_batch);
-    // A batch that cuts s from t is put back for good before searching: a search that fails
-    // costs a full A* over all s reaches, the depth-first check (tree arcs first) far less.
-    while (!last_batch_.empty() && !still_connected(in, s, t)) {
-      for (ArcId a : last_batch_) set_state(a, kept_for_good);
-      exclude_for_dissimilarity(in, p, o.esx_batch);
-    }
-    if (last_batch_.empty()) break;  // only protected arcs are shared: no way to differ more
+    p = {candidate_.nodes, candidate_.arcs, candidate_.cost};
+    if (kept_.offer(p, in.length).kept && !kept_.done()) kept_.offer(p, in.length);
   }
   budget_exhausted_ = !kept_.done() && searches_ >= o.max_iterations;
 }

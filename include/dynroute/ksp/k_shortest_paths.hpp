@@ -267,6 +267,7 @@ class KShortestPathsQuery {
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   auto enumerate(const W& w, NodeId s, NodeId t, AF arc_ok = {}, NF node_ok = {}) {
     plain_.reset(s, t);
+    last_was_segment_ = false;
     return PathEnumeration<PlainEngine, Dist, detail::MetricRef<W>, AF, NF>(
         &plain_, detail::MetricRef<W>{&w}, std::move(arc_ok), std::move(node_ok), nullptr, nullptr);
   }
@@ -277,6 +278,7 @@ class KShortestPathsQuery {
                  std::span<const Endpoint<Dist>> targets, AF arc_ok = {}, NF node_ok = {}) {
     Segment& sg = segment_graph(sources, targets);
     segment_->reset(sg.super_source(), sg.super_target());
+    last_was_segment_ = true;
     using SW = SegmentWeights<G, Dist, W>;
     using SA = SegmentArcFilter<G, Dist, AF>;
     using SN = SegmentNodeFilter<G, Dist, NF>;
@@ -292,6 +294,7 @@ class KShortestPathsQuery {
     check_k(k);
     if (k == 1) return single(forward().run(w, s, t, arc_ok, node_ok));
     plain_.reset(s, t);
+    last_was_segment_ = false;
     return collect(plain_, detail::KspInputs<W, AF, NF>{w, arc_ok, node_ok}, k, nullptr, nullptr);
   }
 
@@ -304,6 +307,7 @@ class KShortestPathsQuery {
     if (k == 1) return single(forward().run(w, sources, targets, arc_ok, node_ok));
     Segment& sg = segment_graph(sources, targets);
     segment_->reset(sg.super_source(), sg.super_target());
+    last_was_segment_ = true;
     const SegmentWeights<G, Dist, W> sw{&sg, &w};
     const SegmentArcFilter<G, Dist, const AF&> sa{&sg, arc_ok};
     const SegmentNodeFilter<G, Dist, const NF&> sn{&sg, node_ok};
@@ -312,8 +316,10 @@ class KShortestPathsQuery {
                    &detail::trim_segment<Dist, Segment>);
   }
 
-  // Counters of the last enumeration (k >= 2).
-  const KShortestPathsStats& stats() const noexcept { return plain_.stats(); }
+  // Counters of the last enumeration (k >= 2), single-pair or edge-to-segment.
+  const KShortestPathsStats& stats() const noexcept {
+    return last_was_segment_ ? segment_->stats() : plain_.stats();
+  }
 
  private:
   static void check_k(std::size_t k) {
@@ -367,6 +373,7 @@ class KShortestPathsQuery {
   detail::PathPool<Dist> single_pool_;
   Path<Dist> single_path_;
   std::vector<std::uint32_t> ids_;
+  bool last_was_segment_ = false;
 };
 
 // The first k simple s-t paths (fewer if the graph has fewer). Throws InvalidArgument for k == 0.

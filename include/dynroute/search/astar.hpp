@@ -41,16 +41,17 @@ class AStar {
   // With a bound: gives up (returns false) once every path left costs more than `bound`.
   bool run(const W& w, const H& h, NodeId s, NodeId t, const AF& arc_ok = {},
            const NF& node_ok = {}, Dist bound = detail::infinity<Dist>()) {
+    target_ = NodeId::invalid();
     detail::check_node(s, g_->num_nodes(), "source");
     detail::check_node(t, g_->num_nodes(), "target");
-    target_ = NodeId::invalid();
     detail::begin_search(*g_, labels_, heap_);
     labels_.set(s, Dist(0), ArcId::invalid());
     heap_.push(static_cast<Dist>(h(s)), s);
     bool found = false;
     detail::settle_until(*g_, labels_, heap_, w, arc_ok, node_ok, h, [&](NodeId u, Dist du) {
+      if (du + static_cast<Dist>(h(u)) > bound) return true;  // every path left costs more
       found = u == t;
-      return found || du + static_cast<Dist>(h(u)) > bound;
+      return found;
     });
     if (found) target_ = t;
     return found;

@@ -64,6 +64,7 @@ template <ArcWeights W, ArcFilter AF, NodeFilter NF>
 bool BidirectionalDijkstra<G, Dist>::run(const W& w, NodeId s, NodeId t, const AF& arc_ok,
                                          const NF& node_ok) {
   const std::size_t n = g_->num_nodes();
+  meet_ = NodeId::invalid();
   detail::check_node(s, n, "source");
   detail::check_node(t, n, "target");
   fwd_.prepare(n);

@@ -49,12 +49,12 @@ class Dijkstra {
   // Searches from s until t is settled; returns whether t is reachable.
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   bool run(const W& w, NodeId s, NodeId t, const AF& arc_ok = {}, const NF& node_ok = {}) {
+    target_ = NodeId::invalid();  // also if the ids below are bad
     detail::check_node(s, g_->num_nodes(), "source");
     detail::check_node(t, g_->num_nodes(), "target");
     detail::begin_search(*g_, labels_, heap_);
     labels_.set(s, Dist(0), ArcId::invalid());
     heap_.push(Dist(0), s);
-    target_ = NodeId::invalid();
     detail::settle_until(*g_, labels_, heap_, w, arc_ok, node_ok, detail::ZeroPotential{},
                          [t](NodeId u, Dist) { return u == t; });
     if (!labels_.reached(t)) return false;  // reached when the loop ends: settled
@@ -68,6 +68,7 @@ class Dijkstra {
   template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   bool run(const W& w, std::span<const Endpoint<Dist>> sources,
            std::span<const Endpoint<Dist>> targets, const AF& arc_ok = {}, const NF& node_ok = {}) {
+    target_ = NodeId::invalid();  // also if the endpoints below throw
     detail::begin_search(*g_, labels_, heap_);
     sources_.assign(sources, g_->num_nodes(), "source");
     targets_.assign(targets, g_->num_nodes(), "target");

@@ -9,7 +9,8 @@
 //   until v is settled or no node is left (pass the same metric and filters as to start()).
 //   Several targets: start(w, targets) roots the tree at every target with its end offset (the
 //   cost still to come there), so distance_to_target(v) is min over targets of dist(v, t) + offset
-//   and path_from(v) ends at the target that attains it.
+//   and path_from(v) ends at the target that attains it. Targets are labelled whatever the node
+//   filter says (as start(w, t) labels t); a caller that forbids a target leaves it out.
 //   Metric convention as in Dijkstra: passed per query (start, settle), never bound.
 //   For a settled node v, distance_to_target(v) is exact and next_arc(v) is the first arc of one
 //   shortest v-t path (Dijkstra's tie rule decides which); path_from(v) is that path in forward

@@ -144,10 +144,9 @@ class SegmentGraph {
   IdRange<ArcId> added(std::size_t first, std::size_t last) const noexcept {
     return {static_cast<std::uint32_t>(m_ + first), static_cast<std::uint32_t>(m_ + last)};
   }
+  // Also right after an assign() that threw part-way (num_sources_ may not be set then).
   void clear() noexcept {
-    for (std::size_t i = 0; i < ends_.size(); ++i) {
-      (i < num_sources_ ? entry_ : exit_)[ends_[i].index()] = none;
-    }
+    for (NodeId v : ends_) entry_[v.index()] = exit_[v.index()] = none;
     ends_.clear();
     offsets_.clear();
     num_sources_ = 0;

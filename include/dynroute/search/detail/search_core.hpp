@@ -63,11 +63,16 @@ struct ZeroPotential {
 template <class Dist>
 void check_offset(const Endpoint<Dist>& e, std::size_t index, const char* role) {
   bool ok = e.offset >= Dist(0);
-  if constexpr (std::is_floating_point_v<Dist>) ok = ok && std::isfinite(e.offset);
+  if constexpr (std::is_floating_point_v<Dist>) {
+    ok = ok && std::isfinite(e.offset);
+  } else {  // far from the "unreached" marker (the maximum), so that sums cannot overflow
+    ok = ok && e.offset <= infinity<Dist>() / 4;
+  }
   if (!ok) {
     throw InvalidArgument(std::string(role) + " #" + std::to_string(index) + " (node " +
                           std::to_string(e.node.value()) + ") has offset " +
-                          number_to_string(e.offset) + "; offsets must be >= 0 and finite");
+                          number_to_string(e.offset) + "; offsets must be >= 0 and finite" +
+                          (std::is_integral_v<Dist> ? " (at most max / 4)" : ""));
   }
 }
 
