@@ -185,13 +185,15 @@ def main():
     rep_r = run_bench(args.build, "repeated_queries", args.cap)
 
     exact = by_instance(exact_r, "exact")
+    fresh = by_instance(exact_r, "exact_fresh")
+    one = by_instance(exact_r, "dijkstra")
     yen = by_instance(yen_r, "yen")
     igraph = by_instance(igraph_r, "igraph")
     mismatches = []
     lines = []
     for inst, e in exact.items():
         if e["error"]:
-            lines.append(f"| {inst} | - | - | {e['error']} | | | | |")
+            lines.append(f"| {inst} | - | - | {e['error']} | | | | | | |")
             continue
         agree = []
         for name, rows in (("Yen", yen), ("igraph", igraph)):
@@ -209,7 +211,9 @@ def main():
             return f"{r['ms'] / e['ms']:,.0f}x"
         nodes = int(e["nodes"]) if e.get("nodes") else "-"
         k = len(e["costs"])
-        lines.append(f"| {inst} | {nodes} | {k} | {fmt_ms(e)} | {fmt_ms(yen.get(inst))} | "
+        d = one.get(inst)
+        per_dijkstra = f"{e['ms'] / d['ms']:.2f}x" if d and not d["error"] else "-"
+        lines.append(f"| {inst} | {nodes} | {k} | {fmt_ms(e)} | {per_dijkstra} | {fmt_ms(fresh.get(inst))} | {fmt_ms(yen.get(inst))} | "
                      f"{fmt_ms(igraph.get(inst))} | {ratio(yen.get(inst))} / {ratio(igraph.get(inst))} | "
                      f"{', '.join(agree) if agree else 'no peer finished'} |")
 
@@ -240,10 +244,13 @@ def main():
         "DIMACS road topologies with splitmix weights (NY 1 -> 84336, others 1 -> n/3), SUMO turn",
         "graphs with free-flow travel times (Ingolstadt21: the paper's request OD; Bad Hersfeld:",
         "its first car edge to the farthest). k = 10 unless the name says otherwise.",
-        f"dynroute: median of 5 runs (each builds its reverse tree afresh). Peers: one run, capped at {args.cap:g} s.",
+        "dynroute: median of 5 runs; \"exact\" reuses one KShortestPathsQuery (arrays allocated once,",
+        "the search itself timed), \"fresh\" calls k_shortest_paths(), which makes a query object per",
+        "call (page faults included); \"one Dijkstra\" is a reused s-t Dijkstra on the same instance",
+        f"in the same binary. Peers: one run, capped at {args.cap:g} s; ratios are to \"exact\".",
         "",
-        "| instance | nodes | k | dynroute exact (ms) | textbook Yen, ours (ms) | igraph 0.10 Yen (ms) | peer time / ours (Yen / igraph) | same cost list |",
-        "|---|---|---|---|---|---|---|---|",
+        "| instance | nodes | k | dynroute exact (ms) | exact / one Dijkstra | dynroute fresh (ms) | textbook Yen, ours (ms) | igraph 0.10 Yen (ms) | peer time / ours (Yen / igraph) | same cost list |",
+        "|---|---|---|---|---|---|---|---|---|---|",
         *lines,
         "",
     ]
