@@ -46,21 +46,18 @@ namespace {
 struct Fixture {
   WeightedGraph<std::uint32_t> wg = make_grid(30, 30);
   std::vector<std::pair<NodeId, NodeId>> pairs;
+  // The edge-to-segment form of pair i: s 40 units into its edge, t or its neighbour as target.
+  std::vector<std::vector<Endpoint<std::int64_t>>> sources, targets;
   Fixture() {
     std::mt19937_64 rng(2024);
     std::uniform_int_distribution<std::uint32_t> pick(0, 899);
     while (pairs.size() < 1000) {
       const NodeId s(pick(rng)), t(pick(rng));
-      if (s != t) pairs.emplace_back(s, t);
+      if (s == t) continue;
+      pairs.emplace_back(s, t);
+      sources.push_back({{s, 40}});
+      targets.push_back({{t, 0}, {wg.graph.head(*wg.graph.out_arcs(t).begin()), 15}});
     }
-  }
-  // The edge-to-segment form of pair i: s 40 units into its edge, t or its neighbour as target.
-  std::vector<Endpoint<std::int64_t>> sources(std::size_t i) const {
-    return {{pairs[i].first, 40}};
-  }
-  std::vector<Endpoint<std::int64_t>> targets(std::size_t i) const {
-    const NodeId t = pairs[i].second;
-    return {{t, 0}, {wg.graph.head(*wg.graph.out_arcs(t).begin()), 15}};
   }
 };
 
@@ -101,11 +98,8 @@ TEST_CASE("searches allocate nothing after warm-up") {
   Dijkstra<StaticDigraph, std::int64_t> dijkstra(f.wg.graph);
   BidirectionalDijkstra<StaticDigraph, std::int64_t> bidirectional(f.wg.graph);
   Path<std::int64_t> path;
-  std::vector<std::vector<Endpoint<std::int64_t>>> sources, targets;
-  for (std::size_t i = 0; i < f.pairs.size(); ++i) {
-    sources.push_back(f.sources(i));
-    targets.push_back(f.targets(i));
-  }
+  const auto& sources = f.sources;
+  const auto& targets = f.targets;
   CHECK(allocations_after_warm_up(1000, [&](std::size_t i) {
           REQUIRE(dijkstra.run(f.wg.weight, f.pairs[i].first, f.pairs[i].second));
           dijkstra.path(path);
@@ -135,11 +129,8 @@ TEST_CASE("searches allocate nothing after warm-up") {
 TEST_CASE("k shortest paths queries allocate nothing after warm-up") {
   const Fixture f;
   KShortestPathsQuery<StaticDigraph, std::int64_t> query(f.wg.graph);
-  std::vector<std::vector<Endpoint<std::int64_t>>> sources, targets;
-  for (std::size_t i = 0; i < f.pairs.size(); ++i) {
-    sources.push_back(f.sources(i));
-    targets.push_back(f.targets(i));
-  }
+  const auto& sources = f.sources;
+  const auto& targets = f.targets;
   for (std::size_t k : {1, 3, 10}) {
     CAPTURE(k);
     CHECK(allocations_after_warm_up(1000, [&](std::size_t i) {
@@ -165,11 +156,8 @@ TEST_CASE("k shortest paths queries allocate nothing after warm-up") {
 TEST_CASE("alternatives queries allocate nothing after warm-up, every method") {
   const Fixture f;
   AlternativesQuery<StaticDigraph, std::int64_t> query(f.wg.graph);
-  std::vector<std::vector<Endpoint<std::int64_t>>> sources, targets;
-  for (std::size_t i = 0; i < f.pairs.size(); ++i) {
-    sources.push_back(f.sources(i));
-    targets.push_back(f.targets(i));
-  }
+  const auto& sources = f.sources;
+  const auto& targets = f.targets;
   for (auto method :
        {AlternativesMethod::exact_filter, AlternativesMethod::esx, AlternativesMethod::penalty}) {
     CAPTURE(to_string(method));
