@@ -198,20 +198,24 @@ enum class Runs { repeated, capped, capped_manual_time };
 // Registers family/<instance> for every instance: repeated runs report the median of 5; capped
 // runs are one iteration (manual time: the body reports its own time with SetIterationTime).
 template <class F>
+void register_one(const char* family, const KspInstance& inst, F&& body, Runs runs) {
+  auto* b = benchmark::RegisterBenchmark((std::string(family) + "/" + inst.name).c_str(),
+                                         [&inst, body](benchmark::State& st) { body(st, inst); });
+  b->Unit(benchmark::kMillisecond);
+  if (runs == Runs::repeated) {
+    b->UseRealTime()->Repetitions(5)->ReportAggregatesOnly(true);
+  } else if (runs == Runs::capped) {
+    b->UseRealTime()->Iterations(1);
+  } else {
+    b->UseManualTime()->Iterations(1);
+  }
+}
+
+template <class F>
 void register_per_instance(const char* family, F&& body, Runs runs,
                            std::function<bool(const KspInstance&)> keep = {}) {
   for (const KspInstance& inst : ksp_instances()) {
-    if (keep && !keep(inst)) continue;
-    auto* b = benchmark::RegisterBenchmark((std::string(family) + "/" + inst.name).c_str(),
-                                           [&inst, body](benchmark::State& st) { body(st, inst); });
-    b->Unit(benchmark::kMillisecond);
-    if (runs == Runs::repeated) {
-      b->UseRealTime()->Repetitions(5)->ReportAggregatesOnly(true);
-    } else if (runs == Runs::capped) {
-      b->UseRealTime()->Iterations(1);
-    } else {
-      b->UseManualTime()->Iterations(1);
-    }
+    if (!keep || keep(inst)) register_one(family, inst, body, runs);
   }
 }
 
