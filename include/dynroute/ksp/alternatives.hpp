@@ -77,7 +77,9 @@ struct AlternativesOptions {
   std::size_t max_examined = 100000;  // exact_filter: paths examined at most
   std::size_t esx_batch = 4;          // esx: arcs excluded at most per violated kept path
   double penalty = 0.5;               // penalty: weight factor 1 + penalty per use
-  std::size_t max_iterations = 200;   // esx and penalty: searches at most
+  // esx and penalty: searches at most. On Ingolstadt21 and Cologne3 (1,000 pairs each, k = 3)
+  // 50 found exactly the paths 200 did; it bounds the worst query (11 ms with 200) to ~50 searches.
+  std::size_t max_iterations = 50;
 };
 
 inline constexpr std::size_t max_alternatives = 64;
