@@ -178,6 +178,15 @@ class KeptPaths {
   bool offered_violates(std::size_t j) const noexcept { return violates_[j] != 0; }
   double length(std::size_t j) const noexcept { return length_[j]; }
   double theta() const noexcept { return theta_; }
+  // Makes the last kept path the one the last offer violates (as if a copy of it had just been
+  // offered), so that exclusions move the next search away from it.
+  void move_away_from_last() noexcept {
+    const std::size_t last = pool_.size() - 1;
+    std::fill(violates_.begin(), violates_.begin() + static_cast<std::ptrdiff_t>(last), 0);
+    violates_[last] = 1;
+    shared_[last] = 1.0;
+    offered_length_ = length_[last];
+  }
   bool done() const noexcept { return pool_.size() >= k_; }
   std::size_t size() const noexcept { return pool_.size(); }
   void finish();
@@ -719,7 +728,7 @@ void AlternativesEngine<G, Dist>::esx(const In& in, NodeId s, NodeId t,
     }
     astar_->path(candidate_);
     p = {candidate_.nodes, candidate_.arcs, candidate_.cost};
-    if (kept_.offer(p, in.length).kept && !kept_.done()) kept_.offer(p, in.length);
+    if (kept_.offer(p, in.length).kept && !kept_.done()) kept_.move_away_from_last();
   }
   budget_exhausted_ = !kept_.done() && searches_ >= o.max_iterations;
 }
