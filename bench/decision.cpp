@@ -19,7 +19,7 @@ struct Setup {
   std::unique_ptr<traffic::TravelTimeModel> model;
   std::unique_ptr<traffic::MarkovEdgeStates> markov;
   std::vector<std::vector<NodeId>> routes;
-  std::vector<traffic::EdgeState> observations;  // one interval's worth, every edge
+  std::vector<traffic::EdgeObservation> observations;  // one interval's worth, every edge
 };
 
 const Setup* setup() {
@@ -29,25 +29,21 @@ const Setup* setup() {
     if (out->inst == nullptr) return std::unique_ptr<Setup>();
     const auto& tg = out->inst->tg;
     out->model = std::make_unique<traffic::TravelTimeModel>(out->inst->net, tg);
-    std::vector<double> free;
-    for (std::uint32_t v = 0; v < tg.graph.num_nodes(); ++v)
-      free.push_back(out->model->free_flow_edge_time(NodeId(v)));
+    const std::vector<double> free = traffic::free_flow_times(out->inst->net, tg);
     traffic::MarkovOptions o;
-    o.interval = 1.0;
-    out->markov = std::make_unique<traffic::MarkovEdgeStates>(free, o);
+    o.interval = 30.0;
+    out->markov = std::make_unique<traffic::MarkovEdgeStates>(
+        free, traffic::edge_classes(out->inst->net, tg), o);
     // Ten minutes of synthetic congestion so every edge has counts and state moments.
     std::mt19937_64 rng(1);
     std::uniform_real_distribution<double> ratio(0.05, 1.0);
     for (int step = 0; step < 600; ++step) {
       for (std::uint32_t v = 0; v < tg.graph.num_nodes(); ++v) {
-        const double r = ratio(rng);
-        const double limit = out->model->length(NodeId(v)) / free[v];
-        out->markov->observe(NodeId(v), traffic::EdgeState{r * limit, limit, 0, 0, free[v] / r});
+        out->markov->observe(NodeId(v), {-1, -1, free[v] / ratio(rng), 1});
       }
     }
     for (std::uint32_t v = 0; v < tg.graph.num_nodes(); ++v) {
-      const double limit = out->model->length(NodeId(v)) / free[v];
-      out->observations.push_back(traffic::EdgeState{0.5 * limit, limit, 0, 0, 2 * free[v]});
+      out->observations.push_back({-1, -1, 2 * free[v], 1});
     }
     const auto alt = alternatives(tg.graph, out->inst->time, out->inst->s, out->inst->t,
                                   AlternativesOptions{AlternativesMethod::esx, 3, 0.5});
@@ -111,7 +107,7 @@ void BM_TravelTimeUpdateAllEdges(benchmark::State& state) {
   traffic::TravelTimeModel model = *s->model;
   for (auto _ : state) {
     for (std::uint32_t v = 0; v < s->observations.size(); ++v) {
-      model.observe(NodeId(v), traffic::EdgeObservation{s->observations[v].mean_speed, 3, -1});
+      model.observe(NodeId(v), s->observations[v]);
     }
     benchmark::ClobberMemory();
   }

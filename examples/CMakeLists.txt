@@ -7,3 +7,8 @@ endif()
 add_executable(dynroute-ksp ksp/dynroute_ksp.cpp)
 target_link_libraries(dynroute-ksp PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
                       CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
+
+add_executable(dynroute-predict predict/dynroute_predict.cpp)
+target_include_directories(dynroute-predict PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dynroute-predict PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
+                      CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)

@@ -2,6 +2,7 @@
 // synthetic chains, the Bayesian scorer, and property tests of every policy and the fallback chain.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <random>
 
 #include "dynroute/decision/bayes.hpp"
@@ -23,6 +24,27 @@ TEST_CASE("expected red wait is r^2 / 2C") {
       InvalidArgument);
 }
 
+namespace {
+
+// A travel time in the middle of state `state`'s band when the thresholds are 0.5, 1.0, 1.5.
+double band_time(double free, int state) { return free * std::exp(0.25 + 0.5 * state); }
+
+EdgeObservation measured(double travel_time) { return {-1, -1, travel_time, 1}; }
+
+MarkovOptions four_states() {
+  MarkovOptions o;
+  o.thresholds = {0.5, 1.0, 1.5};
+  o.interval = 10;
+  return o;
+}
+
+// The Laplace law's quantile, written out here as the oracle of the forecasts.
+double laplace_quantile(double location, double spread, double p) {
+  return p < 0.5 ? location + spread * std::log(2 * p) : location - spread * std::log(2 * (1 - p));
+}
+
+}  // namespace
+
 TEST_CASE("the Markov estimator recovers a known transition matrix from a synthetic chain") {
   const int k = 4;
   StateMatrix truth(k, k);
@@ -31,9 +53,10 @@ TEST_CASE("the Markov estimator recovers a known transition matrix from a synthe
       0.05, 0.25, 0.50, 0.20,       //
       0.00, 0.10, 0.30, 0.60;
   constexpr int samples = 200000;
-  MarkovOptions o;
+  MarkovOptions o = four_states();
   o.beta = 0.0;  // no shrinkage: the edge's own counts only
   MarkovEdgeStates est(std::vector<double>{30.0}, o);
+  REQUIRE(est.num_states() == k);
   std::mt19937_64 rng(12);
   int state = 0;
   est.set_state(NodeId(0), state);
@@ -41,16 +64,15 @@ TEST_CASE("the Markov estimator recovers a known transition matrix from a synthe
     std::discrete_distribution<int> next(
         {truth(state, 0), truth(state, 1), truth(state, 2), truth(state, 3)});
     state = next(rng);
-    // A speed ratio in the middle of the state's band: 1 - (state + 0.5) / 4.
-    est.observe(NodeId(0),
-                EdgeState{10.0 * (1.0 - (state + 0.5) / 4.0), 10.0, 0, 0, 30.0 * (1 + state)});
+    est.observe(NodeId(0), measured(band_time(30.0, state)));
+    REQUIRE(est.state(NodeId(0)) == state);
   }
   const StateMatrix p = est.transition_matrix(NodeId(0));
   const double err = (p - truth).cwiseAbs().maxCoeff();
   MESSAGE("max abs error after " << samples << " transitions: " << err);
   CHECK(err < 0.02);
-  // The state moments: every state's travel time was 30 (1 + state) exactly.
-  CHECK(est.state_time(NodeId(0), 2).mean == doctest::Approx(90.0));
+  CHECK(est.transitions(NodeId(0)) == samples);
+  CHECK(est.state_time(NodeId(0), 2).mean == doctest::Approx(band_time(30.0, 2)));
   // Predictions h steps ahead are pi P^h.
   const StateVector pi = est.predict(NodeId(0), 3, 0);
   StateVector want = StateVector::Zero(k);
@@ -60,32 +82,124 @@ TEST_CASE("the Markov estimator recovers a known transition matrix from a synthe
   CHECK(pi.sum() == doctest::Approx(1.0));
 }
 
+TEST_CASE("the first observation of an edge counts no transition; an empty edge is free flow") {
+  MarkovEdgeStates est(std::vector<double>{10.0, 10.0}, four_states());
+  CHECK(est.state(NodeId(0)) == -1);
+  est.observe(NodeId(0), measured(band_time(10.0, 3)));
+  CHECK(est.state(NodeId(0)) == 3);
+  CHECK(est.transitions(NodeId(0)) == 0);
+  est.observe(NodeId(0), EdgeObservation{});  // nothing measured: empty, state 0
+  CHECK(est.state(NodeId(0)) == 0);
+  CHECK(est.transitions(NodeId(0)) == 1);
+  // The class saw exactly one transition, 3 -> 0: alpha = 0.5 gives (1 + 0.5) / (1 + 4 * 0.5).
+  CHECK(est.class_matrix(0)(3, 0) == doctest::Approx(1.5 / 3.0));
+  CHECK(est.class_matrix(0)(0, 3) == doctest::Approx(0.25));
+}
+
 TEST_CASE("sparse edges borrow their class matrix (shrinkage)") {
-  MarkovOptions o;
+  MarkovOptions o = four_states();
   o.beta = 5.0;
   MarkovEdgeStates est(std::vector<double>{10.0, 10.0, 10.0}, std::vector<std::uint32_t>{0, 0, 0},
                        o);
   // Edge 0 oscillates between states 0 and 3 many times; edge 2 is never observed.
-  for (int i = 0; i < 1000; ++i)
-    est.observe(NodeId(0), EdgeState{i % 2 == 0 ? 0.5 : 9.5, 10, 0, 0, -1});
+  for (int i = 0; i < 1000; ++i) est.observe(NodeId(0), measured(band_time(10.0, i % 2 ? 0 : 3)));
   const StateMatrix cls = est.class_matrix(0);
   const StateMatrix sparse = est.transition_matrix(NodeId(2));
   CHECK((cls - sparse).cwiseAbs().maxCoeff() < 1e-12);  // nothing of its own: the class's matrix
   CHECK(cls(0, 3) > 0.9);
   for (int i = 0; i < 4; ++i) CHECK(sparse.row(i).sum() == doctest::Approx(1.0));
+  // Edge 2's state laws are its class's, scaled to its free-flow time.
+  CHECK(est.state_time(NodeId(2), 3).mean == doctest::Approx(band_time(10.0, 3)));
+}
+
+TEST_CASE("forecasts: the quantiles of a known log-Laplace law, and 80 % coverage on new samples") {
+  // Every sample in one state (thresholds far away): the forecast is that state's law.
+  MarkovOptions o;
+  o.thresholds = {-5.0, 5.0};
+  o.calibration_rate = 0;
+  const double free = 20, location = 0.6, spread = 0.15;
+  std::mt19937_64 rng(5);
+  std::exponential_distribution<double> tail(1.0 / spread);
+  std::bernoulli_distribution side(0.5);
+  const auto draw = [&] { return location + (side(rng) ? tail(rng) : -tail(rng)); };
+  MarkovEdgeStates est(std::vector<double>{free}, o);
+  for (int i = 0; i < 20000; ++i) est.observe(NodeId(0), measured(free * std::exp(draw())));
+  const EdgeForecast f = est.forecast(NodeId(0), 4);
+  CHECK(std::log(f.median / free) == doctest::Approx(location).epsilon(0.01));
+  CHECK(std::log(f.lower / free) ==
+        doctest::Approx(laplace_quantile(location, spread, 0.1)).epsilon(0.02));
+  CHECK(std::log(f.upper / free) ==
+        doctest::Approx(laplace_quantile(location, spread, 0.9)).epsilon(0.02));
+
+  // A law that drifts wider than it began: the self-calibration keeps about 80 % inside.
+  o.calibration_rate = 0.01;
+  MarkovEdgeStates adaptive(std::vector<double>{free}, o);
+  std::size_t inside = 0, scored = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double widen = i < 10000 ? 1.0 : 2.5;
+    const double r = location + widen * (draw() - location);
+    if (i >= 15000) {
+      const EdgeForecast g = adaptive.forecast(NodeId(0), 1);
+      const double t = free * std::exp(r);
+      inside += (g.lower <= t && t <= g.upper) ? 1 : 0;
+      ++scored;
+    }
+    adaptive.observe(NodeId(0), measured(free * std::exp(r)));
+  }
+  const double coverage = static_cast<double>(inside) / static_cast<double>(scored);
+  MESSAGE("coverage of the 80 % interval after the law widened: " << coverage);
+  CHECK(coverage > 0.74);
+  CHECK(coverage < 0.86);
+}
+
+TEST_CASE("predict_path: junction times and signal waits move the arrival clock") {
+  // Edge 1 alternates deterministically between states 0 and 3 (period 2 intervals of 10 s).
+  MarkovOptions o = four_states();
+  o.beta = 0;
+  o.alpha = 1e-6;
+  MarkovEdgeStates est(std::vector<double>{10.0, 10.0}, std::vector<std::uint32_t>{0, 1}, o);
+  for (int i = 0; i < 2000; ++i) est.observe(NodeId(1), measured(band_time(10.0, i % 2 ? 3 : 0)));
+  REQUIRE(est.state(NodeId(1)) == 3);
+  const double calm = est.state_time(NodeId(1), 0).mean, jam = est.state_time(NodeId(1), 3).mean;
+  REQUIRE(jam > 3 * calm);
+  const std::vector<NodeId> route = {NodeId(0), NodeId(1)};
+  est.set_state(NodeId(0), 0);
+  // Edge 0 free (about 12.8 s): edge 1 is reached after about 1 interval, in state 0.
+  const double edge0 = est.expected_time(NodeId(0), 0).mean;
+  const EdgePrediction plain = est.predict_path(route, {});
+  CHECK(plain.mean == doctest::Approx(edge0 + est.expected_time(NodeId(1), 1).mean));
+  CHECK(est.expected_time(NodeId(1), 1).mean == doctest::Approx(calm).epsilon(0.01));
+  // A 10 s signal wait before edge 1: reached after 2 intervals, in state 3 again.
+  const std::vector<double> delays = {0.0, 10.0};
+  const EdgePrediction waited = est.predict_path(route, delays);
+  CHECK(waited.mean == doctest::Approx(edge0 + 10.0 + jam).epsilon(0.01));
+  CHECK_THROWS_WITH_AS(est.predict_path(route, std::vector<double>{1.0}),
+                       "MarkovEdgeStates::predict_path: 2 edges but 1 delays", InvalidArgument);
 }
 
 TEST_CASE("Markov options and inputs are checked") {
   MarkovOptions o;
   o.thresholds = {0.5, 0.4, 0.9};
+  CHECK_THROWS_WITH_AS(
+      MarkovEdgeStates(std::vector<double>{1.0}, o),
+      "MarkovEdgeStates: threshold 1 is 0.400000; thresholds must be finite and increase",
+      InvalidArgument);
+  o.thresholds = {};
   CHECK_THROWS_WITH_AS(MarkovEdgeStates(std::vector<double>{1.0}, o),
-                       "MarkovEdgeStates: threshold 0.400000 must lie in (0, 1) and increase",
+                       "MarkovEdgeStates: 0 thresholds give 1 states, outside [2, 8]",
                        InvalidArgument);
   MarkovEdgeStates ok(std::vector<double>{1.0});
-  CHECK_THROWS_WITH_AS(ok.observe(NodeId(3), EdgeState{}),
+  CHECK_THROWS_WITH_AS(ok.observe(NodeId(3), EdgeObservation{}),
                        "MarkovEdgeStates::observe: edge 3 is out of range: 1 edges",
                        InvalidArgument);
-  CHECK_THROWS_AS(ok.observe(NodeId(0), EdgeState{std::nan(""), 1, 0, 0, -1}), InvalidArgument);
+  CHECK_THROWS_AS(ok.observe(NodeId(0), EdgeObservation{std::nan(""), 1, -1, -1}), InvalidArgument);
+  CHECK_THROWS_WITH_AS(ok.state_time(NodeId(0), 6),
+                       "MarkovEdgeStates::state_time: state 6 is outside [0, 6)", InvalidArgument);
+  CHECK_THROWS_WITH_AS(ok.state_time(NodeId(1), 0),
+                       "MarkovEdgeStates::state_time: edge 1 is out of range: 1 edges",
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(ok.predict(NodeId(0), 1, 9),
+                       "MarkovEdgeStates::predict: state 9 is outside [0, 6)", InvalidArgument);
   CHECK_THROWS_WITH_AS(
       MarkovEdgeStates(std::vector<double>{0.0}),
       "MarkovEdgeStates: edge 0 has free-flow time 0.000000; need a finite time > 0",
@@ -168,27 +282,83 @@ TEST_CASE("policy properties on random candidate sets") {
   }
 }
 
-TEST_CASE("the Bayesian posterior prefers the faster route and reacts to uncertainty") {
+TEST_CASE("P(fastest) matches the closed form for two candidates and Monte Carlo for more") {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> mean(50, 150), log_sd(std::log(0.5), std::log(80.0));
+  const auto phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  for (int round = 0; round < 500; ++round) {  // two candidates: P(T0 < T1) = Phi(dmu / sd)
+    const std::vector<double> mu = {mean(rng), mean(rng)};
+    const std::vector<double> sd = {std::exp(log_sd(rng)), std::exp(log_sd(rng))};
+    const auto p = probability_fastest(mu, sd);
+    CHECK(p[0] == doctest::Approx(phi((mu[1] - mu[0]) / std::hypot(sd[0], sd[1]))).epsilon(2e-3));
+    CHECK(p[0] + p[1] == doctest::Approx(1.0));
+  }
+  for (int round = 0; round < 30; ++round) {  // 3 to 5 candidates: sampled
+    const std::size_t n = 3 + static_cast<std::size_t>(round % 3);
+    std::vector<double> mu(n), sd(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      mu[i] = mean(rng);
+      sd[i] = std::exp(log_sd(rng));
+    }
+    const auto p = probability_fastest(mu, sd);
+    constexpr int samples = 40000;
+    std::vector<double> wins(n, 0);
+    std::normal_distribution<double> unit;
+    for (int s = 0; s < samples; ++s) {
+      std::size_t best = 0;
+      double best_time = INFINITY;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double t = mu[i] + sd[i] * unit(rng);
+        if (t < best_time) best_time = t, best = i;
+      }
+      wins[best] += 1;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      CAPTURE(round);
+      CAPTURE(i);
+      CHECK(std::abs(p[i] - wins[i] / samples) < 0.012);
+    }
+  }
+}
+
+TEST_CASE("the posterior prefers the faster route, does not saturate, and learns from history") {
   BayesianScorer scorer;
   std::vector<Candidate> cs(2);
+  cs[0].nodes = {NodeId(1), NodeId(2)};
+  cs[1].nodes = {NodeId(1), NodeId(3)};
   cs[0].expected_time = 100;
-  cs[1].expected_time = 130;
-  cs[0].static_cost = cs[1].static_cost = 100;
-  cs[0].edges = {"a", "b"};
-  cs[1].edges = {"a", "c"};
-  scorer.score(cs);
-  CHECK(cs[0].posterior > cs[1].posterior);
-  const double sure = cs[0].posterior;
-  cs[0].variance = cs[1].variance = 2500;  // the same means, far less certain
+  cs[1].expected_time = 101;
+  cs[0].variance = cs[1].variance = 100;  // 1 s apart, 10 s of spread each
+  cs[0].static_cost = cs[1].static_cost = 80;
   scorer.score(cs);
   CHECK(cs[0].posterior > 0.5);
-  CHECK(cs[0].posterior < sure);
-  // History shifts the prior.
-  BayesianScorer remembering(BayesOptions{60.0, 0.9, 5.0});
-  for (int i = 0; i < 50; ++i) remembering.record_choice(cs[1]);
-  std::vector<Candidate> again = cs;
-  remembering.score(again);
-  CHECK(again[1].log_prior > again[0].log_prior);
+  CHECK(cs[0].posterior < 0.6);  // Phi(1 / sqrt(200 + 2)) = 0.528
+  CHECK(cs[0].posterior == doctest::Approx(0.528).epsilon(0.005));
+  CHECK(cs[0].log_prior == doctest::Approx(std::log(0.5)));  // no history: uniform
+  cs[1].expected_time = 160;  // far apart relative to the spread: nearly sure
+  scorer.score(cs);
+  CHECK(cs[0].posterior > 0.99);
+
+  // History: route 1 was driven 5 times in 40 s; route 0 never. estimate = (200 + 2 * 80) / 7.
+  RouteHistory history;
+  for (int i = 0; i < 5; ++i) history.record(cs[1].nodes, 40.0);
+  CHECK(history.trips(cs[1].nodes) == 5);
+  CHECK(history.trips(cs[0].nodes) == 0);
+  CHECK(history.estimate(cs[1].nodes, 80) == doctest::Approx(360.0 / 7));
+  CHECK(history.estimate(cs[0].nodes, 80) == 80.0);
+  cs[1].expected_time = 101;
+  scorer.score(cs, &history);
+  CHECK(cs[1].log_prior - cs[0].log_prior == doctest::Approx((80 - 360.0 / 7) / 60.0));
+  CHECK(cs[1].posterior > cs[0].posterior);  // the likelihood nearly ties; history decides
+  // Through the policy, which the caller hands the history it owns.
+  DecisionContext ctx;
+  ctx.candidates = cs;
+  CHECK(BayesianPolicy{}.decide(ctx).chosen == 0);
+  CHECK(BayesianPolicy({}, &history).decide(ctx).chosen == 1);
+  CHECK_THROWS_WITH_AS(history.record(cs[0].nodes, std::nan("")),
+                       "RouteHistory::record: realised time nan s must be finite and > 0",
+                       InvalidArgument);
+  CHECK_THROWS_AS(history.record({}, 10.0), InvalidArgument);
 }
 
 TEST_CASE("the fallback chain takes the first policy that succeeds and says why") {

@@ -1,12 +1,13 @@
-// Needs ../shared (Grid 4x4) and SUMO. The paper's three appendix cases on Grid 4x4, and the Markov
-// estimator's predictions against "last value" on a travel-time series recorded here from a SUMO
-// run of Grid 4x4.
+// Needs ../shared (Grid 4x4). The paper's three appendix cases on Grid 4x4, on the free-flow times
+// and through the real-time path (observed travel times, a trained Markov model); turn travel
+// times. The predictor's accuracy on recorded SUMO series is in test_prediction.cpp.
 #include <doctest/doctest.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 
 #include <sys/wait.h>
@@ -39,7 +40,28 @@ const std::vector<std::vector<std::string>> appendix_paths = {
     {"A3A2", "A2A1", "A1A0", "A0B0", "B0B1", "B1B2", "B2C2"},
 };
 
-DecisionContext appendix_context(const Grid& g, const Preferences& prefs) {
+// Twenty minutes of observations on every edge, near free flow (ratio 1 to 1.15, fixed seed):
+// the travel-time model and a Markov model trained on them.
+struct RealTime {
+  traffic::TravelTimeModel model;
+  traffic::MarkovEdgeStates markov;
+  explicit RealTime(const Grid& g)
+      : model(g.net, g.tg),
+        markov(traffic::free_flow_times(g.net, g.tg), traffic::edge_classes(g.net, g.tg)) {
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> ratio(1.0, 1.15);
+    for (int interval = 0; interval < 40; ++interval) {
+      for (std::uint32_t v = 0; v < g.tg.graph.num_nodes(); ++v) {
+        const double seconds = model.free_flow_edge_time(NodeId(v)) * ratio(rng);
+        model.observe(NodeId(v), {-1, 2, seconds, 1});
+        markov.observe(NodeId(v), {-1, 2, seconds, 1});
+      }
+    }
+  }
+};
+
+DecisionContext appendix_context(const Grid& g, const Preferences& prefs,
+                                 const RealTime* live = nullptr) {
   DecisionContext ctx;
   ctx.vehicle = "veh_42";
   ctx.current_edge = "A3A2";
@@ -50,7 +72,9 @@ DecisionContext appendix_context(const Grid& g, const Preferences& prefs) {
   for (const auto& edges : appendix_paths) {
     std::vector<NodeId> nodes;
     for (const auto& e : edges) nodes.push_back(g.tg.node_of(g.net, e));
-    ctx.candidates.push_back(make_candidate(g.net, g.tg, g.model, nullptr, nodes, prefs));
+    ctx.candidates.push_back(
+        live ? make_candidate(g.net, g.tg, live->model, &live->markov, nodes, prefs)
+             : make_candidate(g.net, g.tg, g.model, nullptr, nodes, prefs));
   }
   return ctx;
 }
@@ -85,11 +109,60 @@ TEST_CASE("appendix case 1: standard route selection picks path 1") {
       for (const auto& sc : d.rationale.scores) sum += sc.posterior;
       CHECK(sum == doctest::Approx(1.0));
       CHECK(d.rationale.scores[0].log_likelihood > d.rationale.scores[1].log_likelihood);
-      CHECK(d.rationale.scores[0].log_prior > d.rationale.scores[2].log_prior);
+      CHECK(d.rationale.scores[1].log_likelihood >= d.rationale.scores[2].log_likelihood);
     }
     MESSAGE(d.rationale.policy << ": " << d.rationale.text);
   }
-  CHECK(g.tg.route(g.net, {g.tg.node_of(g.net, "top1B3")}).front() == "top1B3");
+  // The features against the net itself: lengths of the later edges and of the internal lanes
+  // between them, and the signalised connections, found by scanning the net's connections.
+  for (std::size_t i = 0; i < appendix_paths.size(); ++i) {
+    const auto& edges = appendix_paths[i];
+    double length = 0;
+    int lights = 0;
+    for (std::size_t e = 0; e + 1 < edges.size(); ++e) {
+      const road::EdgeId from = g.net.edge(edges[e]), to = g.net.edge(edges[e + 1]);
+      length += g.net.edge_length(to);
+      double via = INFINITY;
+      bool signalised = false;
+      for (const road::Connection& c : g.net.connections) {
+        if (c.from != from || c.to != to) continue;
+        via = std::min(via, c.via_length);
+        signalised = signalised || c.traffic_light.valid();
+      }
+      REQUIRE(std::isfinite(via));
+      length += via;
+      lights += signalised ? 1 : 0;
+    }
+    CAPTURE(i);
+    CHECK(ctx.candidates[i].length == doctest::Approx(length));
+    CHECK(ctx.candidates[i].traffic_lights == lights);
+    CHECK(ctx.candidates[i].edges == edges);
+  }
+}
+
+TEST_CASE("the appendix cases through the real-time path still choose paths 1, 2 and 3") {
+  const Grid g;
+  const RealTime live(g);
+  Preferences mandatory, emergency;
+  mandatory.mandatory = {"A2A1"};
+  emergency.mandatory = {"A2A1"};
+  emergency.avoid = {"A1B1"};
+  const DecisionContext cases[] = {appendix_context(g, {}, &live),
+                                   appendix_context(g, mandatory, &live),
+                                   appendix_context(g, emergency, &live)};
+  for (std::size_t want = 0; want < 3; ++want) {
+    const DecisionContext& ctx = cases[want];
+    for (const auto& c : ctx.candidates) {
+      REQUIRE(c.time_samples.size() == default_time_samples);  // predicted, not free flow
+      CHECK(c.variance > 0);
+      CHECK(c.expected_time > c.static_cost);  // observed slower than free flow
+    }
+    CAPTURE(want);
+    CHECK(RuleBasedPolicy{}.decide(ctx).chosen == want);
+    const Decision d = BayesianPolicy{}.decide(ctx);
+    CHECK(d.chosen == want);
+    MESSAGE(d.rationale.text);
+  }
 }
 
 TEST_CASE("appendix case 2: mandatory A2A1 picks path 2") {
@@ -135,91 +208,6 @@ TEST_CASE("appendix case 3: emergency with A1B1 forbidden and A2A1 mandatory pic
     CHECK(d.rationale.rejected[1].reason == "uses forbidden edge A1B1");
     MESSAGE(d.rationale.policy << ": " << d.rationale.text);
   }
-}
-
-TEST_CASE(
-    "Markov predictions beat 'last value' on a travel-time series recorded from SUMO (Grid 4x4)") {
-  if (std::getenv("SUMO_HOME") == nullptr) setenv("SUMO_HOME", "/usr/share/sumo", 1);
-  const fs::path dir =
-      fs::temp_directory_path() / ("dynroute-markov-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path add = dir / "edgedata.add.xml", out = dir / "edgedata.xml";
-  constexpr int period = 30;
-  {
-    std::ofstream a(add);
-    a << "<additional><edgeData id=\"tt\" period=\"" << period << "\" file=\"" << out.string()
-      << "\" excludeEmpty=\"false\"/></additional>\n";
-  }
-  const std::string cmd =
-      "sumo -c '" + dynroute::testing::shared_path("data/resco/grid4x4/grid4x4.sumocfg").string() +
-      "' -a '" + add.string() + "' --end 3600 --no-step-log true --no-warnings true > '" +
-      (dir / "log.txt").string() + "' 2>&1";
-  REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "SUMO failed: " << cmd);
-
-  // The recorded series: per interval, per edge, SUMO's travel time and speed.
-  const Grid g;
-  const std::string xml = io::read_file(out.string());
-  struct Sample {
-    double traveltime = -1, speed = -1;
-  };
-  std::vector<std::map<std::uint32_t, Sample>> series;
-  {
-    std::size_t pos = 0;
-    while ((pos = xml.find("<interval", pos)) != std::string::npos) {
-      const std::size_t end = xml.find("</interval>", pos);
-      series.emplace_back();
-      std::size_t e = pos;
-      while ((e = xml.find("<edge id=\"", e)) != std::string::npos && e < end) {
-        const std::size_t close = xml.find('>', e);
-        const std::string tag = xml.substr(e, close - e);
-        auto attr = [&](const std::string& name) {
-          const std::size_t at = tag.find(" " + name + "=\"");
-          if (at == std::string::npos) return std::string();
-          const std::size_t from = at + name.size() + 3;
-          return tag.substr(from, tag.find('"', from) - from);
-        };
-        const std::string id = attr("id");
-        if (!id.empty() && id[0] != ':' && !attr("traveltime").empty()) {
-          series.back()[g.tg.node_of(g.net, id).value()] = {std::stod(attr("traveltime")),
-                                                            std::stod(attr("speed"))};
-        }
-        e = close;
-      }
-      pos = end;
-    }
-  }
-  fs::remove_all(dir);
-  REQUIRE(series.size() >= 100);
-
-  // Online: observe interval i, predict interval i + 1; compare with "last value" (interval i).
-  std::vector<double> free_time;
-  for (std::uint32_t v = 0; v < g.tg.graph.num_nodes(); ++v)
-    free_time.push_back(g.model.free_flow_edge_time(NodeId(v)));
-  traffic::MarkovOptions o;
-  o.interval = period;
-  traffic::MarkovEdgeStates est(free_time, o);
-  double err_markov = 0, err_last = 0;
-  std::size_t n = 0;
-  const std::size_t warmup = 20;  // intervals to learn before scoring (10 minutes)
-  for (std::size_t i = 0; i + 1 < series.size(); ++i) {
-    for (const auto& [v, s] : series[i]) {
-      const double limit = g.model.length(NodeId(v)) / g.model.free_flow_edge_time(NodeId(v));
-      est.observe(NodeId(v), traffic::EdgeState{s.speed, limit, 0, 0, s.traveltime});
-    }
-    if (i < warmup) continue;
-    for (const auto& [v, next] : series[i + 1]) {
-      const auto now = series[i].find(v);
-      if (now == series[i].end()) continue;
-      err_markov += std::abs(est.expected_time(NodeId(v), 1).mean - next.traveltime);
-      err_last += std::abs(now->second.traveltime - next.traveltime);
-      ++n;
-    }
-  }
-  REQUIRE(n > 1000);
-  MESSAGE("next-interval travel time over " << n << " (edge, interval) pairs: Markov MAE "
-                                            << err_markov / n << " s, last value MAE "
-                                            << err_last / n << " s");
-  CHECK(err_markov < err_last);
 }
 
 TEST_CASE("turn travel times: free flow, smoothing as SUMO's rerouting, signal waits, live waits") {

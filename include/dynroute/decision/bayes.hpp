@@ -2,112 +2,278 @@
 // P(real-time info | P_i) P(P_i), with every term kept for explanations.
 //
 // Contract
-//   Prior: softmax of -static_cost / temperature (free-flow cost: what a driver expects from the
-//   map), mixed with historical choice frequencies, (1 - history_weight) * softmax +
-//   history_weight * (count_i + 1) / (total + n), where count_i is how often this route (by its
-//   edges) was chosen before (record_choice).
-//   Likelihood of the real-time information given P_i: the probability that P_i is the fastest
-//   under the predicted travel-time distributions, treated as independent normals N(mu, sigma^2)
-//   and approximated by the product of pairwise terms:
-//     log L_i = sum_{j != i} log Phi((mu_j - mu_i) / sqrt(sigma_i^2 + sigma_j^2 + noise^2))
-//   where noise (s) is the spread of any travel-time estimate, so equal predictions tie and zero
-//   variances do not make the likelihood a hard step.
-//   Posterior: normalised in log space (log-sum-exp); sums to 1.
-//   Checked (InvalidArgument): temperature > 0, history_weight in [0, 1], noise > 0, finite
-//   expected times and static costs, non-negative variances.
-//   Complexity: O(n^2) for n candidates.
+//   Likelihood: the probability that P_i is the fastest under the predicted travel times.
+//   - Sampled, when every candidate carries the same number S > 0 of time_samples (drawn with
+//     common random numbers, see make_candidate): P_i = (wins_i + 1/2) / (S + n/2), where draw s
+//     is won by the candidate fastest in it (ties shared). The draws keep the predictor's heavy
+//     tails and the correlation of shared edges, which a normal law of each route loses.
+//   - Otherwise independent normals N(mu_i, sigma_i^2 + noise^2) (expected_time, variance; noise
+//     a floor so that zero variances do not make the choice a hard step):
+//       P_i = integral of phi_i(x) prod_{j != i} (1 - Phi_j(x)) dx,
+//     by adaptive Simpson over mu_i +- 8 sigma_i (tolerance 1e-7), normalised to sum to 1.
+//   Either way candidates whose times differ by less than their spread share the probability.
+//   Prior: uniform without a history. With a RouteHistory (owned by the caller, fed with the
+//   realised travel times of past choices), softmax of -estimate_i / temperature, where
+//   estimate_i = (trips_i * mean realised time_i + pseudo_trips * static_cost_i) /
+//   (trips_i + pseudo_trips): the map's free-flow cost until the route has been driven.
+//   Posterior: prior x likelihood, normalised in log space (log-sum-exp); sums to 1.
+//   Checked (InvalidArgument): temperature > 0, noise > 0, finite expected times and static costs,
+//   non-negative variances; RouteHistory: pseudo_trips > 0, non-empty routes, finite times > 0.
+//   Complexity: O(n S) sampled, O(n^2) per quadrature point otherwise (a few hundred points,
+//   more where spreads differ by orders of magnitude), for n candidates; a history lookup per
+//   candidate.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
-#include <map>
+#include <cstdint>
 #include <numbers>
+#include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "dynroute/core/error.hpp"
+#include "dynroute/core/ids.hpp"
 #include "dynroute/decision/context.hpp"
 
 namespace dynroute::decision {
 
 struct BayesOptions {
-  double temperature = 60.0;    // s
-  double history_weight = 0.0;  // 0: no history
-  double noise = 5.0;           // s
+  double temperature = 60.0;  // s, of the history prior
+  double noise = 1.0;         // s, added in quadrature to every candidate's spread
 };
+
+// Realised travel times of routes driven before, by route (turn-graph nodes). The caller owns it,
+// feeds it as vehicles arrive, and hands it to BayesianScorer / BayesianPolicy.
+class RouteHistory {
+ public:
+  explicit RouteHistory(double pseudo_trips = 2.0) : pseudo_trips_(pseudo_trips) {
+    if (!(pseudo_trips_ > 0) || !std::isfinite(pseudo_trips_)) {
+      throw InvalidArgument("RouteHistory: pseudo_trips " + std::to_string(pseudo_trips) +
+                            " must be finite and > 0");
+    }
+  }
+  void record(std::span<const NodeId> route, double realised_seconds);
+  std::size_t trips(std::span<const NodeId> route) const;
+  // The prior's time estimate: the realised mean, shrunk toward `fallback` (the static cost).
+  double estimate(std::span<const NodeId> route, double fallback) const;
+  std::size_t routes() const noexcept { return by_route_.size(); }
+
+ private:
+  struct Record {
+    double trips = 0;
+    double total_seconds = 0;
+  };
+  struct RouteHash {
+    std::size_t operator()(const std::vector<std::uint32_t>& route) const noexcept {
+      std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the node ids
+      for (std::uint32_t v : route) h = (h ^ v) * 1099511628211ull;
+      return static_cast<std::size_t>(h);
+    }
+  };
+  static std::vector<std::uint32_t> key(std::span<const NodeId> route) {
+    std::vector<std::uint32_t> k(route.size());
+    for (std::size_t i = 0; i < route.size(); ++i) k[i] = route[i].value();
+    return k;
+  }
+  const Record* find(std::span<const NodeId> route) const {
+    const auto it = by_route_.find(key(route));
+    return it == by_route_.end() ? nullptr : &it->second;
+  }
+
+  double pseudo_trips_;
+  std::unordered_map<std::vector<std::uint32_t>, Record, RouteHash> by_route_;
+};
+
+// P(candidate i is the fastest) for independent normal travel times (see the contract).
+std::vector<double> probability_fastest(std::span<const double> mean,
+                                        std::span<const double> deviation);
+// P(candidate i is the fastest) from draws[i][s], the same S draws per candidate.
+std::vector<double> probability_fastest(const std::vector<std::span<const double>>& draws);
 
 class BayesianScorer {
  public:
   explicit BayesianScorer(BayesOptions options = {}) : o_(options) {
     if (!(o_.temperature > 0)) throw InvalidArgument("BayesianScorer: temperature must be > 0");
-    if (!(o_.history_weight >= 0 && o_.history_weight <= 1)) {
-      throw InvalidArgument("BayesianScorer: history_weight " + std::to_string(o_.history_weight) +
-                            " is outside [0, 1]");
-    }
     if (!(o_.noise > 0)) throw InvalidArgument("BayesianScorer: noise must be > 0");
   }
 
   // Fills log_prior, log_likelihood and posterior of every candidate.
-  void score(std::vector<Candidate>& candidates) const;
-
-  // Remembers a choice, for the history part of the prior.
-  void record_choice(const Candidate& c) { history_[key(c)] += 1; }
+  void score(std::vector<Candidate>& candidates, const RouteHistory* history = nullptr) const;
   const BayesOptions& options() const noexcept { return o_; }
 
  private:
-  static std::string key(const Candidate& c) {
-    std::string k;
-    for (const auto& e : c.edges) k += e + '\n';
-    return k;
-  }
-  static double log_phi(double z) {
-    // log of the standard normal CDF, accurate in the far left tail too.
-    if (z > -5) return std::log(0.5 * std::erfc(-z / std::sqrt(2.0)));
-    return -0.5 * z * z - std::log(-z) - 0.5 * std::log(2 * std::numbers::pi);
-  }
+  static void check(const std::vector<Candidate>& candidates);
+  void prior(std::vector<Candidate>& candidates, const RouteHistory* history) const;
+  void likelihood(std::vector<Candidate>& candidates) const;
 
   BayesOptions o_;
-  std::map<std::string, double> history_;
 };
 
-inline void BayesianScorer::score(std::vector<Candidate>& cands) const {
-  const std::size_t n = cands.size();
-  if (n == 0) return;
+// ---------------------------------------------------------------------------------------------
+// Implementation
+
+inline void RouteHistory::record(std::span<const NodeId> route, double realised_seconds) {
+  if (route.empty()) throw InvalidArgument("RouteHistory::record: the route has no edges");
+  if (!(realised_seconds > 0) || !std::isfinite(realised_seconds)) {
+    throw InvalidArgument("RouteHistory::record: realised time " +
+                          std::to_string(realised_seconds) + " s must be finite and > 0");
+  }
+  Record& r = by_route_[key(route)];
+  r.trips += 1;
+  r.total_seconds += realised_seconds;
+}
+
+inline std::size_t RouteHistory::trips(std::span<const NodeId> route) const {
+  const Record* r = find(route);
+  return r == nullptr ? 0 : static_cast<std::size_t>(r->trips);
+}
+
+inline double RouteHistory::estimate(std::span<const NodeId> route, double fallback) const {
+  const Record* r = find(route);
+  if (r == nullptr) return fallback;
+  return (r->total_seconds + pseudo_trips_ * fallback) / (r->trips + pseudo_trips_);
+}
+
+namespace detail {
+
+// Adaptive Simpson's rule on [a, b] to an absolute tolerance; fa, fm, fb are f at a, (a+b)/2, b.
+template <class F>
+double adaptive_simpson(const F& f, double a, double b, double fa, double fm, double fb,
+                        double whole, double tolerance, int depth) {
+  const double m = 0.5 * (a + b), lm = 0.5 * (a + m), rm = 0.5 * (m + b);
+  const double flm = f(lm), frm = f(rm);
+  const double left = (m - a) / 6 * (fa + 4 * flm + fm), right = (b - m) / 6 * (fm + 4 * frm + fb);
+  if (depth <= 0 || std::abs(left + right - whole) <= 15 * tolerance) {
+    return left + right + (left + right - whole) / 15;
+  }
+  return adaptive_simpson(f, a, m, fa, flm, fm, left, tolerance / 2, depth - 1) +
+         adaptive_simpson(f, m, b, fm, frm, fb, right, tolerance / 2, depth - 1);
+}
+
+}  // namespace detail
+
+inline std::vector<double> probability_fastest(std::span<const double> mean,
+                                               std::span<const double> deviation) {
+  const std::size_t n = mean.size();
+  std::vector<double> p(n, n == 0 ? 0.0 : 1.0);
+  if (n <= 1) return p;
+  constexpr double reach = 8.0, tolerance = 1e-7;
+  constexpr int max_depth = 40;
+  const double density = 1.0 / std::sqrt(2 * std::numbers::pi);
+  double total = 0;
   for (std::size_t i = 0; i < n; ++i) {
+    // z: candidate i's time in its own standard units; the others must all be slower.
+    const auto f = [&](double z) {
+      const double x = mean[i] + deviation[i] * z;
+      double others_slower = density * std::exp(-0.5 * z * z);
+      for (std::size_t j = 0; j < n && others_slower > 0; ++j) {
+        if (j != i)
+          others_slower *= 0.5 * std::erfc((x - mean[j]) / (deviation[j] * std::sqrt(2.0)));
+      }
+      return others_slower;
+    };
+    const double fa = f(-reach), fm = f(0), fb = f(reach);
+    const double whole = 2 * reach / 6 * (fa + 4 * fm + fb);
+    p[i] = detail::adaptive_simpson(f, -reach, reach, fa, fm, fb, whole, tolerance, max_depth);
+    total += p[i];
+  }
+  for (double& x : p) x /= total;
+  return p;
+}
+
+inline std::vector<double> probability_fastest(const std::vector<std::span<const double>>& draws) {
+  const std::size_t n = draws.size(), samples = n == 0 ? 0 : draws[0].size();
+  std::vector<double> wins(n, 0.5);  // the half win keeps every candidate possible
+  for (std::size_t s = 0; s < samples; ++s) {
+    double best = INFINITY;
+    std::size_t ties = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (draws[i][s] < best) {
+        best = draws[i][s];
+        ties = 1;
+      } else if (draws[i][s] == best) {
+        ++ties;
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (draws[i][s] == best) wins[i] += 1.0 / static_cast<double>(ties);
+    }
+  }
+  const double total = static_cast<double>(samples) + 0.5 * static_cast<double>(n);
+  for (double& w : wins) w /= total;
+  return wins;
+}
+
+inline void BayesianScorer::check(const std::vector<Candidate>& cands) {
+  for (std::size_t i = 0; i < cands.size(); ++i) {
     const Candidate& c = cands[i];
-    if (!std::isfinite(c.expected_time) || !std::isfinite(c.static_cost) || !(c.variance >= 0)) {
+    if (!std::isfinite(c.expected_time) || !std::isfinite(c.static_cost) || !(c.variance >= 0) ||
+        !std::isfinite(c.variance)) {
       throw InvalidArgument("BayesianScorer: candidate " + std::to_string(i) +
                             " has expected time " + std::to_string(c.expected_time) +
                             ", static cost " + std::to_string(c.static_cost) + " and variance " +
-                            std::to_string(c.variance) + "; need finite values, variance >= 0");
+                            std::to_string(c.variance) +
+                            "; need finite values and a variance >= 0");
+    }
+    for (double t : c.time_samples) {
+      if (!(t >= 0) || !std::isfinite(t)) {
+        throw InvalidArgument("BayesianScorer: candidate " + std::to_string(i) +
+                              " has a time sample " + std::to_string(t) +
+                              "; need finite times >= 0");
+      }
     }
   }
-  // Prior.
-  double best = cands[0].static_cost;
-  for (const auto& c : cands) best = std::min(best, c.static_cost);
-  double z = 0, total = 0;
-  for (const auto& c : cands) {
-    z += std::exp(-(c.static_cost - best) / o_.temperature);
-    const auto it = history_.find(key(c));
-    total += it == history_.end() ? 0.0 : it->second;
+}
+
+inline void BayesianScorer::prior(std::vector<Candidate>& cands,
+                                  const RouteHistory* history) const {
+  const double n = static_cast<double>(cands.size());
+  if (history == nullptr) {
+    for (auto& c : cands) c.log_prior = -std::log(n);
+    return;
   }
-  for (auto& c : cands) {
-    const double soft = std::exp(-(c.static_cost - best) / o_.temperature) / z;
-    const auto it = history_.find(key(c));
-    const double count = it == history_.end() ? 0.0 : it->second;
-    const double hist = (count + 1.0) / (total + static_cast<double>(n));
-    c.log_prior = std::log((1 - o_.history_weight) * soft + o_.history_weight * hist);
+  std::vector<double> estimate;
+  for (const auto& c : cands) estimate.push_back(history->estimate(c.nodes, c.static_cost));
+  const double best = *std::min_element(estimate.begin(), estimate.end());
+  double z = 0;
+  for (double e : estimate) z += std::exp(-(e - best) / o_.temperature);
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    cands[i].log_prior = -(estimate[i] - best) / o_.temperature - std::log(z);
   }
-  // Likelihood.
-  for (std::size_t i = 0; i < n; ++i) {
-    double ll = 0;
-    for (std::size_t j = 0; j < n; ++j) {
-      if (i == j) continue;
-      const double sd = std::sqrt(cands[i].variance + cands[j].variance + o_.noise * o_.noise);
-      ll += log_phi((cands[j].expected_time - cands[i].expected_time) / sd);
+}
+
+inline void BayesianScorer::likelihood(std::vector<Candidate>& cands) const {
+  const std::size_t samples = cands.front().time_samples.size();
+  const bool sampled = samples > 0 && std::all_of(cands.begin(), cands.end(), [&](const auto& c) {
+                         return c.time_samples.size() == samples;
+                       });
+  std::vector<double> p;
+  if (sampled) {
+    std::vector<std::span<const double>> draws;
+    for (const auto& c : cands) draws.emplace_back(c.time_samples);
+    p = probability_fastest(draws);
+  } else {
+    std::vector<double> mean, deviation;
+    for (const auto& c : cands) {
+      mean.push_back(c.expected_time);
+      deviation.push_back(std::sqrt(c.variance + o_.noise * o_.noise));
     }
-    cands[i].log_likelihood = ll;
+    p = probability_fastest(mean, deviation);
   }
-  // Posterior, normalised with log-sum-exp.
+  constexpr double smallest = 1e-300;
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    cands[i].log_likelihood = std::log(std::max(p[i], smallest));
+  }
+}
+
+inline void BayesianScorer::score(std::vector<Candidate>& cands,
+                                  const RouteHistory* history) const {
+  if (cands.empty()) return;
+  check(cands);
+  prior(cands, history);
+  likelihood(cands);
   double top = -INFINITY;
   for (const auto& c : cands) top = std::max(top, c.log_prior + c.log_likelihood);
   double sum = 0;

@@ -6,13 +6,19 @@
 #include <string>
 #include <vector>
 
+#include "dynroute/core/ids.hpp"
+
 namespace dynroute::decision {
 
 // One candidate route from the current edge to the target, with every feature a policy may use.
 struct Candidate {
-  std::vector<std::string> edges;              // SUMO edge ids, current edge first
-  double expected_time = 0;                    // s, predicted (arrival-time aware)
-  double variance = 0;                         // s^2
+  std::vector<NodeId> nodes;       // the route in the turn graph, current edge first
+  std::vector<std::string> edges;  // its SUMO edge ids (for rationale and logs)
+  double expected_time = 0;        // s, predicted (arrival-time aware)
+  double variance = 0;             // s^2
+  // Draws of the route's time, the same number for every candidate of a decision, drawn with
+  // common random numbers (shared edges share draws); empty where no predictor gave them.
+  std::vector<double> time_samples;
   double length = 0;                           // m
   int traffic_lights = 0;                      // signalised junctions crossed
   double static_cost = 0;                      // s, free-flow cost (for the prior)
@@ -33,8 +39,6 @@ struct Junction {
 struct Preferences {
   std::vector<std::string> mandatory;  // edges the route must use
   std::vector<std::string> avoid;      // edges the route must not use (closures, emergencies)
-  double time_weight = 1.0;            // for policies that combine criteria
-  double light_weight = 0.0;           // seconds one traffic light is worth
 };
 
 struct DecisionContext {

@@ -3,10 +3,15 @@
 // Contract
 //   make_candidate(net, tg, model, markov, nodes, prefs, start_offset): a route given as turn-graph
 //   nodes (its SUMO edges, the vehicle's current edge first) becomes a Candidate:
-//     expected_time  the Markov prediction of each later edge at the time the vehicle reaches it
-//                    (arrival-time aware), plus junction times and signal waits of the turns;
+//     nodes, edges   the route, as turn-graph nodes and as SUMO edge ids;
+//     expected_time  junction times and signal waits of the turns, plus the Markov prediction of
+//                    each later edge at the time the vehicle reaches it (MarkovEdgeStates::
+//                    predict_path, whose arrival clock counts those junction times and waits);
 //                    without a Markov model, the TravelTimeModel's current times;
 //     variance       the Markov prediction's (0 without one);
+//     time_samples   `samples` draws of that time from the Markov model (MarkovEdgeStates::
+//                    sample_path, common random numbers: the candidates of one decision share
+//                    the draws of their shared edges); none without a Markov model;
 //     static_cost    free-flow time of the turns (for the Bayesian prior);
 //     length, traffic_lights (signalised turns), forbidden_hit and mandatory_covered (by edge id,
 //     in route order).
@@ -15,6 +20,7 @@
 #pragma once
 
 #include <algorithm>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -25,16 +31,23 @@
 
 namespace dynroute::decision {
 
+// Draws per candidate: on Grid 4x4, Cologne3 and Ingolstadt21 (docs/prediction.md) 128 calibrate
+// as well as 256 (Brier within 0.002) and better than 64.
+inline constexpr std::size_t default_time_samples = 128;
+
 inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGraph& tg,
                                 const traffic::TravelTimeModel& model,
                                 const traffic::MarkovEdgeStates* markov,
                                 const std::vector<NodeId>& nodes, const Preferences& prefs,
-                                double start_offset = 0) {
+                                double start_offset = 0,
+                                std::size_t samples = default_time_samples) {
   if (nodes.empty()) throw InvalidArgument("make_candidate: the route has no edges");
   Candidate c;
+  c.nodes = nodes;
   c.edges = tg.route(net, nodes);
-  std::vector<NodeId> later(nodes.begin() + 1, nodes.end());
-  double fixed = 0;  // junction times and signal waits
+  const std::span<const NodeId> later(nodes.begin() + 1, nodes.end());
+  std::vector<double> delays;  // junction time and signal wait before each later edge
+  delays.reserve(later.size());
   for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
     ArcId turn = ArcId::invalid();
     for (ArcId a : tg.graph.out_arcs(nodes[i])) {
@@ -48,19 +61,22 @@ inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGr
                             c.edges[i + 1] + "'");
     }
     const road::Connection& conn = net.connections[tg.connection[turn]];
-    fixed += conn.via_time + model.signal_wait(turn);
+    delays.push_back(conn.via_time + model.signal_wait(turn));
     c.static_cost +=
         conn.via_time + model.free_flow_edge_time(nodes[i + 1]) + model.static_signal_wait(turn);
     c.length += conn.via_length + model.length(nodes[i + 1]);
     c.traffic_lights += model.signalised(turn) ? 1 : 0;
   }
   if (markov != nullptr) {
-    const auto p = markov->predict_path(later, start_offset);
-    c.expected_time = p.mean + fixed;
+    const auto p = markov->predict_path(later, delays, start_offset);
+    c.expected_time = p.mean;
     c.variance = p.variance;
+    c.time_samples.resize(samples);
+    markov->sample_path(later, delays, start_offset, c.time_samples);
   } else {
-    c.expected_time = fixed;
-    for (NodeId v : later) c.expected_time += model.edge_time(v);
+    for (std::size_t i = 0; i < later.size(); ++i) {
+      c.expected_time += delays[i] + model.edge_time(later[i]);
+    }
   }
   for (const auto& e : c.edges) {
     if (std::find(prefs.avoid.begin(), prefs.avoid.end(), e) != prefs.avoid.end())

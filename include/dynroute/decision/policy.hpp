@@ -14,9 +14,9 @@
 //                      mandatory edges covered; then expected time; then traffic lights; then
 //                      index.
 //     BayesianPolicy   scores the candidates that the rules' first two criteria allow (the
-//                      preferences are hard constraints) with a BayesianScorer and takes the
-//                      largest posterior (ties: lower expected time, then index); the others get
-//                      posterior 0.
+//                      preferences are hard constraints) with a BayesianScorer, its prior from the
+//                      caller's RouteHistory if one is given, and takes the largest posterior
+//                      (ties: lower expected time, then index); the others get posterior 0.
 //   Checked: an empty candidate list throws InvalidArgument.
 #pragma once
 
@@ -69,12 +69,15 @@ struct RuleBasedPolicy {
 
 class BayesianPolicy {
  public:
-  explicit BayesianPolicy(BayesOptions options = {}) : scorer_(options) {}
+  // `history`, if given, is the caller's and must outlive the policy; it shapes the prior.
+  explicit BayesianPolicy(BayesOptions options = {}, const RouteHistory* history = nullptr)
+      : scorer_(options), history_(history) {}
   Decision decide(const DecisionContext& ctx) const;
   const BayesianScorer& scorer() const noexcept { return scorer_; }
 
  private:
   BayesianScorer scorer_;
+  const RouteHistory* history_;
 };
 
 // Asks each policy in turn; the first that returns a valid index decides. If all fail, throws
@@ -327,10 +330,11 @@ inline Decision BayesianPolicy::decide(const DecisionContext& ctx) const {
     c.expected_time = ctx.candidates[i].expected_time;
     c.variance = ctx.candidates[i].variance;
     c.static_cost = ctx.candidates[i].static_cost;
-    if (scorer_.options().history_weight > 0) c.edges = ctx.candidates[i].edges;
+    c.time_samples = ctx.candidates[i].time_samples;
+    if (history_ != nullptr) c.nodes = ctx.candidates[i].nodes;
     pool.push_back(std::move(c));
   }
-  scorer_.score(pool);
+  scorer_.score(pool, history_);
   std::vector<double> posterior(ctx.candidates.size(), 0.0);
   for (std::size_t k = 0; k < allowed.size(); ++k) posterior[allowed[k]] = pool[k].posterior;
   std::size_t best = allowed.front();

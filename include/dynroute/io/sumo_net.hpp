@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "dynroute/core/error.hpp"
+#include "dynroute/io/detail/xml_reader.hpp"
 #include "dynroute/io/file.hpp"
 #include "dynroute/road/road_network.hpp"
 
@@ -51,29 +52,15 @@ DYNROUTE_FILE_ABI_END
 
 namespace detail {
 
-class SumoNetParser {
+class SumoNetParser : XmlReader {
  public:
-  SumoNetParser(const std::string& text, const std::string& source) : text_(text), source_(source) {
-    for (std::size_t i = 0; i < text.size(); ++i) {
-      if (text[i] == '\n') newlines_.push_back(i);
-    }
-  }
+  SumoNetParser(const std::string& text, const std::string& source) : XmlReader(text, source) {}
 
   road::RoadNetwork run() {
     pugi::xml_document doc;
-    const pugi::xml_parse_result ok = doc.load_buffer(text_.data(), text_.size());
-    if (!ok) {
-      throw ParseError(source_,
-                       line_of(static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, ok.offset))),
-                       std::string("malformed XML: ") + ok.description());
-    }
-    const pugi::xml_node root = doc.child("net");
-    if (!root) {
-      throw ParseError(source_, line_of(doc.first_child()),
-                       "not a SUMO network: the root element is <" +
-                           std::string(doc.first_child().name()) + ">, expected <net>");
-    }
-    net_.source = source_;
+    load(doc);
+    const pugi::xml_node root = this->root(doc, "net", "SUMO network");
+    net_.source = source();
     for (pugi::xml_node e : root.children("edge")) read_edge(e);
     for (pugi::xml_node j : root.children("junction")) read_junction(j);
     resolve_edge_ends();
@@ -91,66 +78,12 @@ class SumoNetParser {
     std::string next_via;  // the next internal lane of the chain, if any
   };
 
-  std::size_t line_of(std::size_t offset) const {
-    return static_cast<std::size_t>(std::upper_bound(newlines_.begin(), newlines_.end(), offset) -
-                                    newlines_.begin()) +
-           1;
-  }
-  std::size_t line_of(pugi::xml_node node) const {
-    return node
-               ? line_of(static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, node.offset_debug())))
-               : 0;
-  }
-  [[noreturn]] void fail(pugi::xml_node node, const std::string& message) const {
-    throw ParseError(source_, line_of(node), message);
-  }
-
-  std::string required(pugi::xml_node node, const char* attr) const {
-    const pugi::xml_attribute a = node.attribute(attr);
-    if (!a) fail(node, "<" + std::string(node.name()) + "> lacks the attribute '" + attr + "'");
-    return a.value();
-  }
-  // A required finite number (inf and NaN, which from_chars accepts, are rejected).
-  double number(pugi::xml_node node, const char* attr) const {
-    const std::string text = required(node, attr);
-    double value = 0;
-    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value)) {
-      fail(node, "<" + std::string(node.name()) + "> attribute " + attr + "='" + text +
-                     "' is not a finite number");
-    }
-    return value;
-  }
-  // An optional integer: `fallback` if the attribute is absent, else it must parse whole.
-  template <class Int>
-  Int integer(pugi::xml_node node, const char* attr, Int fallback) const {
-    const pugi::xml_attribute a = node.attribute(attr);
-    if (!a) return fallback;
-    const std::string_view text = a.value();
-    Int value = 0;
-    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (ec != std::errc() || ptr != text.data() + text.size()) {
-      fail(node, "<" + std::string(node.name()) + "> attribute " + attr + "='" + std::string(text) +
-                     "' is not an integer");
-    }
-    return value;
-  }
   // A lane's length must be >= 0 and its speed > 0 (internal lanes too: they time the turns).
   void check_lane(pugi::xml_node l, const std::string& id, double length, double speed) const {
     if (length < 0 || speed <= 0) {
       fail(l, "lane '" + id + "' has length " + std::to_string(length) + " and speed " +
                   std::to_string(speed) + "; need length >= 0 and speed > 0");
     }
-  }
-  std::uint32_t index(pugi::xml_node node, const char* attr) const {
-    const std::string text = required(node, attr);
-    std::uint32_t value = 0;
-    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (ec != std::errc() || ptr != text.data() + text.size()) {
-      fail(node, "<" + std::string(node.name()) + "> attribute " + attr + "='" + text +
-                     "' is not a non-negative integer");
-    }
-    return value;
   }
   road::VehicleClasses classes(pugi::xml_node node, const char* attr) const {
     const std::string_view list = node.attribute(attr).value();
@@ -361,9 +294,6 @@ class SumoNetParser {
     pugi::xml_node node;
   };
 
-  const std::string& text_;
-  const std::string& source_;
-  std::vector<std::size_t> newlines_;
   road::RoadNetwork net_;
   std::unordered_map<std::string, InternalLane> internal_;
   std::unordered_set<std::string> skipped_edges_;

@@ -1,37 +1,60 @@
-// MarkovEdgeStates: a Markov chain over the congestion state of every edge, learnt online.
+// MarkovEdgeStates: a Markov chain over the congestion state of every edge, learnt online, and the
+// predictive distribution of each edge's travel time h intervals ahead.
 //
 // Contract
-//   K states per edge (default 4; state 0 is free flow, K-1 the worst). Each observation interval,
-//   an edge's congestion score f = w_speed * (1 - v/v_max) + w_density * (density / jam_density)
-//   + w_signal * (signal wait / (signal wait + free time)), clamped to [0, 1], is cut into states
-//   by K-1 increasing thresholds (default: speed only, thresholds 0.25, 0.5, 0.75).
-//   Transitions are counted per edge and per edge class (a class id per edge: by default edges
-//   with the same speed limit share a class). Class matrices have a symmetric Dirichlet prior
-//   alpha; an edge's matrix shrinks toward its class's with strength beta (pseudo-counts):
+//   State. An observed edge's congestion is r = ln(travel time / free-flow time); K - 1 increasing
+//   thresholds on r cut it into K states (default K = 6 at 0.1, 0.3, 0.7, 1.4, 2.5: up to 1.1,
+//   1.35, 2, 4 and 12 times free flow, then worse). An interval without a measured travel time (no
+//   vehicle on the edge) is state 0, free flow.
+//   Chain. Transitions between consecutive observations are counted per edge and per edge class
+//   (the first observation of an edge counts none). Class matrices have a symmetric Dirichlet
+//   prior alpha; an edge's matrix shrinks toward its class's with strength beta (pseudo-counts):
 //     P_class[i][j] = (N_class[i][j] + alpha) / (N_class[i] + K alpha)
 //     P_edge[i][j]  = (n_edge[i][j] + beta P_class[i][j]) / (n_edge[i] + beta)
-//   so an edge seen a few times still has a sensible matrix. Per edge and state it keeps the mean
-//   and variance of the observed travel time (Welford); a state never seen on the edge uses the
-//   free-flow time times the class's mean ratio for that state (default ratios 1, 1.5, 2.5, 4).
-//   predict(v, h) gives pi P^h from the current state; expected_time / variance mix the state
-//   moments with it. predict_path() is arrival-time aware: each edge is predicted h steps ahead,
-//   where h is the expected elapsed time on reaching it divided by the interval length.
-//   Checked (InvalidArgument): K >= 2, thresholds increasing in (0, 1), alpha > 0, beta >= 0,
-//   interval > 0, ids, observation values finite.
-//   Complexity: update O(1) per edge; predict O(K^3 log h); K x K matrices on the stack (K <= 8).
-//   Reference: the Markov state model of DynamicRouteGPT (its "Real-Time Information
-//   Acquisition"), with the Dirichlet prior and shrinkage added so estimates exist for sparse
-//   edges.
+//   State laws. Per edge and state, from the observations with vehicles entering (what a driver who
+//   enters the edge meets; an observation whose `entered` is unknown counts): the mean and variance
+//   of the travel time, and the mean and mean absolute deviation of r. An edge with fewer than
+//   min_edge_samples samples in a state borrows its class's (as ratios to free flow); a class
+//   without them uses the state's range (centre of its r interval, spread 0.3).
+//   Prediction. pi_h = e_s P^h from the current state s (an edge never observed: state 0).
+//     expected_time(v, h): the mixture's mean and variance in seconds (what sums along a path);
+//     forecast(v, h): the mixture of Laplace laws on r (location, spread) gives the median and the
+//     10 % and 90 % quantiles in seconds: the point forecast that minimises absolute error and an
+//     80 % predictive interval.
+//   predict_path(edges, delays, start): arrival-time aware. The vehicle enters edge i after
+//   start + sum over earlier edges of (delay + predicted mean) + delay_i, where delay_i is the
+//   junction time and signal wait of the turn into edge i; edge i is predicted
+//   round(that time / interval) steps ahead. Returns the sum of delays and means, and the sum of
+//   variances (edges taken as independent).
+//   Edge classes are the caller's (default: one class); edge_classes(net, tg) groups edges by speed
+//   limit, lane count and whether a traffic light ends them.
+//   Checked (InvalidArgument): 2 <= K <= 8, thresholds finite and increasing, alpha > 0, beta >= 0,
+//   interval > 0, min_edge_samples >= 1, free-flow times finite and > 0, class ids matching the
+//   edges, node ids, states, h >= 0, observation values finite, delays matching the edges.
+//   Complexity: observe O(1); expected_time O(K^3 log h); forecast adds a 48-step bisection over K
+//   components; K x K matrices on the stack (no allocation per prediction).
+//   Reference: the Markov state model of DynamicRouteGPT ("Real-Time Information Acquisition"),
+//   with the Dirichlet prior, shrinkage and per-state laws added; docs/prediction.md measures it
+//   against last value, SUMO's smoothing, the running mean and free flow.
 #pragma once
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <map>
+#include <span>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "dynroute/core/error.hpp"
 #include "dynroute/core/ids.hpp"
+#include "dynroute/road/road_network.hpp"
+#include "dynroute/road/turn_graph.hpp"
+#include "dynroute/traffic/observation.hpp"
 
 namespace dynroute::traffic {
 
@@ -42,22 +65,13 @@ using StateMatrix =
 using StateVector = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, max_markov_states>;
 
 struct MarkovOptions {
-  int states = 4;
-  std::vector<double> thresholds = {0.25, 0.5, 0.75};  // on the congestion score, K - 1 of them
-  double w_speed = 1.0, w_density = 0.0, w_signal = 0.0;
-  double jam_density = 0.133;  // vehicles per m per lane (about 7.5 m per vehicle)
-  double alpha = 1.0;          // Dirichlet prior on class matrices
-  double beta = 5.0;           // shrinkage of edge matrices toward their class
-  double interval = 1.0;       // seconds between updates
-};
-
-// One edge's state of one interval, as a simulator reports it.
-struct EdgeState {
-  double mean_speed = 0;    // m/s
-  double speed_limit = 1;   // m/s (v_max)
-  double density = 0;       // vehicles per m per lane
-  double signal_ratio = 0;  // signal wait / (signal wait + free time), in [0, 1]
-  double travel_time = -1;  // s; negative: not measured this interval
+  // On r = ln(travel time / free-flow time); K - 1 of them.
+  std::vector<double> thresholds = {0.1, 0.3, 0.7, 1.4, 2.5};
+  double alpha = 0.5;              // Dirichlet prior on class matrices
+  double beta = 3.0;               // shrinkage of edge matrices toward their class
+  double interval = 30.0;          // seconds between observations
+  double min_edge_samples = 3.0;   // below this, a state's law is the class's
+  double calibration_rate = 0.01;  // step of the spread's self-calibration (0: off)
 };
 
 struct EdgePrediction {
@@ -65,48 +79,99 @@ struct EdgePrediction {
   double variance = 0;  // s^2
 };
 
+// The predictive distribution of one edge's travel time, summarised.
+struct EdgeForecast {
+  double median = 0;  // s
+  double lower = 0;   // s, 10 % quantile
+  double upper = 0;   // s, 90 % quantile
+};
+
+// The predictive law of one edge's travel time h intervals ahead: a mixture over the K states of
+// Laplace laws on r = ln(time / free-flow time). A value type: no reference to the estimator.
+struct EdgeLaw {
+  int states = 0;
+  double free_time = 1;  // s
+  double weight[max_markov_states] = {};
+  double location[max_markov_states] = {};  // of r
+  double spread[max_markov_states] = {};    // of r (the Laplace scale)
+
+  double cdf_log_ratio(double log_ratio) const;
+  double quantile(double p) const;  // s
+  // A draw from two uniforms in (0, 1): the first picks the state, the second the value. s.
+  double sample(double pick_state, double pick_value) const;
+};
+
 class MarkovEdgeStates {
  public:
-  // edges: how many edges (turn-graph nodes); free_time[v]: free-flow time of edge v;
-  // edge_class[v]: class id in [0, classes).
+  // free_time[v]: free-flow time of edge v (turn-graph node v); edge_class[v]: its class id.
   MarkovEdgeStates(std::vector<double> free_time, std::vector<std::uint32_t> edge_class,
                    MarkovOptions options = {});
-  // Convenience: classes by equal free-flow speed are the caller's choice; this one puts every
-  // edge in class 0.
+  // Every edge in one class.
   explicit MarkovEdgeStates(std::vector<double> free_time, MarkovOptions options = {})
-      : MarkovEdgeStates(free_time, std::vector<std::uint32_t>(free_time.size(), 0), options) {}
+      : MarkovEdgeStates(free_time, std::vector<std::uint32_t>(free_time.size(), 0),
+                         std::move(options)) {}
 
-  int classify(const EdgeState& s) const noexcept;
-  // One interval's observation of edge v: counts the transition from its last state.
-  void observe(NodeId v, const EdgeState& s);
+  // The state of a log ratio r = ln(travel time / free-flow time).
+  int state_of(double log_ratio) const noexcept;
+  // One interval's observation of edge v: counts the transition from its last state and, when a
+  // travel time was measured with vehicles entering, adds it to the state's law.
+  void observe(NodeId v, const EdgeObservation& obs);
   // Sets the current state without counting a transition (e.g. at start-up).
   void set_state(NodeId v, int state);
 
-  int state(NodeId v) const noexcept { return current_[v.index()]; }
+  // The current state; -1 for an edge never observed.
+  int state(NodeId v) const;
   StateMatrix transition_matrix(NodeId v) const;
   StateMatrix class_matrix(std::uint32_t c) const;
-  // pi P^h, starting from the edge's current state (or `from` if given).
+  // pi P^h from the edge's current state, or from `from` when it is >= 0.
   StateVector predict(NodeId v, int h, int from = -1) const;
   EdgePrediction expected_time(NodeId v, int h) const;
-  // Mean and variance of a state's travel time on the edge (with the class fallback).
+  EdgeForecast forecast(NodeId v, int h) const;
+  EdgeLaw edge_law(NodeId v, int h) const;
+  // Mean and variance of the travel time in one state of the edge (with the class fallback).
   EdgePrediction state_time(NodeId v, int state) const;
 
-  // Arrival-time aware prediction along edges v0, v1, ... (the vehicle enters v0 after
-  // `start_offset` seconds); edges are assumed independent for the variance.
-  EdgePrediction predict_path(const std::vector<NodeId>& edges, double start_offset = 0) const;
+  EdgePrediction predict_path(std::span<const NodeId> edges, std::span<const double> delays,
+                              double start_offset = 0) const;
+  // out[s] = one draw of the route's time (delays plus edges, each edge at its predict_path
+  // horizon). Common random numbers: draw s of edge v depends on (v, s, seed) only, so routes
+  // sharing an edge share its draws and their difference is not blurred by it.
+  void sample_path(std::span<const NodeId> edges, std::span<const double> delays,
+                   double start_offset, std::span<double> out, std::uint64_t seed = 0) const;
 
   std::size_t num_edges() const noexcept { return free_time_.size(); }
   int num_states() const noexcept { return k_; }
   double interval() const noexcept { return o_.interval; }
-  std::uint64_t transitions(NodeId v) const noexcept { return edge_total_[v.index()]; }
+  double free_time(NodeId v) const { return free_time_[checked(v, "free_time")]; }
+  std::uint64_t transitions(NodeId v) const { return edge_total_[checked(v, "transitions")]; }
 
  private:
-  std::size_t cell(std::size_t v, int i, int j) const noexcept {
-    return (v * static_cast<std::size_t>(k_) + static_cast<std::size_t>(i)) *
+  // The samples of one state: travel time (or ratio to free flow, for classes) and log ratio.
+  struct StateMoments {
+    double count = 0;
+    double mean = 0, m2 = 0;              // Welford
+    double log_mean = 0, log_spread = 0;  // mean and mean absolute deviation of r
+    void add(double value, double log_ratio);
+  };
+  // One state's law on one edge, in seconds and in r.
+  struct StateLaw {
+    double mean, variance, log_location, log_spread;
+  };
+
+  std::size_t cell(std::size_t owner, int i, int j) const noexcept {
+    return (owner * static_cast<std::size_t>(k_) + static_cast<std::size_t>(i)) *
                static_cast<std::size_t>(k_) +
            static_cast<std::size_t>(j);
   }
-  void check_node(NodeId v, const char* where) const;
+  std::size_t slot(std::size_t owner, int state) const noexcept {
+    return owner * static_cast<std::size_t>(k_) + static_cast<std::size_t>(state);
+  }
+  std::size_t checked(NodeId v, const char* where) const;
+  void check_state(int state, const char* where) const;
+  void check_options() const;
+  StateLaw law(std::size_t edge, int state) const;
+  EdgeLaw law_of(std::size_t edge, const StateVector& pi) const;
+  void calibrate_spread(NodeId v, double log_ratio);
   // x <- x P^h by repeated squaring: O(K^3 log h).
   template <class M, class V>
   static void power_apply(V& x, const StateMatrix& p, int h) {
@@ -127,42 +192,39 @@ class MarkovEdgeStates {
   std::vector<double> edge_counts_;   // edges x K x K
   std::vector<double> class_counts_;  // classes x K x K
   std::vector<std::uint64_t> edge_total_;
-  std::vector<int> current_;
-  // Welford moments of travel time per (edge, state), and of the ratio to free flow per (class,
-  // state).
-  std::vector<double> n_, mean_, m2_;
-  std::vector<double> class_n_, class_ratio_;
+  std::vector<int> current_;                 // -1: never observed
+  std::vector<StateMoments> edge_moments_;   // edges x K, travel times in s
+  std::vector<StateMoments> class_moments_;  // classes x K, ratios to free flow
+  double log_widening_ = 0;                  // of every spread, learnt by calibrate_spread
 };
+
+// Class ids grouping edges by speed limit (to 1 m/s), lane count (1, 2, 3+) and whether the edge
+// ends at a traffic light: a prior for edges seen rarely.
+std::vector<std::uint32_t> edge_classes(const road::RoadNetwork& net, const road::TurnGraph& tg);
+
+// Free-flow time of every edge of the turn graph (length / speed limit, at least 0.01 s), by node.
+std::vector<double> free_flow_times(const road::RoadNetwork& net, const road::TurnGraph& tg);
 
 // ---------------------------------------------------------------------------------------------
 // Implementation
+
+inline void MarkovEdgeStates::StateMoments::add(double value, double log_ratio) {
+  count += 1;
+  const double d = value - mean;
+  mean += d / count;
+  m2 += d * (value - mean);
+  log_mean += (log_ratio - log_mean) / count;
+  log_spread += (std::abs(log_ratio - log_mean) - log_spread) / count;
+}
 
 inline MarkovEdgeStates::MarkovEdgeStates(std::vector<double> free_time,
                                           std::vector<std::uint32_t> edge_class,
                                           MarkovOptions options)
     : o_(std::move(options)),
-      k_(o_.states),
+      k_(static_cast<int>(o_.thresholds.size()) + 1),
       free_time_(std::move(free_time)),
       class_of_(std::move(edge_class)) {
-  if (k_ < 2 || k_ > max_markov_states) {
-    throw InvalidArgument("MarkovEdgeStates: states " + std::to_string(k_) + " is outside [2, " +
-                          std::to_string(max_markov_states) + "]");
-  }
-  if (o_.thresholds.size() != static_cast<std::size_t>(k_ - 1)) {
-    throw InvalidArgument("MarkovEdgeStates: " + std::to_string(k_) + " states need " +
-                          std::to_string(k_ - 1) + " thresholds, got " +
-                          std::to_string(o_.thresholds.size()));
-  }
-  for (std::size_t i = 0; i < o_.thresholds.size(); ++i) {
-    const double t = o_.thresholds[i];
-    if (!(t > 0 && t < 1) || (i > 0 && !(t > o_.thresholds[i - 1]))) {
-      throw InvalidArgument("MarkovEdgeStates: threshold " + std::to_string(t) +
-                            " must lie in (0, 1) and increase");
-    }
-  }
-  if (!(o_.alpha > 0)) throw InvalidArgument("MarkovEdgeStates: alpha must be > 0");
-  if (!(o_.beta >= 0)) throw InvalidArgument("MarkovEdgeStates: beta must be >= 0");
-  if (!(o_.interval > 0)) throw InvalidArgument("MarkovEdgeStates: interval must be > 0");
+  check_options();
   if (class_of_.size() != free_time_.size()) {
     throw InvalidArgument("MarkovEdgeStates: " + std::to_string(free_time_.size()) + " edges but " +
                           std::to_string(class_of_.size()) + " class ids");
@@ -178,66 +240,88 @@ inline MarkovEdgeStates::MarkovEdgeStates(std::vector<double> free_time,
   edge_counts_.assign(n * kk, 0.0);
   class_counts_.assign(classes_ * kk, 0.0);
   edge_total_.assign(n, 0);
-  current_.assign(n, 0);
-  n_.assign(n * static_cast<std::size_t>(k_), 0.0);
-  mean_.assign(n_.size(), 0.0);
-  m2_.assign(n_.size(), 0.0);
-  class_n_.assign(classes_ * static_cast<std::size_t>(k_), 0.0);
-  class_ratio_.assign(class_n_.size(), 0.0);
+  current_.assign(n, -1);
+  edge_moments_.assign(n * static_cast<std::size_t>(k_), {});
+  class_moments_.assign(classes_ * static_cast<std::size_t>(k_), {});
 }
 
-inline void MarkovEdgeStates::check_node(NodeId v, const char* where) const {
+inline void MarkovEdgeStates::check_options() const {
+  if (k_ < 2 || k_ > max_markov_states) {
+    throw InvalidArgument("MarkovEdgeStates: " + std::to_string(o_.thresholds.size()) +
+                          " thresholds give " + std::to_string(k_) + " states, outside [2, " +
+                          std::to_string(max_markov_states) + "]");
+  }
+  for (std::size_t i = 0; i < o_.thresholds.size(); ++i) {
+    const double t = o_.thresholds[i];
+    if (!std::isfinite(t) || (i > 0 && !(t > o_.thresholds[i - 1]))) {
+      throw InvalidArgument("MarkovEdgeStates: threshold " + std::to_string(i) + " is " +
+                            std::to_string(t) + "; thresholds must be finite and increase");
+    }
+  }
+  if (!(o_.alpha > 0)) throw InvalidArgument("MarkovEdgeStates: alpha must be > 0");
+  if (!(o_.beta >= 0)) throw InvalidArgument("MarkovEdgeStates: beta must be >= 0");
+  if (!(o_.interval > 0) || !std::isfinite(o_.interval)) {
+    throw InvalidArgument("MarkovEdgeStates: interval " + std::to_string(o_.interval) +
+                          " must be finite and > 0");
+  }
+  if (!(o_.min_edge_samples >= 1)) {
+    throw InvalidArgument("MarkovEdgeStates: min_edge_samples must be >= 1");
+  }
+}
+
+inline std::size_t MarkovEdgeStates::checked(NodeId v, const char* where) const {
   if (!v.valid() || v.index() >= free_time_.size()) {
     throw InvalidArgument(std::string("MarkovEdgeStates::") + where + ": edge " +
                           (v.valid() ? std::to_string(v.value()) : std::string("<invalid>")) +
                           " is out of range: " + std::to_string(free_time_.size()) + " edges");
   }
+  return v.index();
 }
 
-inline int MarkovEdgeStates::classify(const EdgeState& s) const noexcept {
-  const double ratio = s.speed_limit > 0 ? std::clamp(s.mean_speed / s.speed_limit, 0.0, 1.0) : 1.0;
-  double f = o_.w_speed * (1.0 - ratio) +
-             o_.w_density * std::clamp(s.density / o_.jam_density, 0.0, 1.0) +
-             o_.w_signal * std::clamp(s.signal_ratio, 0.0, 1.0);
-  f = std::clamp(f, 0.0, 1.0);
+inline void MarkovEdgeStates::check_state(int state, const char* where) const {
+  if (state < 0 || state >= k_) {
+    throw InvalidArgument(std::string("MarkovEdgeStates::") + where + ": state " +
+                          std::to_string(state) + " is outside [0, " + std::to_string(k_) + ")");
+  }
+}
+
+inline int MarkovEdgeStates::state_of(double log_ratio) const noexcept {
   int state = 0;
-  while (state < k_ - 1 && f >= o_.thresholds[static_cast<std::size_t>(state)]) ++state;
+  while (state < k_ - 1 && log_ratio >= o_.thresholds[static_cast<std::size_t>(state)]) ++state;
   return state;
 }
 
 inline void MarkovEdgeStates::set_state(NodeId v, int state) {
-  check_node(v, "set_state");
-  if (state < 0 || state >= k_) {
-    throw InvalidArgument("MarkovEdgeStates::set_state: state " + std::to_string(state) +
-                          " is outside [0, " + std::to_string(k_) + ")");
-  }
-  current_[v.index()] = state;
+  const std::size_t e = checked(v, "set_state");
+  check_state(state, "set_state");
+  current_[e] = state;
 }
 
-inline void MarkovEdgeStates::observe(NodeId v, const EdgeState& s) {
-  check_node(v, "observe");
-  if (!std::isfinite(s.mean_speed) || !std::isfinite(s.speed_limit) || !std::isfinite(s.density) ||
-      !std::isfinite(s.signal_ratio) || !std::isfinite(s.travel_time)) {
-    throw InvalidArgument("MarkovEdgeStates::observe: edge " + std::to_string(v.value()) +
-                          " got a non-finite value");
+inline int MarkovEdgeStates::state(NodeId v) const { return current_[checked(v, "state")]; }
+
+inline void MarkovEdgeStates::observe(NodeId v, const EdgeObservation& obs) {
+  const std::size_t e = checked(v, "observe");
+  for (double x : {obs.mean_speed, obs.vehicles, obs.travel_time, obs.entered}) {
+    if (!std::isfinite(x)) {
+      throw InvalidArgument("MarkovEdgeStates::observe: edge " + std::to_string(v.value()) +
+                            " got a non-finite observation value");
+    }
   }
-  const std::size_t e = v.index();
-  const int next = classify(s);
-  const int prev = current_[e];
+  const bool measured = obs.travel_time > 0;
+  const double log_ratio = measured ? std::log(obs.travel_time / free_time_[e]) : 0.0;
+  const int next = measured ? state_of(log_ratio) : 0;
+  const bool sample = measured && obs.entered != 0;
+  if (sample && current_[e] >= 0 && o_.calibration_rate > 0) calibrate_spread(v, log_ratio);
   const std::uint32_t c = class_of_[e];
-  edge_counts_[cell(e, prev, next)] += 1;
-  class_counts_[cell(c, prev, next)] += 1;
-  ++edge_total_[e];
+  if (current_[e] >= 0) {
+    edge_counts_[cell(e, current_[e], next)] += 1;
+    class_counts_[cell(c, current_[e], next)] += 1;
+    ++edge_total_[e];
+  }
   current_[e] = next;
-  if (s.travel_time > 0) {
-    const std::size_t slot = e * static_cast<std::size_t>(k_) + static_cast<std::size_t>(next);
-    n_[slot] += 1;
-    const double d = s.travel_time - mean_[slot];
-    mean_[slot] += d / n_[slot];
-    m2_[slot] += d * (s.travel_time - mean_[slot]);
-    const std::size_t cs = c * static_cast<std::size_t>(k_) + static_cast<std::size_t>(next);
-    class_n_[cs] += 1;
-    class_ratio_[cs] += (s.travel_time / free_time_[e] - class_ratio_[cs]) / class_n_[cs];
+  if (sample) {
+    edge_moments_[slot(e, next)].add(obs.travel_time, log_ratio);
+    class_moments_[slot(c, next)].add(obs.travel_time / free_time_[e], log_ratio);
   }
 }
 
@@ -257,71 +341,235 @@ inline StateMatrix MarkovEdgeStates::class_matrix(std::uint32_t c) const {
 }
 
 inline StateMatrix MarkovEdgeStates::transition_matrix(NodeId v) const {
-  check_node(v, "transition_matrix");
-  const StateMatrix prior = class_matrix(class_of_[v.index()]);
+  const std::size_t e = checked(v, "transition_matrix");
+  const StateMatrix prior = class_matrix(class_of_[e]);
   StateMatrix p(k_, k_);
   for (int i = 0; i < k_; ++i) {
     double row = 0;
-    for (int j = 0; j < k_; ++j) row += edge_counts_[cell(v.index(), i, j)];
-    for (int j = 0; j < k_; ++j) {
-      p(i, j) = (edge_counts_[cell(v.index(), i, j)] + o_.beta * prior(i, j)) / (row + o_.beta);
+    for (int j = 0; j < k_; ++j) row += edge_counts_[cell(e, i, j)];
+    if (row + o_.beta == 0) {
+      p.row(i) = prior.row(i);
+      continue;
     }
-    if (row + o_.beta == 0) p.row(i) = prior.row(i);
+    for (int j = 0; j < k_; ++j) {
+      p(i, j) = (edge_counts_[cell(e, i, j)] + o_.beta * prior(i, j)) / (row + o_.beta);
+    }
   }
   return p;
 }
 
 inline StateVector MarkovEdgeStates::predict(NodeId v, int h, int from) const {
-  check_node(v, "predict");
+  const std::size_t e = checked(v, "predict");
   if (h < 0) throw InvalidArgument("MarkovEdgeStates::predict: h " + std::to_string(h) + " < 0");
+  if (from != -1) check_state(from, "predict");
   StateVector pi = StateVector::Zero(k_);
-  pi(from >= 0 && from < k_ ? from : current_[v.index()]) = 1.0;
+  pi(from >= 0 ? from : std::max(current_[e], 0)) = 1.0;
   if (h == 0) return pi;
   const StateMatrix p = transition_matrix(v);
-  if (k_ == 4) {  // the default: fixed-size Eigen types, unrolled
-    Eigen::RowVector4d x = pi;
-    power_apply<Eigen::Matrix4d>(x, p, h);
+  if (k_ == 6) {  // the default: fixed-size Eigen types, unrolled
+    Eigen::Matrix<double, 1, 6> x = pi;
+    power_apply<Eigen::Matrix<double, 6, 6>>(x, p, h);
     return x;
   }
   power_apply<StateMatrix>(pi, p, h);
   return pi;
 }
 
+inline MarkovEdgeStates::StateLaw MarkovEdgeStates::law(std::size_t e, int state) const {
+  constexpr double min_spread = 0.02;
+  const StateMoments& own = edge_moments_[slot(e, state)];
+  if (own.count >= o_.min_edge_samples) {
+    const double variance = own.count >= 2 ? own.m2 / (own.count - 1) : 0.0;
+    return {own.mean, variance, own.log_mean, std::max(own.log_spread, min_spread)};
+  }
+  const double free = free_time_[e];
+  const StateMoments& cls = class_moments_[slot(class_of_[e], state)];
+  if (cls.count >= o_.min_edge_samples) {
+    const double variance = cls.count >= 2 ? cls.m2 / (cls.count - 1) : 0.0;
+    return {free * cls.mean, free * free * variance, cls.log_mean,
+            std::max(cls.log_spread, min_spread)};
+  }
+  // Nothing seen: the centre of the state's interval on r.
+  const auto& t = o_.thresholds;
+  const std::size_t s = static_cast<std::size_t>(state);
+  const double location = state == 0        ? std::min(0.0, t[0] - 0.05)
+                          : state == k_ - 1 ? t[s - 1] + 0.5
+                                            : 0.5 * (t[s - 1] + t[s]);
+  constexpr double spread = 0.3;
+  const double mean = free * std::exp(location);
+  return {mean, mean * mean * spread * spread, location, spread};
+}
+
 inline EdgePrediction MarkovEdgeStates::state_time(NodeId v, int state) const {
-  const std::size_t slot =
-      v.index() * static_cast<std::size_t>(k_) + static_cast<std::size_t>(state);
-  if (n_[slot] >= 1) return {mean_[slot], n_[slot] >= 2 ? m2_[slot] / (n_[slot] - 1) : 0.0};
-  const std::size_t cs =
-      class_of_[v.index()] * static_cast<std::size_t>(k_) + static_cast<std::size_t>(state);
-  static constexpr double default_ratio[] = {1.0, 1.5, 2.5, 4.0};
-  const double ratio =
-      class_n_[cs] >= 1 ? class_ratio_[cs] : (state < 4 ? default_ratio[state] : 1.0 + state);
-  return {free_time_[v.index()] * ratio, 0.0};
+  const std::size_t e = checked(v, "state_time");
+  check_state(state, "state_time");
+  const StateLaw l = law(e, state);
+  return {l.mean, l.variance};
 }
 
 inline EdgePrediction MarkovEdgeStates::expected_time(NodeId v, int h) const {
   const StateVector pi = predict(v, h);
   double mean = 0, second = 0;
   for (int i = 0; i < k_; ++i) {
-    const EdgePrediction s = state_time(v, i);
-    mean += pi(i) * s.mean;
-    second += pi(i) * (s.variance + s.mean * s.mean);
+    const StateLaw l = law(v.index(), i);
+    mean += pi(i) * l.mean;
+    second += pi(i) * (l.variance + l.mean * l.mean);
   }
   return {mean, std::max(0.0, second - mean * mean)};
 }
 
-inline EdgePrediction MarkovEdgeStates::predict_path(const std::vector<NodeId>& edges,
+inline double EdgeLaw::cdf_log_ratio(double log_ratio) const {
+  double total = 0;
+  for (int i = 0; i < states; ++i) {
+    const double z = (log_ratio - location[i]) / spread[i];
+    total += weight[i] * (z < 0 ? 0.5 * std::exp(z) : 1.0 - 0.5 * std::exp(-z));
+  }
+  return total;
+}
+
+inline double EdgeLaw::quantile(double p) const {
+  double low = INFINITY, high = -INFINITY;
+  for (int i = 0; i < states; ++i) {
+    if (weight[i] <= 0) continue;
+    low = std::min(low, location[i] - 20 * spread[i]);
+    high = std::max(high, location[i] + 20 * spread[i]);
+  }
+  for (int step = 0; step < 48; ++step) {
+    const double mid = 0.5 * (low + high);
+    (cdf_log_ratio(mid) < p ? low : high) = mid;
+  }
+  return free_time * std::exp(0.5 * (low + high));
+}
+
+inline double EdgeLaw::sample(double pick_state, double pick_value) const {
+  int i = 0;
+  for (double cumulative = weight[0]; i + 1 < states && pick_state >= cumulative;) {
+    cumulative += weight[++i];
+  }
+  const double centred = pick_value - 0.5;  // inverse Laplace CDF
+  const double r =
+      location[i] - spread[i] * std::copysign(1.0, centred) * std::log1p(-2.0 * std::abs(centred));
+  return free_time * std::exp(r);
+}
+
+inline EdgeLaw MarkovEdgeStates::law_of(std::size_t e, const StateVector& pi) const {
+  EdgeLaw out;
+  out.states = k_;
+  out.free_time = free_time_[e];
+  const double widen = std::exp(log_widening_);
+  for (int i = 0; i < k_; ++i) {
+    const StateLaw l = law(e, i);
+    out.weight[i] = pi(i);
+    out.location[i] = l.log_location;
+    out.spread[i] = l.log_spread * widen;
+  }
+  return out;
+}
+
+inline EdgeLaw MarkovEdgeStates::edge_law(NodeId v, int h) const {
+  return law_of(v.index(), predict(v, h));
+}
+
+// Before a sample joins the laws: was it inside the 80 % interval forecast one interval ago?
+// Widens the spreads while more than 20 % fall outside, narrows them while fewer do.
+inline void MarkovEdgeStates::calibrate_spread(NodeId v, double log_ratio) {
+  const double u = law_of(v.index(), predict(v, 1)).cdf_log_ratio(log_ratio);
+  const double outside = (u < 0.1 || u > 0.9) ? 1.0 : 0.0;
+  log_widening_ = std::clamp(log_widening_ + o_.calibration_rate * (outside - 0.2), -1.0, 2.0);
+}
+
+inline EdgeForecast MarkovEdgeStates::forecast(NodeId v, int h) const {
+  const EdgeLaw l = edge_law(v, h);
+  return {l.quantile(0.5), l.quantile(0.1), l.quantile(0.9)};
+}
+
+inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edges,
+                                                     std::span<const double> delays,
                                                      double start_offset) const {
+  if (!delays.empty() && delays.size() != edges.size()) {
+    throw InvalidArgument("MarkovEdgeStates::predict_path: " + std::to_string(edges.size()) +
+                          " edges but " + std::to_string(delays.size()) + " delays");
+  }
+  if (!std::isfinite(start_offset) || start_offset < 0) {
+    throw InvalidArgument("MarkovEdgeStates::predict_path: start offset " +
+                          std::to_string(start_offset) + " must be finite and >= 0");
+  }
   EdgePrediction total;
   double elapsed = start_offset;
-  for (NodeId v : edges) {
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    const double delay = delays.empty() ? 0.0 : delays[i];
+    elapsed += delay;
     const int h = static_cast<int>(std::lround(elapsed / o_.interval));
-    const EdgePrediction e = expected_time(v, h);
-    total.mean += e.mean;
+    const EdgePrediction e = expected_time(edges[i], h);
+    total.mean += delay + e.mean;
     total.variance += e.variance;
     elapsed += e.mean;
   }
   return total;
+}
+
+namespace detail {
+
+inline std::uint64_t mix64(std::uint64_t x) {  // SplitMix64's finaliser
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+// Two uniforms in (0, 1) from 64 bits.
+inline std::pair<double, double> two_uniforms(std::uint64_t bits) {
+  constexpr double scale = 1.0 / 4294967296.0;
+  return {(static_cast<double>(bits >> 32) + 0.5) * scale,
+          (static_cast<double>(bits & 0xffffffffu) + 0.5) * scale};
+}
+
+}  // namespace detail
+
+inline void MarkovEdgeStates::sample_path(std::span<const NodeId> edges,
+                                          std::span<const double> delays, double start_offset,
+                                          std::span<double> out, std::uint64_t seed) const {
+  const EdgePrediction clock_check = predict_path(edges, delays, start_offset);  // checks inputs
+  (void)clock_check;
+  std::fill(out.begin(), out.end(), 0.0);
+  double elapsed = start_offset;
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    const double delay = delays.empty() ? 0.0 : delays[i];
+    elapsed += delay;
+    const int h = static_cast<int>(std::lround(elapsed / o_.interval));
+    const EdgeLaw law = edge_law(edges[i], h);
+    const std::uint64_t key = detail::mix64(seed ^ detail::mix64(edges[i].value()));
+    for (std::size_t s = 0; s < out.size(); ++s) {
+      const auto [pick_state, pick_value] = detail::two_uniforms(detail::mix64(key + s));
+      out[s] += delay + law.sample(pick_state, pick_value);
+    }
+    elapsed += expected_time(edges[i], h).mean;
+  }
+}
+
+inline std::vector<std::uint32_t> edge_classes(const road::RoadNetwork& net,
+                                               const road::TurnGraph& tg) {
+  std::map<std::tuple<long, std::uint32_t, bool>, std::uint32_t> ids;
+  std::vector<std::uint32_t> out(tg.graph.num_nodes());
+  for (std::uint32_t v = 0; v < tg.graph.num_nodes(); ++v) {
+    const road::EdgeId e = tg.edge[NodeId(v)];
+    const road::Edge& edge = net.edges[e];
+    const bool signal = net.junctions[edge.to].type.rfind("traffic_light", 0) == 0;
+    const auto key = std::make_tuple(std::lround(net.edge_speed(e, tg.classes)),
+                                     std::min<std::uint32_t>(edge.lane_count, 3), signal);
+    out[v] = ids.try_emplace(key, static_cast<std::uint32_t>(ids.size())).first->second;
+  }
+  return out;
+}
+
+inline std::vector<double> free_flow_times(const road::RoadNetwork& net,
+                                           const road::TurnGraph& tg) {
+  std::vector<double> out(tg.graph.num_nodes());
+  for (std::uint32_t v = 0; v < tg.graph.num_nodes(); ++v) {
+    const road::EdgeId e = tg.edge[NodeId(v)];
+    constexpr double shortest = 0.01;  // s: SUMO nets may hold edges of length 0
+    out[v] = std::max(shortest, net.edge_length(e) / net.edge_speed(e, tg.classes));
+  }
+  return out;
 }
 
 }  // namespace dynroute::traffic

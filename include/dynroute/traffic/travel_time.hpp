@@ -22,6 +22,7 @@
 #include "dynroute/core/error.hpp"
 #include "dynroute/road/road_network.hpp"
 #include "dynroute/road/turn_graph.hpp"
+#include "dynroute/traffic/observation.hpp"
 
 namespace dynroute::traffic {
 
@@ -46,13 +47,6 @@ inline ArcArray<double> signal_waits(const road::RoadNetwork& net, const road::T
   }
   return wait;
 }
-
-// What a simulator reports about one edge over one interval. Negative means "not known".
-struct EdgeObservation {
-  double mean_speed = -1;   // m/s
-  double vehicles = -1;     // vehicles on the edge
-  double travel_time = -1;  // s, measured (e.g. SUMO's edge travel time)
-};
 
 struct TravelTimeOptions {
   double adaptation_weight = 0.5;  // weight of the old value in the exponential smoothing
@@ -146,7 +140,7 @@ inline void TravelTimeModel::observe(NodeId v, const EdgeObservation& obs) {
                           " is out of range: the turn graph has " + std::to_string(length_.size()) +
                           " nodes");
   }
-  for (double x : {obs.mean_speed, obs.vehicles, obs.travel_time}) {
+  for (double x : {obs.mean_speed, obs.vehicles, obs.travel_time, obs.entered}) {
     if (!std::isfinite(x)) {
       throw InvalidArgument("TravelTimeModel::observe: edge '" + std::to_string(v.value()) +
                             "' got a non-finite observation value");

@@ -1,0 +1,152 @@
+// dynroute-predict: how well the Markov edge-state predictor forecasts SUMO's travel times, against
+// the baselines a SUMO user already has (last value, SUMO's rerouting smoothing, the running mean,
+// free flow), replayed online on a recorded edgeData series.
+//
+//   examples/predict/record_edgedata.py --sumocfg grid4x4.sumocfg --out edgedata.xml --period 30
+//   dynroute-predict --net grid4x4.net.xml --edgedata edgedata.xml --json
+//
+// Exit status: 0 on success, 2 for bad arguments or unreadable input.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dynroute/io/sumo_edgedata.hpp"
+#include "dynroute/io/sumo_net.hpp"
+#include "predict/calibration.hpp"
+#include "predict/replay.hpp"
+
+namespace {
+
+struct Options {
+  std::string net;
+  std::string edgedata;
+  dynroute_predict::ReplayOptions replay;
+  bool calibration = false;
+  dynroute_predict::CalibrationOptions calibration_options;
+  bool json = false;
+};
+
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nullptr; }
+
+nlohmann::json scores_json(const std::vector<dynroute_predict::HorizonScores>& scores) {
+  nlohmann::json horizons = nlohmann::json::object();
+  for (const auto& h : scores) {
+    nlohmann::json entry = {{"pairs", h.pairs}};
+    for (std::size_t p = 0; p < dynroute_predict::predictor_names.size(); ++p) {
+      const auto& s = h.by_predictor[p];
+      nlohmann::json one = {{"mae", number_or_null(s.mae)},
+                            {"median_ae", number_or_null(s.median_ae)},
+                            {"p90_ae", number_or_null(s.p90_ae)}};
+      if (p == 0) one["coverage80"] = number_or_null(s.coverage80);
+      entry[dynroute_predict::predictor_names[p]] = std::move(one);
+    }
+    horizons[std::to_string(h.horizon)] = std::move(entry);
+  }
+  return horizons;
+}
+
+nlohmann::json calibration_json(const dynroute_predict::CalibrationResult& r) {
+  nlohmann::json bins = nlohmann::json::array();
+  for (const auto& b : r.bins) {
+    bins.push_back({{"low", b.low},
+                    {"high", b.high},
+                    {"decisions", b.decisions},
+                    {"mean_posterior", b.mean_posterior},
+                    {"share_fastest", b.share_fastest}});
+  }
+  return {{"decisions", r.decisions},
+          {"brier",
+           {{"posterior", r.brier_posterior},
+            {"uniform", r.brier_uniform},
+            {"argmin", r.brier_argmin}}},
+          {"reliability", std::move(bins)}};
+}
+
+void print_calibration(const dynroute_predict::CalibrationResult& r) {
+  std::printf("posterior calibration over %zu decisions: Brier %.4f (uniform %.4f, argmin %.4f)\n",
+              r.decisions, r.brier_posterior, r.brier_uniform, r.brier_argmin);
+  std::printf("  %-12s %10s %15s %14s\n", "posterior", "decisions", "mean posterior",
+              "share fastest");
+  for (const auto& b : r.bins) {
+    std::printf("  [%.1f, %.1f)   %10zu %15.3f %14.3f\n", b.low, b.high, b.decisions,
+                b.mean_posterior, b.share_fastest);
+  }
+}
+
+void print_table(const std::vector<dynroute_predict::HorizonScores>& scores) {
+  for (const auto& h : scores) {
+    std::printf("h = %d intervals, %zu (edge, interval) pairs\n", h.horizon, h.pairs);
+    std::printf("  %-10s %10s %10s %10s %11s\n", "predictor", "MAE s", "median s", "p90 s",
+                "coverage80");
+    for (std::size_t p = 0; p < dynroute_predict::predictor_names.size(); ++p) {
+      const auto& s = h.by_predictor[p];
+      std::printf("  %-10s %10.2f %10.2f %10.2f", dynroute_predict::predictor_names[p], s.mae,
+                  s.median_ae, s.p90_ae);
+      if (p == 0) std::printf(" %11.3f", s.coverage80);
+      std::printf("\n");
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dynroute-predict: Markov travel-time predictions against naive baselines"};
+  Options o;
+  bool one_class = false;
+  app.add_option("--net", o.net, "the SUMO network (.net.xml, .net.xml.gz)")->required();
+  app.add_option("--edgedata", o.edgedata, "an edgeData file recorded on it, one period")
+      ->required();
+  app.add_option("--horizons", o.replay.horizons, "horizons in intervals (default 1 2 4 10)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--thresholds", o.replay.markov.thresholds,
+                 "state thresholds on ln(travel time / free flow) (default 0.1 0.3 0.7 1.4 2.5)");
+  app.add_flag("--one-class", one_class, "every edge in one class (default: edge_classes)");
+  app.add_flag("--calibration", o.calibration,
+               "also score the Bayesian posterior on k alternatives between random pairs");
+  app.add_option("--decisions", o.calibration_options.decisions_per_interval,
+                 "calibration: decisions per interval (default 20)");
+  app.add_option("--seed", o.calibration_options.seed,
+                 "calibration: seed of the pairs (default 1)");
+  app.add_flag("--json", o.json, "print one JSON object");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  o.replay.edge_classes = !one_class;
+  try {
+    const dynroute::road::RoadNetwork net = dynroute::io::read_sumo_net(o.net);
+    const dynroute::road::TurnGraph tg = dynroute::road::build_turn_graph(net);
+    const dynroute::io::EdgeDataSeries series = dynroute::io::read_sumo_edgedata(o.edgedata, net);
+    const auto scores = dynroute_predict::replay(net, tg, series, o.replay);
+    o.calibration_options.markov = o.replay.markov;
+    const auto calibration =
+        o.calibration
+            ? std::optional(dynroute_predict::calibrate(net, tg, series, o.calibration_options))
+            : std::nullopt;
+    if (o.json) {
+      nlohmann::json out = {{"net", o.net},
+                            {"edgedata", o.edgedata},
+                            {"period", dynroute_predict::series_period(series)},
+                            {"intervals", series.intervals.size()},
+                            {"horizons", scores_json(scores)}};
+      if (calibration) out["calibration"] = calibration_json(*calibration);
+      std::cout << out.dump() << "\n";
+    } else {
+      print_table(scores);
+      if (calibration) print_calibration(*calibration);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "dynroute-predict: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
