@@ -103,6 +103,37 @@ if(TARGET dynroute-ksp)
            --from E0 --to E1 --json STDOUT "\"edges\":\\[\"E0\",\"E1\"\\]")
 endif()
 
+# dynroute-predict: a replay of a small recorded series, and exit code 2 with a message for bad input.
+if(TARGET dynroute-predict)
+  set(predict $<TARGET_FILE:dynroute-predict>)
+  set(tiny_net ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml)
+  set(tiny_edgedata ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.edgedata.xml)
+  function(predict_test name exit)
+    cmake_parse_arguments(P "" "STDOUT;STDERR" "ARGS" ${ARGN})
+    set(extra)
+    if(P_STDOUT)
+      list(APPEND extra "-DSTDOUT=${P_STDOUT}")
+    endif()
+    if(P_STDERR)
+      list(APPEND extra "-DSTDERR=${P_STDERR}")
+    endif()
+    add_test(NAME predict_${name}
+             COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${predict};${P_ARGS}" -DEXIT=${exit} ${extra}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+  endfunction()
+  # E0 is entered in intervals 1, 2 and 3 (h = 1) and 2, 3 (h = 2); last value at h = 1 errs by
+  # |11 - 14| + |14 - 10.5| + |10.5 - 12| = 8 s over 3 pairs.
+  predict_test(tiny 0 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --horizons 1 2 --json
+               STDOUT "\"1\":{.*\"last\":{\"mae\":2.666666666666666[0-9]*,.*\"pairs\":3},\"2\":{.*\"pairs\":2}")
+  predict_test(not_edgedata 2 ARGS --net ${tiny_net} --edgedata ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml
+               STDERR "not a SUMO edgeData file: the root element is <net>")
+  predict_test(missing_file 2 ARGS --net ${tiny_net} --edgedata /nonexistent.xml
+               STDERR "/nonexistent.xml: cannot open file")
+  predict_test(needs_edgedata 2 ARGS --net ${tiny_net} STDERR "--edgedata is required")
+  predict_test(bad_horizon 2 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --horizons 0
+               STDERR "horizons")
+endif()
+
 # The house format (.clang-format) is enforced, not just shipped.
 find_program(DYNROUTE_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(DYNROUTE_CLANG_FORMAT)

@@ -194,12 +194,12 @@ TEST_CASE("Markov options and inputs are checked") {
                        InvalidArgument);
   CHECK_THROWS_AS(ok.observe(NodeId(0), EdgeObservation{std::nan(""), 1, -1, -1}), InvalidArgument);
   CHECK_THROWS_WITH_AS(ok.state_time(NodeId(0), 6),
-                       "MarkovEdgeStates::state_time: state 6 is outside [0, 6)", InvalidArgument);
+                       "MarkovEdgeStates::state_time: state 6 is outside [0, 4)", InvalidArgument);
   CHECK_THROWS_WITH_AS(ok.state_time(NodeId(1), 0),
                        "MarkovEdgeStates::state_time: edge 1 is out of range: 1 edges",
                        InvalidArgument);
   CHECK_THROWS_WITH_AS(ok.predict(NodeId(0), 1, 9),
-                       "MarkovEdgeStates::predict: state 9 is outside [0, 6)", InvalidArgument);
+                       "MarkovEdgeStates::predict: state 9 is outside [0, 4)", InvalidArgument);
   CHECK_THROWS_WITH_AS(
       MarkovEdgeStates(std::vector<double>{0.0}),
       "MarkovEdgeStates: edge 0 has free-flow time 0.000000; need a finite time > 0",

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dynroute/dynroute.hpp"
+#include "dynroute/io/sumo_edgedata.hpp"
 #include "dynroute/io/sumo_net.hpp"
 
 using namespace dynroute;
@@ -200,4 +201,94 @@ TEST_CASE("bad-input matrix for the SUMO reader") {
   }
   CHECK_THROWS_WITH_AS(io::read_sumo_net("/nonexistent/a.net.xml"),
                        "/nonexistent/a.net.xml: cannot open file", ParseError);
+}
+
+namespace {
+
+// Two intervals of edgeData on the tiny net, as SUMO writes them (internal edges included).
+const std::string tiny_edgedata = R"(<?xml version="1.0" encoding="UTF-8"?>
+<meandata>
+    <interval begin="0.00" end="30.00" id="tt">
+        <edge id=":J1_0" sampledSeconds="0.00" entered="0" left="0"/>
+        <edge id="E0" sampledSeconds="12.50" traveltime="11.20" density="3.10" waitingTime="1.50" speed="8.93" entered="2" left="1"/>
+        <edge id="E1" sampledSeconds="0.00" departed="0" entered="0" left="0"/>
+    </interval>
+    <interval begin="30.00" end="60.00" id="tt">
+        <edge id="E1" sampledSeconds="40.00" traveltime="95.00" speed="2.11" entered="0" left="0"/>
+    </interval>
+</meandata>
+)";
+
+}  // namespace
+
+TEST_CASE("the edgeData reader keeps each interval's measured edges") {
+  const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
+  const io::EdgeDataSeries s = io::parse_sumo_edgedata(tiny_edgedata, "e.xml", net);
+  CHECK(s.id == "tt");
+  REQUIRE(s.intervals.size() == 2);
+  CHECK(s.intervals[0].begin == 0.0);
+  CHECK(s.intervals[0].end == 30.0);
+  REQUIRE(s.intervals[0].edges.size() == 2);  // the internal edge is skipped
+  const io::EdgeDataRecord& e0 = s.intervals[0].edges[0];
+  CHECK(e0.edge == net.edge("E0"));
+  CHECK(e0.travel_time == 11.2);
+  CHECK(e0.speed == 8.93);
+  CHECK(e0.density == 3.1);
+  CHECK(e0.waiting_time == 1.5);
+  CHECK(e0.sampled_seconds == 12.5);
+  CHECK(e0.entered == 2);
+  CHECK(e0.left == 1);
+  const io::EdgeDataRecord& empty = s.intervals[0].edges[1];
+  CHECK(empty.edge == net.edge("E1"));
+  CHECK(empty.travel_time == -1.0);  // no vehicle: SUMO writes no travel time
+  CHECK(empty.speed == -1.0);
+  CHECK(s.intervals[1].edges[0].travel_time == 95.0);
+  CHECK(s.intervals[1].edges[0].entered == 0);
+}
+
+TEST_CASE("bad-input matrix for the edgeData reader") {
+  const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
+  struct Case {
+    const char* name;
+    std::string text;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"malformed XML",
+       replace(tiny_edgedata, "</interval>\n    <interval", "</intervl>\n<interval"),
+       "e.xml:7: malformed XML: Start-end tags mismatch"},
+      {"not edgeData", "<net>\n</net>\n",
+       "e.xml:1: not a SUMO edgeData file: the root element is <net>, expected <meandata>"},
+      {"unknown edge", replace(tiny_edgedata, "<edge id=\"E0\"", "<edge id=\"E7\""),
+       "e.xml:5: edge 'E7' is not in the network tiny.net.xml"},
+      {"edge twice",
+       replace(tiny_edgedata, "<edge id=\"E1\" sampledSeconds=\"0.00\"",
+               "<edge id=\"E0\" sampledSeconds=\"0.00\""),
+       "e.xml:6: edge 'E0' appears twice in one interval"},
+      {"negative travel time", replace(tiny_edgedata, "traveltime=\"11.20\"", "traveltime=\"-3\""),
+       "e.xml:5: <edge> attribute traveltime='-3' is negative"},
+      {"infinite speed", replace(tiny_edgedata, "speed=\"8.93\"", "speed=\"inf\""),
+       "e.xml:5: <edge> attribute speed='inf' is not a finite number"},
+      {"fractional count", replace(tiny_edgedata, "entered=\"2\"", "entered=\"2.5\""),
+       "e.xml:5: <edge> attribute entered='2.5' is not an integer"},
+      {"missing end", replace(tiny_edgedata, " end=\"30.00\"", ""),
+       "e.xml:3: <interval> lacks the attribute 'end'"},
+      {"reversed interval",
+       replace(tiny_edgedata, "begin=\"30.00\" end=\"60.00\"", "begin=\"30.00\" end=\"20.00\""),
+       "e.xml:8: interval [30.00, 20.00) is empty or reversed"},
+      {"overlap",
+       replace(tiny_edgedata, "begin=\"30.00\" end=\"60.00\"", "begin=\"20.00\" end=\"60.00\""),
+       "e.xml:8: interval begins at 20.00, before the previous one ended at 30.000000"},
+      {"second definition",
+       replace(tiny_edgedata, "end=\"60.00\" id=\"tt\"", "end=\"60.00\" id=\"other\""),
+       "e.xml:8: interval id 'other' differs from the first interval's 'tt': one edgeData "
+       "definition per file"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    CHECK_THROWS_WITH_AS(io::parse_sumo_edgedata(c.text, "e.xml", net), c.message.c_str(),
+                         ParseError);
+  }
+  CHECK_THROWS_WITH_AS(io::read_sumo_edgedata("/nonexistent/e.xml", net),
+                       "/nonexistent/e.xml: cannot open file", ParseError);
 }

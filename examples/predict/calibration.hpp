@@ -13,8 +13,10 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -32,6 +34,7 @@ struct CalibrationOptions {
   std::size_t k = 3;
   double theta = 0.5;  // alternatives' maximum similarity
   std::uint64_t seed = 1;
+  std::size_t samples = decision::default_time_samples;  // per candidate; 0: the normal law
   traffic::MarkovOptions markov;  // its interval is set to the series' period
   decision::BayesOptions bayes;
 };
@@ -112,10 +115,107 @@ inline double brier(const std::vector<double>& p, std::size_t fastest) {
   return sum;
 }
 
-// Scores one decision into `result`; false if it could not be scored (drive past the end).
-struct DecisionOutcome {
-  std::vector<double> posterior, argmin;
-  std::size_t fastest = 0;
+// One decision: its candidates (scored) and the realised time of each.
+struct ScoredDecision {
+  std::vector<decision::Candidate> candidates;
+  std::vector<double> realised;
+};
+
+// The Brier sums and the reliability bins, decision by decision.
+class CalibrationTally {
+ public:
+  void add(const ScoredDecision& d) {
+    const auto& cs = d.candidates;
+    const std::size_t n = cs.size();
+    const std::size_t fastest = static_cast<std::size_t>(
+        std::min_element(d.realised.begin(), d.realised.end()) - d.realised.begin());
+    std::vector<double> posterior(n), uniform(n, 1.0 / static_cast<double>(n)), argmin(n, 0.0);
+    std::size_t chosen = 0, quickest = 0;
+    for (std::size_t c = 0; c < n; ++c) {
+      posterior[c] = cs[c].posterior;
+      if (posterior[c] > posterior[chosen]) chosen = c;
+      if (cs[c].expected_time < cs[quickest].expected_time) quickest = c;
+    }
+    argmin[quickest] = 1.0;
+    out_.brier_posterior += brier(posterior, fastest);
+    out_.brier_uniform += brier(uniform, fastest);
+    out_.brier_argmin += brier(argmin, fastest);
+    const std::size_t bin =
+        std::min<std::size_t>(9, static_cast<std::size_t>(posterior[chosen] * 10));
+    ++count_[bin];
+    posterior_sum_[bin] += posterior[chosen];
+    hits_[bin] += chosen == fastest ? 1.0 : 0.0;
+    ++out_.decisions;
+  }
+  CalibrationResult result() const {
+    CalibrationResult r = out_;
+    if (r.decisions > 0) {
+      const double d = static_cast<double>(r.decisions);
+      r.brier_posterior /= d;
+      r.brier_uniform /= d;
+      r.brier_argmin /= d;
+    }
+    for (std::size_t b = 0; b < count_.size(); ++b) {
+      if (count_[b] == 0) continue;
+      const double n = static_cast<double>(count_[b]);
+      r.bins.push_back({0.1 * static_cast<double>(b), 0.1 * static_cast<double>(b + 1), count_[b],
+                        posterior_sum_[b] / n, hits_[b] / n});
+    }
+    return r;
+  }
+
+ private:
+  CalibrationResult out_;
+  std::array<std::size_t, 10> count_{};
+  std::array<double, 10> posterior_sum_{}, hits_{};
+};
+
+// Candidates from s to t on free flow, predicted and scored, with their realised times; nothing if
+// there is a single candidate or a drive runs past the recording.
+class DecisionMaker {
+ public:
+  DecisionMaker(const road::RoadNetwork& net, const road::TurnGraph& tg,
+                const RecordedTimes& recorded, const CalibrationOptions& options)
+      : net_(net),
+        tg_(tg),
+        recorded_(recorded),
+        free_flow_(net, tg),
+        scorer_(options.bayes),
+        alternatives_(tg.graph),
+        samples_(options.samples) {
+    options_.k = options.k;
+    options_.theta = options.theta;
+  }
+  const traffic::TravelTimeModel& free_flow() const noexcept { return free_flow_; }
+
+  std::optional<ScoredDecision> decide(const traffic::MarkovEdgeStates& markov, NodeId s, NodeId t,
+                                       double now) {
+    const auto paths = alternatives_.run(free_flow_, free_flow_, s, t, options_);
+    if (paths.size() < 2) return std::nullopt;
+    ScoredDecision d;
+    for (std::size_t c = 0; c < paths.size(); ++c) {
+      const std::vector<NodeId> route(paths[c].nodes.begin(), paths[c].nodes.end());
+      double seconds = 0;
+      if (!realised_time(net_, tg_, free_flow_, recorded_, route, now, seconds)) {
+        return std::nullopt;
+      }
+      d.candidates.push_back(
+          decision::make_candidate(net_, tg_, free_flow_, &markov, route, {}, 0, samples_));
+      d.realised.push_back(seconds);
+    }
+    scorer_.score(d.candidates);
+    return d;
+  }
+
+ private:
+  const road::RoadNetwork& net_;
+  const road::TurnGraph& tg_;
+  const RecordedTimes& recorded_;
+  traffic::TravelTimeModel free_flow_;
+  decision::BayesianScorer scorer_;
+  AlternativesQuery<StaticDigraph, double> alternatives_;
+  AlternativesOptions options_;
+  std::size_t samples_;
 };
 
 }  // namespace detail
@@ -123,86 +223,23 @@ struct DecisionOutcome {
 inline CalibrationResult calibrate(const road::RoadNetwork& net, const road::TurnGraph& tg,
                                    const io::EdgeDataSeries& series,
                                    const CalibrationOptions& options) {
-  traffic::MarkovOptions markov_options = options.markov;
-  markov_options.interval = series_period(series);
-  traffic::MarkovEdgeStates markov(traffic::free_flow_times(net, tg),
-                                   traffic::edge_classes(net, tg), markov_options);
-  const traffic::TravelTimeModel free_flow(net, tg);
+  traffic::MarkovEdgeStates markov = replay_predictor(net, tg, series, options.markov);
   const detail::RecordedTimes recorded(tg, series);
   const IntervalMeasurements data = measurements(tg, series);
-  const decision::BayesianScorer scorer(options.bayes);
-  AlternativesQuery<StaticDigraph, double> alternatives(tg.graph);
-  AlternativesOptions alt;
-  alt.k = options.k;
-  alt.theta = options.theta;
-
-  CalibrationResult result;
-  std::vector<std::size_t> bin_count(10, 0);
-  std::vector<double> bin_posterior(10, 0), bin_hits(10, 0);
-  std::vector<double> measured(tg.graph.num_nodes()), entered(tg.graph.num_nodes());
+  detail::DecisionMaker maker(net, tg, recorded, options);
+  detail::CalibrationTally tally;
+  IntervalFeed feed(tg.graph.num_nodes());
   for (std::size_t i = 0; i < data.size(); ++i) {
-    std::fill(measured.begin(), measured.end(), -1.0);
-    std::fill(entered.begin(), entered.end(), 0.0);
-    for (const Measurement& m : data[i]) {
-      measured[m.node.index()] = m.travel_time;
-      entered[m.node.index()] = m.entered;
-    }
-    for (std::uint32_t v = 0; v < tg.graph.num_nodes(); ++v) {
-      markov.observe(NodeId(v), {-1, measured[v] > 0 ? -1.0 : 0.0, measured[v], entered[v]});
-    }
+    feed.load(data[i]);
+    feed.feed(markov);
     if (i < options.warmup_intervals) continue;
-    const double now = recorded.end_of(i);
-    for (const auto& [s, t] : random_reachable_pairs(
-             tg.graph, free_flow, options.decisions_per_interval, options.seed + i)) {
-      const auto paths = alternatives.run(free_flow, free_flow, s, t, alt);
-      if (paths.size() < 2) continue;  // nothing to choose
-      std::vector<decision::Candidate> candidates;
-      std::vector<double> truth;
-      bool complete = true;
-      for (std::size_t c = 0; c < paths.size() && complete; ++c) {
-        const std::vector<NodeId> route(paths[c].nodes.begin(), paths[c].nodes.end());
-        candidates.push_back(decision::make_candidate(net, tg, free_flow, &markov, route, {}));
-        double seconds = 0;
-        complete = detail::realised_time(net, tg, free_flow, recorded, route, now, seconds);
-        truth.push_back(seconds);
-      }
-      if (!complete) continue;
-      scorer.score(candidates);
-      const std::size_t n = candidates.size();
-      const std::size_t fastest =
-          static_cast<std::size_t>(std::min_element(truth.begin(), truth.end()) - truth.begin());
-      std::vector<double> posterior(n), uniform(n, 1.0 / static_cast<double>(n)), argmin(n, 0.0);
-      std::size_t chosen = 0, quickest = 0;
-      for (std::size_t c = 0; c < n; ++c) {
-        posterior[c] = candidates[c].posterior;
-        if (posterior[c] > posterior[chosen]) chosen = c;
-        if (candidates[c].expected_time < candidates[quickest].expected_time) quickest = c;
-      }
-      argmin[quickest] = 1.0;
-      result.brier_posterior += detail::brier(posterior, fastest);
-      result.brier_uniform += detail::brier(uniform, fastest);
-      result.brier_argmin += detail::brier(argmin, fastest);
-      const std::size_t bin =
-          std::min<std::size_t>(9, static_cast<std::size_t>(posterior[chosen] * 10));
-      ++bin_count[bin];
-      bin_posterior[bin] += posterior[chosen];
-      bin_hits[bin] += chosen == fastest ? 1.0 : 0.0;
-      ++result.decisions;
+    const auto pairs = random_reachable_pairs(tg.graph, maker.free_flow(),
+                                              options.decisions_per_interval, options.seed + i);
+    for (const auto& [s, t] : pairs) {
+      if (auto d = maker.decide(markov, s, t, recorded.end_of(i))) tally.add(*d);
     }
   }
-  if (result.decisions > 0) {
-    const double d = static_cast<double>(result.decisions);
-    result.brier_posterior /= d;
-    result.brier_uniform /= d;
-    result.brier_argmin /= d;
-  }
-  for (std::size_t b = 0; b < 10; ++b) {
-    if (bin_count[b] == 0) continue;
-    const double count = static_cast<double>(bin_count[b]);
-    result.bins.push_back({0.1 * static_cast<double>(b), 0.1 * static_cast<double>(b + 1),
-                           bin_count[b], bin_posterior[b] / count, bin_hits[b] / count});
-  }
-  return result;
+  return tally.result();
 }
 
 }  // namespace dynroute_predict

@@ -69,6 +69,10 @@ nlohmann::json calibration_json(const dynroute_predict::CalibrationResult& r) {
 }
 
 void print_calibration(const dynroute_predict::CalibrationResult& r) {
+  if (r.decisions == 0) {
+    std::printf("posterior calibration: no decision could be scored (too short a series?)\n");
+    return;
+  }
   std::printf("posterior calibration over %zu decisions: Brier %.4f (uniform %.4f, argmin %.4f)\n",
               r.decisions, r.brier_posterior, r.brier_uniform, r.brier_argmin);
   std::printf("  %-12s %10s %15s %14s\n", "posterior", "decisions", "mean posterior",
@@ -108,12 +112,18 @@ int main(int argc, char** argv) {
   app.add_option("--thresholds", o.replay.markov.thresholds,
                  "state thresholds on ln(travel time / free flow) (default 0.1 0.3 0.7 1.4 2.5)");
   app.add_flag("--one-class", one_class, "every edge in one class (default: edge_classes)");
+  app.add_option("--min-edge-samples", o.replay.markov.min_edge_samples,
+                 "samples before a state's law is the edge's own (default 3)");
+  app.add_option("--spread-calibration-rate", o.replay.markov.calibration_rate,
+                 "step of the spread's self-calibration, 0: off (default 0.01)");
   app.add_flag("--calibration", o.calibration,
                "also score the Bayesian posterior on k alternatives between random pairs");
   app.add_option("--decisions", o.calibration_options.decisions_per_interval,
                  "calibration: decisions per interval (default 20)");
   app.add_option("--seed", o.calibration_options.seed,
                  "calibration: seed of the pairs (default 1)");
+  app.add_option("--samples", o.calibration_options.samples,
+                 "calibration: time draws per candidate, 0: normal laws (default 128)");
   app.add_flag("--json", o.json, "print one JSON object");
   try {
     app.parse(argc, argv);

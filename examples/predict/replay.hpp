@@ -91,6 +91,44 @@ inline IntervalMeasurements measurements(const road::TurnGraph& tg,
   return out;
 }
 
+// One interval of the series by node, as every predictor is fed it: the measured time (-1 where the
+// edge was empty) and the vehicles that entered.
+class IntervalFeed {
+ public:
+  explicit IntervalFeed(std::size_t nodes) : measured_(nodes), entered_(nodes) {}
+  void load(const std::vector<Measurement>& interval) {
+    std::fill(measured_.begin(), measured_.end(), -1.0);
+    std::fill(entered_.begin(), entered_.end(), 0.0);
+    for (const Measurement& m : interval) {
+      measured_[m.node.index()] = m.travel_time;
+      entered_[m.node.index()] = m.entered;
+    }
+  }
+  // Every edge observed: an empty one as an edge without vehicles.
+  void feed(traffic::MarkovEdgeStates& markov) const {
+    for (std::uint32_t v = 0; v < measured_.size(); ++v) {
+      markov.observe(NodeId(v), {-1, measured_[v] > 0 ? -1.0 : 0.0, measured_[v], entered_[v]});
+    }
+  }
+  const std::vector<double>& measured() const noexcept { return measured_; }
+
+ private:
+  std::vector<double> measured_, entered_;
+};
+
+// The predictor as the replays build it: free-flow times, classes, the series' period.
+inline traffic::MarkovEdgeStates replay_predictor(const road::RoadNetwork& net,
+                                                  const road::TurnGraph& tg,
+                                                  const io::EdgeDataSeries& series,
+                                                  traffic::MarkovOptions options,
+                                                  bool by_class = true) {
+  options.interval = series_period(series);
+  auto classes = by_class ? traffic::edge_classes(net, tg)
+                          : std::vector<std::uint32_t>(tg.graph.num_nodes(), 0);
+  return traffic::MarkovEdgeStates(traffic::free_flow_times(net, tg), std::move(classes),
+                                   std::move(options));
+}
+
 namespace detail {
 
 // The four baselines, each one value per edge.
@@ -144,6 +182,32 @@ inline ErrorScores summarise(std::vector<double>& errors, std::size_t covered, b
   return s;
 }
 
+// The absolute errors of every predictor at one horizon, and the markov interval's hits.
+class HorizonErrors {
+ public:
+  void add(const traffic::EdgeForecast& markov, const std::array<double, 4>& baselines,
+           double truth) {
+    errors_[0].push_back(std::abs(markov.median - truth));
+    for (std::size_t b = 0; b < baselines.size(); ++b) {
+      errors_[b + 1].push_back(std::abs(baselines[b] - truth));
+    }
+    if (markov.lower <= truth && truth <= markov.upper) ++covered_;
+  }
+  HorizonScores scores(int horizon) {
+    HorizonScores out;
+    out.horizon = horizon;
+    out.pairs = errors_[0].size();
+    for (std::size_t p = 0; p < predictor_names.size(); ++p) {
+      out.by_predictor[p] = summarise(errors_[p], covered_, p == 0);
+    }
+    return out;
+  }
+
+ private:
+  std::array<std::vector<double>, predictor_names.size()> errors_;
+  std::size_t covered_ = 0;
+};
+
 }  // namespace detail
 
 inline std::vector<HorizonScores> replay(const road::RoadNetwork& net, const road::TurnGraph& tg,
@@ -152,52 +216,31 @@ inline std::vector<HorizonScores> replay(const road::RoadNetwork& net, const roa
   for (int h : options.horizons) {
     if (h < 1) throw InvalidArgument("replay: horizon " + std::to_string(h) + " must be >= 1");
   }
-  traffic::MarkovOptions markov_options = options.markov;
-  markov_options.interval = series_period(series);
-  const auto classes = options.edge_classes ? traffic::edge_classes(net, tg)
-                                            : std::vector<std::uint32_t>(tg.graph.num_nodes(), 0);
-  traffic::MarkovEdgeStates markov(traffic::free_flow_times(net, tg), classes, markov_options);
+  traffic::MarkovEdgeStates markov =
+      replay_predictor(net, tg, series, options.markov, options.edge_classes);
   detail::Baselines baselines(net, tg);
   const IntervalMeasurements data = measurements(tg, series);
 
-  const std::size_t horizons = options.horizons.size();
-  std::vector<std::array<std::vector<double>, predictor_names.size()>> errors(horizons);
-  std::vector<std::size_t> covered(horizons, 0);
-  std::vector<double> measured(tg.graph.num_nodes()), entered(tg.graph.num_nodes());
+  std::vector<detail::HorizonErrors> errors(options.horizons.size());
+  IntervalFeed feed(tg.graph.num_nodes());
   for (std::size_t i = 0; i < data.size(); ++i) {
-    std::fill(measured.begin(), measured.end(), -1.0);
-    std::fill(entered.begin(), entered.end(), 0.0);
-    for (const Measurement& m : data[i]) {
-      measured[m.node.index()] = m.travel_time;
-      entered[m.node.index()] = m.entered;
-    }
-    baselines.observe(measured);
-    for (std::uint32_t v = 0; v < tg.graph.num_nodes(); ++v) {
-      markov.observe(NodeId(v), {-1, measured[v] > 0 ? -1.0 : 0.0, measured[v], entered[v]});
-    }
-    for (std::size_t k = 0; k < horizons; ++k) {
-      const std::size_t target = i + static_cast<std::size_t>(options.horizons[k]);
+    feed.load(data[i]);
+    baselines.observe(feed.measured());
+    feed.feed(markov);
+    for (std::size_t k = 0; k < options.horizons.size(); ++k) {
+      const int h = options.horizons[k];
+      const std::size_t target = i + static_cast<std::size_t>(h);
       if (target >= data.size()) continue;
       for (const Measurement& truth : data[target]) {
         if (!(truth.entered > 0)) continue;
-        const traffic::EdgeForecast f = markov.forecast(truth.node, options.horizons[k]);
-        const auto base = baselines.predict(truth.node);
-        errors[k][0].push_back(std::abs(f.median - truth.travel_time));
-        for (std::size_t b = 0; b < base.size(); ++b) {
-          errors[k][b + 1].push_back(std::abs(base[b] - truth.travel_time));
-        }
-        if (f.lower <= truth.travel_time && truth.travel_time <= f.upper) ++covered[k];
+        errors[k].add(markov.forecast(truth.node, h), baselines.predict(truth.node),
+                      truth.travel_time);
       }
     }
   }
-  std::vector<HorizonScores> out(horizons);
-  for (std::size_t k = 0; k < horizons; ++k) {
-    out[k].horizon = options.horizons[k];
-    out[k].pairs = errors[k][0].size();
-    for (std::size_t p = 0; p < predictor_names.size(); ++p) {
-      out[k].by_predictor[p] = detail::summarise(errors[k][p], covered[k], p == 0);
-    }
-  }
+  std::vector<HorizonScores> out;
+  for (std::size_t k = 0; k < errors.size(); ++k)
+    out.push_back(errors[k].scores(options.horizons[k]));
   return out;
 }
 

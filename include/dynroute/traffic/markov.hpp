@@ -3,9 +3,9 @@
 //
 // Contract
 //   State. An observed edge's congestion is r = ln(travel time / free-flow time); K - 1 increasing
-//   thresholds on r cut it into K states (default K = 6 at 0.1, 0.3, 0.7, 1.4, 2.5: up to 1.1,
-//   1.35, 2, 4 and 12 times free flow, then worse). An interval without a measured travel time (no
-//   vehicle on the edge) is state 0, free flow.
+//   thresholds on r cut it into K states (default K = 4 at 0.2, 0.7, 1.6: free, slowed, congested
+//   and jammed, cut at 1.22, 2 and 5 times free flow; docs/prediction.md compares K = 2 to 8). An
+//   interval without a measured travel time (no vehicle on the edge) is state 0, free flow.
 //   Chain. Transitions between consecutive observations are counted per edge and per edge class
 //   (the first observation of an edge counts none). Class matrices have a symmetric Dirichlet
 //   prior alpha; an edge's matrix shrinks toward its class's with strength beta (pseudo-counts):
@@ -66,7 +66,7 @@ using StateVector = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1,
 
 struct MarkovOptions {
   // On r = ln(travel time / free-flow time); K - 1 of them.
-  std::vector<double> thresholds = {0.1, 0.3, 0.7, 1.4, 2.5};
+  std::vector<double> thresholds = {0.2, 0.7, 1.6};
   double alpha = 0.5;              // Dirichlet prior on class matrices
   double beta = 3.0;               // shrinkage of edge matrices toward their class
   double interval = 30.0;          // seconds between observations
@@ -366,9 +366,9 @@ inline StateVector MarkovEdgeStates::predict(NodeId v, int h, int from) const {
   pi(from >= 0 ? from : std::max(current_[e], 0)) = 1.0;
   if (h == 0) return pi;
   const StateMatrix p = transition_matrix(v);
-  if (k_ == 6) {  // the default: fixed-size Eigen types, unrolled
-    Eigen::Matrix<double, 1, 6> x = pi;
-    power_apply<Eigen::Matrix<double, 6, 6>>(x, p, h);
+  if (k_ == 4) {  // the default: fixed-size Eigen types, unrolled
+    Eigen::RowVector4d x = pi;
+    power_apply<Eigen::Matrix4d>(x, p, h);
     return x;
   }
   power_apply<StateMatrix>(pi, p, h);
