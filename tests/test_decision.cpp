@@ -2,6 +2,7 @@
 // synthetic chains, the Bayesian scorer, and property tests of every policy and the fallback chain.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -150,6 +151,66 @@ TEST_CASE("forecasts: the quantiles of a known log-Laplace law, and 80 % coverag
   MESSAGE("coverage of the 80 % interval after the law widened: " << coverage);
   CHECK(coverage > 0.74);
   CHECK(coverage < 0.86);
+}
+
+TEST_CASE("draws follow the edge's predictive law, and routes share the draws of shared edges") {
+  // A law of two states, written by hand: the draws' empirical CDF must match its CDF.
+  EdgeLaw law;
+  law.states = 2;
+  law.free_time = 10;
+  law.weight[0] = 0.7, law.weight[1] = 0.3;
+  law.location[0] = 0.1, law.location[1] = 1.5;
+  law.spread[0] = 0.05, law.spread[1] = 0.4;
+  std::vector<double> draws;
+  std::mt19937_64 bits(9);
+  for (int s = 0; s < 100000; ++s) draws.push_back(law.sample(bits()));
+  std::sort(draws.begin(), draws.end());
+  double worst = 0;
+  for (std::size_t i = 0; i < draws.size(); i += 97) {
+    const double empirical = (static_cast<double>(i) + 0.5) / static_cast<double>(draws.size());
+    worst = std::max(worst, std::abs(empirical - law.cdf_log_ratio(std::log(draws[i] / 10))));
+  }
+  MESSAGE("largest CDF gap over 100,000 draws: " << worst);
+  CHECK(worst < 0.01);
+  CHECK(law.quantile(0.5) == doctest::Approx(draws[draws.size() / 2]).epsilon(0.01));
+
+  // Edge 0 varies a lot, edges 1 and 2 little. Routes {0, 1} and {0, 2} share edge 0's draws, so
+  // their difference varies like edges 1 and 2 alone.
+  MarkovOptions o = four_states();
+  o.calibration_rate = 0;
+  MarkovEdgeStates est(std::vector<double>{10.0, 10.0, 10.0}, o);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> wide(0.5, 0.99), narrow(0.0, 0.02);
+  for (int i = 0; i < 500; ++i) {
+    est.observe(NodeId(0), measured(10.0 * std::exp(wide(rng))));
+    est.observe(NodeId(1), measured(10.0 * std::exp(narrow(rng))));
+    est.observe(NodeId(2), measured(10.0 * std::exp(narrow(rng))));
+  }
+  std::vector<double> first(2000), second(2000);
+  const std::vector<NodeId> route1 = {NodeId(0), NodeId(1)}, route2 = {NodeId(0), NodeId(2)};
+  est.predict_path(route1, {}, 0, first);
+  est.predict_path(route2, {}, 0, second);
+  const auto variance = [](const std::vector<double>& x) {
+    double mean = 0, m2 = 0;
+    for (double v : x) mean += v / static_cast<double>(x.size());
+    for (double v : x) m2 += (v - mean) * (v - mean);
+    return m2 / static_cast<double>(x.size() - 1);
+  };
+  std::vector<double> difference(first.size());
+  for (std::size_t s = 0; s < first.size(); ++s) difference[s] = first[s] - second[s];
+  // Each of edges 1 and 2 alone, drawn with the same numbers (their horizon does not change their
+  // law here: both stay free).
+  std::vector<double> only1(2000), only2(2000);
+  est.predict_path(std::vector<NodeId>{NodeId(1)}, {}, 0, only1);
+  est.predict_path(std::vector<NodeId>{NodeId(2)}, {}, 0, only2);
+  const double alone = variance(only1) + variance(only2);
+  MESSAGE("variance of one route " << variance(first) << ", of the difference "
+                                   << variance(difference) << ", of edges 1 and 2 " << alone);
+  CHECK(variance(first) > 20 * variance(difference));
+  CHECK(std::abs(variance(difference) - alone) < 0.25 * alone);
+  std::vector<double> again(2000);
+  est.predict_path(route1, {}, 0, again);
+  CHECK(again == first);  // deterministic
 }
 
 TEST_CASE("predict_path: junction times and signal waits move the arrival clock") {

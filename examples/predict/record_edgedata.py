@@ -1,15 +1,10 @@
-#!/ usr / bin / env python3
-""
-    "Record a SUMO edgeData series (per edge and interval: traveltime, speed, entered, ...) for
-    dynroute -
-    predict
-        .
+#!/usr/bin/env python3
+"""Record a SUMO edgeData series (per edge and interval: traveltime, speed, entered, ...) for
+dynroute-predict.
 
-    record_edgedata.py-- sumocfg CFG-- out edgedata.xml[--period 30][--end SECONDS]
+    record_edgedata.py --sumocfg CFG --out edgedata.xml [--period 30] [--end SECONDS]
 
-    Runs `sumo -
-    c CFG - a<edgeData additional>` once;
-SUMO_HOME defaults to /usr/share/sumo.
+Runs `sumo -c CFG -a <edgeData additional>` once; SUMO_HOME defaults to /usr/share/sumo.
 """
 import argparse
 import os

@@ -10,7 +10,7 @@
 //                    without a Markov model, the TravelTimeModel's current times;
 //     variance       the Markov prediction's (0 without one);
 //     time_samples   `samples` draws of that time from the Markov model (MarkovEdgeStates::
-//                    sample_path, common random numbers: the candidates of one decision share
+//                    predict_path, common random numbers: the candidates of one decision share
 //                    the draws of their shared edges); none without a Markov model;
 //     static_cost    free-flow time of the turns (for the Bayesian prior);
 //     length, traffic_lights (signalised turns), forbidden_hit and mandatory_covered (by edge id,
@@ -68,11 +68,10 @@ inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGr
     c.traffic_lights += model.signalised(turn) ? 1 : 0;
   }
   if (markov != nullptr) {
-    const auto p = markov->predict_path(later, delays, start_offset);
+    c.time_samples.resize(samples);
+    const auto p = markov->predict_path(later, delays, start_offset, c.time_samples);
     c.expected_time = p.mean;
     c.variance = p.variance;
-    c.time_samples.resize(samples);
-    markov->sample_path(later, delays, start_offset, c.time_samples);
   } else {
     for (std::size_t i = 0; i < later.size(); ++i) {
       c.expected_time += delays[i] + model.edge_time(later[i]);

@@ -41,6 +41,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -97,8 +98,9 @@ struct EdgeLaw {
 
   double cdf_log_ratio(double log_ratio) const;
   double quantile(double p) const;  // s
-  // A draw from two uniforms in (0, 1): the first picks the state, the second the value. s.
-  double sample(double pick_state, double pick_value) const;
+  // A draw from 64 random bits, s: the high 32 pick the state, the low 12 the quantile of its
+  // Laplace law (a 4096-level table: the law is cut at +- 8.3 spreads, 0.03 % of its mass).
+  double sample(std::uint64_t bits) const;
 };
 
 class MarkovEdgeStates {
@@ -131,13 +133,12 @@ class MarkovEdgeStates {
   // Mean and variance of the travel time in one state of the edge (with the class fallback).
   EdgePrediction state_time(NodeId v, int state) const;
 
+  // draws, if not empty, receives draws[s] = one draw of the route's time (delays plus edges, each
+  // edge at its horizon). Common random numbers: draw s of edge v depends on (v, s, seed) only,
+  // so routes sharing an edge share its draws and their difference is not blurred by it.
   EdgePrediction predict_path(std::span<const NodeId> edges, std::span<const double> delays,
-                              double start_offset = 0) const;
-  // out[s] = one draw of the route's time (delays plus edges, each edge at its predict_path
-  // horizon). Common random numbers: draw s of edge v depends on (v, s, seed) only, so routes
-  // sharing an edge share its draws and their difference is not blurred by it.
-  void sample_path(std::span<const NodeId> edges, std::span<const double> delays,
-                   double start_offset, std::span<double> out, std::uint64_t seed = 0) const;
+                              double start_offset = 0, std::span<double> draws = {},
+                              std::uint64_t seed = 0) const;
 
   std::size_t num_edges() const noexcept { return free_time_.size(); }
   int num_states() const noexcept { return k_; }
@@ -171,6 +172,7 @@ class MarkovEdgeStates {
   void check_options() const;
   StateLaw law(std::size_t edge, int state) const;
   EdgeLaw law_of(std::size_t edge, const StateVector& pi) const;
+  EdgePrediction moments(std::size_t edge, const StateVector& pi) const;
   void calibrate_spread(NodeId v, double log_ratio);
   // x <- x P^h by repeated squaring: O(K^3 log h).
   template <class M, class V>
@@ -407,15 +409,18 @@ inline EdgePrediction MarkovEdgeStates::state_time(NodeId v, int state) const {
   return {l.mean, l.variance};
 }
 
-inline EdgePrediction MarkovEdgeStates::expected_time(NodeId v, int h) const {
-  const StateVector pi = predict(v, h);
+inline EdgePrediction MarkovEdgeStates::moments(std::size_t e, const StateVector& pi) const {
   double mean = 0, second = 0;
   for (int i = 0; i < k_; ++i) {
-    const StateLaw l = law(v.index(), i);
+    const StateLaw l = law(e, i);
     mean += pi(i) * l.mean;
     second += pi(i) * (l.variance + l.mean * l.mean);
   }
   return {mean, std::max(0.0, second - mean * mean)};
+}
+
+inline EdgePrediction MarkovEdgeStates::expected_time(NodeId v, int h) const {
+  return moments(v.index(), predict(v, h));
 }
 
 inline double EdgeLaw::cdf_log_ratio(double log_ratio) const {
@@ -441,15 +446,35 @@ inline double EdgeLaw::quantile(double p) const {
   return free_time * std::exp(0.5 * (low + high));
 }
 
-inline double EdgeLaw::sample(double pick_state, double pick_value) const {
+namespace detail {
+
+inline constexpr int laplace_levels = 4096;
+
+// Quantiles of the standard Laplace law at (k + 1/2) / 4096, k = 0 ... 4095.
+inline const std::array<float, laplace_levels>& standard_laplace_quantiles() {
+  static const std::array<float, laplace_levels> table = [] {
+    std::array<float, laplace_levels> q{};
+    for (int k = 0; k < laplace_levels; ++k) {
+      const double centred = (k + 0.5) / laplace_levels - 0.5;
+      q[static_cast<std::size_t>(k)] =
+          static_cast<float>(-std::copysign(1.0, centred) * std::log1p(-2.0 * std::abs(centred)));
+    }
+    return q;
+  }();
+  return table;
+}
+
+}  // namespace detail
+
+inline double EdgeLaw::sample(std::uint64_t bits) const {
+  constexpr double scale = 1.0 / 4294967296.0;
+  const double pick_state = (static_cast<double>(bits >> 32) + 0.5) * scale;
   int i = 0;
   for (double cumulative = weight[0]; i + 1 < states && pick_state >= cumulative;) {
     cumulative += weight[++i];
   }
-  const double centred = pick_value - 0.5;  // inverse Laplace CDF
-  const double r =
-      location[i] - spread[i] * std::copysign(1.0, centred) * std::log1p(-2.0 * std::abs(centred));
-  return free_time * std::exp(r);
+  const float q = detail::standard_laplace_quantiles()[bits & (detail::laplace_levels - 1)];
+  return free_time * std::exp(static_cast<float>(location[i] + spread[i] * q));
 }
 
 inline EdgeLaw MarkovEdgeStates::law_of(std::size_t e, const StateVector& pi) const {
@@ -483,31 +508,6 @@ inline EdgeForecast MarkovEdgeStates::forecast(NodeId v, int h) const {
   return {l.quantile(0.5), l.quantile(0.1), l.quantile(0.9)};
 }
 
-inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edges,
-                                                     std::span<const double> delays,
-                                                     double start_offset) const {
-  if (!delays.empty() && delays.size() != edges.size()) {
-    throw InvalidArgument("MarkovEdgeStates::predict_path: " + std::to_string(edges.size()) +
-                          " edges but " + std::to_string(delays.size()) + " delays");
-  }
-  if (!std::isfinite(start_offset) || start_offset < 0) {
-    throw InvalidArgument("MarkovEdgeStates::predict_path: start offset " +
-                          std::to_string(start_offset) + " must be finite and >= 0");
-  }
-  EdgePrediction total;
-  double elapsed = start_offset;
-  for (std::size_t i = 0; i < edges.size(); ++i) {
-    const double delay = delays.empty() ? 0.0 : delays[i];
-    elapsed += delay;
-    const int h = static_cast<int>(std::lround(elapsed / o_.interval));
-    const EdgePrediction e = expected_time(edges[i], h);
-    total.mean += delay + e.mean;
-    total.variance += e.variance;
-    elapsed += e.mean;
-  }
-  return total;
-}
-
 namespace detail {
 
 inline std::uint64_t mix64(std::uint64_t x) {  // SplitMix64's finaliser
@@ -516,34 +516,41 @@ inline std::uint64_t mix64(std::uint64_t x) {  // SplitMix64's finaliser
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
   return x ^ (x >> 31);
 }
-// Two uniforms in (0, 1) from 64 bits.
-inline std::pair<double, double> two_uniforms(std::uint64_t bits) {
-  constexpr double scale = 1.0 / 4294967296.0;
-  return {(static_cast<double>(bits >> 32) + 0.5) * scale,
-          (static_cast<double>(bits & 0xffffffffu) + 0.5) * scale};
-}
 
 }  // namespace detail
 
-inline void MarkovEdgeStates::sample_path(std::span<const NodeId> edges,
-                                          std::span<const double> delays, double start_offset,
-                                          std::span<double> out, std::uint64_t seed) const {
-  const EdgePrediction clock_check = predict_path(edges, delays, start_offset);  // checks inputs
-  (void)clock_check;
-  std::fill(out.begin(), out.end(), 0.0);
+inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edges,
+                                                     std::span<const double> delays,
+                                                     double start_offset, std::span<double> draws,
+                                                     std::uint64_t seed) const {
+  if (!delays.empty() && delays.size() != edges.size()) {
+    throw InvalidArgument("MarkovEdgeStates::predict_path: " + std::to_string(edges.size()) +
+                          " edges but " + std::to_string(delays.size()) + " delays");
+  }
+  if (!std::isfinite(start_offset) || start_offset < 0) {
+    throw InvalidArgument("MarkovEdgeStates::predict_path: start offset " +
+                          std::to_string(start_offset) + " must be finite and >= 0");
+  }
+  std::fill(draws.begin(), draws.end(), 0.0);
+  EdgePrediction total;
   double elapsed = start_offset;
   for (std::size_t i = 0; i < edges.size(); ++i) {
+    const std::size_t e = checked(edges[i], "predict_path");
     const double delay = delays.empty() ? 0.0 : delays[i];
     elapsed += delay;
-    const int h = static_cast<int>(std::lround(elapsed / o_.interval));
-    const EdgeLaw law = edge_law(edges[i], h);
+    const StateVector pi = predict(edges[i], static_cast<int>(std::lround(elapsed / o_.interval)));
+    const EdgePrediction edge = moments(e, pi);
+    total.mean += delay + edge.mean;
+    total.variance += edge.variance;
+    elapsed += edge.mean;
+    if (draws.empty()) continue;
+    const EdgeLaw law = law_of(e, pi);
     const std::uint64_t key = detail::mix64(seed ^ detail::mix64(edges[i].value()));
-    for (std::size_t s = 0; s < out.size(); ++s) {
-      const auto [pick_state, pick_value] = detail::two_uniforms(detail::mix64(key + s));
-      out[s] += delay + law.sample(pick_state, pick_value);
+    for (std::size_t s = 0; s < draws.size(); ++s) {
+      draws[s] += delay + law.sample(detail::mix64(key + s));
     }
-    elapsed += expected_time(edges[i], h).mean;
   }
+  return total;
 }
 
 inline std::vector<std::uint32_t> edge_classes(const road::RoadNetwork& net,
