@@ -31,8 +31,8 @@
 
 namespace dynroute::decision {
 
-// Draws per candidate: on Grid 4x4, Cologne3 and Ingolstadt21 (docs/prediction.md) 128 calibrate
-// as well as 256 (Brier within 0.002) and better than 64.
+// Draws per candidate: on Grid 4x4, Cologne3 and Ingolstadt21 (docs/prediction.md) 64, 128 and 256
+// give Brier scores within 0.005 of one another; a decision's time grows with the count.
 inline constexpr std::size_t default_time_samples = 128;
 
 inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGraph& tg,
