@@ -122,9 +122,12 @@ if(TARGET dynroute-predict)
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
   endfunction()
   # E0 is entered in intervals 1, 2 and 3 (h = 1) and 2, 3 (h = 2); last value at h = 1 errs by
-  # |11 - 14| + |14 - 10.5| + |10.5 - 12| = 8 s over 3 pairs.
+  # |11 - 14| + |14 - 10.5| + |10.5 - 12| = 8 s over 3 pairs, the running mean by 5.1667 s
+  # (tests/test_replay.cpp works out every baseline); markov's fields must be numbers.
   predict_test(tiny 0 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --horizons 1 2 --json
-               STDOUT "\"1\":{.*\"last\":{\"mae\":2.666666666666666[0-9]*,.*\"pairs\":3},\"2\":{.*\"pairs\":2}")
+               STDOUT "\"1\":{.*\"history\":{\"mae\":1.72222222[0-9]*,.*\"last\":{\"mae\":2.666666666666666[0-9]*,.*\"markov\":{\"coverage80\":[0-9.]+,\"mae\":[0-9.]+,.*\"pairs\":3},\"2\":{.*\"pairs\":2}")
+  predict_test(calibration_too_short 0 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --calibration
+               STDOUT "posterior calibration: no decision could be scored")
   predict_test(not_edgedata 2 ARGS --net ${tiny_net} --edgedata ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml
                STDERR "not a SUMO edgeData file: the root element is <net>")
   predict_test(missing_file 2 ARGS --net ${tiny_net} --edgedata /nonexistent.xml
@@ -161,3 +164,6 @@ dynroute_add_test(test_decision SOURCES test_decision.cpp)
 dynroute_add_test(test_decision_nets SHARED SOURCES test_decision_nets.cpp LIBS dynroute::sumo dynroute::gzip)
 dynroute_add_test(test_prediction SHARED SOURCES test_prediction.cpp LIBS dynroute::sumo dynroute::gzip)
 target_include_directories(test_prediction PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+dynroute_add_test(test_replay SOURCES test_replay.cpp LIBS dynroute::sumo dynroute::gzip)
+target_include_directories(test_replay PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+target_compile_definitions(test_replay PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <span>
+#include <stdexcept>
 
 #include "dynroute/decision/bayes.hpp"
 #include "dynroute/decision/policy.hpp"
@@ -97,20 +99,33 @@ TEST_CASE("the first observation of an edge counts no transition; an empty edge 
   CHECK(est.class_matrix(0)(0, 3) == doctest::Approx(0.25));
 }
 
-TEST_CASE("sparse edges borrow their class matrix (shrinkage)") {
+TEST_CASE("sparse edges borrow their class matrix and laws (shrinkage)") {
   MarkovOptions o = four_states();
   o.beta = 5.0;
-  MarkovEdgeStates est(std::vector<double>{10.0, 10.0, 10.0}, std::vector<std::uint32_t>{0, 0, 0},
+  MarkovEdgeStates est(std::vector<double>{10.0, 10.0, 20.0}, std::vector<std::uint32_t>{0, 0, 0},
                        o);
-  // Edge 0 oscillates between states 0 and 3 many times; edge 2 is never observed.
+  // Edge 0 oscillates between states 0 and 3 many times; edge 1 moves 0 -> 1 twice; edge 2 is
+  // never observed.
   for (int i = 0; i < 1000; ++i) est.observe(NodeId(0), measured(band_time(10.0, i % 2 ? 0 : 3)));
+  for (int i = 0; i < 2; ++i) {
+    est.set_state(NodeId(1), 0);
+    est.observe(NodeId(1), measured(band_time(10.0, 1)));
+  }
   const StateMatrix cls = est.class_matrix(0);
   const StateMatrix sparse = est.transition_matrix(NodeId(2));
   CHECK((cls - sparse).cwiseAbs().maxCoeff() < 1e-12);  // nothing of its own: the class's matrix
   CHECK(cls(0, 3) > 0.9);
   for (int i = 0; i < 4; ++i) CHECK(sparse.row(i).sum() == doctest::Approx(1.0));
-  // Edge 2's state laws are its class's, scaled to its free-flow time.
-  CHECK(est.state_time(NodeId(2), 3).mean == doctest::Approx(band_time(10.0, 3)));
+  // Edge 1's row 0: its own 2 transitions 0 -> 1 plus beta = 5 pseudo-counts of the class's row.
+  const StateMatrix own = est.transition_matrix(NodeId(1));
+  CHECK(own(0, 1) == doctest::Approx((2 + 5 * cls(0, 1)) / 7).epsilon(1e-12));
+  CHECK(own(0, 3) == doctest::Approx(5 * cls(0, 3) / 7).epsilon(1e-12));
+  CHECK((own.row(2) - cls.row(2)).cwiseAbs().maxCoeff() < 1e-12);  // a row it never left
+  // Edge 2's state laws are its class's ratios to free flow, scaled to its own 20 s.
+  CHECK(est.state_time(NodeId(2), 3).mean == doctest::Approx(band_time(20.0, 3)));
+  CHECK(est.state_time(NodeId(0), 3).mean == doctest::Approx(band_time(10.0, 3)));
+  // A state nothing has shown: the centre of its r interval [1.0, 1.5), times free flow.
+  CHECK(est.state_time(NodeId(2), 2).mean == doctest::Approx(20.0 * std::exp(1.25)));
 }
 
 TEST_CASE("forecasts: the quantiles of a known log-Laplace law, and 80 % coverage on new samples") {
@@ -126,11 +141,10 @@ TEST_CASE("forecasts: the quantiles of a known log-Laplace law, and 80 % coverag
   MarkovEdgeStates est(std::vector<double>{free}, o);
   for (int i = 0; i < 20000; ++i) est.observe(NodeId(0), measured(free * std::exp(draw())));
   const EdgeForecast f = est.forecast(NodeId(0), 4);
-  CHECK(std::log(f.median / free) == doctest::Approx(location).epsilon(0.01));
-  CHECK(std::log(f.lower / free) ==
-        doctest::Approx(laplace_quantile(location, spread, 0.1)).epsilon(0.02));
-  CHECK(std::log(f.upper / free) ==
-        doctest::Approx(laplace_quantile(location, spread, 0.9)).epsilon(0.02));
+  CHECK(std::abs(std::log(f.median / free) - location) < 0.005);
+  CHECK(std::abs(std::log(f.lower / free) - laplace_quantile(location, spread, 0.1)) < 0.005);
+  CHECK(std::abs(std::log(f.upper / free) - laplace_quantile(location, spread, 0.9)) < 0.005);
+  CHECK(std::abs(std::log(f.point / free) - location) < 0.005);  // one mode: the median
 
   // A law that drifts wider than it began: the self-calibration keeps about 80 % inside.
   o.calibration_rate = 0.01;
@@ -151,6 +165,53 @@ TEST_CASE("forecasts: the quantiles of a known log-Laplace law, and 80 % coverag
   MESSAGE("coverage of the 80 % interval after the law widened: " << coverage);
   CHECK(coverage > 0.74);
   CHECK(coverage < 0.86);
+}
+
+TEST_CASE(
+    "forecasts follow the chain: an alternating edge is calm one interval ahead, jammed two") {
+  MarkovOptions o = four_states();
+  o.beta = 0;
+  o.alpha = 1e-6;
+  MarkovEdgeStates est(std::vector<double>{10.0}, o);
+  for (int i = 0; i < 2000; ++i) est.observe(NodeId(0), measured(band_time(10.0, i % 2 ? 3 : 0)));
+  REQUIRE(est.state(NodeId(0)) == 3);
+  CHECK(std::abs(est.forecast(NodeId(0), 1).median - band_time(10.0, 0)) < 0.01);
+  CHECK(std::abs(est.forecast(NodeId(0), 2).median - band_time(10.0, 3)) < 0.01);
+  CHECK(std::abs(est.forecast(NodeId(0), 7).point - band_time(10.0, 0)) < 0.01);
+}
+
+TEST_CASE("the general K path: three states, pi P^h against repeated multiplication") {
+  MarkovOptions o;
+  o.thresholds = {0.5, 1.5};
+  MarkovEdgeStates est(std::vector<double>{10.0}, o);
+  std::mt19937_64 rng(8);
+  std::uniform_int_distribution<int> state(0, 2);
+  for (int i = 0; i < 500; ++i)
+    est.observe(NodeId(0), measured(10.0 * std::exp(0.25 + 0.9 * state(rng))));
+  const StateMatrix p = est.transition_matrix(NodeId(0));
+  REQUIRE(p.rows() == 3);
+  for (int h : {1, 5, 13}) {
+    StateVector want = StateVector::Zero(3);
+    want(1) = 1;
+    for (int i = 0; i < h; ++i) want = (want * p).eval();
+    CHECK((est.predict(NodeId(0), h, 1) - want).cwiseAbs().maxCoeff() < 1e-12);
+  }
+}
+
+TEST_CASE("the point forecast is the centre of the densest window, not the median of two modes") {
+  EdgeLaw law;  // 35 % tightly at free flow, 65 % spread widely around 3 times free flow
+  law.states = 2;
+  law.free_time = 10;
+  law.weight[0] = 0.35, law.weight[1] = 0.65;
+  law.location[0] = 0.0, law.location[1] = std::log(3.0);
+  law.spread[0] = 0.02, law.spread[1] = 0.8;
+  const double median = law.quantile(0.5);
+  CHECK(median > 12);  // between the modes
+  CHECK(law.densest(0.15) == doctest::Approx(10.0));
+  // One mode: the densest window is centred on the median.
+  law.weight[0] = 0, law.weight[1] = 1;
+  CHECK(law.densest(0.15) == doctest::Approx(law.quantile(0.5)));
+  CHECK(law.quantile(0.5) == doctest::Approx(30.0));
 }
 
 TEST_CASE("draws follow the edge's predictive law, and routes share the draws of shared edges") {
@@ -213,47 +274,100 @@ TEST_CASE("draws follow the edge's predictive law, and routes share the draws of
   CHECK(again == first);  // deterministic
 }
 
-TEST_CASE("predict_path: junction times and signal waits move the arrival clock") {
-  // Edge 1 alternates deterministically between states 0 and 3 (period 2 intervals of 10 s).
+TEST_CASE("predict_path: junction times, signal waits and the start offset move the clock") {
+  // Edge 1 alternates deterministically between states 0 and 3, one interval of 10 s each.
   MarkovOptions o = four_states();
   o.beta = 0;
   o.alpha = 1e-6;
-  MarkovEdgeStates est(std::vector<double>{10.0, 10.0}, std::vector<std::uint32_t>{0, 1}, o);
+  MarkovEdgeStates est(std::vector<double>{4.0, 10.0}, std::vector<std::uint32_t>{0, 1}, o);
   for (int i = 0; i < 2000; ++i) est.observe(NodeId(1), measured(band_time(10.0, i % 2 ? 3 : 0)));
   REQUIRE(est.state(NodeId(1)) == 3);
+  // Edge 0 runs at about 2.1 times its 4 s of free flow (8.47 s): its predicted mean, not its
+  // free-flow time, moves the clock.
+  for (int i = 0; i < 50; ++i) est.observe(NodeId(0), measured(band_time(4.0, 1)));
+  const double edge0 = est.expected_time(NodeId(0), 1).mean;
+  REQUIRE(edge0 == doctest::Approx(band_time(4.0, 1)));
   const double calm = est.state_time(NodeId(1), 0).mean, jam = est.state_time(NodeId(1), 3).mean;
-  REQUIRE(jam > 3 * calm);
   const std::vector<NodeId> route = {NodeId(0), NodeId(1)};
-  est.set_state(NodeId(0), 0);
-  // Edge 0 free (about 12.8 s): edge 1 is reached after about 1 interval, in state 0.
-  const double edge0 = est.expected_time(NodeId(0), 0).mean;
-  const EdgePrediction plain = est.predict_path(route, {});
-  CHECK(plain.mean == doctest::Approx(edge0 + est.expected_time(NodeId(1), 1).mean));
-  CHECK(est.expected_time(NodeId(1), 1).mean == doctest::Approx(calm).epsilon(0.01));
-  // A 10 s signal wait before edge 1: reached after 2 intervals, in state 3 again.
+  // Edge 1 is entered 8.47 s into the next interval (1 ahead): state 0, calm.
+  CHECK(est.predict_path(route, {}).mean == doctest::Approx(edge0 + calm));
+  // 2 s later it is entered in the interval after (2 ahead): jammed. (Had the clock used edge 0's
+  // free-flow time, 4 + 2 s would still be calm.)
+  CHECK(est.predict_path(route, {}, 2.0).mean == doctest::Approx(edge0 + jam));
+  // A 10 s signal wait before edge 1 does the same, and counts in the total.
   const std::vector<double> delays = {0.0, 10.0};
-  const EdgePrediction waited = est.predict_path(route, delays);
-  CHECK(waited.mean == doctest::Approx(edge0 + 10.0 + jam).epsilon(0.01));
+  CHECK(est.predict_path(route, delays).mean == doctest::Approx(edge0 + 10.0 + jam));
+  // The draws count the delays too: starting 10 s later instead, edge 1 is in the same interval and
+  // every draw is exactly the 10 s of the delay shorter.
+  std::vector<double> with(64), without(64);
+  est.predict_path(route, delays, 0, with);
+  est.predict_path(route, {}, 10.0, without);
+  for (std::size_t s = 0; s < with.size(); ++s) {
+    CHECK(with[s] - without[s] == doctest::Approx(10.0));
+  }
   CHECK_THROWS_WITH_AS(est.predict_path(route, std::vector<double>{1.0}),
                        "MarkovEdgeStates::predict_path: 2 edges but 1 delays", InvalidArgument);
+  CHECK_THROWS_WITH_AS(
+      est.predict_path(route, {}, -1.0),
+      "MarkovEdgeStates::predict_path: start offset -1.000000 must be finite and >= 0",
+      InvalidArgument);
 }
 
 TEST_CASE("Markov options and inputs are checked") {
-  MarkovOptions o;
-  o.thresholds = {0.5, 0.4, 0.9};
+  struct Case {
+    const char* name;
+    MarkovOptions options;
+    const char* message;
+  };
+  const auto with = [](auto change) {
+    MarkovOptions o;
+    change(o);
+    return o;
+  };
+  const Case cases[] = {
+      {"decreasing", with([](MarkovOptions& o) {
+         o.thresholds = {0.5, 0.4, 0.9};
+       }),
+       "MarkovEdgeStates: threshold 1 is 0.400000; thresholds must be finite and increase"},
+      {"NaN threshold", with([](MarkovOptions& o) { o.thresholds = {std::nan("")}; }),
+       "MarkovEdgeStates: threshold 0 is nan; thresholds must be finite and increase"},
+      {"one state", with([](MarkovOptions& o) { o.thresholds = {}; }),
+       "MarkovEdgeStates: 0 thresholds give 1 states, outside [2, 8]"},
+      {"nine states", with([](MarkovOptions& o) { o.thresholds = {1, 2, 3, 4, 5, 6, 7, 8}; }),
+       "MarkovEdgeStates: 8 thresholds give 9 states, outside [2, 8]"},
+      {"alpha", with([](MarkovOptions& o) { o.alpha = 0; }), "MarkovEdgeStates: alpha must be > 0"},
+      {"beta", with([](MarkovOptions& o) { o.beta = -1; }), "MarkovEdgeStates: beta must be >= 0"},
+      {"interval", with([](MarkovOptions& o) { o.interval = 0; }),
+       "MarkovEdgeStates: interval 0.000000 must be finite and > 0"},
+      {"samples", with([](MarkovOptions& o) { o.min_edge_samples = 0.5; }),
+       "MarkovEdgeStates: min_edge_samples must be >= 1"},
+      {"window", with([](MarkovOptions& o) { o.point_window = -0.1; }),
+       "MarkovEdgeStates: point_window -0.100000 must be finite and >= 0"},
+      {"rate", with([](MarkovOptions& o) { o.calibration_rate = INFINITY; }),
+       "MarkovEdgeStates: calibration_rate inf must be finite and >= 0"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    CHECK_THROWS_WITH_AS(MarkovEdgeStates(std::vector<double>{1.0}, c.options), c.message,
+                         InvalidArgument);
+  }
   CHECK_THROWS_WITH_AS(
-      MarkovEdgeStates(std::vector<double>{1.0}, o),
-      "MarkovEdgeStates: threshold 1 is 0.400000; thresholds must be finite and increase",
+      MarkovEdgeStates(std::vector<double>{1.0, 2.0}, std::vector<std::uint32_t>{0}),
+      "MarkovEdgeStates: 2 edges but 1 class ids", InvalidArgument);
+  CHECK_THROWS_WITH_AS(
+      MarkovEdgeStates(std::vector<double>{0.0}),
+      "MarkovEdgeStates: edge 0 has free-flow time 0.000000; need a finite time > 0",
       InvalidArgument);
-  o.thresholds = {};
-  CHECK_THROWS_WITH_AS(MarkovEdgeStates(std::vector<double>{1.0}, o),
-                       "MarkovEdgeStates: 0 thresholds give 1 states, outside [2, 8]",
-                       InvalidArgument);
   MarkovEdgeStates ok(std::vector<double>{1.0});
   CHECK_THROWS_WITH_AS(ok.observe(NodeId(3), EdgeObservation{}),
                        "MarkovEdgeStates::observe: edge 3 is out of range: 1 edges",
                        InvalidArgument);
-  CHECK_THROWS_AS(ok.observe(NodeId(0), EdgeObservation{std::nan(""), 1, -1, -1}), InvalidArgument);
+  CHECK_THROWS_WITH_AS(ok.observe(NodeId::invalid(), EdgeObservation{}),
+                       "MarkovEdgeStates::observe: edge <invalid> is out of range: 1 edges",
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(ok.observe(NodeId(0), EdgeObservation{std::nan(""), 1, -1, -1}),
+                       "MarkovEdgeStates::observe: edge 0 got a non-finite observation value",
+                       InvalidArgument);
   CHECK_THROWS_WITH_AS(ok.state_time(NodeId(0), 6),
                        "MarkovEdgeStates::state_time: state 6 is outside [0, 4)", InvalidArgument);
   CHECK_THROWS_WITH_AS(ok.state_time(NodeId(1), 0),
@@ -261,10 +375,16 @@ TEST_CASE("Markov options and inputs are checked") {
                        InvalidArgument);
   CHECK_THROWS_WITH_AS(ok.predict(NodeId(0), 1, 9),
                        "MarkovEdgeStates::predict: state 9 is outside [0, 4)", InvalidArgument);
-  CHECK_THROWS_WITH_AS(
-      MarkovEdgeStates(std::vector<double>{0.0}),
-      "MarkovEdgeStates: edge 0 has free-flow time 0.000000; need a finite time > 0",
-      InvalidArgument);
+  CHECK_THROWS_WITH_AS(ok.predict(NodeId(0), -2), "MarkovEdgeStates::predict: h -2 < 0",
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(ok.set_state(NodeId(0), 4),
+                       "MarkovEdgeStates::set_state: state 4 is outside [0, 4)", InvalidArgument);
+  CHECK_THROWS_WITH_AS(ok.class_matrix(1),
+                       "MarkovEdgeStates::class_matrix: class 1 is out of range: 1 classes",
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(ok.predict_path(std::vector<NodeId>{NodeId(5)}, {}),
+                       "MarkovEdgeStates::predict_path: edge 5 is out of range: 1 edges",
+                       InvalidArgument);
 }
 
 namespace {
@@ -300,6 +420,15 @@ struct AlwaysFails {
   Decision decide(const DecisionContext&) { throw PolicyFailure("timed out after 2 s"); }
 };
 static_assert(DecisionPolicy<AlwaysFails>);
+
+struct ChoosesNothing {  // answers with an index past the candidates
+  std::string_view name() const { return "broken"; }
+  Decision decide(const DecisionContext& ctx) { return {ctx.candidates.size() + 3, {}}; }
+};
+
+struct Crashes {  // fails with something other than PolicyFailure
+  Decision decide(const DecisionContext&) { throw std::logic_error("bug in the policy"); }
+};
 
 }  // namespace
 
@@ -351,7 +480,7 @@ TEST_CASE("P(fastest) matches the closed form for two candidates and Monte Carlo
     const std::vector<double> mu = {mean(rng), mean(rng)};
     const std::vector<double> sd = {std::exp(log_sd(rng)), std::exp(log_sd(rng))};
     const auto p = probability_fastest(mu, sd);
-    CHECK(p[0] == doctest::Approx(phi((mu[1] - mu[0]) / std::hypot(sd[0], sd[1]))).epsilon(2e-3));
+    CHECK(std::abs(p[0] - phi((mu[1] - mu[0]) / std::hypot(sd[0], sd[1]))) < 1e-6);
     CHECK(p[0] + p[1] == doctest::Approx(1.0));
   }
   for (int round = 0; round < 30; ++round) {  // 3 to 5 candidates: sampled
@@ -422,6 +551,76 @@ TEST_CASE("the posterior prefers the faster route, does not saturate, and learns
   CHECK_THROWS_AS(history.record({}, 10.0), InvalidArgument);
 }
 
+TEST_CASE("P(fastest) from draws: wins shared on ties, half a win each, inputs checked") {
+  const std::vector<double> a = {1, 2, 3}, b = {2, 2, 1};
+  // a wins draw 0, they tie on draw 1, b wins draw 2: (1 + 0.5 + 0.5) / (3 + 1) each.
+  const auto even = probability_fastest({std::span<const double>(a), std::span<const double>(b)});
+  CHECK(even[0] == doctest::Approx(0.5));
+  CHECK(even[1] == doctest::Approx(0.5));
+  const std::vector<double> fast = {1, 1}, slow = {2, 2};
+  const auto sure =
+      probability_fastest({std::span<const double>(fast), std::span<const double>(slow)});
+  CHECK(sure[0] == doctest::Approx(2.5 / 3));  // never 1: half a win keeps the other possible
+  CHECK(sure[1] == doctest::Approx(0.5 / 3));
+  CHECK_THROWS_WITH_AS(
+      probability_fastest({std::span<const double>(a), std::span<const double>(fast)}),
+      "probability_fastest: candidate 1 has 2 draws, candidate 0 has 3", InvalidArgument);
+  const std::vector<double> mu = {1, 2}, sd = {1, 0};
+  CHECK_THROWS_WITH_AS(probability_fastest(mu, sd),
+                       "probability_fastest: candidate 1 has mean 2.000000 and deviation "
+                       "0.000000; need finite values, deviation > 0",
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(probability_fastest(mu, std::vector<double>{1.0}),
+                       "probability_fastest: 2 means but 1 deviations", InvalidArgument);
+}
+
+TEST_CASE("the Bayesian policy decides on the draws when the candidates carry them") {
+  // Candidate 0 has the lower mean (one rare 1000 s draw pulls candidate 1's mean up... and
+  // candidate 0's draws are mostly slower): the draws, not the means, say candidate 1 is faster.
+  DecisionContext ctx;
+  ctx.candidates.resize(2);
+  ctx.candidates[0].expected_time = 100;
+  ctx.candidates[1].expected_time = 120;
+  for (int s = 0; s < 100; ++s) {
+    ctx.candidates[0].time_samples.push_back(105);
+    ctx.candidates[1].time_samples.push_back(s == 0 ? 1000 : 95);
+  }
+  const Decision d = BayesianPolicy{}.decide(ctx);
+  CHECK(d.chosen == 1);
+  CHECK(d.rationale.scores[1].posterior == doctest::Approx(99.5 / 101));
+  CHECK(ArgminPolicy{}.decide(ctx).chosen == 0);  // the means
+  // Without draws the normal laws decide, on the means.
+  for (auto& c : ctx.candidates) c.time_samples.clear();
+  CHECK(BayesianPolicy{}.decide(ctx).chosen == 0);
+  // Draws of unequal length are not used: the normal laws decide.
+  ctx.candidates[0].time_samples = {105};
+  CHECK(BayesianPolicy{}.decide(ctx).chosen == 0);
+}
+
+TEST_CASE("scorer and history options are checked, and the history's pseudo-trips shrink") {
+  CHECK_THROWS_WITH_AS(BayesianScorer(BayesOptions{0.0, 1.0}),
+                       "BayesianScorer: temperature must be > 0", InvalidArgument);
+  CHECK_THROWS_WITH_AS(BayesianScorer(BayesOptions{60.0, 0.0}), "BayesianScorer: noise must be > 0",
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(RouteHistory(0.0),
+                       "RouteHistory: pseudo_trips 0.000000 must be finite and > 0",
+                       InvalidArgument);
+  RouteHistory history(8.0);
+  const std::vector<NodeId> route = {NodeId(4), NodeId(9)};
+  for (int i = 0; i < 2; ++i) history.record(route, 30.0);
+  CHECK(history.estimate(route, 130.0) == doctest::Approx((60.0 + 8 * 130.0) / 10));
+  CHECK(history.routes() == 1);
+  std::vector<Candidate> cs(1);
+  cs[0].expected_time = std::nan("");
+  CHECK_THROWS_AS(BayesianScorer{}.score(cs), InvalidArgument);
+  cs[0].expected_time = 10;
+  cs[0].time_samples = {5, -1};
+  CHECK_THROWS_WITH_AS(BayesianScorer{}.score(cs),
+                       "BayesianScorer: candidate 0 has a time sample -1.000000; need finite "
+                       "times >= 0",
+                       InvalidArgument);
+}
+
 TEST_CASE("the fallback chain takes the first policy that succeeds and says why") {
   std::mt19937_64 rng(5);
   const DecisionContext ctx = random_context(rng);
@@ -434,6 +633,17 @@ TEST_CASE("the fallback chain takes the first policy that succeeds and says why"
   FallbackChain nothing(AlwaysFails{});
   CHECK_THROWS_WITH_AS(nothing.decide(ctx),
                        "every policy of the chain failed: llm: timed out after 2 s", PolicyFailure);
+  // Several failures are listed in order; an index past the candidates is a failure too.
+  FallbackChain two(ChoosesNothing{}, AlwaysFails{});
+  CHECK_THROWS_WITH_AS(two.decide(ctx),
+                       ("every policy of the chain failed: broken: chose candidate " +
+                        std::to_string(ctx.candidates.size() + 3) + " of " +
+                        std::to_string(ctx.candidates.size()) + "; llm: timed out after 2 s")
+                           .c_str(),
+                       PolicyFailure);
+  // Anything but a PolicyFailure is a bug, not a fallback: it passes through.
+  FallbackChain crashing(Crashes{}, RuleBasedPolicy{});
+  CHECK_THROWS_WITH_AS(crashing.decide(ctx), "bug in the policy", std::logic_error);
   DecisionContext empty;
   empty.vehicle = "v1";
   empty.next_junction.id = "J9";

@@ -45,14 +45,16 @@ const std::vector<std::vector<std::string>> appendix_paths = {
 struct RealTime {
   traffic::TravelTimeModel model;
   traffic::MarkovEdgeStates markov;
-  explicit RealTime(const Grid& g)
+  // `jammed`, if valid, runs at ten times its free-flow time throughout.
+  explicit RealTime(const Grid& g, NodeId jammed = NodeId::invalid())
       : model(g.net, g.tg),
         markov(traffic::free_flow_times(g.net, g.tg), traffic::edge_classes(g.net, g.tg)) {
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> ratio(1.0, 1.15);
     for (int interval = 0; interval < 40; ++interval) {
       for (std::uint32_t v = 0; v < g.tg.graph.num_nodes(); ++v) {
-        const double seconds = model.free_flow_edge_time(NodeId(v)) * ratio(rng);
+        const double slow = NodeId(v) == jammed ? 10.0 : 1.0;
+        const double seconds = model.free_flow_edge_time(NodeId(v)) * ratio(rng) * slow;
         model.observe(NodeId(v), {-1, 2, seconds, 1});
         markov.observe(NodeId(v), {-1, 2, seconds, 1});
       }
@@ -138,6 +140,28 @@ TEST_CASE("appendix case 1: standard route selection picks path 1") {
     CHECK(ctx.candidates[i].traffic_lights == lights);
     CHECK(ctx.candidates[i].edges == edges);
   }
+}
+
+TEST_CASE("a jam on path 1's A2B2, seen in real time, turns the standard case to path 2") {
+  const Grid g;
+  const RealTime live(g, g.tg.node_of(g.net, "A2B2"));
+  const DecisionContext ctx = appendix_context(g, {}, &live);
+  CHECK(ctx.candidates[0].expected_time > ctx.candidates[1].expected_time);
+  CHECK(ctx.candidates[0].static_cost < ctx.candidates[1].static_cost);  // the map says path 1
+  CHECK(RuleBasedPolicy{}.decide(ctx).chosen == 1);
+  const Decision d = BayesianPolicy{}.decide(ctx);
+  CHECK(d.chosen == 1);
+  CHECK(d.rationale.rejected[0].reason.find("s slower") != std::string::npos);
+  MESSAGE(d.rationale.text);
+}
+
+TEST_CASE("make_candidate rejects an empty route and edges without a turn between them") {
+  const Grid g;
+  CHECK_THROWS_WITH_AS(make_candidate(g.net, g.tg, g.model, nullptr, {}, {}),
+                       "make_candidate: the route has no edges", InvalidArgument);
+  const std::vector<NodeId> gap = {g.tg.node_of(g.net, "A3A2"), g.tg.node_of(g.net, "B1B2")};
+  CHECK_THROWS_WITH_AS(make_candidate(g.net, g.tg, g.model, nullptr, gap, {}),
+                       "make_candidate: no turn from edge 'A3A2' to edge 'B1B2'", InvalidArgument);
 }
 
 TEST_CASE("the appendix cases through the real-time path still choose paths 1, 2 and 3") {

@@ -106,9 +106,13 @@ TEST_CASE("the posterior is calibrated: Brier below the uniform posterior and th
                               << " decisions, mean posterior " << b.mean_posterior << ", fastest "
                               << b.share_fastest);
     }
+    MESSAGE("  calibration error (decision-weighted mean gap): " << result.calibration_error);
     CHECK(result.brier_posterior < result.brier_uniform);
     CHECK(result.brier_posterior < result.brier_argmin);
-    // Reliability: in every well-filled bin the share really fastest is near the posterior.
+    // Reliability: on average the share really fastest is near the posterior (measured 0.013 to
+    // 0.067), and no well-filled bin is far off (Grid 4x4 is under-confident by up to 0.13 in its
+    // middle bins: docs/prediction.md).
+    CHECK(result.calibration_error < 0.08);
     for (const auto& b : result.bins) {
       if (b.decisions < 100) continue;
       CAPTURE(b.low);

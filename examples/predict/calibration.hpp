@@ -2,8 +2,9 @@
 // (after a warm-up), vehicles at random origin edges choose among k alternatives to random
 // destinations; each candidate gets the Markov prediction (arrival-time aware) and the
 // BayesianScorer's posterior; the truth is the candidate's travel time driven through the recorded
-// series (each edge's measured time in the interval the vehicle reaches it, free flow where the
-// edge was empty, plus junction times and expected signal waits). Shared by dynroute-predict
+// series (each edge's measured time in the interval the vehicle reaches it, free flow where no
+// vehicle entered it then, plus junction times and expected signal waits). Shared by
+// dynroute-predict
 // --calibration and the tests.
 //
 //   Brier score: mean over decisions of sum_c (p_c - [c was fastest])^2, for the posterior, the
@@ -50,11 +51,14 @@ struct CalibrationResult {
   std::size_t decisions = 0;
   double brier_posterior = 0, brier_uniform = 0, brier_argmin = 0;
   std::vector<ReliabilityBin> bins;  // 0.1 wide
+  // Expected calibration error: the decision-weighted mean of |mean posterior - share fastest|.
+  double calibration_error = 0;
 };
 
 namespace detail {
 
-// The recorded series as a lookup: measured time of (interval, node), or -1 where empty.
+// The recorded series as a lookup: the time measured on (interval, node) where vehicles entered,
+// as in the replay's truth; -1 elsewhere (empty, or only standing vehicles).
 class RecordedTimes {
  public:
   RecordedTimes(const road::TurnGraph& tg, const io::EdgeDataSeries& series)
@@ -64,7 +68,9 @@ class RecordedTimes {
         times_(series.intervals.size() * nodes_, -1.0) {
     const IntervalMeasurements data = measurements(tg, series);
     for (std::size_t i = 0; i < data.size(); ++i) {
-      for (const Measurement& m : data[i]) times_[i * nodes_ + m.node.index()] = m.travel_time;
+      for (const Measurement& m : data[i]) {
+        if (m.entered > 0) times_[i * nodes_ + m.node.index()] = m.travel_time;
+      }
     }
   }
   std::size_t intervals() const noexcept { return times_.size() / nodes_; }
@@ -160,6 +166,8 @@ class CalibrationTally {
       const double n = static_cast<double>(count_[b]);
       r.bins.push_back({0.1 * static_cast<double>(b), 0.1 * static_cast<double>(b + 1), count_[b],
                         posterior_sum_[b] / n, hits_[b] / n});
+      r.calibration_error +=
+          std::abs(posterior_sum_[b] - hits_[b]) / static_cast<double>(r.decisions);
     }
     return r;
   }
@@ -192,6 +200,7 @@ class DecisionMaker {
                                        double now) {
     const auto paths = alternatives_.run(free_flow_, free_flow_, s, t, options_);
     if (paths.size() < 2) return std::nullopt;
+    const decision::CandidateOptions candidate{0, samples_, ++decisions_};
     ScoredDecision d;
     for (std::size_t c = 0; c < paths.size(); ++c) {
       const std::vector<NodeId> route(paths[c].nodes.begin(), paths[c].nodes.end());
@@ -200,7 +209,7 @@ class DecisionMaker {
         return std::nullopt;
       }
       d.candidates.push_back(
-          decision::make_candidate(net_, tg_, free_flow_, &markov, route, {}, 0, samples_));
+          decision::make_candidate(net_, tg_, free_flow_, &markov, route, {}, candidate));
       d.realised.push_back(seconds);
     }
     scorer_.score(d.candidates);
@@ -216,6 +225,7 @@ class DecisionMaker {
   AlternativesQuery<StaticDigraph, double> alternatives_;
   AlternativesOptions options_;
   std::size_t samples_;
+  std::uint64_t decisions_ = 0;  // the draws' seed: each decision its own numbers
 };
 
 }  // namespace detail

@@ -61,6 +61,7 @@ nlohmann::json calibration_json(const dynroute_predict::CalibrationResult& r) {
                     {"share_fastest", b.share_fastest}});
   }
   return {{"decisions", r.decisions},
+          {"calibration_error", r.calibration_error},
           {"brier",
            {{"posterior", r.brier_posterior},
             {"uniform", r.brier_uniform},
@@ -73,8 +74,10 @@ void print_calibration(const dynroute_predict::CalibrationResult& r) {
     std::printf("posterior calibration: no decision could be scored (too short a series?)\n");
     return;
   }
-  std::printf("posterior calibration over %zu decisions: Brier %.4f (uniform %.4f, argmin %.4f)\n",
-              r.decisions, r.brier_posterior, r.brier_uniform, r.brier_argmin);
+  std::printf(
+      "posterior calibration over %zu decisions: Brier %.4f (uniform %.4f, argmin %.4f), "
+      "calibration error %.3f\n",
+      r.decisions, r.brier_posterior, r.brier_uniform, r.brier_argmin, r.calibration_error);
   std::printf("  %-12s %10s %15s %14s\n", "posterior", "decisions", "mean posterior",
               "share fastest");
   for (const auto& b : r.bins) {
@@ -110,10 +113,13 @@ int main(int argc, char** argv) {
   app.add_option("--horizons", o.replay.horizons, "horizons in intervals (default 1 2 4 10)")
       ->check(CLI::PositiveNumber);
   app.add_option("--thresholds", o.replay.markov.thresholds,
-                 "state thresholds on ln(travel time / free flow) (default 0.1 0.3 0.7 1.4 2.5)");
+                 "state thresholds on ln(travel time / free flow) (default 0.2 0.7 1.6)");
   app.add_flag("--one-class", one_class, "every edge in one class (default: edge_classes)");
   app.add_option("--min-edge-samples", o.replay.markov.min_edge_samples,
                  "samples before a state's law is the edge's own (default 3)");
+  app.add_option("--point-window", o.replay.markov.point_window,
+                 "half-width on ln(time) of the point forecast's window, 0: the median (default "
+                 "0.15)");
   app.add_option("--spread-calibration-rate", o.replay.markov.calibration_rate,
                  "step of the spread's self-calibration, 0: off (default 0.01)");
   app.add_flag("--calibration", o.calibration,

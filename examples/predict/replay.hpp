@@ -6,7 +6,7 @@
 //   entered in it (entered > 0).
 //   Predictors, all fed the same observations (an interval without a measured time on an edge is
 //   an empty edge, free flow):
-//     markov     MarkovEdgeStates::forecast(v, h).median; its 10-90 % interval for coverage80
+//     markov     MarkovEdgeStates::forecast(v, h).point; its 10-90 % interval for coverage80
 //     last       the value of the latest interval (persistence)
 //     ewma       SUMO's rerouting device: TravelTimeModel with adaptation weight 0.5
 //     history    the running mean of every measured value of the edge
@@ -62,17 +62,24 @@ struct Measurement {
 };
 using IntervalMeasurements = std::vector<std::vector<Measurement>>;
 
-// The period of a series whose intervals all have the same length (InvalidArgument otherwise).
+// The period of a series of back-to-back intervals of one length (InvalidArgument otherwise).
 inline double series_period(const io::EdgeDataSeries& series) {
   if (series.intervals.empty()) {
     throw InvalidArgument(series.source + ": the edgeData file has no interval");
   }
   const double period = series.intervals.front().end - series.intervals.front().begin;
-  for (const auto& interval : series.intervals) {
-    if (std::abs(interval.end - interval.begin - period) > 1e-6 * period) {
+  const double slack = 1e-6 * period;
+  for (std::size_t i = 0; i < series.intervals.size(); ++i) {
+    const auto& interval = series.intervals[i];
+    if (std::abs(interval.end - interval.begin - period) > slack) {
       throw InvalidArgument(series.source + ": interval [" + std::to_string(interval.begin) + ", " +
                             std::to_string(interval.end) + ") is not " + std::to_string(period) +
                             " s long like the first; a replay needs one period");
+    }
+    if (i > 0 && std::abs(interval.begin - series.intervals[i - 1].end) > slack) {
+      throw InvalidArgument(
+          series.source + ": a gap between " + std::to_string(series.intervals[i - 1].end) +
+          " and " + std::to_string(interval.begin) + " s; a replay needs back-to-back intervals");
     }
   }
   return period;
@@ -187,7 +194,7 @@ class HorizonErrors {
  public:
   void add(const traffic::EdgeForecast& markov, const std::array<double, 4>& baselines,
            double truth) {
-    errors_[0].push_back(std::abs(markov.median - truth));
+    errors_[0].push_back(std::abs(markov.point - truth));
     for (std::size_t b = 0; b < baselines.size(); ++b) {
       errors_[b + 1].push_back(std::abs(baselines[b] - truth));
     }

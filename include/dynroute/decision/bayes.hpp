@@ -10,7 +10,8 @@
 //   - Otherwise independent normals N(mu_i, sigma_i^2 + noise^2) (expected_time, variance; noise
 //     a floor so that zero variances do not make the choice a hard step):
 //       P_i = integral of phi_i(x) prod_{j != i} (1 - Phi_j(x)) dx,
-//     by adaptive Simpson over mu_i +- 8 sigma_i (tolerance 1e-7), normalised to sum to 1.
+//     by adaptive Simpson on 32 panels over mu_i +- 8 sigma_i (tolerance 1e-7), normalised to
+//     sum to 1.
 //   Either way candidates whose times differ by less than their spread share the probability.
 //   Prior: uniform without a history. With a RouteHistory (owned by the caller, fed with the
 //   realised travel times of past choices), softmax of -estimate_i / temperature, where
@@ -86,10 +87,11 @@ class RouteHistory {
   std::unordered_map<std::vector<std::uint32_t>, Record, RouteHash> by_route_;
 };
 
-// P(candidate i is the fastest) for independent normal travel times (see the contract).
+// P(candidate i is the fastest) for independent normal travel times (see the contract). Checked:
+// as many deviations as means, finite means, finite deviations > 0.
 std::vector<double> probability_fastest(std::span<const double> mean,
                                         std::span<const double> deviation);
-// P(candidate i is the fastest) from draws[i][s], the same S draws per candidate.
+// P(candidate i is the fastest) from draws[i][s], the same S draws per candidate (checked).
 std::vector<double> probability_fastest(const std::vector<std::span<const double>>& draws);
 
 class BayesianScorer {
@@ -157,6 +159,17 @@ double adaptive_simpson(const F& f, double a, double b, double fa, double fm, do
 inline std::vector<double> probability_fastest(std::span<const double> mean,
                                                std::span<const double> deviation) {
   const std::size_t n = mean.size();
+  if (deviation.size() != n) {
+    throw InvalidArgument("probability_fastest: " + std::to_string(n) + " means but " +
+                          std::to_string(deviation.size()) + " deviations");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(mean[i]) || !(deviation[i] > 0) || !std::isfinite(deviation[i])) {
+      throw InvalidArgument("probability_fastest: candidate " + std::to_string(i) + " has mean " +
+                            std::to_string(mean[i]) + " and deviation " +
+                            std::to_string(deviation[i]) + "; need finite values, deviation > 0");
+    }
+  }
   std::vector<double> p(n, n == 0 ? 0.0 : 1.0);
   if (n <= 1) return p;
   constexpr double reach = 8.0, tolerance = 1e-7;
@@ -174,9 +187,18 @@ inline std::vector<double> probability_fastest(std::span<const double> mean,
       }
       return others_slower;
     };
-    const double fa = f(-reach), fm = f(0), fb = f(reach);
-    const double whole = 2 * reach / 6 * (fa + 4 * fm + fb);
-    p[i] = detail::adaptive_simpson(f, -reach, reach, fa, fm, fb, whole, tolerance, max_depth);
+    // Panels first, so that no step of another candidate's CDF slips between the first samples.
+    constexpr int panels = 32;
+    constexpr double width = 2 * reach / panels;
+    p[i] = 0;
+    double fa = f(-reach);
+    for (int k = 0; k < panels; ++k) {
+      const double a = -reach + k * width, b = a + width;
+      const double fm = f(0.5 * (a + b)), fb = f(b);
+      const double whole = width / 6 * (fa + 4 * fm + fb);
+      p[i] += detail::adaptive_simpson(f, a, b, fa, fm, fb, whole, tolerance / panels, max_depth);
+      fa = fb;
+    }
     total += p[i];
   }
   for (double& x : p) x /= total;
@@ -185,6 +207,13 @@ inline std::vector<double> probability_fastest(std::span<const double> mean,
 
 inline std::vector<double> probability_fastest(const std::vector<std::span<const double>>& draws) {
   const std::size_t n = draws.size(), samples = n == 0 ? 0 : draws[0].size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (draws[i].size() != samples) {
+      throw InvalidArgument("probability_fastest: candidate " + std::to_string(i) + " has " +
+                            std::to_string(draws[i].size()) + " draws, candidate 0 has " +
+                            std::to_string(samples));
+    }
+  }
   std::vector<double> wins(n, 0.5);  // the half win keeps every candidate possible
   for (std::size_t s = 0; s < samples; ++s) {
     double best = INFINITY;

@@ -1,17 +1,20 @@
 // From routes in the turn graph to decision candidates: every feature a policy looks at.
 //
 // Contract
-//   make_candidate(net, tg, model, markov, nodes, prefs, start_offset): a route given as turn-graph
-//   nodes (its SUMO edges, the vehicle's current edge first) becomes a Candidate:
+//   make_candidate(net, tg, model, markov, nodes, prefs, options): a route given as turn-graph
+//   nodes (its SUMO edges, the vehicle's current edge first) becomes a Candidate. The vehicle
+//   leaves its current edge options.start_offset seconds after the end of the latest interval the
+//   Markov model observed.
 //     nodes, edges   the route, as turn-graph nodes and as SUMO edge ids;
 //     expected_time  junction times and signal waits of the turns, plus the Markov prediction of
 //                    each later edge at the time the vehicle reaches it (MarkovEdgeStates::
 //                    predict_path, whose arrival clock counts those junction times and waits);
 //                    without a Markov model, the TravelTimeModel's current times;
 //     variance       the Markov prediction's (0 without one);
-//     time_samples   `samples` draws of that time from the Markov model (MarkovEdgeStates::
-//                    predict_path, common random numbers: the candidates of one decision share
-//                    the draws of their shared edges); none without a Markov model;
+//     time_samples   options.samples draws of that time from the Markov model (MarkovEdgeStates::
+//                    predict_path, common random numbers: candidates built with the same
+//                    options.seed share the draws of their shared edges; give each decision its
+//                    own seed); none without a Markov model;
 //     static_cost    free-flow time of the turns (for the Bayesian prior);
 //     length, traffic_lights (signalised turns), forbidden_hit and mandatory_covered (by edge id,
 //     in route order).
@@ -20,6 +23,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -35,12 +39,17 @@ namespace dynroute::decision {
 // give Brier scores within 0.005 of one another; a decision's time grows with the count.
 inline constexpr std::size_t default_time_samples = 128;
 
+struct CandidateOptions {
+  double start_offset = 0;  // s after the latest observed interval's end (see the contract)
+  std::size_t samples = default_time_samples;
+  std::uint64_t seed = 0;  // of the draws; the same for every candidate of one decision
+};
+
 inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGraph& tg,
                                 const traffic::TravelTimeModel& model,
                                 const traffic::MarkovEdgeStates* markov,
                                 const std::vector<NodeId>& nodes, const Preferences& prefs,
-                                double start_offset = 0,
-                                std::size_t samples = default_time_samples) {
+                                const CandidateOptions& options = {}) {
   if (nodes.empty()) throw InvalidArgument("make_candidate: the route has no edges");
   Candidate c;
   c.nodes = nodes;
@@ -68,8 +77,9 @@ inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGr
     c.traffic_lights += model.signalised(turn) ? 1 : 0;
   }
   if (markov != nullptr) {
-    c.time_samples.resize(samples);
-    const auto p = markov->predict_path(later, delays, start_offset, c.time_samples);
+    c.time_samples.resize(options.samples);
+    const auto p =
+        markov->predict_path(later, delays, options.start_offset, c.time_samples, options.seed);
     c.expected_time = p.mean;
     c.variance = p.variance;
   } else {

@@ -18,18 +18,23 @@
 //   without them uses the state's range (centre of its r interval, spread 0.3).
 //   Prediction. pi_h = e_s P^h from the current state s (an edge never observed: state 0).
 //     expected_time(v, h): the mixture's mean and variance in seconds (what sums along a path);
-//     forecast(v, h): the mixture of Laplace laws on r (location, spread) gives the median and the
-//     10 % and 90 % quantiles in seconds: the point forecast that minimises absolute error and an
-//     80 % predictive interval.
-//   predict_path(edges, delays, start): arrival-time aware. The vehicle enters edge i after
-//   start + sum over earlier edges of (delay + predicted mean) + delay_i, where delay_i is the
-//   junction time and signal wait of the turn into edge i; edge i is predicted
-//   round(that time / interval) steps ahead. Returns the sum of delays and means, and the sum of
-//   variances (edges taken as independent).
+//     forecast(v, h): the mixture of Laplace laws on r (location, spread) in seconds: its median,
+//     its 10 % and 90 % quantiles (an 80 % predictive interval), and a point forecast, the centre
+//     of the densest window of +- point_window on r among the median and the state locations
+//     (0: the median). The median minimises the mean absolute error; when the law is spread over
+//     distant states the window's centre lands where most of it is, which keeps the typical
+//     (median) error small as well (docs/prediction.md).
+//   predict_path(edges, delays, start): arrival-time aware, the clock starting at the end of the
+//   latest observed interval. The vehicle enters edge i after start + sum over earlier edges of
+//   (delay + predicted mean) + delay_i, where delay_i is the junction time and signal wait of the
+//   turn into edge i; at elapsed time t the edge lies in the future interval 1 + floor(t /
+//   interval), its horizon. Returns the sum of delays and means, and the sum of variances (edges
+//   taken as independent); optionally route draws (common random numbers, see below).
 //   Edge classes are the caller's (default: one class); edge_classes(net, tg) groups edges by speed
 //   limit, lane count and whether a traffic light ends them.
 //   Checked (InvalidArgument): 2 <= K <= 8, thresholds finite and increasing, alpha > 0, beta >= 0,
-//   interval > 0, min_edge_samples >= 1, free-flow times finite and > 0, class ids matching the
+//   interval > 0, min_edge_samples >= 1, calibration_rate and point_window finite and >= 0,
+//   free-flow times finite and > 0, class ids matching the
 //   edges, node ids, states, h >= 0, observation values finite, delays matching the edges.
 //   Complexity: observe O(1); expected_time O(K^3 log h); forecast adds a 48-step bisection over K
 //   components; K x K matrices on the stack (no allocation per prediction).
@@ -73,6 +78,7 @@ struct MarkovOptions {
   double interval = 30.0;          // seconds between observations
   double min_edge_samples = 3.0;   // below this, a state's law is the class's
   double calibration_rate = 0.01;  // step of the spread's self-calibration (0: off)
+  double point_window = 0.15;      // half-width on r of forecast().point's window (0: median)
 };
 
 struct EdgePrediction {
@@ -82,6 +88,7 @@ struct EdgePrediction {
 
 // The predictive distribution of one edge's travel time, summarised.
 struct EdgeForecast {
+  double point = 0;   // s, the centre of the densest window (MarkovOptions::point_window)
   double median = 0;  // s
   double lower = 0;   // s, 10 % quantile
   double upper = 0;   // s, 90 % quantile
@@ -98,6 +105,9 @@ struct EdgeLaw {
 
   double cdf_log_ratio(double log_ratio) const;
   double quantile(double p) const;  // s
+  // The centre (s) of the window [r - half_width, r + half_width] holding the most probability,
+  // among r = the median and the states' locations.
+  double densest(double half_width) const;
   // A draw from 64 random bits, s: the high 32 pick the state, the low 12 the quantile of its
   // Laplace law (a 4096-level table: the law is cut at +- 8.3 spreads, 0.03 % of its mass).
   double sample(std::uint64_t bits) const;
@@ -268,6 +278,14 @@ inline void MarkovEdgeStates::check_options() const {
   }
   if (!(o_.min_edge_samples >= 1)) {
     throw InvalidArgument("MarkovEdgeStates: min_edge_samples must be >= 1");
+  }
+  if (!(o_.point_window >= 0) || !std::isfinite(o_.point_window)) {
+    throw InvalidArgument("MarkovEdgeStates: point_window " + std::to_string(o_.point_window) +
+                          " must be finite and >= 0");
+  }
+  if (!(o_.calibration_rate >= 0) || !std::isfinite(o_.calibration_rate)) {
+    throw InvalidArgument("MarkovEdgeStates: calibration_rate " +
+                          std::to_string(o_.calibration_rate) + " must be finite and >= 0");
   }
 }
 
@@ -503,9 +521,27 @@ inline void MarkovEdgeStates::calibrate_spread(NodeId v, double log_ratio) {
   log_widening_ = std::clamp(log_widening_ + o_.calibration_rate * (outside - 0.2), -1.0, 2.0);
 }
 
+inline double EdgeLaw::densest(double half_width) const {
+  double best_centre = std::log(quantile(0.5) / free_time);
+  double best_mass =
+      cdf_log_ratio(best_centre + half_width) - cdf_log_ratio(best_centre - half_width);
+  for (int i = 0; i < states; ++i) {
+    if (weight[i] <= 0) continue;
+    const double mass =
+        cdf_log_ratio(location[i] + half_width) - cdf_log_ratio(location[i] - half_width);
+    if (mass > best_mass) {
+      best_mass = mass;
+      best_centre = location[i];
+    }
+  }
+  return free_time * std::exp(best_centre);
+}
+
 inline EdgeForecast MarkovEdgeStates::forecast(NodeId v, int h) const {
   const EdgeLaw l = edge_law(v, h);
-  return {l.quantile(0.5), l.quantile(0.1), l.quantile(0.9)};
+  const double median = l.quantile(0.5);
+  return {o_.point_window > 0 ? l.densest(o_.point_window) : median, median, l.quantile(0.1),
+          l.quantile(0.9)};
 }
 
 namespace detail {
@@ -538,7 +574,7 @@ inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edg
     const std::size_t e = checked(edges[i], "predict_path");
     const double delay = delays.empty() ? 0.0 : delays[i];
     elapsed += delay;
-    const StateVector pi = predict(edges[i], static_cast<int>(std::lround(elapsed / o_.interval)));
+    const StateVector pi = predict(edges[i], 1 + static_cast<int>(elapsed / o_.interval));
     const EdgePrediction edge = moments(e, pi);
     total.mean += delay + edge.mean;
     total.variance += edge.variance;
