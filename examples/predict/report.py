@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Regenerate the measured block of docs/prediction.md: records edgeData (30 s) from Grid 4x4,
-Cologne3 and Ingolstadt21 with SUMO, runs dynroute-predict --calibration --json on each, and
-writes the tables between the <!-- results:begin --> and <!-- results:end --> markers.
+"""Regenerate the measured block of docs/prediction.md: records edgeData (30 s) with SUMO from Grid
+4x4, Cologne3 and Ingolstadt21 (the issue's nets), Hangzhou 4x4, Cologne1 and Ingolstadt1, runs
+dynroute-predict --calibration --json on each, and writes the tables between the
+<!-- results:begin --> and <!-- results:end --> markers.
 
     examples/predict/report.py [--predict build/werror/examples/dynroute-predict]
                                [--shared ../shared] [--doc docs/prediction.md]
@@ -15,17 +16,26 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-NETS = [("Grid 4x4", "grid4x4"), ("Cologne3", "cologne3"), ("Ingolstadt21", "ingolstadt21")]
+# (name, sumocfg, net) under ../shared/data; the first three are the issue's, the others more nets.
+NETS = [("Grid 4x4", "resco/grid4x4/grid4x4.sumocfg", "resco/grid4x4/grid4x4.net.xml"),
+        ("Cologne3", "resco/cologne3/cologne3.sumocfg", "resco/cologne3/cologne3.net.xml"),
+        ("Ingolstadt21", "resco/ingolstadt21/ingolstadt21.sumocfg",
+         "resco/ingolstadt21/ingolstadt21.net.xml"),
+        ("Hangzhou 4x4", "hangzhou4x4/hangzhou_4x4_gudang_18041610_1h.sumocfg",
+         "hangzhou4x4/hangzhou_4x4_gudang_18041610_1h.net.xml"),
+        ("Cologne1", "resco/cologne1/cologne1.sumocfg", "resco/cologne1/cologne1.net.xml"),
+        ("Ingolstadt1", "resco/ingolstadt1/ingolstadt1.sumocfg",
+         "resco/ingolstadt1/ingolstadt1.net.xml")]
 PREDICTORS = ["markov", "last", "ewma", "history", "free_flow"]
 
 
-def run_net(predict, shared, folder, tmp):
-    base = os.path.join(shared, "data", "resco", folder, folder)
-    edgedata = os.path.join(tmp, folder + ".edgedata.xml")
+def run_net(predict, shared, sumocfg, net, tmp):
+    data = os.path.join(shared, "data")
+    edgedata = os.path.join(tmp, os.path.basename(net) + ".edgedata.xml")
     subprocess.run([sys.executable, os.path.join(HERE, "record_edgedata.py"), "--sumocfg",
-                    base + ".sumocfg", "--out", edgedata, "--period", "30"], check=True,
+                    os.path.join(data, sumocfg), "--out", edgedata, "--period", "30"], check=True,
                    stdout=subprocess.DEVNULL)
-    out = subprocess.run([predict, "--net", base + ".net.xml", "--edgedata", edgedata,
+    out = subprocess.run([predict, "--net", os.path.join(data, net), "--edgedata", edgedata,
                           "--calibration", "--json"], check=True, capture_output=True, text=True)
     return json.loads(out.stdout)
 
@@ -52,8 +62,11 @@ def horizon_table(name, result):
 
 def calibration_table(name, cal):
     b = cal["brier"]
+    if cal["decisions"] == 0:
+        return [f"**{name}**: no decision with two or more alternatives could be scored."]
     lines = [f"**{name}**: {cal['decisions']} decisions; Brier score posterior "
-             f"**{b['posterior']:.4f}**, uniform {b['uniform']:.4f}, 0/1 argmin {b['argmin']:.4f}.",
+             f"**{b['posterior']:.4f}**, uniform {b['uniform']:.4f}, 0/1 argmin {b['argmin']:.4f}; "
+             f"calibration error {cal['calibration_error']:.3f}.",
              "", "| chosen posterior | decisions | mean posterior | share really fastest |",
              "|---|---|---|---|"]
     for bin_ in cal["reliability"]:
@@ -72,13 +85,14 @@ def main():
     commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True, check=True).stdout.strip()
     block = [f"Measured at commit {commit} with `examples/predict/report.py` (SUMO 1.15, "
-             "seeded demand of the shared scenarios, one hour each).", "",
+             "the shared scenarios' own demand, one hour each). A bold cell: at or below the best "
+             "baseline on both MAE and median.", "",
              "### Forecasts", ""]
     calibration = []
     with tempfile.TemporaryDirectory(prefix="dynroute-report-") as tmp:
-        for name, folder in NETS:
+        for name, sumocfg, net in NETS:
             print(f"report: {name} ...", file=sys.stderr)
-            result = run_net(args.predict, args.shared, folder, tmp)
+            result = run_net(args.predict, args.shared, sumocfg, net, tmp)
             block += horizon_table(name, result) + [""]
             calibration += calibration_table(name, result["calibration"]) + [""]
     block += ["### Posterior calibration", ""] + calibration
