@@ -207,11 +207,39 @@ TEST_CASE("the point forecast is the centre of the densest window, not the media
   law.spread[0] = 0.02, law.spread[1] = 0.8;
   const double median = law.quantile(0.5);
   CHECK(median > 12);  // between the modes
-  CHECK(law.densest(0.15) == doctest::Approx(10.0));
+  CHECK(law.densest(0.15, median) == doctest::Approx(10.0));
   // One mode: the densest window is centred on the median.
   law.weight[0] = 0, law.weight[1] = 1;
-  CHECK(law.densest(0.15) == doctest::Approx(law.quantile(0.5)));
+  CHECK(law.densest(0.15, law.quantile(0.5)) == doctest::Approx(law.quantile(0.5)));
   CHECK(law.quantile(0.5) == doctest::Approx(30.0));
+}
+
+TEST_CASE("forecast's point is the densest window's centre of a split law, or its median") {
+  // From state 1, the edge is free again (state 0, tightly at 1.05 x) or stays slowed (state 1,
+  // widely spread around 2 x): the law splits between a tight and a wide mode.
+  MarkovOptions o = four_states();
+  o.calibration_rate = 0;
+  std::mt19937_64 rng(21);
+  std::bernoulli_distribution frees(0.45);
+  std::uniform_real_distribution<double> wide(0.5, 0.95);
+  MarkovEdgeStates est(std::vector<double>{10.0}, o);
+  for (int i = 0; i < 4000; ++i) {
+    est.set_state(NodeId(0), 1);
+    est.observe(NodeId(0), measured(10.0 * (frees(rng) ? 1.05 : std::exp(wide(rng)))));
+  }
+  est.set_state(NodeId(0), 1);
+  const EdgeLaw law = est.edge_law(NodeId(0), 1);
+  const EdgeForecast f = est.forecast(NodeId(0), 1);
+  CHECK(f.median == doctest::Approx(law.quantile(0.5)));
+  CHECK(f.point == doctest::Approx(law.densest(0.15, f.median)));
+  CHECK(std::abs(f.point - 10.5) < 0.1);  // the tight free mode
+  CHECK(f.median > 13);                   // between the modes
+  o.point_window = 0;
+  MarkovEdgeStates median_only(std::vector<double>{10.0}, o);
+  median_only.set_state(NodeId(0), 1);
+  median_only.observe(NodeId(0), measured(20.0));
+  const EdgeForecast g = median_only.forecast(NodeId(0), 2);
+  CHECK(g.point == g.median);
 }
 
 TEST_CASE("draws follow the edge's predictive law, and routes share the draws of shared edges") {
@@ -291,6 +319,12 @@ TEST_CASE("predict_path: junction times, signal waits and the start offset move 
   const std::vector<NodeId> route = {NodeId(0), NodeId(1)};
   // Edge 1 is entered 8.47 s into the next interval (1 ahead): state 0, calm.
   CHECK(est.predict_path(route, {}).mean == doctest::Approx(edge0 + calm));
+  // Alone it is entered at once, in the next interval; exactly one interval later, in the one
+  // after.
+  const std::vector<NodeId> only1 = {NodeId(1)};
+  CHECK(est.predict_path(only1, {}).mean == doctest::Approx(calm));
+  CHECK(est.predict_path(only1, {}, 10.0).mean == doctest::Approx(jam));
+  CHECK(est.predict_path(only1, {}, 1e12).mean > 0);  // a horizon past int: capped, not UB
   // 2 s later it is entered in the interval after (2 ahead): jammed. (Had the clock used edge 0's
   // free-flow time, 4 + 2 s would still be calm.)
   CHECK(est.predict_path(route, {}, 2.0).mean == doctest::Approx(edge0 + jam));
@@ -307,6 +341,10 @@ TEST_CASE("predict_path: junction times, signal waits and the start offset move 
   }
   CHECK_THROWS_WITH_AS(est.predict_path(route, std::vector<double>{1.0}),
                        "MarkovEdgeStates::predict_path: 2 edges but 1 delays", InvalidArgument);
+  CHECK_THROWS_WITH_AS(est.predict_path(route, std::vector<double>{0.0, std::nan("")}),
+                       "MarkovEdgeStates::predict_path: delay 1 is nan; delays must be finite and "
+                       ">= 0",
+                       InvalidArgument);
   CHECK_THROWS_WITH_AS(
       est.predict_path(route, {}, -1.0),
       "MarkovEdgeStates::predict_path: start offset -1.000000 must be finite and >= 0",
@@ -335,8 +373,14 @@ TEST_CASE("Markov options and inputs are checked") {
        "MarkovEdgeStates: 0 thresholds give 1 states, outside [2, 8]"},
       {"nine states", with([](MarkovOptions& o) { o.thresholds = {1, 2, 3, 4, 5, 6, 7, 8}; }),
        "MarkovEdgeStates: 8 thresholds give 9 states, outside [2, 8]"},
-      {"alpha", with([](MarkovOptions& o) { o.alpha = 0; }), "MarkovEdgeStates: alpha must be > 0"},
-      {"beta", with([](MarkovOptions& o) { o.beta = -1; }), "MarkovEdgeStates: beta must be >= 0"},
+      {"alpha", with([](MarkovOptions& o) { o.alpha = 0; }),
+       "MarkovEdgeStates: alpha must be finite and > 0"},
+      {"infinite alpha", with([](MarkovOptions& o) { o.alpha = INFINITY; }),
+       "MarkovEdgeStates: alpha must be finite and > 0"},
+      {"beta", with([](MarkovOptions& o) { o.beta = -1; }),
+       "MarkovEdgeStates: beta must be finite and >= 0"},
+      {"infinite beta", with([](MarkovOptions& o) { o.beta = INFINITY; }),
+       "MarkovEdgeStates: beta must be finite and >= 0"},
       {"interval", with([](MarkovOptions& o) { o.interval = 0; }),
        "MarkovEdgeStates: interval 0.000000 must be finite and > 0"},
       {"samples", with([](MarkovOptions& o) { o.min_edge_samples = 0.5; }),
@@ -575,15 +619,15 @@ TEST_CASE("P(fastest) from draws: wins shared on ties, half a win each, inputs c
 }
 
 TEST_CASE("the Bayesian policy decides on the draws when the candidates carry them") {
-  // Candidate 0 has the lower mean (one rare 1000 s draw pulls candidate 1's mean up... and
-  // candidate 0's draws are mostly slower): the draws, not the means, say candidate 1 is faster.
+  // Candidate 1 is faster in 99 draws of 100, but one rare 2595 s draw lifts its mean to 120 s,
+  // above candidate 0's 105 s: the means say candidate 0, the draws candidate 1.
   DecisionContext ctx;
   ctx.candidates.resize(2);
-  ctx.candidates[0].expected_time = 100;
+  ctx.candidates[0].expected_time = 105;
   ctx.candidates[1].expected_time = 120;
   for (int s = 0; s < 100; ++s) {
     ctx.candidates[0].time_samples.push_back(105);
-    ctx.candidates[1].time_samples.push_back(s == 0 ? 1000 : 95);
+    ctx.candidates[1].time_samples.push_back(s == 0 ? 2595 : 95);
   }
   const Decision d = BayesianPolicy{}.decide(ctx);
   CHECK(d.chosen == 1);
@@ -592,9 +636,11 @@ TEST_CASE("the Bayesian policy decides on the draws when the candidates carry th
   // Without draws the normal laws decide, on the means.
   for (auto& c : ctx.candidates) c.time_samples.clear();
   CHECK(BayesianPolicy{}.decide(ctx).chosen == 0);
-  // Draws of unequal length are not used: the normal laws decide.
+  // Draws of unequal length are not used: the normal laws decide (15 s apart, 1.4 s of spread).
   ctx.candidates[0].time_samples = {105};
-  CHECK(BayesianPolicy{}.decide(ctx).chosen == 0);
+  const Decision normal = BayesianPolicy{}.decide(ctx);
+  CHECK(normal.chosen == 0);
+  CHECK(normal.rationale.scores[0].posterior > 0.999);
 }
 
 TEST_CASE("scorer and history options are checked, and the history's pseudo-trips shrink") {

@@ -146,6 +146,7 @@ TEST_CASE("a jam on path 1's A2B2, seen in real time, turns the standard case to
   const Grid g;
   const RealTime live(g, g.tg.node_of(g.net, "A2B2"));
   const DecisionContext ctx = appendix_context(g, {}, &live);
+  for (const auto& c : ctx.candidates) REQUIRE(c.time_samples.size() == default_time_samples);
   CHECK(ctx.candidates[0].expected_time > ctx.candidates[1].expected_time);
   CHECK(ctx.candidates[0].static_cost < ctx.candidates[1].static_cost);  // the map says path 1
   CHECK(RuleBasedPolicy{}.decide(ctx).chosen == 1);

@@ -27,8 +27,7 @@ TEST_CASE("the replay scores the baselines as worked out by hand") {
   const Tiny t;
   // E0 (100 m at 10 m/s: 10 s of free flow) measured 11, 14, 10.5, 12 s, entered in every interval;
   // E1 measured once, 400 s with nobody entering: never a truth.
-  const double free =
-      t.net.edge_length(t.net.edge("E0")) / t.net.edge_speed(t.net.edge("E0"), road::passenger);
+  const double free = 10.0;
   dynroute_predict::ReplayOptions options;
   options.horizons = {1, 2};
   const auto scores = dynroute_predict::replay(t.net, t.tg, t.series, options);
@@ -45,9 +44,23 @@ TEST_CASE("the replay scores the baselines as worked out by hand") {
   CHECK(h1.by_predictor[3].mae == doctest::Approx((3.0 + 2.0 + 1.0 / 6) / 3));
   CHECK(h1.by_predictor[4].mae ==
         doctest::Approx((std::abs(14 - free) + std::abs(10.5 - free) + std::abs(12 - free)) / 3));
-  const auto& markov = h1.by_predictor[0];
-  CHECK(std::isfinite(markov.mae));
-  CHECK(markov.coverage80 >= 0);
+  // Markov: the replay must score forecast(E0, h).point made after each interval, and its interval.
+  auto markov = dynroute_predict::replay_predictor(t.net, t.tg, t.series, {});
+  const auto data = dynroute_predict::measurements(t.tg, t.series);
+  dynroute_predict::IntervalFeed feed(t.tg.graph.num_nodes());
+  const NodeId e0 = t.tg.node_of(t.net, "E0");
+  const double truths[] = {11, 14, 10.5, 12};
+  double error = 0;
+  int covered = 0;
+  for (int i = 0; i < 3; ++i) {
+    feed.load(data[static_cast<std::size_t>(i)]);
+    feed.feed(markov);
+    const traffic::EdgeForecast f = markov.forecast(e0, 1);
+    error += std::abs(f.point - truths[i + 1]);
+    covered += f.lower <= truths[i + 1] && truths[i + 1] <= f.upper ? 1 : 0;
+  }
+  CHECK(h1.by_predictor[0].mae == doctest::Approx(error / 3).epsilon(1e-12));
+  CHECK(h1.by_predictor[0].coverage80 == doctest::Approx(covered / 3.0));
   CHECK(std::isnan(last.coverage80));  // baselines give no interval
   CHECK(scores[1].pairs == 2);
   // Last value two intervals ahead: 11 -> 10.5, 14 -> 12.
@@ -65,8 +78,9 @@ TEST_CASE("a replay needs back-to-back intervals of one period and horizons >= 1
   gap.intervals[2].begin += 30, gap.intervals[2].end += 30;
   gap.intervals[3].begin += 30, gap.intervals[3].end += 30;
   CHECK_THROWS_WITH_AS(dynroute_predict::series_period(gap),
-                       (scripts + "/tiny.edgedata.xml: a gap between 60.000000 and 90.000000 s; a "
-                                  "replay needs back-to-back intervals")
+                       (scripts + "/tiny.edgedata.xml: interval 2 begins at 90.000000 s, the one "
+                                  "before ended at 60.000000 s; a replay needs back-to-back "
+                                  "intervals")
                            .c_str(),
                        InvalidArgument);
   io::EdgeDataSeries uneven = t.series;

@@ -60,12 +60,15 @@ nlohmann::json calibration_json(const dynroute_predict::CalibrationResult& r) {
                     {"mean_posterior", b.mean_posterior},
                     {"share_fastest", b.share_fastest}});
   }
+  const auto score = [&](double x) {  // no decision, no score (0 would read as perfect)
+    return r.decisions > 0 ? nlohmann::json(x) : nlohmann::json(nullptr);
+  };
   return {{"decisions", r.decisions},
-          {"calibration_error", r.calibration_error},
+          {"calibration_error", score(r.calibration_error)},
           {"brier",
-           {{"posterior", r.brier_posterior},
-            {"uniform", r.brier_uniform},
-            {"argmin", r.brier_argmin}}},
+           {{"posterior", score(r.brier_posterior)},
+            {"uniform", score(r.brier_uniform)},
+            {"argmin", score(r.brier_argmin)}}},
           {"reliability", std::move(bins)}};
 }
 

@@ -68,6 +68,10 @@ inline double series_period(const io::EdgeDataSeries& series) {
     throw InvalidArgument(series.source + ": the edgeData file has no interval");
   }
   const double period = series.intervals.front().end - series.intervals.front().begin;
+  if (!(period > 0)) {
+    throw InvalidArgument(series.source + ": the first interval has length " +
+                          std::to_string(period) + "; a replay needs a period > 0");
+  }
   const double slack = 1e-6 * period;
   for (std::size_t i = 0; i < series.intervals.size(); ++i) {
     const auto& interval = series.intervals[i];
@@ -77,9 +81,10 @@ inline double series_period(const io::EdgeDataSeries& series) {
                             " s long like the first; a replay needs one period");
     }
     if (i > 0 && std::abs(interval.begin - series.intervals[i - 1].end) > slack) {
-      throw InvalidArgument(
-          series.source + ": a gap between " + std::to_string(series.intervals[i - 1].end) +
-          " and " + std::to_string(interval.begin) + " s; a replay needs back-to-back intervals");
+      throw InvalidArgument(series.source + ": interval " + std::to_string(i) + " begins at " +
+                            std::to_string(interval.begin) + " s, the one before ended at " +
+                            std::to_string(series.intervals[i - 1].end) +
+                            " s; a replay needs back-to-back intervals");
     }
   }
   return period;

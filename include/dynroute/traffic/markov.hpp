@@ -32,12 +32,13 @@
 //   taken as independent); optionally route draws (common random numbers, see below).
 //   Edge classes are the caller's (default: one class); edge_classes(net, tg) groups edges by speed
 //   limit, lane count and whether a traffic light ends them.
-//   Checked (InvalidArgument): 2 <= K <= 8, thresholds finite and increasing, alpha > 0, beta >= 0,
-//   interval > 0, min_edge_samples >= 1, calibration_rate and point_window finite and >= 0,
-//   free-flow times finite and > 0, class ids matching the
-//   edges, node ids, states, h >= 0, observation values finite, delays matching the edges.
-//   Complexity: observe O(1); expected_time O(K^3 log h); forecast adds a 48-step bisection over K
-//   components; K x K matrices on the stack (no allocation per prediction).
+//   Checked (InvalidArgument): 2 <= K <= 8, thresholds finite and increasing, alpha finite and > 0,
+//   beta finite and >= 0, interval finite and > 0, min_edge_samples >= 1, calibration_rate and
+//   point_window finite and >= 0, free-flow times finite and > 0, class ids matching the edges,
+//   node ids, states, h >= 0, observation values finite; predict_path's delays matching the edges,
+//   finite and >= 0, and its start offset finite and >= 0 (horizons are capped at 10^6 intervals).
+//   Complexity: observe O(K^2); expected_time O(K^3 log h); forecast adds three 48-step bisections
+//   over K components; K x K matrices on the stack (no allocation per prediction).
 //   Reference: the Markov state model of DynamicRouteGPT ("Real-Time Information Acquisition"),
 //   with the Dirichlet prior, shrinkage and per-state laws added; docs/prediction.md measures it
 //   against last value, SUMO's smoothing, the running mean and free flow.
@@ -96,6 +97,8 @@ struct EdgeForecast {
 
 // The predictive law of one edge's travel time h intervals ahead: a mixture over the K states of
 // Laplace laws on r = ln(time / free-flow time). A value type: no reference to the estimator.
+// MarkovEdgeStates::edge_law fills it; one built by hand needs states >= 1, weights summing to 1
+// and spreads > 0.
 struct EdgeLaw {
   int states = 0;
   double free_time = 1;  // s
@@ -106,8 +109,8 @@ struct EdgeLaw {
   double cdf_log_ratio(double log_ratio) const;
   double quantile(double p) const;  // s
   // The centre (s) of the window [r - half_width, r + half_width] holding the most probability,
-  // among r = the median and the states' locations.
-  double densest(double half_width) const;
+  // among r = ln(median / free_time) and the states' locations; `median` is quantile(0.5).
+  double densest(double half_width, double median) const;
   // A draw from 64 random bits, s: the high 32 pick the state, the low 12 the quantile of its
   // Laplace law (a 4096-level table: the law is cut at +- 8.3 spreads, 0.03 % of its mass).
   double sample(std::uint64_t bits) const;
@@ -270,8 +273,12 @@ inline void MarkovEdgeStates::check_options() const {
                             std::to_string(t) + "; thresholds must be finite and increase");
     }
   }
-  if (!(o_.alpha > 0)) throw InvalidArgument("MarkovEdgeStates: alpha must be > 0");
-  if (!(o_.beta >= 0)) throw InvalidArgument("MarkovEdgeStates: beta must be >= 0");
+  if (!(o_.alpha > 0) || !std::isfinite(o_.alpha)) {
+    throw InvalidArgument("MarkovEdgeStates: alpha must be finite and > 0");
+  }
+  if (!(o_.beta >= 0) || !std::isfinite(o_.beta)) {
+    throw InvalidArgument("MarkovEdgeStates: beta must be finite and >= 0");
+  }
   if (!(o_.interval > 0) || !std::isfinite(o_.interval)) {
     throw InvalidArgument("MarkovEdgeStates: interval " + std::to_string(o_.interval) +
                           " must be finite and > 0");
@@ -521,8 +528,8 @@ inline void MarkovEdgeStates::calibrate_spread(NodeId v, double log_ratio) {
   log_widening_ = std::clamp(log_widening_ + o_.calibration_rate * (outside - 0.2), -1.0, 2.0);
 }
 
-inline double EdgeLaw::densest(double half_width) const {
-  double best_centre = std::log(quantile(0.5) / free_time);
+inline double EdgeLaw::densest(double half_width, double median) const {
+  double best_centre = std::log(median / free_time);
   double best_mass =
       cdf_log_ratio(best_centre + half_width) - cdf_log_ratio(best_centre - half_width);
   for (int i = 0; i < states; ++i) {
@@ -540,8 +547,8 @@ inline double EdgeLaw::densest(double half_width) const {
 inline EdgeForecast MarkovEdgeStates::forecast(NodeId v, int h) const {
   const EdgeLaw l = edge_law(v, h);
   const double median = l.quantile(0.5);
-  return {o_.point_window > 0 ? l.densest(o_.point_window) : median, median, l.quantile(0.1),
-          l.quantile(0.9)};
+  return {o_.point_window > 0 ? l.densest(o_.point_window, median) : median, median,
+          l.quantile(0.1), l.quantile(0.9)};
 }
 
 namespace detail {
@@ -567,6 +574,12 @@ inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edg
     throw InvalidArgument("MarkovEdgeStates::predict_path: start offset " +
                           std::to_string(start_offset) + " must be finite and >= 0");
   }
+  for (std::size_t i = 0; i < delays.size(); ++i) {
+    if (!std::isfinite(delays[i]) || delays[i] < 0) {
+      throw InvalidArgument("MarkovEdgeStates::predict_path: delay " + std::to_string(i) + " is " +
+                            std::to_string(delays[i]) + "; delays must be finite and >= 0");
+    }
+  }
   std::fill(draws.begin(), draws.end(), 0.0);
   EdgePrediction total;
   double elapsed = start_offset;
@@ -574,7 +587,9 @@ inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edg
     const std::size_t e = checked(edges[i], "predict_path");
     const double delay = delays.empty() ? 0.0 : delays[i];
     elapsed += delay;
-    const StateVector pi = predict(edges[i], 1 + static_cast<int>(elapsed / o_.interval));
+    constexpr double farthest = 1e6;  // intervals: a horizon that fits an int, P^h long mixed
+    const int h = 1 + static_cast<int>(std::min(elapsed / o_.interval, farthest));
+    const StateVector pi = predict(edges[i], h);
     const EdgePrediction edge = moments(e, pi);
     total.mean += delay + edge.mean;
     total.variance += edge.variance;
