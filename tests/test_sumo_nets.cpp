@@ -4,6 +4,8 @@
 // 1. The reader's counts equal those of an independent Python script over the same XML.
 // 2. Dijkstra, A* (straight-line bound) and bidirectional Dijkstra agree on every net.
 // 3. SUMO accepts and drives routes produced by our turn graph between far-apart edges.
+// 4. The shared demand files read whole, against a count of their tags, and SUMO's own routes
+//    are paths of our turn graph.
 #include <doctest/doctest.h>
 
 #include <array>
@@ -21,6 +23,7 @@
 
 #include "dynroute/dynroute.hpp"
 #include "dynroute/io/sumo_net.hpp"
+#include "dynroute/io/sumo_routes.hpp"
 #include "support/shared_data.hpp"
 
 using namespace dynroute;
@@ -294,5 +297,57 @@ TEST_CASE("k shortest paths on SUMO turn graphs equal textbook Yen (Ingolstadt21
       ++compared;
     }
     CHECK(compared == 10);
+  }
+}
+
+namespace {
+
+// Occurrences of `tag` (e.g. "<trip ") in the file: a count that does not go through pugixml.
+std::size_t count_tags(const std::string& text, const std::string& tag) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("the shared demand files read whole, and their routes are paths of the turn graph") {
+  struct DemandCase {
+    std::string net;
+    std::string routes;
+  };
+  const DemandCase cases[] = {
+      {"data/resco/grid4x4/grid4x4.net.xml", "data/resco/grid4x4/grid4x4_1.rou.xml"},
+      {"data/resco/cologne3/cologne3.net.xml", "data/resco/cologne3/cologne3.rou.xml"},
+      {"data/resco/ingolstadt21/ingolstadt21.net.xml",
+       "data/resco/ingolstadt21/ingolstadt21.rou.xml"},
+      {"data/hangzhou4x4/hangzhou_4x4_gudang_18041610_1h.net.xml",
+       "data/hangzhou4x4/hangzhou_4x4_gudang_18041610_1h.rou.xml"},
+  };
+  for (const DemandCase& c : cases) {
+    CAPTURE(c.routes);
+    const RoadNetwork net = io::read_sumo_net(testing::shared_path(c.net).string());
+    const TurnGraph tg = build_turn_graph(net);
+    const std::string path = testing::shared_path(c.routes).string();
+    const std::string text = io::read_file(path);
+    const std::vector<io::Demand> demand = io::read_sumo_routes(path, net);
+    CHECK(demand.size() == count_tags(text, "<vehicle ") + count_tags(text, "<trip "));
+    std::size_t trips = 0, broken = 0;
+    for (std::size_t i = 0; i < demand.size(); ++i) {
+      const io::Demand& d = demand[i];
+      if (i > 0) CHECK(demand[i - 1].depart <= d.depart);
+      trips += d.is_trip() ? 1 : 0;
+      for (std::size_t e = 0; e + 1 < d.route.size(); ++e) {
+        const NodeId u = tg.node[d.route[e]], v = tg.node[d.route[e + 1]];
+        bool turn = false;
+        if (u.valid() && v.valid()) {
+          for (ArcId a : tg.graph.out_arcs(u)) turn = turn || tg.graph.head(a) == v;
+        }
+        broken += turn ? 0 : 1;
+      }
+    }
+    CHECK(trips == count_tags(text, "<trip "));
+    CHECK(broken == 0);  // SUMO's own routes: every step is a turn of ours
+    MESSAGE(c.routes << ": " << demand.size() << " vehicles, " << trips << " trips");
   }
 }

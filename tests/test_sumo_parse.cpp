@@ -7,6 +7,7 @@
 #include "dynroute/dynroute.hpp"
 #include "dynroute/io/sumo_edgedata.hpp"
 #include "dynroute/io/sumo_net.hpp"
+#include "dynroute/io/sumo_routes.hpp"
 
 using namespace dynroute;
 using namespace dynroute::road;
@@ -85,6 +86,28 @@ TEST_CASE("the reader keeps edges, lanes, classes, junctions, signals and via ch
   const TrafficLight& tl = net.traffic_lights[TrafficLightId(0)];
   CHECK(tl.cycle == 60.0);
   CHECK(tl.green == std::vector<double>{30.0, 25.0});
+  REQUIRE(tl.phases.size() == 3);
+  CHECK(tl.phases[1].duration == 5.0);
+  CHECK(tl.phases[1].state == "yr");
+  // The fixed-time plan: link 0 green in [0, 30), link 1 in [35, 60), every 60 s.
+  CHECK(tl.green_at(0, 0.0));
+  CHECK(tl.green_at(0, 29.9));
+  CHECK_FALSE(tl.green_at(0, 30.0));  // yellow
+  CHECK_FALSE(tl.green_at(1, 34.9));
+  CHECK(tl.green_at(1, 35.0));
+  CHECK(tl.green_at(0, 120.5));  // two cycles on
+  CHECK(tl.wait_for_green(0, 10.0) == 0.0);
+  CHECK(tl.wait_for_green(0, 31.0) == doctest::Approx(29.0));
+  CHECK(tl.wait_for_green(1, 0.0) == doctest::Approx(35.0));
+  CHECK(tl.wait_for_green(1, 59.0) == 0.0);
+  // With an offset of 10 s the program is 10 s further on at every time.
+  const RoadNetwork shifted =
+      io::parse_sumo_net(replace(tiny_net, "offset=\"0\"", "offset=\"10\""), "tiny.net.xml");
+  const TrafficLight& later = shifted.traffic_lights[TrafficLightId(0)];
+  CHECK(later.offset == 10.0);
+  CHECK_FALSE(later.green_at(0, 25.0));  // 35 s into the program: link 1's turn
+  CHECK(later.green_at(1, 25.0));
+  CHECK(later.wait_for_green(0, 25.0) == doctest::Approx(25.0));
 
   const Connection& straight = net.connections[ConnectionId(0)];
   CHECK(straight.via_length == doctest::Approx(8.0));  // 5 m + 3 m through the internal junction
@@ -291,4 +314,86 @@ TEST_CASE("bad-input matrix for the edgeData reader") {
   }
   CHECK_THROWS_WITH_AS(io::read_sumo_edgedata("/nonexistent/e.xml", net),
                        "/nonexistent/e.xml: cannot open file", ParseError);
+}
+
+namespace {
+
+const std::string tiny_routes = R"(<?xml version="1.0" encoding="UTF-8"?>
+<routes>
+    <vType id="car" vClass="passenger"/>
+    <vType id="coach" vClass="bus"/>
+    <route id="loop" edges="E0 E1 E2"/>
+    <vehicle id="late" depart="20.00" type="coach" route="loop"/>
+    <vehicle id="first" depart="1.5">
+        <route edges="E0 E1"/>
+    </vehicle>
+    <trip id="t1" depart="20.00" from="E1" to="E0" via="E2"/>
+    <trip id="t0" depart="3" type="car" from="E0" to="E1"/>
+</routes>
+)";
+
+}  // namespace
+
+TEST_CASE("the route reader keeps vehicles and trips in order of departure") {
+  const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
+  const std::vector<io::Demand> d = io::parse_sumo_routes(tiny_routes, "r.xml", net);
+  REQUIRE(d.size() == 4);
+  CHECK(d[0].id == "first");
+  CHECK(d[0].depart == 1.5);
+  CHECK(d[0].route == std::vector<EdgeId>{net.edge("E0"), net.edge("E1")});
+  CHECK(d[0].vehicle_class == passenger);
+  CHECK_FALSE(d[0].is_trip());
+  CHECK(d[1].id == "t0");
+  CHECK(d[1].is_trip());
+  CHECK(d[1].from == net.edge("E0"));
+  CHECK(d[1].to == net.edge("E1"));
+  CHECK(d[2].id == "late");  // 20 s, before t1 at 20 s in the file
+  CHECK(d[2].vehicle_class == vehicle_class_bit("bus"));
+  CHECK(d[2].route.size() == 3);
+  CHECK(d[2].from == net.edge("E0"));
+  CHECK(d[2].to == net.edge("E2"));
+  CHECK(d[3].id == "t1");
+  CHECK(d[3].via == std::vector<EdgeId>{net.edge("E2")});
+}
+
+TEST_CASE("bad-input matrix for the route reader") {
+  const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
+  struct Case {
+    const char* name;
+    std::string text;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"malformed XML", replace(tiny_routes, "</vehicle>", "</vehicl>"),
+       "r.xml:9: malformed XML: Start-end tags mismatch"},
+      {"not routes", "<net>\n</net>\n",
+       "r.xml:1: not a SUMO route file: the root element is <net>, expected <routes>"},
+      {"unknown edge", replace(tiny_routes, "<route edges=\"E0 E1\"/>", "<route edges=\"E0 E9\"/>"),
+       "r.xml:8: edge 'E9' is not in the network tiny.net.xml"},
+      {"triggered", replace(tiny_routes, "depart=\"1.5\"", "depart=\"triggered\""),
+       "r.xml:7: <vehicle> attribute depart='triggered' is not a finite number"},
+      {"negative depart", replace(tiny_routes, "depart=\"3\"", "depart=\"-3\""),
+       "r.xml:11: vehicle 't0' departs at a negative time"},
+      {"unknown type", replace(tiny_routes, "type=\"coach\"", "type=\"tram\""),
+       "r.xml:6: vehicle 'late' has unknown vType 'tram'"},
+      {"unknown route", replace(tiny_routes, "route=\"loop\"", "route=\"ring\""),
+       "r.xml:6: vehicle 'late' names unknown route 'ring'"},
+      {"empty route", replace(tiny_routes, "<route edges=\"E0 E1\"/>", "<route edges=\" \"/>"),
+       "r.xml:8: vehicle 'first' has a route without edges"},
+      {"no route", replace(tiny_routes, "<route edges=\"E0 E1\"/>", ""),
+       "r.xml:7: vehicle 'first' has no route (give route=\"ID\" or a <route> inside)"},
+      {"trip without to", replace(tiny_routes, " to=\"E1\"", ""),
+       "r.xml:11: <trip> lacks the attribute 'to'"},
+      {"repeated id", replace(tiny_routes, "<trip id=\"t0\"", "<trip id=\"t1\""),
+       "r.xml:11: vehicle id 't1' appears twice"},
+      {"unknown class", replace(tiny_routes, "vClass=\"bus\"", "vClass=\"hovercraft\""),
+       "r.xml:4: unknown vehicle class 'hovercraft' of vType 'coach'"},
+      {"flow", replace(tiny_routes, "</routes>", "<flow id=\"f\" begin=\"0\"/>\n</routes>"),
+       "r.xml:12: <flow> is not supported; give each vehicle or trip"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    CHECK_THROWS_WITH_AS(io::parse_sumo_routes(c.text, "r.xml", net), c.message.c_str(),
+                         ParseError);
+  }
 }

@@ -4,10 +4,10 @@
 // Contract
 //   Keeps: normal edges (internal, crossing and walkingarea edges are skipped) with their lanes
 //   (length, speed, allowed vehicle classes from allow/disallow), non-internal junctions with type
-//   and coordinates, the first program of every traffic light (cycle length and, per link index,
-//   the green time per cycle), and every connection between two normal edges, with the length and
-//   free-flow time of the internal lanes it crosses (the whole `via` chain, so internal junctions
-//   are counted where SUMO counts them).
+//   and coordinates, the first program of every traffic light (its phases and offset, the cycle
+//   length and, per link index, the green time per cycle), and every connection between two
+//   normal edges, with the length and free-flow time of the internal lanes it crosses (the whole
+//   `via` chain, so internal junctions are counted where SUMO counts them).
 //   Checked, as ParseError naming file:line: malformed XML; a missing root <net>; missing or
 //   non-numeric required attributes (inf and NaN are not numbers here); optional integer
 //   attributes (priority, lane index) that do not parse whole; any lane, internal ones included,
@@ -191,6 +191,7 @@ class SumoNetParser : XmlReader {
     light.id = id;
     light.program_id = tl.attribute("programID").value();
     light.type = tl.attribute("type").value();
+    if (tl.attribute("offset")) light.offset = number(tl, "offset");
     // The first phase fixes the number of links; every other phase must agree.
     const std::size_t links = std::strlen(tl.child("phase").attribute("state").value());
     light.green.assign(links, 0.0);
@@ -205,9 +206,9 @@ class SumoNetParser : XmlReader {
       }
       light.cycle += duration;
       for (std::size_t k = 0; k < links; ++k) {
-        const char c = state[k];
-        if (c == 'G' || c == 'g' || c == 's' || c == 'o' || c == 'O') light.green[k] += duration;
+        if (road::passes(state[k])) light.green[k] += duration;
       }
+      light.phases.push_back({duration, state});
     }
     if (light.cycle <= 0) fail(tl, "traffic light '" + id + "' has no phases of positive duration");
     net_.traffic_light_by_id.emplace(

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "dynroute/core/error.hpp"
@@ -89,13 +91,53 @@ struct Edge {
   int priority = 0;
 };
 
+struct SignalPhase {
+  double duration = 0;  // s
+  std::string state;    // one character per link index, as in SUMO (G, g, y, r, s, o, O, ...)
+};
+
+// A link may pass in a phase whose state for it is G, g, s, o or O.
+inline bool passes(char link_state) noexcept {
+  return link_state == 'G' || link_state == 'g' || link_state == 's' || link_state == 'o' ||
+         link_state == 'O';
+}
+
 struct TrafficLight {
   std::string id;
   std::string program_id;
-  std::string type;  // static, actuated, ...
-  double cycle = 0;  // s, sum of the phase durations
+  std::string type;   // static, actuated, ...
+  double cycle = 0;   // s, sum of the phase durations
+  double offset = 0;  // s: the program is at its start at time -offset (SUMO's tlLogic offset)
   // Per link index: seconds of each cycle in which the link may pass (states G, g, s, o, O).
   std::vector<double> green;
+  std::vector<SignalPhase> phases;  // the first program, in order
+
+  // Whether link `link` may pass at time t (s), running the program as a fixed-time plan.
+  bool green_at(std::size_t link, double t) const {
+    const auto [phase, left] = phase_at(t);
+    return passes(phases[phase].state[link]);
+  }
+  // Seconds from t until link `link` may pass (0 if it may now); infinity if it never may.
+  double wait_for_green(std::size_t link, double t) const {
+    auto [phase, waited] = phase_at(t);
+    if (passes(phases[phase].state[link])) return 0;
+    for (std::size_t step = 1; step <= phases.size(); ++step) {
+      const SignalPhase& p = phases[(phase + step) % phases.size()];
+      if (passes(p.state[link]) && p.duration > 0) return waited;
+      waited += p.duration;
+    }
+    return INFINITY;
+  }
+
+ private:
+  // The phase running at time t and the seconds left in it.
+  std::pair<std::size_t, double> phase_at(double t) const {
+    double into = std::fmod(t + offset, cycle);
+    if (into < 0) into += cycle;
+    std::size_t i = 0;
+    while (i + 1 < phases.size() && into >= phases[i].duration) into -= phases[i++].duration;
+    return {i, std::max(0.0, phases[i].duration - into)};
+  }
 };
 
 struct Connection {
