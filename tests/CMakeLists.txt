@@ -35,7 +35,8 @@ target_compile_definitions(test_sumo_nets PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE
 dynroute_add_test(test_roadgraphs SHARED SOURCES test_roadgraphs.cpp)
 
 # Named concepts reject wrong types with a readable message (and the control compiles).
-foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights not_a_policy:DecisionPolicy)
+foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights not_a_policy:DecisionPolicy
+             not_a_simulator:TrafficSimulator)
   string(REPLACE ":" ";" parts ${case})
   list(GET parts 0 file)
   list(GET parts 1 concept)

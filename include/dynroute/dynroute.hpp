@@ -1,6 +1,6 @@
 // Umbrella header: every part of dynroute that needs only the standard library (and Eigen).
-// Optional parts are included on their own: <dynroute/io/sumo_net.hpp> (pugixml, target
-// dynroute::sumo); gzip input in every reader comes with the target dynroute::gzip (zlib).
+// Optional parts are included on their own: <dynroute/io/sumo_net.hpp>, sumo_edgedata.hpp and
+// sumo_routes.hpp (pugixml, target dynroute::sumo); gzip input in every reader comes with the target dynroute::gzip (zlib).
 #pragma once
 
 #include "dynroute/version.hpp"
@@ -27,6 +27,8 @@
 #include "dynroute/ksp/mandatory.hpp"
 #include "dynroute/ksp/yen.hpp"
 
+#include "dynroute/navigate/simulator.hpp"
+
 #include "dynroute/road/heuristics.hpp"
 #include "dynroute/road/road_network.hpp"
 #include "dynroute/road/turn_graph.hpp"
@@ -40,4 +42,5 @@
 #include "dynroute/search/segment_graph.hpp"
 
 #include "dynroute/traffic/markov.hpp"
+#include "dynroute/traffic/observation.hpp"
 #include "dynroute/traffic/travel_time.hpp"
