@@ -12,3 +12,8 @@ add_executable(dynroute-predict predict/dynroute_predict.cpp)
 target_include_directories(dynroute-predict PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dynroute-predict PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
                       CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
+
+add_executable(dynroute-queue-sim queue_sim/dynroute_queue_sim.cpp)
+target_include_directories(dynroute-queue-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dynroute-queue-sim PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
+                      CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)

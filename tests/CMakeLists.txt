@@ -138,6 +138,20 @@ if(TARGET dynroute-predict)
                STDERR "horizons")
 endif()
 
+# dynroute-queue-sim: two cars on the tiny net (10 s + 5 s each, one lane: 2 s apart at most).
+if(TARGET dynroute-queue-sim)
+  add_test(NAME queue_sim_tiny
+           COMMAND ${CMAKE_COMMAND}
+                   "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.rou.xml"
+                   -DEXIT=0 "-DSTDOUT=all +2 +2 +15.0 +0.0 +0"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+  add_test(NAME queue_sim_unknown_edge
+           COMMAND ${CMAKE_COMMAND}
+                   "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.edgedata.xml"
+                   -DEXIT=2 "-DSTDERR=not a SUMO route file"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+endif()
+
 # The house format (.clang-format) is enforced, not just shipped.
 find_program(DYNROUTE_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(DYNROUTE_CLANG_FORMAT)
@@ -166,5 +180,9 @@ dynroute_add_test(test_decision_nets SHARED SOURCES test_decision_nets.cpp LIBS 
 dynroute_add_test(test_prediction SHARED SOURCES test_prediction.cpp LIBS dynroute::sumo dynroute::gzip)
 target_include_directories(test_prediction PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 dynroute_add_test(test_replay SOURCES test_replay.cpp LIBS dynroute::sumo dynroute::gzip)
+dynroute_add_test(test_queue_sim SOURCES test_queue_sim.cpp LIBS dynroute::sumo)
+target_include_directories(test_queue_sim PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+dynroute_add_test(test_queue_sim_nets SHARED SOURCES test_queue_sim_nets.cpp LIBS dynroute::sumo)
+target_include_directories(test_queue_sim_nets PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_include_directories(test_replay PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(test_replay PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
