@@ -1,10 +1,15 @@
-// dynroute-queue-sim: the queue simulator on a SUMO net and its demand, as a TrafficSimulator.
+// dynroute-queue-sim: the queue simulator on a SUMO net and its demand, as a TrafficSimulator,
+// with a share of the vehicles routed by the navigator.
 //
-//   dynroute-queue-sim --net grid4x4.net.xml --routes grid4x4_1.rou.xml [--duration S] [--out DIR]
+//   dynroute-queue-sim --net grid4x4.net.xml --routes grid4x4_1.rou.xml --policy bayes
+//                      --penetration 0.3 --seed 1 [--duration S] [--out DIR]
 //
-// Prints, for all vehicles: count, arrived, mean travel time (arrival - planned departure), time
-// loss (travel time on the road - free-flow time of the edges driven), teleports. With --out DIR
-// writes DIR/metrics.json. Exit status: 0 on success, 2 for bad arguments or unreadable input.
+// The controlled vehicles are drawn with the seed (each with probability --penetration, in file
+// order), the same for every policy; `none` leaves them alone. Prints, for all, controlled and
+// uncontrolled vehicles: count, arrived, mean travel time (arrival - planned departure), time loss
+// (time on the road - free-flow time of the edges driven), reroutes, teleports. With --out DIR
+// writes DIR/metrics.json and DIR/decisions.jsonl. Exit status: 0 on success, 2 for bad arguments
+// or unreadable input.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -14,14 +19,22 @@
 #include <iostream>
 #include <string>
 
+#include <random>
+#include <unordered_set>
+
+#include "dynroute/decision/policy.hpp"
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
+#include "dynroute/navigate/navigator.hpp"
 #include "queue_sim/queue_sim.hpp"
 
 namespace {
 
 struct Options {
   std::string net, routes, out;
+  std::string policy = "bayes";
+  double penetration = 0.3;
+  std::uint64_t seed = 1;
   double duration = 4 * 3600;  // s after the first departure: stop then even if vehicles drive
 };
 
@@ -31,9 +44,12 @@ struct GroupMetrics {
   int teleports = 0, reroutes = 0;
 };
 
-GroupMetrics summarise(const std::vector<queue_sim::TripRecord>& trips) {
+// The metrics of the trips `in_group` selects.
+template <class In>
+GroupMetrics summarise(const std::vector<queue_sim::TripRecord>& trips, const In& in_group) {
   GroupMetrics g;
   for (const auto& t : trips) {
+    if (!in_group(t.id)) continue;
     ++g.count;
     g.teleports += t.teleports;
     g.reroutes += t.reroutes;
@@ -57,39 +73,143 @@ nlohmann::json group_json(const GroupMetrics& g) {
       {"teleports", g.teleports}};
 }
 
+// The controlled vehicles: each with probability `penetration`, drawn in file order.
+std::unordered_set<std::string> draw_controlled(const std::vector<dynroute::io::Demand>& demand,
+                                                double penetration, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::bernoulli_distribution pick(penetration);
+  std::unordered_set<std::string> out;
+  for (const auto& d : demand) {
+    if (pick(rng)) out.insert(d.id);
+  }
+  return out;
+}
+
+nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r) {
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const auto& c : r.context.candidates) {
+    candidates.push_back(
+        {{"edges", c.edges}, {"expected_time", c.expected_time}, {"posterior", c.posterior}});
+  }
+  return {{"time", r.time},
+          {"vehicle", r.vehicle},
+          {"edge", r.context.current_edge},
+          {"target", r.context.target_edge},
+          {"chosen", r.decision.chosen},
+          {"applied", r.applied},
+          {"policy", r.decision.rationale.policy},
+          {"candidates", std::move(candidates)},
+          {"rationale", r.decision.rationale.text}};
+}
+
+struct Run;
+void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, const GroupMetrics& in,
+                   const GroupMetrics& out);
+
+struct Run {
+  queue_sim::QueueSimulator sim;
+  dynroute::navigate::NavigatorStats stats;
+  std::vector<nlohmann::json> decisions;
+};
+
+// Steps the simulator to the end, the navigator deciding for the controlled vehicles.
+template <class Policy>
+void drive(const dynroute::road::RoadNetwork& net, const dynroute::road::TurnGraph& tg, Run& run,
+           const std::unordered_set<std::string>& controlled, Policy* policy, double end) {
+  using Nav = dynroute::navigate::Navigator<queue_sim::QueueSimulator, Policy>;
+  std::optional<Nav> nav;
+  if (policy != nullptr) {
+    nav.emplace(net, tg, run.sim, *policy, dynroute::navigate::NavigatorOptions{},
+                [&](const dynroute::navigate::DecisionRecord& r) {
+                  run.decisions.push_back(decision_json(r));
+                });
+  }
+  double next_report = run.sim.time() + 600;
+  while (!run.sim.finished() && run.sim.time() < end) {
+    run.sim.step();
+    if (nav) {
+      for (const std::string& name : run.sim.departed()) {
+        if (controlled.count(name) != 0) nav->control(name);
+      }
+      nav->update();
+    }
+    if (run.sim.time() >= next_report) {
+      std::fprintf(stderr, "dynroute-queue-sim: t = %.0f s, %zu running\n", run.sim.time(),
+                   run.sim.running());
+      next_report += 600;
+    }
+  }
+  if (nav) run.stats = nav->stats();
+}
+
+void print_row(const char* name, const GroupMetrics& g) {
+  std::printf("%-13s %7zu %8zu %14.1f %12.1f %9d %10d\n", name, g.count, g.arrived, g.travel_time,
+              g.time_loss, g.reroutes, g.teleports);
+}
+
 int run(const Options& o) {
   const dynroute::road::RoadNetwork net = dynroute::io::read_sumo_net(o.net);
   const dynroute::road::TurnGraph tg = dynroute::road::build_turn_graph(net);
   const auto demand = dynroute::io::read_sumo_routes(o.routes, net);
-  queue_sim::QueueSimulator sim(net, tg, demand);
-  const double end = sim.time() + o.duration;
-  double next_report = sim.time() + 600;
-  while (!sim.finished() && sim.time() < end) {
-    sim.step();
-    if (sim.time() >= next_report) {
-      std::fprintf(stderr, "dynroute-queue-sim: t = %.0f s, %zu running\n", sim.time(),
-                   sim.running());
-      next_report += 600;
-    }
+  const auto controlled = draw_controlled(demand, o.penetration, o.seed);
+  Run r{queue_sim::QueueSimulator(net, tg, demand), {}, {}};
+  const double end = r.sim.time() + o.duration;
+  dynroute::decision::ArgminPolicy argmin;
+  dynroute::decision::RuleBasedPolicy rules;
+  dynroute::decision::BayesianPolicy bayes;
+  if (o.policy == "argmin") {
+    drive(net, tg, r, controlled, &argmin, end);
+  } else if (o.policy == "rules") {
+    drive(net, tg, r, controlled, &rules, end);
+  } else if (o.policy == "bayes") {
+    drive(net, tg, r, controlled, &bayes, end);
+  } else {
+    drive<dynroute::decision::ArgminPolicy>(net, tg, r, controlled, nullptr, end);
   }
-  const GroupMetrics all = summarise(sim.trips());
-  std::printf("%-8s %8s %8s %14s %12s %10s\n", "group", "count", "arrived", "travel time s",
-              "time loss s", "teleports");
-  std::printf("%-8s %8zu %8zu %14.1f %12.1f %10d\n", "all", all.count, all.arrived, all.travel_time,
-              all.time_loss, all.teleports);
-  if (!sim.rejected().empty()) {
+  const auto is_controlled = [&](const std::string& id) { return controlled.count(id) != 0; };
+  const GroupMetrics all = summarise(r.sim.trips(), [](const std::string&) { return true; });
+  const GroupMetrics in = summarise(r.sim.trips(), is_controlled);
+  const GroupMetrics out =
+      summarise(r.sim.trips(), [&](const std::string& id) { return !is_controlled(id); });
+  std::printf("policy %s, penetration %.2f, seed %llu\n", o.policy.c_str(), o.penetration,
+              static_cast<unsigned long long>(o.seed));
+  std::printf("%-13s %7s %8s %14s %12s %9s %10s\n", "group", "count", "arrived", "travel time s",
+              "time loss s", "reroutes", "teleports");
+  print_row("all", all);
+  print_row("controlled", in);
+  print_row("uncontrolled", out);
+  std::printf("decisions %zu (applied %zu, refused %zu), single routes %zu, vanished %zu\n",
+              r.stats.decisions, r.stats.applied, r.stats.refused, r.stats.single_route,
+              r.stats.vanished);
+  if (!r.sim.rejected().empty()) {
     std::printf("%zu vehicles not inserted (their route is not drivable by cars), e.g. '%s'\n",
-                sim.rejected().size(), sim.rejected().front().c_str());
+                r.sim.rejected().size(), r.sim.rejected().front().c_str());
   }
-  if (!o.out.empty()) {
-    std::filesystem::create_directories(o.out);
-    const nlohmann::json metrics = {{"policy", "none"},
-                                    {"end", sim.time()},
-                                    {"rejected", sim.rejected().size()},
-                                    {"groups", {{"all", group_json(all)}}}};
-    std::ofstream(std::filesystem::path(o.out) / "metrics.json") << metrics.dump(2) << "\n";
-  }
+  if (!o.out.empty()) write_outputs(o, r, all, in, out);
   return 0;
+}
+
+void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, const GroupMetrics& in,
+                   const GroupMetrics& out) {
+  std::filesystem::create_directories(o.out);
+  const nlohmann::json metrics = {{"policy", o.policy},
+                                  {"penetration", o.penetration},
+                                  {"seed", o.seed},
+                                  {"end", r.sim.time()},
+                                  {"rejected", r.sim.rejected().size()},
+                                  {"groups",
+                                   {{"all", group_json(all)},
+                                    {"controlled", group_json(in)},
+                                    {"uncontrolled", group_json(out)}}},
+                                  {"decisions",
+                                   {{"count", r.stats.decisions},
+                                    {"applied", r.stats.applied},
+                                    {"refused", r.stats.refused},
+                                    {"single_route", r.stats.single_route},
+                                    {"vanished", r.stats.vanished}}}};
+  std::ofstream(std::filesystem::path(o.out) / "metrics.json") << metrics.dump(2) << "\n";
+  std::ofstream log(std::filesystem::path(o.out) / "decisions.jsonl");
+  for (const auto& d : r.decisions) log << d.dump() << "\n";
 }
 
 }  // namespace
@@ -103,7 +223,12 @@ int main(int argc, char** argv) {
   app.add_option("--duration", o.duration,
                  "stop this long after the first departure, s (default 14400)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--out", o.out, "write DIR/metrics.json");
+  app.add_option("--policy", o.policy, "none, argmin, rules or bayes (default bayes)")
+      ->check(CLI::IsMember({"none", "argmin", "rules", "bayes"}));
+  app.add_option("--penetration", o.penetration, "share of controlled vehicles (default 0.3)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--seed", o.seed, "seed of the controlled vehicles (default 1)");
+  app.add_option("--out", o.out, "write DIR/metrics.json and DIR/decisions.jsonl");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
