@@ -14,12 +14,12 @@
 //     3. Decisions: a controlled vehicle on an edge (not inside a junction) within
 //        decision_distance metres of its end, whose next junction is not decided yet, gets up to k
 //        alternatives (ESX, theta) on the current travel times from its edge to the next critical
-//        segment (the next mandatory edge ahead, else the destination), avoiding its avoided
-//        edges. With two or more, each becomes a Candidate (make_candidate: Markov prediction,
-//        arrival-time aware, draws seeded by the decision's number); the policy decides; the
-//        route becomes the chosen candidate followed by the plan beyond the critical segment, and
-//        the sink (a callback, if given) receives the context, the decision and whether the
-//        simulator took the route.
+//        segment (the next mandatory edge it has not driven yet, else the destination), avoiding
+//        its avoided edges. With two or more, each becomes a Candidate (make_candidate: Markov
+//        prediction, arrival-time aware, draws seeded by the decision's number); the policy
+//        decides; the route becomes the chosen candidate followed by the plan beyond the critical
+//        segment, and the sink (a callback, if given) receives the context, the decision and
+//        whether the simulator took the route.
 //   Routes set are paths of the turn graph from the vehicle's edge that end at its destination;
 //   a refused route leaves the vehicle on its own (counted, refused); a vehicle the simulator no
 //   longer knows is dropped (counted, vanished). The core writes no files.
@@ -94,6 +94,7 @@ class Navigator {
     VehiclePreferences preferences;
     std::vector<NodeId> plan;  // the route set last, from the edge it was set on
     NodeId decided;            // the edge whose end junction is decided
+    std::size_t passed = 0;    // mandatory edges driven so far (they are passed in order)
     bool active = false;
   };
 
@@ -184,7 +185,7 @@ void Navigator<S, P>::update() {
   }
   for (const std::string& name : sim_->departed()) {
     const auto it = vehicles_.find(name);
-    if (it != vehicles_.end()) plan_departure(name, it->second);
+    if (it != vehicles_.end() && !it->second.active) plan_departure(name, it->second);
   }
   for (const std::string& name : sim_->arrived()) {
     const auto it = vehicles_.find(name);
@@ -230,7 +231,10 @@ void Navigator<S, P>::plan_departure(const std::string& name, Controlled& c) {
   const std::optional<VehiclePosition> at = sim_->position(name);
   if (!at || !at->edge.valid()) return;
   c.active = true;
-  std::vector<NodeId> stops = c.preferences.mandatory;
+  const auto& mandatory = c.preferences.mandatory;
+  if (c.passed < mandatory.size() && at->edge == mandatory[c.passed]) ++c.passed;
+  std::vector<NodeId> stops(mandatory.begin() + static_cast<std::ptrdiff_t>(c.passed),
+                            mandatory.end());
   stops.push_back(at->destination());
   const auto plan = route_through(at->edge, c, stops);
   if (!plan) {
@@ -249,13 +253,9 @@ void Navigator<S, P>::plan_departure(const std::string& name, Controlled& c) {
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 NodeId Navigator<S, P>::critical_segment(const VehiclePosition& at, const Controlled& c) const {
-  // The first mandatory edge still ahead on the route, else the destination.
-  for (NodeId m : c.preferences.mandatory) {
-    const auto ahead = std::find(at.route.begin() + static_cast<std::ptrdiff_t>(at.route_index) + 1,
-                                 at.route.end(), m);
-    if (ahead != at.route.end()) return m;
-  }
-  return at.destination();
+  // The next mandatory edge not driven yet, else the destination.
+  const auto& mandatory = c.preferences.mandatory;
+  return c.passed < mandatory.size() ? mandatory[c.passed] : at.destination();
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -266,6 +266,8 @@ void Navigator<S, P>::consider(const std::string& name, Controlled& c) {
     ++stats_.vanished;
     return;
   }
+  const auto& mandatory = c.preferences.mandatory;
+  if (c.passed < mandatory.size() && at->edge == mandatory[c.passed]) ++c.passed;
   if (!at->edge.valid() || at->distance_left > o_.decision_distance) return;
   if (c.decided == at->edge || at->route_index + 1 >= at->route.size()) return;
   c.decided = at->edge;
@@ -321,8 +323,11 @@ decision::DecisionContext Navigator<S, P>::context(const std::string& name,
   ctx.target_edge = tg_->sumo_id(*net_, target);
   const road::Junction& j = net_->junctions[net_->edges[tg_->edge[at.edge]].to];
   ctx.next_junction = {j.id, j.type, j.type.rfind("traffic_light", 0) == 0};
-  for (NodeId m : c.preferences.mandatory)
-    ctx.preferences.mandatory.push_back(tg_->sumo_id(*net_, m));
+  // Mandatory edges driven already are met; the policies see the ones still ahead.
+  const auto& mandatory = c.preferences.mandatory;
+  for (std::size_t m = c.passed; m < mandatory.size(); ++m) {
+    ctx.preferences.mandatory.push_back(tg_->sumo_id(*net_, mandatory[m]));
+  }
   for (NodeId a : c.preferences.avoid) ctx.preferences.avoid.push_back(tg_->sumo_id(*net_, a));
   // The clock of the predictions starts at the end of the latest observed interval.
   const double since_observation = sim_->time() - (next_observation_ - o_.interval);

@@ -1,0 +1,202 @@
+// Needs ../shared. The navigator over the queue simulator on Grid 4x4, every route it sets checked
+// by a wrapper simulator against the turn graph (not by the navigator's own bookkeeping): routes
+// start at the vehicle's edge, are paths, end at its destination, pass its mandatory edges and
+// avoid its avoided ones; every controlled vehicle arrives; a vehicle that vanishes is skipped and
+// counted; a policy that always fails falls back.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <map>
+#include <random>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dynroute/decision/policy.hpp"
+#include "dynroute/io/sumo_net.hpp"
+#include "dynroute/io/sumo_routes.hpp"
+#include "dynroute/navigate/navigator.hpp"
+#include "queue_sim/queue_sim.hpp"
+#include "support/shared_data.hpp"
+
+using namespace dynroute;
+
+namespace {
+
+struct Grid {
+  road::RoadNetwork net =
+      io::read_sumo_net(testing::shared_path("data/resco/grid4x4/grid4x4.net.xml").string());
+  road::TurnGraph tg = road::build_turn_graph(net);
+  std::vector<io::Demand> demand = io::read_sumo_routes(
+      testing::shared_path("data/resco/grid4x4/grid4x4_1.rou.xml").string(), net);
+};
+
+// Forwards to the queue simulator; checks every route the navigator sets; can make vehicles
+// vanish (unknown to position() from a given time on).
+class CheckingSimulator {
+ public:
+  CheckingSimulator(const Grid& g, queue_sim::QueueSimulator& sim) : g_(g), sim_(sim) {}
+
+  double time() const { return sim_.time(); }
+  double step_length() const { return sim_.step_length(); }
+  const std::vector<std::string>& departed() const { return sim_.departed(); }
+  const std::vector<std::string>& arrived() const { return sim_.arrived(); }
+  const std::vector<std::string>& vanished() const { return sim_.vanished(); }
+  std::optional<navigate::VehiclePosition> position(const std::string& v) const {
+    if (gone.count(v) != 0) return std::nullopt;
+    return sim_.position(v);
+  }
+  traffic::EdgeObservation observe(NodeId e) const { return sim_.observe(e); }
+  std::optional<double> signal_wait(ArcId a) const { return sim_.signal_wait(a); }
+
+  bool set_route(const std::string& v, std::span<const NodeId> route) {
+    const auto at = sim_.position(v);
+    REQUIRE(at.has_value());
+    ++routes_set;
+    if (route.empty() || route.front() != at->edge) ++bad_start;
+    for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+      bool turn = false;
+      for (ArcId a : g_.tg.graph.out_arcs(route[i]))
+        turn = turn || g_.tg.graph.head(a) == route[i + 1];
+      if (!turn) ++not_a_path;
+    }
+    if (route.back() != destination.at(v)) ++wrong_end;
+    if (const auto m = mandatory.find(v); m != mandatory.end()) {
+      if (std::find(route.begin(), route.end(), m->second) == route.end() &&
+          !passed(v, m->second)) {
+        ++misses_mandatory;
+      }
+    }
+    if (const auto a = avoid.find(v); a != avoid.end()) {
+      if (std::find(route.begin(), route.end(), a->second) != route.end()) ++enters_avoided;
+    }
+    return sim_.set_route(v, route);
+  }
+
+  // Notes which vehicles are on their mandatory edge now: call after every step.
+  void note_positions() {
+    for (const auto& [v, m] : mandatory) {
+      const auto at = sim_.position(v);
+      if (at && at->edge == m) drove_mandatory.insert(v);
+    }
+  }
+  bool passed(const std::string& v, NodeId) const { return drove_mandatory.count(v) != 0; }
+
+  std::map<std::string, NodeId> destination, mandatory, avoid;
+  std::set<std::string> gone, drove_mandatory;
+  int routes_set = 0, bad_start = 0, not_a_path = 0, wrong_end = 0, misses_mandatory = 0,
+      enters_avoided = 0;
+
+ private:
+  const Grid& g_;
+  queue_sim::QueueSimulator& sim_;
+};
+static_assert(navigate::TrafficSimulator<CheckingSimulator>);
+
+struct AlwaysFails {
+  std::string_view name() const { return "llm"; }
+  decision::Decision decide(const decision::DecisionContext&) {
+    throw decision::PolicyFailure("server unreachable");
+  }
+};
+
+}  // namespace
+
+TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, all arrive") {
+  const Grid g;
+  queue_sim::QueueSimulator queue(g.net, g.tg, g.demand);
+  CheckingSimulator sim(g, queue);
+  decision::BayesianPolicy bayes;
+  std::size_t decisions_named = 0, decisions = 0;
+  navigate::Navigator nav(g.net, g.tg, sim, bayes, {}, [&](const navigate::DecisionRecord& r) {
+    ++decisions;
+    bool names_all = true;
+    for (std::size_t i = 0; i < r.context.candidates.size(); ++i) {
+      names_all = names_all && r.decision.rationale.text.find("path" + std::to_string(i + 1)) !=
+                                   std::string::npos;
+    }
+    decisions_named += names_all ? 1 : 0;
+  });
+  // Every third vehicle is controlled; some must pass B1B2, some must avoid B2C2.
+  const NodeId must = g.tg.node_of(g.net, "B1B2"), never = g.tg.node_of(g.net, "B2C2");
+  std::set<std::string> controlled;
+  for (std::size_t i = 0; i < g.demand.size(); i += 3) controlled.insert(g.demand[i].id);
+  std::size_t with_mandatory = 0, with_avoid = 0;
+  while (!queue.finished() && queue.time() < 20000) {
+    queue.step();
+    for (const std::string& name : queue.departed()) {
+      if (controlled.count(name) == 0) continue;
+      const auto at = queue.position(name);
+      REQUIRE(at.has_value());
+      sim.destination[name] = at->destination();
+      navigate::VehiclePreferences prefs;
+      const auto& route = at->route;
+      if (with_mandatory < 40 && at->edge != must && at->destination() != must &&
+          std::find(route.begin(), route.end(), never) == route.end()) {
+        prefs.mandatory = {must};
+        sim.mandatory[name] = must;
+        ++with_mandatory;
+      } else if (with_avoid < 40 && at->edge != never && at->destination() != never) {
+        prefs.avoid = {never};
+        sim.avoid[name] = never;
+        ++with_avoid;
+      }
+      nav.control(name, prefs);
+    }
+    sim.note_positions();
+    nav.update();
+  }
+  INFO("running " << queue.running() << " at " << queue.time() << " s; not a path "
+                  << sim.not_a_path << ", wrong end " << sim.wrong_end);
+  REQUIRE(queue.finished());
+  const navigate::NavigatorStats& st = nav.stats();
+  MESSAGE("controlled " << st.controlled << ", planned " << st.planned << ", decisions "
+                        << st.decisions << ", applied " << st.applied << ", routes set "
+                        << sim.routes_set);
+  CHECK(st.controlled == controlled.size());
+  CHECK(st.arrived == controlled.size());
+  CHECK(st.decisions > 100);
+  CHECK(decisions == st.decisions);
+  CHECK(decisions_named == decisions);
+  CHECK(sim.routes_set == static_cast<int>(st.planned + st.applied));
+  CHECK(sim.bad_start == 0);
+  CHECK(sim.not_a_path == 0);
+  CHECK(sim.wrong_end == 0);
+  CHECK(sim.misses_mandatory == 0);
+  CHECK(sim.enters_avoided == 0);
+  CHECK(with_mandatory == 40);
+  CHECK(with_avoid == 40);
+  CHECK(sim.drove_mandatory.size() == 40);  // and every one of them drove its mandatory edge
+}
+
+TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls back") {
+  const Grid g;
+  std::vector<io::Demand> demand(g.demand.begin(), g.demand.begin() + 60);
+  queue_sim::QueueSimulator queue(g.net, g.tg, demand);
+  CheckingSimulator sim(g, queue);
+  decision::FallbackChain chain(AlwaysFails{}, decision::RuleBasedPolicy{});
+  std::size_t fell_back = 0;
+  navigate::Navigator nav(g.net, g.tg, sim, chain, {}, [&](const navigate::DecisionRecord& r) {
+    fell_back += r.decision.rationale.fallbacks.size() == 1 &&
+                         r.decision.rationale.fallbacks[0] == "llm: server unreachable" &&
+                         r.decision.rationale.policy == "rules"
+                     ? 1
+                     : 0;
+  });
+  while (!queue.finished() && queue.time() < 20000) {
+    queue.step();
+    for (const std::string& name : queue.departed()) {
+      sim.destination[name] = queue.position(name)->destination();
+      nav.control(name);
+    }
+    if (queue.time() == 100) sim.gone.insert(demand[0].id);  // the first vehicle vanishes
+    nav.update();
+  }
+  CHECK(nav.stats().decisions > 0);
+  CHECK(fell_back == nav.stats().decisions);
+  const bool first_still_driving_at_100 = queue.trips()[0].arrived > 100;
+  CHECK(nav.stats().vanished == (first_still_driving_at_100 ? 1u : 0u));
+  CHECK(nav.stats().arrived + nav.stats().vanished == demand.size());
+  CHECK_THROWS_AS(nav.control(demand[1].id), InvalidArgument);  // controlled twice
+}
