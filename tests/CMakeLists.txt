@@ -138,12 +138,18 @@ if(TARGET dynroute-predict)
                STDERR "horizons")
 endif()
 
-# dynroute-queue-sim: two cars on the tiny net (10 s + 5 s each, one lane: 2 s apart at most).
+# dynroute-queue-sim: two cars on the tiny net (10 s + 5 s each, one lane: 2 s apart at most);
+# and a navigated run on it: one route only, so nothing to decide, and both still arrive.
 if(TARGET dynroute-queue-sim)
   add_test(NAME queue_sim_tiny
            COMMAND ${CMAKE_COMMAND}
-                   "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.rou.xml"
-                   -DEXIT=0 "-DSTDOUT=all +2 +2 +15.0 +0.0 +0"
+                   "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.rou.xml;--policy;none"
+                   -DEXIT=0 "-DSTDOUT=all +2 +2 +15.0 +0.0 +0 +0"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+  add_test(NAME queue_sim_tiny_bayes
+           COMMAND ${CMAKE_COMMAND}
+                   "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.rou.xml;--policy;bayes;--penetration;1"
+                   -DEXIT=0 "-DSTDOUT=controlled +2 +2 +15.0.*decisions 0"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
   add_test(NAME queue_sim_unknown_edge
            COMMAND ${CMAKE_COMMAND}
