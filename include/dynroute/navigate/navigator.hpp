@@ -103,6 +103,12 @@ class Navigator {
   void consider(const std::string& name, Controlled& c);
   void decide(const std::string& name, const VehiclePosition& at, Controlled& c);
   double seconds_to_edge_end(const VehiclePosition& at) const;
+  // The node filter of a vehicle's searches: everything but its avoided edges.
+  static auto allowed_by(const Controlled& c) {
+    return [&avoid = c.preferences.avoid](NodeId v) {
+      return std::find(avoid.begin(), avoid.end(), v) == avoid.end();
+    };
+  }
   std::optional<std::vector<NodeId>> route_through(NodeId from, const Controlled& c,
                                                    std::span<const NodeId> stops);
   NodeId critical_segment(const VehiclePosition& at, const Controlled& c) const;
@@ -212,10 +218,7 @@ void Navigator<S, P>::observe_edges() {
 template <TrafficSimulator S, decision::DecisionPolicy P>
 std::optional<std::vector<NodeId>> Navigator<S, P>::route_through(NodeId from, const Controlled& c,
                                                                   std::span<const NodeId> stops) {
-  const auto allowed = [&](NodeId v) {
-    return std::find(c.preferences.avoid.begin(), c.preferences.avoid.end(), v) ==
-           c.preferences.avoid.end();
-  };
+  const auto allowed = allowed_by(c);
   std::vector<NodeId> route = {from};
   for (NodeId stop : stops) {
     if (stop == route.back()) continue;
@@ -277,10 +280,7 @@ void Navigator<S, P>::consider(const std::string& name, Controlled& c) {
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::decide(const std::string& name, const VehiclePosition& at, Controlled& c) {
   const NodeId target = critical_segment(at, c);
-  const auto allowed = [&](NodeId v) {
-    return std::find(c.preferences.avoid.begin(), c.preferences.avoid.end(), v) ==
-           c.preferences.avoid.end();
-  };
+  const auto allowed = allowed_by(c);
   AlternativesOptions alt;
   alt.k = o_.k;
   alt.theta = o_.theta;
