@@ -2,7 +2,7 @@
 // by a wrapper simulator against the turn graph (not by the navigator's own bookkeeping): routes
 // start at the vehicle's edge, are paths, end at its destination, pass its mandatory edges and
 // avoid its avoided ones; every controlled vehicle arrives; a vehicle that vanishes is skipped and
-// counted; a policy that always fails falls back.
+// counted; a policy that always fails falls back; the same run twice decides the same.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -199,4 +199,32 @@ TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls bac
   CHECK(nav.stats().vanished == (first_still_driving_at_100 ? 1u : 0u));
   CHECK(nav.stats().arrived + nav.stats().vanished == demand.size());
   CHECK_THROWS_AS(nav.control(demand[1].id), InvalidArgument);  // controlled twice
+}
+
+TEST_CASE("the same run twice gives the same decisions") {
+  const Grid g;
+  const auto decisions = [&] {
+    queue_sim::QueueSimulator queue(g.net, g.tg, g.demand);
+    decision::BayesianPolicy bayes;
+    std::vector<std::string> log;
+    navigate::Navigator nav(g.net, g.tg, queue, bayes, {}, [&](const navigate::DecisionRecord& r) {
+      std::string line = r.vehicle;
+      line += ' ';
+      line += std::to_string(r.time) + ' ' + std::to_string(r.decision.chosen) + ' ' +
+              std::to_string(r.decision.rationale.scores[r.decision.chosen].posterior);
+      log.push_back(std::move(line));
+    });
+    std::size_t i = 0;
+    while (!queue.finished() && queue.time() < 20000) {
+      queue.step();
+      for (const std::string& name : queue.departed()) {
+        if (i++ % 2 == 0) nav.control(name);
+      }
+      nav.update();
+    }
+    return log;
+  };
+  const std::vector<std::string> first = decisions(), second = decisions();
+  CHECK(first.size() > 100);
+  CHECK(first == second);
 }
