@@ -151,6 +151,14 @@ if(TARGET dynroute-queue-sim)
                    "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.rou.xml;--policy;bayes;--penetration;1"
                    -DEXIT=0 "-DSTDOUT=controlled +2 +2 +15.0.*decisions 0"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+  # Needs ../shared (Grid 4x4): skipped, saying so, without it; failed under CI=true.
+  add_test(NAME queue_sim_outputs
+           COMMAND ${CMAKE_COMMAND} -DSIM=$<TARGET_FILE:dynroute-queue-sim>
+                   -DNET=${DYNROUTE_SHARED_DIR}/data/resco/grid4x4/grid4x4.net.xml
+                   -DROUTES=${DYNROUTE_SHARED_DIR}/data/resco/grid4x4/grid4x4_1.rou.xml
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/queue_sim_outputs
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/queue_sim_outputs.cmake)
+  set_tests_properties(queue_sim_outputs PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")
   add_test(NAME queue_sim_unknown_edge
            COMMAND ${CMAKE_COMMAND}
                    "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.edgedata.xml"

@@ -86,10 +86,13 @@ std::unordered_set<std::string> draw_controlled(const std::vector<dynroute::io::
 }
 
 nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r) {
+  const auto& scores = r.decision.rationale.scores;  // by candidate, when the policy scored them
   nlohmann::json candidates = nlohmann::json::array();
-  for (const auto& c : r.context.candidates) {
-    candidates.push_back(
-        {{"edges", c.edges}, {"expected_time", c.expected_time}, {"posterior", c.posterior}});
+  for (std::size_t i = 0; i < r.context.candidates.size(); ++i) {
+    const auto& c = r.context.candidates[i];
+    nlohmann::json one = {{"edges", c.edges}, {"expected_time", c.expected_time}};
+    if (i < scores.size()) one["posterior"] = scores[i].posterior;
+    candidates.push_back(std::move(one));
   }
   return {{"time", r.time},
           {"vehicle", r.vehicle},

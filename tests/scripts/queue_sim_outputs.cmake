@@ -1,0 +1,40 @@
+# cmake -DSIM=<dynroute-queue-sim> -DNET=<net> -DROUTES=<routes> -DOUT=<dir> -P queue_sim_outputs.cmake
+# Runs a navigated queue simulation with --out and checks what it writes: metrics.json with its
+# groups and decision counts, and one JSON line per decision naming the vehicle and its rationale.
+if(NOT EXISTS "${NET}")
+  if("$ENV{CI}" STREQUAL "true")
+    message(FATAL_ERROR "CI=true but the shared data is missing: ${NET}")
+  endif()
+  message(STATUS "SKIPPED: this test needs the shared data sets (${NET})")
+  return()
+endif()
+file(REMOVE_RECURSE "${OUT}")
+execute_process(COMMAND "${SIM}" --net "${NET}" --routes "${ROUTES}" --policy bayes
+                        --penetration 0.5 --seed 3 --out "${OUT}"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "exit code ${rc}\nstdout: ${out}\nstderr: ${err}")
+endif()
+file(READ "${OUT}/metrics.json" metrics)
+foreach(pattern "\"policy\": \"bayes\"" "\"penetration\": 0.5" "\"seed\": 3"
+                "\"controlled\": {" "\"uncontrolled\": {" "\"decisions\": {"
+                "\"travel_time\": [0-9]" "\"arrived\": [0-9]")
+  if(NOT metrics MATCHES "${pattern}")
+    message(FATAL_ERROR "metrics.json lacks ${pattern}:\n${metrics}")
+  endif()
+endforeach()
+file(STRINGS "${OUT}/decisions.jsonl" lines)
+list(LENGTH lines n)
+if(n LESS 10)
+  message(FATAL_ERROR "decisions.jsonl has ${n} lines")
+endif()
+list(GET lines 0 first)
+foreach(key vehicle rationale candidates chosen applied posterior)
+  if(NOT first MATCHES "\"${key}\":")
+    message(FATAL_ERROR "a decision lacks '${key}': ${first}")
+  endif()
+endforeach()
+if(NOT first MATCHES "\"posterior\":0\\.[0-9]*[1-9]")
+  message(FATAL_ERROR "the first decision's posteriors are all zero: ${first}")
+endif()
+message(STATUS "ok: ${n} decisions")
