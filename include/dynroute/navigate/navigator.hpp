@@ -35,6 +35,7 @@
 #include <span>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "dynroute/core/error.hpp"
@@ -95,7 +96,8 @@ class Navigator {
     std::vector<NodeId> plan;  // the route set last, from the edge it was set on
     NodeId decided;            // the edge whose end junction is decided
     std::size_t passed = 0;    // mandatory edges driven so far (they are passed in order)
-    bool active = false;
+    bool active = false;       // departed and not yet arrived or vanished
+    bool finished = false;     // arrived or vanished: out of the sweep
   };
 
   void observe_edges();
@@ -129,8 +131,9 @@ class Navigator {
   traffic::MarkovEdgeStates markov_;
   AlternativesQuery<StaticDigraph, double> alternatives_;
   Dijkstra<StaticDigraph, double> search_;
-  std::unordered_map<std::string, Controlled> vehicles_;
-  std::vector<std::string> names_;  // in control order, for a deterministic sweep
+  std::unordered_map<std::string, Controlled> vehicles_;  // node-based: entries never move
+  // The vehicles not finished, in control order (a deterministic sweep without lookups).
+  std::vector<std::pair<const std::string*, Controlled*>> sweep_;
   double next_observation_;
   std::uint64_t decision_number_ = 0;
   NavigatorStats stats_;
@@ -175,12 +178,13 @@ template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::control(const std::string& vehicle, VehiclePreferences preferences) {
   Controlled c;
   c.preferences = std::move(preferences);
-  if (!vehicles_.emplace(vehicle, std::move(c)).second) {
+  const auto [it, added] = vehicles_.emplace(vehicle, std::move(c));
+  if (!added) {
     throw InvalidArgument("Navigator::control: vehicle '" + vehicle + "' is controlled already");
   }
-  names_.push_back(vehicle);
+  sweep_.emplace_back(&it->first, &it->second);
   ++stats_.controlled;
-  if (sim_->position(vehicle)) plan_departure(vehicle, vehicles_.at(vehicle));
+  if (sim_->position(vehicle)) plan_departure(vehicle, it->second);
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -197,13 +201,14 @@ void Navigator<S, P>::update() {
     const auto it = vehicles_.find(name);
     if (it != vehicles_.end() && it->second.active) {
       it->second.active = false;
+      it->second.finished = true;
       ++stats_.arrived;
     }
   }
-  for (const std::string& name : names_) {
-    Controlled& c = vehicles_.at(name);
-    if (c.active) consider(name, c);
+  for (const auto& [name, c] : sweep_) {
+    if (c->active) consider(*name, *c);
   }
+  std::erase_if(sweep_, [](const auto& entry) { return entry.second->finished; });
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -266,6 +271,7 @@ void Navigator<S, P>::consider(const std::string& name, Controlled& c) {
   const std::optional<VehiclePosition> at = sim_->position(name);
   if (!at) {
     c.active = false;
+    c.finished = true;
     ++stats_.vanished;
     return;
   }
