@@ -60,47 +60,50 @@ foreach(mode find_package add_subdirectory)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 endforeach()
 
+# cli_test(name program exit [ARGS ...] [STDOUT regex] [STDERR regex]): runs a command-line tool
+# and expects its exit code and output (scripts/expect.cmake).
+function(cli_test name program exit)
+  cmake_parse_arguments(T "" "STDOUT;STDERR" "ARGS" ${ARGN})
+  set(extra)
+  if(T_STDOUT)
+    list(APPEND extra "-DSTDOUT=${T_STDOUT}")
+  endif()
+  if(T_STDERR)
+    list(APPEND extra "-DSTDERR=${T_STDERR}")
+  endif()
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${program};${T_ARGS}" -DEXIT=${exit} ${extra}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+endfunction()
+
 # The command-line tool: the issue's grid query, and exit code 2 with a message for bad input.
 if(TARGET dynroute-ksp)
   set(ksp $<TARGET_FILE:dynroute-ksp>)
-  function(ksp_test name exit)
-    cmake_parse_arguments(K "" "STDOUT;STDERR" "ARGS" ${ARGN})
-    set(extra)
-    if(K_STDOUT)
-      list(APPEND extra "-DSTDOUT=${K_STDOUT}")
-    endif()
-    if(K_STDERR)
-      list(APPEND extra "-DSTDERR=${K_STDERR}")
-    endif()
-    add_test(NAME ksp_${name}
-             COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ksp};${K_ARGS}" -DEXIT=${exit} ${extra}
-                     -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
-  endfunction()
-  ksp_test(grid_300 0 ARGS --grid 300x300 --from 0 --to 89999 -k 1 --json
+  cli_test(ksp_grid_300 ${ksp} 0 ARGS --grid 300x300 --from 0 --to 89999 -k 1 --json
            STDOUT "\"paths\":\\[\\{\"cost\":142825,\"nodes\":\\[0,")
-  ksp_test(grid_300_k10 0 ARGS --grid 300x300 --from 0 --to 89999 -k 10 --json
+  cli_test(ksp_grid_300_k10 ${ksp} 0 ARGS --grid 300x300 --from 0 --to 89999 -k 10 --json
            STDOUT "142825,.*142825,.*142830,.*142830,.*142833,.*142833,.*142833,.*142833,.*142834,.*142834,")
-  ksp_test(yen_grid_30 0 ARGS --grid 30x30 --from 0 --to 899 -k 5 --algorithm yen --json
+  cli_test(ksp_yen_grid_30 ${ksp} 0 ARGS --grid 30x30 --from 0 --to 899 -k 5 --algorithm yen --json
            STDOUT "\"timed_out\":false")
-  ksp_test(esx_grid_30 0 ARGS --grid 30x30 --from 0 --to 899 -k 3 --algorithm esx --theta 0.5 --json
+  cli_test(ksp_esx_grid_30 ${ksp} 0 ARGS --grid 30x30 --from 0 --to 899 -k 3 --algorithm esx --theta 0.5 --json
            STDOUT "\"similarity\":\\[1.0,")
-  ksp_test(bad_algorithm 2 ARGS --grid 3x3 --from 0 --to 8 --algorithm dijkstra STDERR "algorithm")
-  ksp_test(k_zero 2 ARGS --grid 3x3 --from 0 --to 8 -k 0 STDERR "-k 0: ask for at least one path")
-  ksp_test(unreachable 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/two_islands.gr --format dimacs
+  cli_test(ksp_bad_algorithm ${ksp} 2 ARGS --grid 3x3 --from 0 --to 8 --algorithm dijkstra STDERR "algorithm")
+  cli_test(ksp_k_zero ${ksp} 2 ARGS --grid 3x3 --from 0 --to 8 -k 0 STDERR "-k 0: ask for at least one path")
+  cli_test(ksp_unreachable ${ksp} 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/two_islands.gr --format dimacs
            --from 1 --to 3 --json STDOUT "\"paths\":\\[\\]")
-  ksp_test(from_equals_to 0 ARGS --grid 3x3 --from 4 --to 4 -k 3 --json
+  cli_test(ksp_from_equals_to ${ksp} 0 ARGS --grid 3x3 --from 4 --to 4 -k 3 --json
            STDOUT "\"paths\":\\[\\{\"cost\":0,\"nodes\":\\[4\\]\\}\\]")
-  ksp_test(repeat_grid 0 ARGS --grid 30x30 --repeat 50 --random-pairs 7 -k 3 --algorithm esx --json
+  cli_test(ksp_repeat_grid ${ksp} 0 ARGS --grid 30x30 --repeat 50 --random-pairs 7 -k 3 --algorithm esx --json
            STDOUT "\"repeat\":\\{\"max_us\":[0-9.e+-]+,\"median_us\":[0-9.e+-]+,\"p95_us\":[0-9.e+-]+,\"paths\":1[0-9][0-9],\"queries\":50,\"seed\":7\\}")
-  ksp_test(repeat_needs_no_from 2 ARGS --grid 3x3 --repeat 5 --from 1 STDERR "excludes")
-  ksp_test(out_of_range 2 ARGS --grid 3x3 --from 0 --to 9 STDERR "--to 9 is out of range \\[0, 8\\]")
-  ksp_test(missing_file 2 ARGS --graph /nonexistent.gr --format dimacs --from 1 --to 2
+  cli_test(ksp_repeat_needs_no_from ${ksp} 2 ARGS --grid 3x3 --repeat 5 --from 1 STDERR "excludes")
+  cli_test(ksp_out_of_range ${ksp} 2 ARGS --grid 3x3 --from 0 --to 9 STDERR "--to 9 is out of range \\[0, 8\\]")
+  cli_test(ksp_missing_file ${ksp} 2 ARGS --graph /nonexistent.gr --format dimacs --from 1 --to 2
            STDERR "/nonexistent.gr: cannot open file")
-  ksp_test(bad_format 2 ARGS --graph x --format csv --from 1 --to 2 STDERR "format")
-  ksp_test(no_graph 2 ARGS --from 1 --to 2 STDERR "one of --graph or --grid is required")
-  ksp_test(sumo_unknown_edge 2 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml --format sumo
+  cli_test(ksp_bad_format ${ksp} 2 ARGS --graph x --format csv --from 1 --to 2 STDERR "format")
+  cli_test(ksp_no_graph ${ksp} 2 ARGS --from 1 --to 2 STDERR "one of --graph or --grid is required")
+  cli_test(ksp_sumo_unknown_edge ${ksp} 2 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml --format sumo
            --from E0 --to nowhere STDERR "unknown edge id 'nowhere'")
-  ksp_test(sumo_route 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml --format sumo
+  cli_test(ksp_sumo_route ${ksp} 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml --format sumo
            --from E0 --to E1 --json STDOUT "\"edges\":\\[\"E0\",\"E1\"\\]")
 endif()
 
@@ -109,48 +112,34 @@ if(TARGET dynroute-predict)
   set(predict $<TARGET_FILE:dynroute-predict>)
   set(tiny_net ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml)
   set(tiny_edgedata ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.edgedata.xml)
-  function(predict_test name exit)
-    cmake_parse_arguments(P "" "STDOUT;STDERR" "ARGS" ${ARGN})
-    set(extra)
-    if(P_STDOUT)
-      list(APPEND extra "-DSTDOUT=${P_STDOUT}")
-    endif()
-    if(P_STDERR)
-      list(APPEND extra "-DSTDERR=${P_STDERR}")
-    endif()
-    add_test(NAME predict_${name}
-             COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${predict};${P_ARGS}" -DEXIT=${exit} ${extra}
-                     -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
-  endfunction()
   # E0 is entered in intervals 1, 2 and 3 (h = 1) and 2, 3 (h = 2); last value at h = 1 errs by
   # |11 - 14| + |14 - 10.5| + |10.5 - 12| = 8 s over 3 pairs, the running mean by 5.1667 s
   # (tests/test_replay.cpp works out every baseline); markov's fields must be numbers.
-  predict_test(tiny 0 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --horizons 1 2 --json
+  cli_test(predict_tiny ${predict} 0 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --horizons 1 2 --json
                STDOUT "\"1\":{.*\"history\":{\"mae\":1.72222222[0-9]*,.*\"last\":{\"mae\":2.666666666666666[0-9]*,.*\"markov\":{\"coverage80\":[0-9.]+,\"mae\":[0-9.]+,.*\"pairs\":3},\"2\":{.*\"pairs\":2}")
-  predict_test(calibration_too_short 0 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --calibration
+  cli_test(predict_calibration_too_short ${predict} 0 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --calibration
                STDOUT "posterior calibration: no decision could be scored")
-  predict_test(not_edgedata 2 ARGS --net ${tiny_net} --edgedata ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml
+  cli_test(predict_not_edgedata ${predict} 2 ARGS --net ${tiny_net} --edgedata ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml
                STDERR "not a SUMO edgeData file: the root element is <net>")
-  predict_test(missing_file 2 ARGS --net ${tiny_net} --edgedata /nonexistent.xml
+  cli_test(predict_missing_file ${predict} 2 ARGS --net ${tiny_net} --edgedata /nonexistent.xml
                STDERR "/nonexistent.xml: cannot open file")
-  predict_test(needs_edgedata 2 ARGS --net ${tiny_net} STDERR "--edgedata is required")
-  predict_test(bad_horizon 2 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --horizons 0
+  cli_test(predict_needs_edgedata ${predict} 2 ARGS --net ${tiny_net} STDERR "--edgedata is required")
+  cli_test(predict_bad_horizon ${predict} 2 ARGS --net ${tiny_net} --edgedata ${tiny_edgedata} --horizons 0
                STDERR "horizons")
 endif()
 
 # dynroute-queue-sim: two cars on the tiny net (10 s + 5 s each, one lane: 2 s apart at most);
 # and a navigated run on it: one route only, so nothing to decide, and both still arrive.
 if(TARGET dynroute-queue-sim)
-  add_test(NAME queue_sim_tiny
-           COMMAND ${CMAKE_COMMAND}
-                   "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.rou.xml;--policy;none"
-                   -DEXIT=0 "-DSTDOUT=all +2 +2 +15.0 +0.0 +0 +0"
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
-  add_test(NAME queue_sim_tiny_bayes
-           COMMAND ${CMAKE_COMMAND}
-                   "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.rou.xml;--policy;bayes;--penetration;1"
-                   -DEXIT=0 "-DSTDOUT=controlled +2 +2 +15.0.*decisions 0"
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+  set(tiny_net ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml)
+  set(queue_sim $<TARGET_FILE:dynroute-queue-sim>)
+  set(tiny_routes ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.rou.xml)
+  cli_test(queue_sim_tiny ${queue_sim} 0
+           ARGS --net ${tiny_net} --routes ${tiny_routes} --policy none
+           STDOUT "all +2 +2 +15.0 +0.0 +0 +0")
+  cli_test(queue_sim_tiny_bayes ${queue_sim} 0
+           ARGS --net ${tiny_net} --routes ${tiny_routes} --policy bayes --penetration 1
+           STDOUT "controlled +2 +2 +15.0.*decisions 0")
   # Needs ../shared (Grid 4x4): skipped, saying so, without it; failed under CI=true.
   add_test(NAME queue_sim_outputs
            COMMAND ${CMAKE_COMMAND} -DSIM=$<TARGET_FILE:dynroute-queue-sim>
@@ -159,11 +148,9 @@ if(TARGET dynroute-queue-sim)
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/queue_sim_outputs
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/queue_sim_outputs.cmake)
   set_tests_properties(queue_sim_outputs PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")
-  add_test(NAME queue_sim_unknown_edge
-           COMMAND ${CMAKE_COMMAND}
-                   "-DCOMMAND=$<TARGET_FILE:dynroute-queue-sim>;--net;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.net.xml;--routes;${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.edgedata.xml"
-                   -DEXIT=2 "-DSTDERR=not a SUMO route file"
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
+  cli_test(queue_sim_not_routes ${queue_sim} 2
+           ARGS --net ${tiny_net} --routes ${CMAKE_CURRENT_SOURCE_DIR}/scripts/tiny.edgedata.xml
+           STDERR "not a SUMO route file")
 endif()
 
 # The house format (.clang-format) is enforced, not just shipped.

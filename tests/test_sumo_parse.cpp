@@ -60,6 +60,22 @@ std::string replace(std::string text, const std::string& from, const std::string
   return text.replace(pos, from.size(), to);
 }
 
+// One malformed input and the exact error it must give.
+struct BadInput {
+  std::string name;
+  std::string text;
+  std::string message;
+};
+
+// Every case must throw ParseError with exactly its message.
+template <class Parse>
+void expect_parse_errors(const std::vector<BadInput>& cases, const Parse& parse) {
+  for (const BadInput& c : cases) {
+    CAPTURE(c.name);
+    CHECK_THROWS_WITH_AS(parse(c.text), c.message.c_str(), ParseError);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("the reader keeps edges, lanes, classes, junctions, signals and via chains") {
@@ -160,12 +176,7 @@ TEST_CASE("A* with the straight-line bound equals Dijkstra on the tiny net") {
 }
 
 TEST_CASE("bad-input matrix for the SUMO reader") {
-  struct Case {
-    const char* name;
-    std::string text;
-    std::string message;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<BadInput> cases = {
       {"malformed XML",
        replace(tiny_net, "<junction id=\"J0\" type=\"priority\" x=\"0.00\" y=\"0.00\"/>",
                "<junction id=\"J0\" type=\"priority\" x=\"0.00\" y=\"0.00\">"),
@@ -218,10 +229,7 @@ TEST_CASE("bad-input matrix for the SUMO reader") {
       {"phase of wrong width", replace(tiny_net, "state=\"yr\"", "state=\"yrr\""),
        "n.xml:24: phase state 'yrr' has 3 links; the first phase of traffic light 'J1' has 2"},
   };
-  for (const Case& c : cases) {
-    CAPTURE(c.name);
-    CHECK_THROWS_WITH_AS(io::parse_sumo_net(c.text, "n.xml"), c.message.c_str(), ParseError);
-  }
+  expect_parse_errors(cases, [](const std::string& text) { io::parse_sumo_net(text, "n.xml"); });
   CHECK_THROWS_WITH_AS(io::read_sumo_net("/nonexistent/a.net.xml"),
                        "/nonexistent/a.net.xml: cannot open file", ParseError);
 }
@@ -271,12 +279,7 @@ TEST_CASE("the edgeData reader keeps each interval's measured edges") {
 
 TEST_CASE("bad-input matrix for the edgeData reader") {
   const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
-  struct Case {
-    const char* name;
-    std::string text;
-    std::string message;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<BadInput> cases = {
       {"malformed XML",
        replace(tiny_edgedata, "</interval>\n    <interval", "</intervl>\n<interval"),
        "e.xml:7: malformed XML: Start-end tags mismatch"},
@@ -307,11 +310,8 @@ TEST_CASE("bad-input matrix for the edgeData reader") {
        "e.xml:8: interval id 'other' differs from the first interval's 'tt': one edgeData "
        "definition per file"},
   };
-  for (const Case& c : cases) {
-    CAPTURE(c.name);
-    CHECK_THROWS_WITH_AS(io::parse_sumo_edgedata(c.text, "e.xml", net), c.message.c_str(),
-                         ParseError);
-  }
+  expect_parse_errors(
+      cases, [&](const std::string& text) { io::parse_sumo_edgedata(text, "e.xml", net); });
   CHECK_THROWS_WITH_AS(io::read_sumo_edgedata("/nonexistent/e.xml", net),
                        "/nonexistent/e.xml: cannot open file", ParseError);
 }
@@ -358,12 +358,7 @@ TEST_CASE("the route reader keeps vehicles and trips in order of departure") {
 
 TEST_CASE("bad-input matrix for the route reader") {
   const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
-  struct Case {
-    const char* name;
-    std::string text;
-    std::string message;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<BadInput> cases = {
       {"malformed XML", replace(tiny_routes, "</vehicle>", "</vehicl>"),
        "r.xml:9: malformed XML: Start-end tags mismatch"},
       {"not routes", "<net>\n</net>\n",
@@ -391,9 +386,6 @@ TEST_CASE("bad-input matrix for the route reader") {
       {"flow", replace(tiny_routes, "</routes>", "<flow id=\"f\" begin=\"0\"/>\n</routes>"),
        "r.xml:12: <flow> is not supported; give each vehicle or trip"},
   };
-  for (const Case& c : cases) {
-    CAPTURE(c.name);
-    CHECK_THROWS_WITH_AS(io::parse_sumo_routes(c.text, "r.xml", net), c.message.c_str(),
-                         ParseError);
-  }
+  expect_parse_errors(cases,
+                      [&](const std::string& text) { io::parse_sumo_routes(text, "r.xml", net); });
 }
