@@ -105,10 +105,6 @@ nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r) {
           {"rationale", r.decision.rationale.text}};
 }
 
-struct Run;
-void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, const GroupMetrics& in,
-                   const GroupMetrics& out);
-
 struct Run {
   queue_sim::QueueSimulator sim;
   dynroute::navigate::NavigatorStats stats;
@@ -148,6 +144,29 @@ void drive(const dynroute::road::RoadNetwork& net, const dynroute::road::TurnGra
 void print_row(const char* name, const GroupMetrics& g) {
   std::printf("%-13s %7zu %8zu %14.1f %12.1f %9d %10d\n", name, g.count, g.arrived, g.travel_time,
               g.time_loss, g.reroutes, g.teleports);
+}
+
+void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, const GroupMetrics& in,
+                   const GroupMetrics& out) {
+  std::filesystem::create_directories(o.out);
+  const nlohmann::json metrics = {{"policy", o.policy},
+                                  {"penetration", o.penetration},
+                                  {"seed", o.seed},
+                                  {"end", r.sim.time()},
+                                  {"rejected", r.sim.rejected().size()},
+                                  {"groups",
+                                   {{"all", group_json(all)},
+                                    {"controlled", group_json(in)},
+                                    {"uncontrolled", group_json(out)}}},
+                                  {"decisions",
+                                   {{"count", r.stats.decisions},
+                                    {"applied", r.stats.applied},
+                                    {"refused", r.stats.refused},
+                                    {"single_route", r.stats.single_route},
+                                    {"vanished", r.stats.vanished}}}};
+  std::ofstream(std::filesystem::path(o.out) / "metrics.json") << metrics.dump(2) << "\n";
+  std::ofstream log(std::filesystem::path(o.out) / "decisions.jsonl");
+  for (const auto& d : r.decisions) log << d.dump() << "\n";
 }
 
 int run(const Options& o) {
@@ -190,29 +209,6 @@ int run(const Options& o) {
   }
   if (!o.out.empty()) write_outputs(o, r, all, in, out);
   return 0;
-}
-
-void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, const GroupMetrics& in,
-                   const GroupMetrics& out) {
-  std::filesystem::create_directories(o.out);
-  const nlohmann::json metrics = {{"policy", o.policy},
-                                  {"penetration", o.penetration},
-                                  {"seed", o.seed},
-                                  {"end", r.sim.time()},
-                                  {"rejected", r.sim.rejected().size()},
-                                  {"groups",
-                                   {{"all", group_json(all)},
-                                    {"controlled", group_json(in)},
-                                    {"uncontrolled", group_json(out)}}},
-                                  {"decisions",
-                                   {{"count", r.stats.decisions},
-                                    {"applied", r.stats.applied},
-                                    {"refused", r.stats.refused},
-                                    {"single_route", r.stats.single_route},
-                                    {"vanished", r.stats.vanished}}}};
-  std::ofstream(std::filesystem::path(o.out) / "metrics.json") << metrics.dump(2) << "\n";
-  std::ofstream log(std::filesystem::path(o.out) / "decisions.jsonl");
-  for (const auto& d : r.decisions) log << d.dump() << "\n";
 }
 
 }  // namespace
