@@ -64,7 +64,7 @@ class CheckingSimulator {
     if (route.back() != destination.at(v)) ++wrong_end;
     if (const auto m = mandatory.find(v); m != mandatory.end()) {
       if (std::find(route.begin(), route.end(), m->second) == route.end() &&
-          !passed(v, m->second)) {
+          drove_mandatory.count(v) == 0) {
         ++misses_mandatory;
       }
     }
@@ -81,7 +81,6 @@ class CheckingSimulator {
       if (at && at->edge == m) drove_mandatory.insert(v);
     }
   }
-  bool passed(const std::string& v, NodeId) const { return drove_mandatory.count(v) != 0; }
 
   std::map<std::string, NodeId> destination, mandatory, avoid;
   std::set<std::string> gone, drove_mandatory;
