@@ -99,11 +99,9 @@ inline bool realised_time(const road::RoadNetwork& net, const road::TurnGraph& t
                           std::span<const NodeId> route, double now, double& seconds) {
   double t = now;
   for (std::size_t i = 0; i + 1 < route.size(); ++i) {
-    for (ArcId a : tg.graph.out_arcs(route[i])) {
-      if (tg.graph.head(a) != route[i + 1]) continue;
+    const ArcId a = tg.turn(route[i], route[i + 1]);  // candidates are paths: it exists
+    if (a.valid())
       t += net.connections[tg.connection[a]].via_time + free_flow.static_signal_wait(a);
-      break;
-    }
     double measured = -1;
     if (!recorded.lookup(t, route[i + 1], measured)) return false;
     t += measured > 0 ? measured : free_flow.free_flow_edge_time(route[i + 1]);

@@ -99,7 +99,6 @@ class QueueSimulator {
   };
 
   std::optional<std::vector<NodeId>> route_of(const io::Demand& d);
-  ArcId turn(NodeId from, NodeId to) const;
   void insert_departures();
   void move_edge(NodeId e);
   bool may_leave(std::uint32_t v, NodeId e, ArcId a) const;
@@ -161,13 +160,6 @@ inline QueueSimulator::QueueSimulator(const road::RoadNetwork& net, const road::
   if (!pending_.empty()) now_ = std::floor(records_[pending_.front()].depart);
 }
 
-inline ArcId QueueSimulator::turn(NodeId from, NodeId to) const {
-  for (ArcId a : tg_->graph.out_arcs(from)) {
-    if (tg_->graph.head(a) == to) return a;
-  }
-  return ArcId::invalid();
-}
-
 inline std::optional<std::vector<NodeId>> QueueSimulator::route_of(const io::Demand& d) {
   std::vector<NodeId> route;
   if (!d.is_trip()) {
@@ -187,7 +179,7 @@ inline std::optional<std::vector<NodeId>> QueueSimulator::route_of(const io::Dem
   }
   for (std::size_t i = 0; i < route.size(); ++i) {
     if (!route[i].valid()) return std::nullopt;
-    if (i > 0 && !turn(route[i - 1], route[i]).valid()) return std::nullopt;
+    if (i > 0 && !tg_->turn(route[i - 1], route[i]).valid()) return std::nullopt;
   }
   return route;
 }
@@ -248,7 +240,7 @@ inline void QueueSimulator::move_edge(NodeId e) {
       arrive(v, e);
       continue;
     }
-    const ArcId a = turn(e, veh.route[veh.index + 1]);
+    const ArcId a = tg_->turn(e, veh.route[veh.index + 1]);
     if (!may_leave(v, e, a)) break;
     const bool teleport = now_ - veh.head_since >= o_.teleport_after;
     records_[v].teleports += teleport ? 1 : 0;
@@ -321,7 +313,7 @@ inline bool QueueSimulator::set_route(const std::string& vehicle, std::span<cons
   if (!veh.driving || route.front() != veh.route[veh.index]) return false;
   for (std::size_t i = 0; i + 1 < route.size(); ++i) {
     if (!route[i + 1].valid() || route[i + 1].index() >= edges_.size() ||
-        !turn(route[i], route[i + 1]).valid()) {
+        !tg_->turn(route[i], route[i + 1]).valid()) {
       return false;
     }
   }

@@ -58,13 +58,7 @@ inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGr
   std::vector<double> delays;  // junction time and signal wait before each later edge
   delays.reserve(later.size());
   for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
-    ArcId turn = ArcId::invalid();
-    for (ArcId a : tg.graph.out_arcs(nodes[i])) {
-      if (tg.graph.head(a) == nodes[i + 1]) {
-        turn = a;
-        break;
-      }
-    }
+    const ArcId turn = tg.turn(nodes[i], nodes[i + 1]);
     if (!turn.valid()) {
       throw InvalidArgument("make_candidate: no turn from edge '" + c.edges[i] + "' to edge '" +
                             c.edges[i + 1] + "'");

@@ -42,6 +42,14 @@ struct TurnGraph {
     return net.edges[edge[v]].id;
   }
 
+  // The turn from edge `from` to edge `to` (one arc per pair), or an invalid id if there is none.
+  ArcId turn(NodeId from, NodeId to) const {
+    for (ArcId a : graph.out_arcs(from)) {
+      if (graph.head(a) == to) return a;
+    }
+    return ArcId::invalid();
+  }
+
   // The SUMO route (edge ids) of a node sequence.
   std::vector<std::string> route(const RoadNetwork& net, const std::vector<NodeId>& nodes) const {
     std::vector<std::string> ids;
