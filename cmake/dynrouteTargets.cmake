@@ -1,5 +1,6 @@
-# The library targets. Core: standard library + Eigen. Optional components pull their own dependency.
+# The library targets. Core: standard library (with threads, for the navigator's batches) + Eigen. Optional components pull their own dependency.
 find_package(Eigen3 3.4 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
 find_package(pugixml CONFIG QUIET)
 find_package(ZLIB QUIET)
 
@@ -9,7 +10,7 @@ target_compile_features(dynroute INTERFACE cxx_std_20)
 target_include_directories(dynroute INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(dynroute INTERFACE Eigen3::Eigen)
+target_link_libraries(dynroute INTERFACE Eigen3::Eigen Threads::Threads)
 set(DYNROUTE_EXPORTED_TARGETS dynroute)
 
 # <dynroute/io/sumo_net.hpp>: the SUMO .net.xml reader.

@@ -187,5 +187,7 @@ dynroute_add_test(test_queue_sim_nets SHARED SOURCES test_queue_sim_nets.cpp LIB
 target_include_directories(test_queue_sim_nets PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 dynroute_add_test(test_navigator SHARED SOURCES test_navigator.cpp LIBS dynroute::sumo)
 target_include_directories(test_navigator PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+dynroute_add_test(test_coordination SOURCES test_coordination.cpp LIBS dynroute::sumo)
+target_include_directories(test_coordination PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_include_directories(test_replay PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(test_replay PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")

@@ -2,7 +2,8 @@
 // by a wrapper simulator against the turn graph (not by the navigator's own bookkeeping): routes
 // start at the vehicle's edge, are paths, end at its destination, pass its mandatory edges and
 // avoid its avoided ones; every controlled vehicle arrives; a vehicle that vanishes is skipped and
-// counted; a policy that always fails falls back; the same run twice decides the same.
+// counted; a policy that always fails falls back; the same run decides the same twice and on
+// 1 or 2 threads.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -200,19 +201,23 @@ TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls bac
   CHECK_THROWS_AS(nav.control(demand[1].id), InvalidArgument);  // controlled twice
 }
 
-TEST_CASE("the same run twice gives the same decisions") {
+TEST_CASE("the same run gives the same decisions, twice and on 1 or 2 threads, coordinated") {
   const Grid g;
-  const auto decisions = [&] {
+  const auto decisions = [&](std::size_t threads) {
     queue_sim::QueueSimulator queue(g.net, g.tg, g.demand);
     decision::BayesianPolicy bayes;
+    navigate::NavigatorOptions options;
+    options.threads = threads;
+    options.coordination.enabled = true;
     std::vector<std::string> log;
-    navigate::Navigator nav(g.net, g.tg, queue, bayes, {}, [&](const navigate::DecisionRecord& r) {
-      std::string line = r.vehicle;
-      line += ' ';
-      line += std::to_string(r.time) + ' ' + std::to_string(r.decision.chosen) + ' ' +
-              std::to_string(r.decision.rationale.scores[r.decision.chosen].posterior);
-      log.push_back(std::move(line));
-    });
+    navigate::Navigator nav(
+        g.net, g.tg, queue, bayes, options, [&](const navigate::DecisionRecord& r) {
+          std::string line = r.vehicle;
+          line += ' ';
+          line += std::to_string(r.time) + ' ' + std::to_string(r.decision.chosen) + ' ' +
+                  std::to_string(r.decision.rationale.scores[r.decision.chosen].posterior);
+          log.push_back(std::move(line));
+        });
     std::size_t i = 0;
     while (!queue.finished() && queue.time() < 20000) {
       queue.step();
@@ -223,7 +228,10 @@ TEST_CASE("the same run twice gives the same decisions") {
     }
     return log;
   };
-  const std::vector<std::string> first = decisions(), second = decisions();
+  const std::vector<std::string> first = decisions(1), second = decisions(1);
+  const std::vector<std::string> two = decisions(2), again = decisions(2);
   CHECK(first.size() > 100);
   CHECK(first == second);
+  CHECK(first == two);
+  CHECK(two == again);
 }

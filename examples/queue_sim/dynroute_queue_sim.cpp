@@ -2,17 +2,21 @@
 // with a share of the vehicles routed by the navigator.
 //
 //   dynroute-queue-sim --net grid4x4.net.xml --routes grid4x4_1.rou.xml --policy bayes
-//                      --penetration 0.3 --seed 1 [--duration S] [--out DIR]
+//                      --penetration 0.3 --seed 1 [--coordination on|off] [--threads T]
+//                      [--duration S] [--out DIR]
 //
 // The controlled vehicles are drawn with the seed (each with probability --penetration, in file
-// order), the same for every policy; `none` leaves them alone. Prints, for all, controlled and
-// uncontrolled vehicles: count, arrived, mean travel time (arrival - planned departure), time loss
-// (time on the road - free-flow time of the edges driven), reroutes, teleports. With --out DIR
-// writes DIR/metrics.json and DIR/decisions.jsonl. Exit status: 0 on success, 2 for bad arguments
-// or unreadable input.
+// order), the same for every policy; `none` leaves them alone. --coordination on books every route
+// the navigator sets in its ledger, so later decisions see the load (navigate/coordination.hpp);
+// --threads sets the navigator's threads per batch (the results do not depend on it). Prints, for
+// all, controlled and uncontrolled vehicles: count, arrived, mean travel time (arrival - planned
+// departure), time loss (time on the road - free-flow time of the edges driven), reroutes,
+// teleports. With --out DIR writes DIR/metrics.json and DIR/decisions.jsonl. Exit status: 0 on
+// success, 2 for bad arguments or unreadable input.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -33,6 +37,8 @@ namespace {
 struct Options {
   std::string net, routes, out;
   std::string policy = "bayes";
+  std::string coordination = "off";
+  std::size_t threads = 1;
   double penetration = 0.3;
   std::uint64_t seed = 1;
   double duration = 4 * 3600;  // s after the first departure: stop then even if vehicles drive
@@ -90,7 +96,9 @@ nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r) {
   nlohmann::json candidates = nlohmann::json::array();
   for (std::size_t i = 0; i < r.context.candidates.size(); ++i) {
     const auto& c = r.context.candidates[i];
-    nlohmann::json one = {{"edges", c.edges}, {"expected_time", c.expected_time}};
+    nlohmann::json one = {{"edges", c.edges},
+                          {"expected_time", c.expected_time},
+                          {"coordination_delay", c.coordination_delay}};
     if (i < scores.size()) one["posterior"] = scores[i].posterior;
     candidates.push_back(std::move(one));
   }
@@ -109,16 +117,26 @@ struct Run {
   queue_sim::QueueSimulator sim;
   dynroute::navigate::NavigatorStats stats;
   std::vector<nlohmann::json> decisions;
+  std::vector<dynroute::navigate::VehicleError> errors;
+  double wall_s = 0;
 };
+
+dynroute::navigate::NavigatorOptions navigator_options(const Options& o) {
+  dynroute::navigate::NavigatorOptions n;
+  n.threads = o.threads;
+  n.coordination.enabled = o.coordination == "on";
+  return n;
+}
 
 // Steps the simulator to the end, the navigator deciding for the controlled vehicles.
 template <class Policy>
 void drive(const dynroute::road::RoadNetwork& net, const dynroute::road::TurnGraph& tg, Run& run,
-           const std::unordered_set<std::string>& controlled, Policy* policy, double end) {
+           const std::unordered_set<std::string>& controlled, Policy* policy,
+           const dynroute::navigate::NavigatorOptions& options, double end) {
   using Nav = dynroute::navigate::Navigator<queue_sim::QueueSimulator, Policy>;
   std::optional<Nav> nav;
   if (policy != nullptr) {
-    nav.emplace(net, tg, run.sim, *policy, dynroute::navigate::NavigatorOptions{},
+    nav.emplace(net, tg, run.sim, *policy, options,
                 [&](const dynroute::navigate::DecisionRecord& r) {
                   run.decisions.push_back(decision_json(r));
                 });
@@ -138,7 +156,10 @@ void drive(const dynroute::road::RoadNetwork& net, const dynroute::road::TurnGra
       next_report += 600;
     }
   }
-  if (nav) run.stats = nav->stats();
+  if (nav) {
+    run.stats = nav->stats();
+    run.errors = nav->errors();
+  }
 }
 
 void print_row(const char* name, const GroupMetrics& g) {
@@ -150,6 +171,7 @@ void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, cons
                    const GroupMetrics& out) {
   std::filesystem::create_directories(o.out);
   const nlohmann::json metrics = {{"policy", o.policy},
+                                  {"coordination", o.coordination},
                                   {"penetration", o.penetration},
                                   {"seed", o.seed},
                                   {"end", r.sim.time()},
@@ -163,7 +185,9 @@ void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, cons
                                     {"applied", r.stats.applied},
                                     {"refused", r.stats.refused},
                                     {"single_route", r.stats.single_route},
-                                    {"vanished", r.stats.vanished}}}};
+                                    {"unroutable", r.stats.unroutable},
+                                    {"vanished", r.stats.vanished}}},
+                                  {"timing", {{"wall_s", r.wall_s}, {"threads", o.threads}}}};
   std::ofstream(std::filesystem::path(o.out) / "metrics.json") << metrics.dump(2) << "\n";
   std::ofstream log(std::filesystem::path(o.out) / "decisions.jsonl");
   for (const auto& d : r.decisions) log << d.dump() << "\n";
@@ -174,27 +198,30 @@ int run(const Options& o) {
   const dynroute::road::TurnGraph tg = dynroute::road::build_turn_graph(net);
   const auto demand = dynroute::io::read_sumo_routes(o.routes, net);
   const auto controlled = draw_controlled(demand, o.penetration, o.seed);
-  Run r{queue_sim::QueueSimulator(net, tg, demand), {}, {}};
+  Run r{queue_sim::QueueSimulator(net, tg, demand), {}, {}, {}, 0};
   const double end = r.sim.time() + o.duration;
+  const auto options = navigator_options(o);
+  const auto started = std::chrono::steady_clock::now();
   dynroute::decision::ArgminPolicy argmin;
   dynroute::decision::RuleBasedPolicy rules;
   dynroute::decision::BayesianPolicy bayes;
   if (o.policy == "argmin") {
-    drive(net, tg, r, controlled, &argmin, end);
+    drive(net, tg, r, controlled, &argmin, options, end);
   } else if (o.policy == "rules") {
-    drive(net, tg, r, controlled, &rules, end);
+    drive(net, tg, r, controlled, &rules, options, end);
   } else if (o.policy == "bayes") {
-    drive(net, tg, r, controlled, &bayes, end);
+    drive(net, tg, r, controlled, &bayes, options, end);
   } else {
-    drive<dynroute::decision::ArgminPolicy>(net, tg, r, controlled, nullptr, end);
+    drive<dynroute::decision::ArgminPolicy>(net, tg, r, controlled, nullptr, options, end);
   }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const auto is_controlled = [&](const std::string& id) { return controlled.count(id) != 0; };
   const GroupMetrics all = summarise(r.sim.trips(), [](const std::string&) { return true; });
   const GroupMetrics in = summarise(r.sim.trips(), is_controlled);
   const GroupMetrics out =
       summarise(r.sim.trips(), [&](const std::string& id) { return !is_controlled(id); });
-  std::printf("policy %s, penetration %.2f, seed %llu\n", o.policy.c_str(), o.penetration,
-              static_cast<unsigned long long>(o.seed));
+  std::printf("policy %s, coordination %s, penetration %.2f, seed %llu\n", o.policy.c_str(),
+              o.coordination.c_str(), o.penetration, static_cast<unsigned long long>(o.seed));
   std::printf("%-13s %7s %8s %14s %12s %9s %10s\n", "group", "count", "arrived", "travel time s",
               "time loss s", "reroutes", "teleports");
   print_row("all", all);
@@ -203,6 +230,10 @@ int run(const Options& o) {
   std::printf("decisions %zu (applied %zu, refused %zu), single routes %zu, vanished %zu\n",
               r.stats.decisions, r.stats.applied, r.stats.refused, r.stats.single_route,
               r.stats.vanished);
+  for (const auto& e : r.errors) {
+    std::fprintf(stderr, "dynroute-queue-sim: vehicle '%s' at %.0f s: %s\n", e.vehicle.c_str(),
+                 e.time, e.message.c_str());
+  }
   if (!r.sim.rejected().empty()) {
     std::printf("%zu vehicles not inserted (their route is not drivable by cars), e.g. '%s'\n",
                 r.sim.rejected().size(), r.sim.rejected().front().c_str());
@@ -227,6 +258,11 @@ int main(int argc, char** argv) {
   app.add_option("--penetration", o.penetration, "share of controlled vehicles (default 0.3)")
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", o.seed, "seed of the controlled vehicles (default 1)");
+  app.add_option("--coordination", o.coordination,
+                 "on: later decisions see the load of the routes set before (default off)")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
   app.add_option("--out", o.out, "write DIR/metrics.json and DIR/decisions.jsonl");
   try {
     app.parse(argc, argv);

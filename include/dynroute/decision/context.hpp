@@ -19,9 +19,12 @@ struct Candidate {
   // Draws of the route's time, the same number for every candidate of a decision, drawn with
   // common random numbers (shared edges share draws); empty where no predictor gave them.
   std::vector<double> time_samples;
-  double length = 0;                           // m
-  int traffic_lights = 0;                      // signalised junctions crossed
-  double static_cost = 0;                      // s, free-flow cost (for the prior)
+  double length = 0;       // m
+  int traffic_lights = 0;  // signalised junctions crossed
+  double static_cost = 0;  // s, free-flow cost (for the prior)
+  // s of load-dependent delay from other vehicles' booked routes (the navigator's coordination),
+  // included in expected_time and time_samples; 0 without coordination.
+  double coordination_delay = 0;
   std::vector<std::string> forbidden_hit;      // preference.avoid edges on this route
   std::vector<std::string> mandatory_covered;  // preference.mandatory edges on this route
   // Bayesian scores (filled by BayesianScorer; all in natural log, posterior normalised).

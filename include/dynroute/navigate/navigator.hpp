@@ -10,30 +10,52 @@
 //        MarkovEdgeStates.
 //     2. Global plan: a controlled vehicle that departed in the step gets the free-flow shortest
 //        route from its edge to its destination through its mandatory edges, avoiding its
-//        avoided edges. Where none exists it keeps the simulator's route (counted, no_plan).
+//        avoided edges. Where none exists the vehicle gets a VehicleError (errors(): its name,
+//        edges and the reason), is released from control and keeps the simulator's route; the
+//        others go on (counted, unroutable).
 //     3. Decisions: a controlled vehicle on an edge (not inside a junction) within
-//        decision_distance metres of its end, whose next junction is not decided yet, gets up to k
-//        alternatives (ESX, theta) on the current travel times from its edge to the next critical
-//        segment (the next mandatory edge it has not driven yet, else the destination), avoiding
-//        its avoided edges. With two or more, each becomes a Candidate (make_candidate: Markov
-//        prediction, arrival-time aware, draws seeded by the decision's number); the policy
-//        decides; the route becomes the chosen candidate followed by the plan beyond the critical
-//        segment, and the sink (a callback, if given) receives the context, the decision and
-//        whether the simulator took the route.
+//        decision_distance metres of its end, whose next junction is not decided yet, is due.
+//        The step's due vehicles form one batch, in control order, decided in two phases:
+//        a. Candidates, on options.threads threads: up to k alternatives (ESX, theta) from the
+//           vehicle's edge to the next critical segment (the next mandatory edge it has not
+//           driven yet, else the destination), avoiding its avoided edges, on the current travel
+//           times plus (with coordination) each edge's peak load delay over the next lookahead
+//           seconds as the ledger stood when the batch began (a snapshot); with two or more, each
+//           becomes a Candidate (make_candidate: Markov prediction, arrival-time aware, draws
+//           seeded by the decision's number, numbered in batch order).
+//        b. Choice, one vehicle after another in batch order: with coordination, the vehicle's own
+//           booking leaves the ledger and each candidate's time (expected and every draw) gains
+//           the load delay of the ledger as it stands now (earlier choices of the batch
+//           included) at each edge's predicted entry time (Candidate::coordination_delay); the
+//           policy decides; the route becomes the chosen candidate followed by the plan beyond the
+//           critical segment; the ledger books it; the sink (a callback, if given) receives the
+//           context, the decision and whether the simulator took the route.
+//        Phase a reads only the snapshot and its own seed and calls no simulator member (the
+//        simulator need not be thread-safe); phase b runs in a fixed order: the
+//        decisions are the same for any thread count.
+//   Coordination (options.coordination, navigate/coordination.hpp): every route set is booked as
+//   predicted edge entries per time bucket; entries are released as the vehicle leaves an edge,
+//   arrives or vanishes. Off, no booking is made and the load delays are 0.
 //   Routes set are paths of the turn graph from the vehicle's edge that end at its destination;
 //   a refused route leaves the vehicle on its own (counted, refused); a vehicle the simulator no
-//   longer knows is dropped (counted, vanished). The core writes no files.
-//   Checked (InvalidArgument): options (k >= 2, decision_distance >= 0, interval > 0); control()
-//   of a vehicle twice.
-//   Complexity per decision: one alternatives query, k candidates, one policy call.
+//   longer knows, or lists as vanished, is dropped (counted, vanished). The core writes no files.
+//   Checked (InvalidArgument): options (k >= 2, decision_distance >= 0, interval > 0,
+//   threads >= 1, the coordination options); control() of a vehicle twice. An exception from the
+//   policy or a candidate's prediction propagates from update() (FallbackChain turns a policy's
+//   PolicyFailure into a fallback).
+//   Complexity per decision: one alternatives query, k candidates, one policy call; per batch
+//   with coordination O(nodes) for the snapshot.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
+#include <exception>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
+#include <thread>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -42,6 +64,7 @@
 #include "dynroute/decision/features.hpp"
 #include "dynroute/decision/policy.hpp"
 #include "dynroute/ksp/alternatives.hpp"
+#include "dynroute/navigate/coordination.hpp"
 #include "dynroute/navigate/simulator.hpp"
 #include "dynroute/road/turn_graph.hpp"
 #include "dynroute/search/dijkstra.hpp"
@@ -56,6 +79,8 @@ struct NavigatorOptions {
   double theta = 0.5;             // their largest similarity
   double interval = 30;           // s between observations (the simulator's observation period)
   std::size_t samples = decision::default_time_samples;  // draws per candidate
+  std::size_t threads = 1;  // for the candidates of a batch (results do not depend on it)
+  CoordinationOptions coordination;
 };
 
 struct VehiclePreferences {
@@ -72,10 +97,50 @@ struct DecisionRecord {
   bool applied;  // the simulator took the route
 };
 
-struct NavigatorStats {
-  std::size_t controlled = 0, planned = 0, no_plan = 0, decisions = 0, applied = 0, refused = 0,
-              single_route = 0, vanished = 0, arrived = 0;
+// A vehicle the navigator could not serve, and why (it was released from control).
+struct VehicleError {
+  std::string vehicle;
+  double time = 0;
+  std::string message;
 };
+
+struct NavigatorStats {
+  std::size_t controlled = 0, planned = 0, unroutable = 0, decisions = 0, applied = 0, refused = 0,
+              single_route = 0, vanished = 0, arrived = 0, batches = 0;
+};
+
+namespace detail {
+
+// The metric of the alternatives searches: current travel times plus each edge's load delay.
+struct LoadedTimes {
+  const traffic::TravelTimeModel* model;
+  const NodeArray<double>* delay;
+  double operator()(ArcId a) const noexcept {
+    return (*model)(a) + (*delay)[model->turn_graph().graph.head(a)];
+  }
+};
+
+// Calls work(i, worker) for every i < count, worker w < threads taking i = w, w + threads, ...
+// `work` must not throw.
+template <class Work>
+void for_each_on_threads(std::size_t count, std::size_t threads, const Work& work) {
+  threads = std::max<std::size_t>(1, std::min(threads, count));
+  std::vector<std::jthread> helpers;
+  for (std::size_t w = 1; w < threads; ++w) {
+    helpers.emplace_back([&work, w, threads, count] {
+      for (std::size_t i = w; i < count; i += threads) work(i, w);
+    });
+  }
+  for (std::size_t i = 0; i < count; i += threads) work(i, 0);
+}  // the helpers join here
+
+inline traffic::MarkovOptions markov_options(const NavigatorOptions& o) {
+  traffic::MarkovOptions m;
+  m.interval = o.interval;
+  return m;
+}
+
+}  // namespace detail
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 class Navigator {
@@ -88,22 +153,46 @@ class Navigator {
   void control(const std::string& vehicle, VehiclePreferences preferences = {});
   void update();
   const NavigatorStats& stats() const noexcept { return stats_; }
+  const std::vector<VehicleError>& errors() const noexcept { return errors_; }
   const traffic::TravelTimeModel& travel_times() const noexcept { return model_; }
+  const OccupancyLedger& ledger() const noexcept { return ledger_; }
 
  private:
   struct Controlled {
     VehiclePreferences preferences;
     std::vector<NodeId> plan;  // the route set last, from the edge it was set on
+    Booking booking;           // its entries in the ledger (with coordination)
     NodeId decided;            // the edge whose end junction is decided
     std::size_t passed = 0;    // mandatory edges driven so far (they are passed in order)
     bool active = false;       // departed and not yet arrived or vanished
-    bool finished = false;     // arrived or vanished: out of the sweep
+    bool finished = false;     // arrived, vanished or released: out of the sweep
   };
+  // One due decision of a batch: phase a fills context and entry times, phase b concludes.
+  struct Due {
+    const std::string* name = nullptr;
+    Controlled* vehicle = nullptr;
+    VehiclePosition at;
+    double now = 0;  // the simulator's clock (phase a calls no simulator member)
+    std::uint64_t seed = 0;
+    NodeId target;
+    std::size_t paths = 0;
+    decision::DecisionContext context;
+    std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
+    std::exception_ptr error;
+  };
+  using Query = AlternativesQuery<StaticDigraph, double>;
 
   void observe_edges();
   void plan_departure(const std::string& name, Controlled& c);
-  void consider(const std::string& name, Controlled& c);
-  void decide(const std::string& name, const VehiclePosition& at, Controlled& c);
+  void finish(Controlled& c);
+  void fail(const std::string& name, Controlled& c, const std::string& why);
+  std::optional<Due> due(const std::string& name, Controlled& c);
+  void decide_batch(std::vector<Due>& batch);
+  void prepare(Due& d, Query& query) const;
+  void conclude(Due& d);
+  void add_load_delays(Due& d) const;
+  void book(Controlled& c, const std::vector<NodeId>& route, const VehiclePosition& at);
+  std::vector<double> entry_times(std::span<const NodeId> route, double start) const;
   double seconds_to_edge_end(const VehiclePosition& at) const;
   // The node filter of a vehicle's searches: everything but its avoided edges.
   static auto allowed_by(const Controlled& c) {
@@ -111,14 +200,13 @@ class Navigator {
       return std::find(avoid.begin(), avoid.end(), v) == avoid.end();
     };
   }
+  std::vector<NodeId> stops_after(const Controlled& c, std::size_t passed, NodeId dest) const;
   std::optional<std::vector<NodeId>> route_through(NodeId from, const Controlled& c,
                                                    std::span<const NodeId> stops);
   NodeId critical_segment(const VehiclePosition& at, const Controlled& c) const;
-  decision::DecisionContext context(const std::string& name, const VehiclePosition& at,
-                                    const Controlled& c, NodeId target,
-                                    const AlternativesView<double>& paths);
-  std::vector<NodeId> splice(std::span<const NodeId> chosen, const VehiclePosition& at,
-                             NodeId target, const Controlled& c);
+  decision::DecisionContext context(const Due& d, const AlternativesView<double>& paths) const;
+  std::vector<NodeId> splice(std::span<const NodeId> chosen, const Due& d);
+  std::string describe(const Controlled& c, NodeId from, NodeId to) const;
 
   const road::RoadNetwork* net_;
   const road::TurnGraph* tg_;
@@ -129,7 +217,9 @@ class Navigator {
   traffic::TravelTimeModel model_;
   traffic::TravelTimeModel free_flow_;
   traffic::MarkovEdgeStates markov_;
-  AlternativesQuery<StaticDigraph, double> alternatives_;
+  OccupancyLedger ledger_;
+  NodeArray<double> search_delay_;  // the batch's snapshot of each edge's peak load delay
+  std::vector<std::unique_ptr<Query>> queries_;  // one per thread
   Dijkstra<StaticDigraph, double> search_;
   std::unordered_map<std::string, Controlled> vehicles_;  // node-based: entries never move
   // The vehicles not finished, in control order (a deterministic sweep without lookups).
@@ -137,20 +227,11 @@ class Navigator {
   double next_observation_;
   std::uint64_t decision_number_ = 0;
   NavigatorStats stats_;
+  std::vector<VehicleError> errors_;
 };
 
 // ---------------------------------------------------------------------------------------------
 // Implementation
-
-namespace detail {
-
-inline traffic::MarkovOptions markov_options(const NavigatorOptions& o) {
-  traffic::MarkovOptions m;
-  m.interval = o.interval;
-  return m;
-}
-
-}  // namespace detail
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 Navigator<S, P>::Navigator(const road::RoadNetwork& net, const road::TurnGraph& tg, S& sim,
@@ -165,13 +246,18 @@ Navigator<S, P>::Navigator(const road::RoadNetwork& net, const road::TurnGraph& 
       free_flow_(net, tg),
       markov_(traffic::free_flow_times(net, tg), traffic::edge_classes(net, tg),
               detail::markov_options(o_)),
-      alternatives_(tg.graph),
+      ledger_(NodeArray<double>(traffic::free_flow_times(net, tg)),
+              lane_capacities(net, tg, o_.coordination), o_.coordination),
+      search_delay_(tg.graph.num_nodes(), 0.0),
       search_(tg.graph),
       next_observation_(sim.time() + o_.interval) {
-  if (o_.k < 2 || !(o_.decision_distance >= 0) || !(o_.interval > 0)) {
+  if (o_.k < 2 || !(o_.decision_distance >= 0) || !(o_.interval > 0) || o_.threads < 1) {
     throw InvalidArgument("Navigator: need k >= 2 (got " + std::to_string(o_.k) +
+                          "), threads >= 1 (got " + std::to_string(o_.threads) +
                           "), decision_distance >= 0 and interval > 0");
   }
+  for (std::size_t w = 0; w < o_.threads; ++w)
+    queries_.push_back(std::make_unique<Query>(tg.graph));
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -195,19 +281,24 @@ void Navigator<S, P>::update() {
   }
   for (const std::string& name : sim_->departed()) {
     const auto it = vehicles_.find(name);
-    if (it != vehicles_.end() && !it->second.active) plan_departure(name, it->second);
-  }
-  for (const std::string& name : sim_->arrived()) {
-    const auto it = vehicles_.find(name);
-    if (it != vehicles_.end() && it->second.active) {
-      it->second.active = false;
-      it->second.finished = true;
-      ++stats_.arrived;
+    if (it != vehicles_.end() && !it->second.active && !it->second.finished) {
+      plan_departure(name, it->second);
     }
   }
+  const auto leave = [this](const std::string& name, std::size_t& counter) {
+    const auto it = vehicles_.find(name);
+    if (it == vehicles_.end() || !it->second.active) return;
+    finish(it->second);
+    ++counter;
+  };
+  for (const std::string& name : sim_->arrived()) leave(name, stats_.arrived);
+  for (const std::string& name : sim_->vanished()) leave(name, stats_.vanished);
+  std::vector<Due> batch;
   for (const auto& [name, c] : sweep_) {
-    if (c->active) consider(*name, *c);
+    if (!c->active) continue;
+    if (std::optional<Due> d = due(*name, *c)) batch.push_back(std::move(*d));
   }
+  if (!batch.empty()) decide_batch(batch);
   std::erase_if(sweep_, [](const auto& entry) { return entry.second->finished; });
 }
 
@@ -217,7 +308,34 @@ void Navigator<S, P>::observe_edges() {
     const traffic::EdgeObservation obs = sim_->observe(NodeId(v));
     model_.observe(NodeId(v), obs);
     markov_.observe(NodeId(v), obs);
+    if (o_.coordination.enabled && obs.entered >= 0) {
+      ledger_.set_background(NodeId(v), obs.entered / o_.interval);
+    }
   }
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::finish(Controlled& c) {
+  c.active = false;
+  c.finished = true;
+  if (c.booking.held) ledger_.drop(c.booking);
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::fail(const std::string& name, Controlled& c, const std::string& why) {
+  errors_.push_back({name, sim_->time(), why});
+  ++stats_.unroutable;
+  finish(c);
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+std::vector<NodeId> Navigator<S, P>::stops_after(const Controlled& c, std::size_t passed,
+                                                 NodeId dest) const {
+  const auto& mandatory = c.preferences.mandatory;
+  std::vector<NodeId> stops(mandatory.begin() + static_cast<std::ptrdiff_t>(passed),
+                            mandatory.end());
+  stops.push_back(dest);
+  return stops;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -235,25 +353,38 @@ std::optional<std::vector<NodeId>> Navigator<S, P>::route_through(NodeId from, c
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
+std::string Navigator<S, P>::describe(const Controlled& c, NodeId from, NodeId to) const {
+  std::string text =
+      "no route from edge '" + tg_->sumo_id(*net_, from) + "' to '" + tg_->sumo_id(*net_, to) + "'";
+  const auto list = [&](const char* what, const std::vector<NodeId>& edges) {
+    if (edges.empty()) return;
+    text += what;
+    for (std::size_t i = 0; i < edges.size(); ++i) {
+      text += i == 0 ? " '" : ", '";
+      text += tg_->sumo_id(*net_, edges[i]) + "'";
+    }
+  };
+  list(" through", c.preferences.mandatory);
+  list(" avoiding", c.preferences.avoid);
+  return text;
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::plan_departure(const std::string& name, Controlled& c) {
   const std::optional<VehiclePosition> at = sim_->position(name);
   if (!at || !at->edge.valid()) return;
   c.active = true;
   const auto& mandatory = c.preferences.mandatory;
   if (c.passed < mandatory.size() && at->edge == mandatory[c.passed]) ++c.passed;
-  std::vector<NodeId> stops(mandatory.begin() + static_cast<std::ptrdiff_t>(c.passed),
-                            mandatory.end());
-  stops.push_back(at->destination());
-  const auto plan = route_through(at->edge, c, stops);
+  const auto plan = route_through(at->edge, c, stops_after(c, c.passed, at->destination()));
   if (!plan) {
-    ++stats_.no_plan;
-    c.plan.assign(at->route.begin() + static_cast<std::ptrdiff_t>(at->route_index),
-                  at->route.end());
+    fail(name, c, describe(c, at->edge, at->destination()) + ": it keeps its own route");
     return;
   }
   if (sim_->set_route(name, *plan)) {
     c.plan = *plan;
     ++stats_.planned;
+    if (o_.coordination.enabled) book(c, c.plan, *at);
   } else {
     ++stats_.refused;
   }
@@ -267,48 +398,140 @@ NodeId Navigator<S, P>::critical_segment(const VehiclePosition& at, const Contro
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
-void Navigator<S, P>::consider(const std::string& name, Controlled& c) {
-  const std::optional<VehiclePosition> at = sim_->position(name);
+auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::optional<Due> {
+  std::optional<VehiclePosition> at = sim_->position(name);
   if (!at) {
-    c.active = false;
-    c.finished = true;
+    finish(c);
     ++stats_.vanished;
-    return;
+    return std::nullopt;
   }
   const auto& mandatory = c.preferences.mandatory;
   if (c.passed < mandatory.size() && at->edge == mandatory[c.passed]) ++c.passed;
-  if (!at->edge.valid() || at->distance_left > o_.decision_distance) return;
-  if (c.decided == at->edge || at->route_index + 1 >= at->route.size()) return;
+  if (at->edge.valid()) ledger_.pass(c.booking, at->edge);
+  if (!at->edge.valid() || at->distance_left > o_.decision_distance) return std::nullopt;
+  if (c.decided == at->edge || at->route_index + 1 >= at->route.size()) return std::nullopt;
   c.decided = at->edge;
-  decide(name, *at, c);
+  Due d;
+  d.name = &name;
+  d.vehicle = &c;
+  d.target = critical_segment(*at, c);
+  d.at = std::move(*at);
+  return d;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
-void Navigator<S, P>::decide(const std::string& name, const VehiclePosition& at, Controlled& c) {
-  const NodeId target = critical_segment(at, c);
-  const auto allowed = allowed_by(c);
+void Navigator<S, P>::decide_batch(std::vector<Due>& batch) {
+  ++stats_.batches;
+  if (o_.coordination.enabled) {
+    const double now = sim_->time(), until = now + o_.coordination.lookahead;
+    for (std::uint32_t v = 0; v < search_delay_.size(); ++v) {
+      search_delay_[NodeId(v)] = ledger_.peak_delay(NodeId(v), now, until);
+    }
+  }
+  for (Due& d : batch) {
+    d.now = sim_->time();
+    d.seed = ++decision_number_;
+  }
+  detail::for_each_on_threads(batch.size(), queries_.size(), [&](std::size_t i, std::size_t w) {
+    try {
+      prepare(batch[i], *queries_[w]);
+    } catch (...) {
+      batch[i].error = std::current_exception();
+    }
+  });
+  for (Due& d : batch) conclude(d);
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::prepare(Due& d, Query& query) const {
   AlternativesOptions alt;
   alt.k = o_.k;
   alt.theta = o_.theta;
+  const detail::LoadedTimes loaded{&model_, &search_delay_};
   const AlternativesView<double> paths =
-      alternatives_.run(model_, model_, at.edge, target, alt, AllowAll{}, allowed);
-  if (paths.size() < 2) {
+      query.run(loaded, model_, d.at.edge, d.target, alt, AllowAll{}, allowed_by(*d.vehicle));
+  d.paths = paths.size();
+  if (d.paths < 2) return;
+  d.context = context(d, paths);
+  if (!o_.coordination.enabled) return;
+  const double start = d.now + seconds_to_edge_end(d.at);
+  for (const decision::Candidate& c : d.context.candidates) {
+    d.entry_times.push_back(entry_times(c.nodes, start));
+  }
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::add_load_delays(Due& d) const {
+  for (std::size_t i = 0; i < d.context.candidates.size(); ++i) {
+    decision::Candidate& c = d.context.candidates[i];
+    double delay = 0;
+    for (std::size_t e = 0; e + 1 < c.nodes.size(); ++e) {
+      delay += ledger_.delay_at(c.nodes[e + 1], d.entry_times[i][e]);
+    }
+    c.coordination_delay = delay;
+    c.expected_time += delay;
+    for (double& draw : c.time_samples) draw += delay;
+  }
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::conclude(Due& d) {
+  if (d.error) std::rethrow_exception(d.error);
+  Controlled& c = *d.vehicle;
+  if (d.paths == 0) {
+    fail(*d.name, c, describe(c, d.at.edge, d.target) + ": it keeps its route");
+    return;
+  }
+  if (d.paths < 2) {
     ++stats_.single_route;
     return;
   }
-  const decision::DecisionContext ctx = context(name, at, c, target, paths);
-  const decision::Decision d = policy_->decide(ctx);
+  if (o_.coordination.enabled) {
+    if (c.booking.held) ledger_.drop(c.booking);  // a vehicle does not delay itself
+    add_load_delays(d);
+  }
+  const decision::Decision choice = policy_->decide(d.context);
   ++stats_.decisions;
-  const std::vector<NodeId> route = splice(ctx.candidates[d.chosen].nodes, at, target, c);
-  const bool reaches = route.back() == at.destination();
-  const bool applied = reaches && sim_->set_route(name, route);
+  const std::vector<NodeId> route = splice(d.context.candidates[choice.chosen].nodes, d);
+  const bool reaches = route.back() == d.at.destination();
+  const bool applied = reaches && sim_->set_route(*d.name, route);
   if (applied) {
     ++stats_.applied;
     c.plan = route;
+    if (o_.coordination.enabled) book(c, c.plan, d.at);
   } else {
     ++stats_.refused;
+    if (o_.coordination.enabled && !c.booking.held) ledger_.hold(c.booking);
   }
-  if (sink_) sink_(DecisionRecord{name, sim_->time(), ctx, d, applied});
+  if (sink_) sink_(DecisionRecord{*d.name, sim_->time(), d.context, choice, applied});
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::book(Controlled& c, const std::vector<NodeId>& route,
+                           const VehiclePosition& at) {
+  if (c.booking.held) ledger_.drop(c.booking);
+  c.booking = ledger_.book(route, entry_times(route, sim_->time() + seconds_to_edge_end(at)));
+  ledger_.hold(c.booking);
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+std::vector<double> Navigator<S, P>::entry_times(std::span<const NodeId> route,
+                                                 double start) const {
+  // Leaving route[0] at `start`, then the turns' and edges' current travel times.
+  std::vector<double> times;
+  times.reserve(route.size() - 1);
+  double clock = start;
+  for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+    const ArcId turn = tg_->turn(route[i], route[i + 1]);
+    if (!turn.valid()) {
+      throw InvalidArgument("Navigator: no turn from edge '" + tg_->sumo_id(*net_, route[i]) +
+                            "' to edge '" + tg_->sumo_id(*net_, route[i + 1]) + "'");
+    }
+    const double edge = model_.edge_time(route[i + 1]);
+    times.push_back(clock + model_(turn) - edge);
+    clock = times.back() + edge;
+  }
+  return times;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -318,16 +541,15 @@ double Navigator<S, P>::seconds_to_edge_end(const VehiclePosition& at) const {
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
-decision::DecisionContext Navigator<S, P>::context(const std::string& name,
-                                                   const VehiclePosition& at, const Controlled& c,
-                                                   NodeId target,
-                                                   const AlternativesView<double>& paths) {
+decision::DecisionContext Navigator<S, P>::context(const Due& d,
+                                                   const AlternativesView<double>& paths) const {
+  const Controlled& c = *d.vehicle;
   decision::DecisionContext ctx;
-  ctx.vehicle = name;
-  ctx.time = sim_->time();
-  ctx.current_edge = tg_->sumo_id(*net_, at.edge);
-  ctx.target_edge = tg_->sumo_id(*net_, target);
-  const road::Junction& j = net_->junctions[net_->edges[tg_->edge[at.edge]].to];
+  ctx.vehicle = *d.name;
+  ctx.time = d.now;
+  ctx.current_edge = tg_->sumo_id(*net_, d.at.edge);
+  ctx.target_edge = tg_->sumo_id(*net_, d.target);
+  const road::Junction& j = net_->junctions[net_->edges[tg_->edge[d.at.edge]].to];
   ctx.next_junction = {j.id, j.type, j.type.rfind("traffic_light", 0) == 0};
   // Mandatory edges driven already are met; the policies see the ones still ahead.
   const auto& mandatory = c.preferences.mandatory;
@@ -336,9 +558,9 @@ decision::DecisionContext Navigator<S, P>::context(const std::string& name,
   }
   for (NodeId a : c.preferences.avoid) ctx.preferences.avoid.push_back(tg_->sumo_id(*net_, a));
   // The clock of the predictions starts at the end of the latest observed interval.
-  const double since_observation = sim_->time() - (next_observation_ - o_.interval);
-  const decision::CandidateOptions options{since_observation + seconds_to_edge_end(at), o_.samples,
-                                           ++decision_number_};
+  const double since_observation = d.now - (next_observation_ - o_.interval);
+  const decision::CandidateOptions options{since_observation + seconds_to_edge_end(d.at),
+                                           o_.samples, d.seed};
   for (std::size_t i = 0; i < paths.size(); ++i) {
     const std::vector<NodeId> nodes(paths[i].nodes.begin(), paths[i].nodes.end());
     ctx.candidates.push_back(
@@ -348,16 +570,17 @@ decision::DecisionContext Navigator<S, P>::context(const std::string& name,
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
-std::vector<NodeId> Navigator<S, P>::splice(std::span<const NodeId> chosen,
-                                            const VehiclePosition& at, NodeId target,
-                                            const Controlled& c) {
+std::vector<NodeId> Navigator<S, P>::splice(std::span<const NodeId> chosen, const Due& d) {
   std::vector<NodeId> route(chosen.begin(), chosen.end());
-  if (target == at.destination()) return route;
-  // Beyond the critical segment: the current plan's remainder from it on.
-  const auto from = std::find(c.plan.begin(), c.plan.end(), target);
+  if (d.target == d.at.destination()) return route;
+  // Beyond the critical segment: the current plan's remainder from it on, else a new free-flow
+  // route through the mandatory edges after it.
+  const Controlled& c = *d.vehicle;
+  const auto from = std::find(c.plan.begin(), c.plan.end(), d.target);
   if (from != c.plan.end()) {
     route.insert(route.end(), from + 1, c.plan.end());
-  } else if (const auto rest = route_through(target, c, std::span(&at.route.back(), 1))) {
+  } else if (const auto rest =
+                 route_through(d.target, c, stops_after(c, c.passed + 1, d.at.destination()))) {
     route.insert(route.end(), rest->begin() + 1, rest->end());
   }
   return route;

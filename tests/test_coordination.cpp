@@ -1,0 +1,246 @@
+// Coordination, on a diamond net written here: the ledger's counts and BPR delays worked out by
+// hand; herding (50 vehicles, one origin and destination, leaving together: without coordination
+// they all take one branch, with it they spread and arrive sooner, as the queue simulator
+// measures); decisions identical for 1 and 2 threads; a vehicle whose destination its avoided
+// edge cuts off gets an error naming it, and the others still arrive.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dynroute/decision/policy.hpp"
+#include "dynroute/io/sumo_net.hpp"
+#include "dynroute/navigate/coordination.hpp"
+#include "dynroute/navigate/navigator.hpp"
+#include "queue_sim/queue_sim.hpp"
+
+using namespace dynroute;
+
+namespace {
+
+// "in" (300 m, 2 lanes) reaches J1; from there north n1, n2 (400 m) or south s1, s2 (410 m) to J4,
+// then "out". A spur from J1 ("spur", then "end") is the only way to J7. All at 13.9 m/s, single
+// lanes but "in", priority junctions.
+const std::string diamond_net = R"(<net version="1.9">
+    <edge id="in" from="J0" to="J1"><lane id="in_0" index="0" speed="13.9" length="300"/>
+                                     <lane id="in_1" index="1" speed="13.9" length="300"/></edge>
+    <edge id="n1" from="J1" to="J2"><lane id="n1_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="n2" from="J2" to="J4"><lane id="n2_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="s1" from="J1" to="J3"><lane id="s1_0" index="0" speed="13.9" length="210"/></edge>
+    <edge id="s2" from="J3" to="J4"><lane id="s2_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="out" from="J4" to="J5"><lane id="out_0" index="0" speed="13.9" length="100"/></edge>
+    <edge id="spur" from="J1" to="J6"><lane id="spur_0" index="0" speed="13.9" length="50"/></edge>
+    <edge id="end" from="J6" to="J7"><lane id="end_0" index="0" speed="13.9" length="50"/></edge>
+    <junction id="J0" type="dead_end" x="0" y="0"/>
+    <junction id="J1" type="priority" x="300" y="0"/>
+    <junction id="J2" type="priority" x="450" y="100"/>
+    <junction id="J3" type="priority" x="450" y="-100"/>
+    <junction id="J4" type="priority" x="600" y="0"/>
+    <junction id="J5" type="dead_end" x="700" y="0"/>
+    <junction id="J6" type="priority" x="300" y="50"/>
+    <junction id="J7" type="dead_end" x="300" y="100"/>
+    <connection from="in" to="n1" fromLane="1" toLane="0" dir="l" state="M"/>
+    <connection from="in" to="s1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="in" to="spur" fromLane="1" toLane="0" dir="l" state="M"/>
+    <connection from="n1" to="n2" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="s1" to="s2" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="n2" to="out" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="s2" to="out" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="spur" to="end" fromLane="0" toLane="0" dir="s" state="M"/>
+</net>)";
+
+struct Diamond {
+  road::RoadNetwork net = io::parse_sumo_net(diamond_net, "diamond.net.xml");
+  road::TurnGraph tg = road::build_turn_graph(net);
+  NodeId node(const char* edge) const { return tg.node_of(net, edge); }
+  // `count` trips from "in" to `to`, all departing at 0.
+  std::vector<io::Demand> trips(int count, const char* to = "out") const {
+    std::vector<io::Demand> out;
+    for (int i = 0; i < count; ++i) {
+      io::Demand d;
+      d.id = "v";
+      d.id += std::to_string(i);
+      d.from = net.edge("in");
+      d.to = net.edge(to);
+      out.push_back(d);
+    }
+    return out;
+  }
+};
+
+struct HerdRun {
+  std::map<std::string, std::string> branch;  // vehicle -> "n1" or "s1", the edge it drove
+  std::vector<std::string> log;               // one line per decision
+  double mean_travel_time = 0;
+  std::size_t arrived = 0, decisions = 0;
+};
+
+template <class Policy>
+HerdRun herd(const Diamond& g, Policy policy, bool coordination, std::size_t threads) {
+  queue_sim::QueueSimulator sim(g.net, g.tg, g.trips(50));
+  navigate::NavigatorOptions options;
+  options.coordination.enabled = coordination;
+  options.threads = threads;
+  HerdRun run;
+  navigate::Navigator nav(
+      g.net, g.tg, sim, policy, options, [&](const navigate::DecisionRecord& r) {
+        std::string line = r.vehicle;
+        line += ' ';
+        line += std::to_string(r.time) + ' ' + std::to_string(r.decision.chosen);
+        for (const auto& c : r.context.candidates) line += ' ' + std::to_string(c.expected_time);
+        run.log.push_back(std::move(line));
+      });
+  const NodeId n1 = g.node("n1"), s1 = g.node("s1");
+  while (!sim.finished() && sim.time() < 3600) {
+    sim.step();
+    for (const std::string& name : sim.departed()) nav.control(name);
+    nav.update();
+    for (const auto& trip : sim.trips()) {
+      const auto at = sim.position(trip.id);
+      if (at && (at->edge == n1 || at->edge == s1))
+        run.branch[trip.id] = at->edge == n1 ? "n1" : "s1";
+    }
+  }
+  for (const auto& trip : sim.trips()) {
+    if (trip.arrived < 0) continue;
+    ++run.arrived;
+    run.mean_travel_time += trip.arrived - trip.depart;
+  }
+  run.mean_travel_time /= static_cast<double>(std::max<std::size_t>(1, run.arrived));
+  run.decisions = nav.stats().decisions;
+  return run;
+}
+
+std::size_t branches(const HerdRun& r) {
+  std::set<std::string> used;
+  for (const auto& [vehicle, edge] : r.branch) used.insert(edge);
+  return used.size();
+}
+
+navigate::OccupancyLedger ledger_of(const Diamond& g, navigate::CoordinationOptions o = {}) {
+  return navigate::OccupancyLedger(NodeArray<double>(traffic::free_flow_times(g.net, g.tg)),
+                                   navigate::lane_capacities(g.net, g.tg, o), o);
+}
+
+}  // namespace
+
+TEST_CASE("the ledger counts booked entries per bucket, releases what is passed, prices by BPR") {
+  const Diamond g;
+  navigate::OccupancyLedger ledger = ledger_of(g);
+  const std::vector<NodeId> route = {g.node("in"), g.node("n1"), g.node("n2"), g.node("out")};
+  // Entries at 30 s (bucket 0), 59.9 s (0) and 61 s (1) of 60 s buckets.
+  navigate::Booking a = ledger.book(route, std::vector<double>{30, 59.9, 61});
+  navigate::Booking b = ledger.book(route, std::vector<double>{70, 130, 190});
+  CHECK(ledger.total() == 0);  // booking alone counts nothing
+  ledger.hold(a);
+  ledger.hold(b);
+  CHECK(ledger.total() == 6);
+  CHECK(ledger.load(g.node("n1"), 0) == 1);
+  CHECK(ledger.load(g.node("n1"), 1) == 1);
+  CHECK(ledger.load(g.node("n2"), 0) == 1);
+  CHECK(ledger.load(g.node("n2"), 2) == 1);
+  CHECK(ledger.load(g.node("out"), 1) == 1);
+  CHECK(ledger.load(g.node("out"), 3) == 1);
+  CHECK(ledger.load(g.node("in"), 0) == 0);  // the edge a vehicle is on is not booked
+  // a is now on n2: its n1 entry is behind it.
+  ledger.pass(a, g.node("n2"));
+  CHECK(ledger.load(g.node("n1"), 0) == 0);
+  CHECK(ledger.load(g.node("n2"), 0) == 1);
+  CHECK(ledger.total() == 5);
+  ledger.pass(a, g.node("s1"));  // not on its route: nothing changes
+  CHECK(ledger.total() == 5);
+  ledger.drop(a);
+  CHECK(ledger.total() == 3);
+  CHECK_THROWS_AS(ledger.drop(a), InvalidArgument);
+  ledger.hold(a);  // again: only what is not passed (n2, out)
+  CHECK(ledger.total() == 5);
+  CHECK(ledger.load(g.node("n1"), 0) == 0);
+  CHECK_THROWS_AS(ledger.hold(a), InvalidArgument);
+  CHECK_THROWS_AS(ledger.book(route, std::vector<double>{1, 2}), InvalidArgument);
+  CHECK_THROWS_AS(ledger.book(route, std::vector<double>{1, NAN, 3}), InvalidArgument);
+
+  // BPR by hand: n1 is 200 m at 13.9 m/s (t0 = 14.388 s), one lane of 13.9 / (13.9 * 1.5 + 7.5)
+  // = 0.48944 vehicles per second: c = 29.366 per 60 s bucket.
+  const NodeId n1 = g.node("n1");
+  const double t0 = 200 / 13.9, c = 60 * 13.9 / (13.9 * 1.5 + 7.5);
+  CHECK(ledger.delay(n1, 0) == 0);
+  CHECK(ledger.delay(n1, 30) == doctest::Approx(t0 * 0.15 * std::pow(30 / c, 4)).epsilon(1e-9));
+  // With 0.2 vehicles per second seen already (12 a bucket), 10 booked cost f(22) - f(12).
+  ledger.set_background(n1, 0.2);
+  const auto f = [&](double x) { return t0 * 0.15 * std::pow(x / c, 4); };
+  CHECK(ledger.delay(n1, 10) == doctest::Approx(f(22) - f(12)).epsilon(1e-9));
+  CHECK(ledger.delay(n1, 10) > f(10));  // a busy edge prices a booking higher
+  CHECK_THROWS_AS(ledger.set_background(n1, -1), InvalidArgument);
+  // Peak over a window: b's n1 entry is in bucket 1 (60-120 s).
+  CHECK(ledger.peak_delay(n1, 0, 59) == 0);
+  CHECK(ledger.peak_delay(n1, 0, 60) == doctest::Approx(ledger.delay(n1, 1)));
+  CHECK(ledger.delay_at(n1, 100) == doctest::Approx(ledger.delay(n1, 1)));
+
+  navigate::CoordinationOptions bad;
+  bad.bucket = 0;
+  CHECK_THROWS_AS(ledger_of(g, bad), InvalidArgument);
+}
+
+TEST_CASE("herding: 50 vehicles from one origin to one destination spread with coordination") {
+  const Diamond g;
+  // argmin: without coordination every vehicle sees the same times and takes the same branch.
+  const HerdRun off = herd(g, decision::ArgminPolicy{}, false, 1);
+  const HerdRun on = herd(g, decision::ArgminPolicy{}, true, 1);
+  std::size_t south = 0;
+  for (const auto& [vehicle, edge] : on.branch) south += edge == "s1" ? 1 : 0;
+  MESSAGE("on: " << south << " of 50 took the south branch");
+  MESSAGE("off: " << branches(off) << " branch(es), mean travel time " << off.mean_travel_time
+                  << " s; on: " << branches(on) << ", " << on.mean_travel_time << " s");
+  REQUIRE(off.arrived == 50);
+  REQUIRE(on.arrived == 50);
+  CHECK(off.branch.size() == 50);
+  CHECK(on.branch.size() == 50);
+  CHECK(branches(off) == 1);
+  CHECK(branches(on) == 2);
+  CHECK(south >= 10);  // a real split, not one vehicle
+  CHECK(south <= 40);
+  CHECK(on.mean_travel_time < off.mean_travel_time);
+  CHECK(on.decisions > 0);
+}
+
+TEST_CASE("a batch decides the same on 1 and 2 threads, run twice") {
+  const Diamond g;
+  const decision::BayesianPolicy bayes;
+  const HerdRun one = herd(g, bayes, true, 1), two = herd(g, bayes, true, 2);
+  const HerdRun again = herd(g, bayes, true, 2);
+  REQUIRE(one.log.size() >= 40);  // the 50 vehicles reach J1 together: large batches
+  CHECK(one.log == two.log);
+  CHECK(two.log == again.log);
+  CHECK(one.branch == two.branch);
+}
+
+TEST_CASE("a destination cut off by an avoided edge: an error for that vehicle, the others go on") {
+  const Diamond g;
+  std::vector<io::Demand> demand = g.trips(5);
+  demand.push_back(g.trips(1, "end")[0]);
+  demand.back().id = "cut-off";
+  queue_sim::QueueSimulator sim(g.net, g.tg, demand);
+  decision::BayesianPolicy bayes;
+  navigate::Navigator nav(g.net, g.tg, sim, bayes);
+  while (!sim.finished() && sim.time() < 3600) {
+    sim.step();
+    for (const std::string& name : sim.departed()) {
+      navigate::VehiclePreferences prefs;
+      if (name == "cut-off") prefs.avoid = {g.node("spur")};
+      nav.control(name, prefs);
+    }
+    nav.update();
+  }
+  REQUIRE(nav.errors().size() == 1);
+  const navigate::VehicleError& e = nav.errors()[0];
+  CHECK(e.vehicle == "cut-off");
+  CHECK(e.message.find("'in'") != std::string::npos);
+  CHECK(e.message.find("'end'") != std::string::npos);
+  CHECK(e.message.find("avoiding 'spur'") != std::string::npos);
+  CHECK(nav.stats().unroutable == 1);
+  CHECK(nav.stats().arrived == 5);  // the others, still under control, arrived
+  CHECK(sim.finished());
+}
