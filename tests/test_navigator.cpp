@@ -108,9 +108,25 @@ TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, a
   queue_sim::QueueSimulator queue(g.net, g.tg, g.demand);
   CheckingSimulator sim(g, queue);
   decision::BayesianPolicy bayes;
-  std::size_t decisions_named = 0, decisions = 0;
-  navigate::Navigator nav(g.net, g.tg, sim, bayes, {}, [&](const navigate::DecisionRecord& r) {
+  navigate::NavigatorOptions options;
+  SUBCASE("candidates to the critical segment") { options.horizon = 0; }
+  SUBCASE("candidates to 20 s ahead on the plan, then the plan") { options.horizon = 20; }
+  SUBCASE("coordinated, on two threads") {
+    options.coordination.enabled = true;
+    options.threads = 2;
+  }
+  std::size_t decisions_named = 0, decisions = 0, short_of_target = 0, horizon_targets = 0;
+  navigate::Navigator nav(g.net, g.tg, sim, bayes, options, [&](const navigate::DecisionRecord& r) {
     ++decisions;
+    for (const auto& c : r.context.candidates) {
+      short_of_target += c.edges.back() != r.context.target_edge ? 1 : 0;
+    }
+    // A target that is neither the destination nor a mandatory edge comes from the horizon.
+    const auto id = [&](NodeId v) { return g.tg.sumo_id(g.net, v); };
+    const auto m = sim.mandatory.find(r.vehicle);
+    const bool critical = r.context.target_edge == id(sim.destination.at(r.vehicle)) ||
+                          (m != sim.mandatory.end() && r.context.target_edge == id(m->second));
+    horizon_targets += critical ? 0 : 1;
     bool names_all = true;
     for (std::size_t i = 0; i < r.context.candidates.size(); ++i) {
       names_all = names_all && r.decision.rationale.text.find("path" + std::to_string(i + 1)) !=
@@ -168,6 +184,10 @@ TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, a
   CHECK(with_mandatory == 40);
   CHECK(with_avoid == 40);
   CHECK(sim.drove_mandatory.size() == 40);  // and every one of them drove its mandatory edge
+  CHECK(short_of_target == 0);              // candidates end at the context's target
+  MESSAGE("horizon " << options.horizon << " s: " << horizon_targets << " targets on the plan");
+  if (options.horizon == 0) CHECK(horizon_targets == 0);
+  if (options.horizon == 20) CHECK(horizon_targets > 100);
 }
 
 TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls back") {

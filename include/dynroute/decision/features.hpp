@@ -36,8 +36,9 @@
 namespace dynroute::decision {
 
 // Draws per candidate: on Grid 4x4, Cologne3 and Ingolstadt21 (docs/prediction.md) 64, 128 and 256
-// give Brier scores within 0.005 of one another; a decision's time grows with the count.
-inline constexpr std::size_t default_time_samples = 128;
+// give Brier scores within 0.005 of one another; a decision's time grows with the count (on
+// Ingolstadt21, bench_navigator: the draws were half of a decision point's time at 128).
+inline constexpr std::size_t default_time_samples = 64;
 
 struct CandidateOptions {
   double start_offset = 0;  // s after the latest observed interval's end (see the contract)

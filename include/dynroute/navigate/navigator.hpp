@@ -15,10 +15,13 @@
 //        others go on (counted, unroutable).
 //     3. Decisions: a controlled vehicle on an edge (not inside a junction) within
 //        decision_distance metres of its end, whose next junction is not decided yet, is due.
+//        Its target is the next critical segment (the next mandatory edge it has not driven yet,
+//        else the destination), or, if that lies further along its plan than options.horizon
+//        seconds of free-flow driving, the first plan edge that far ahead (0: no horizon): the
+//        rest of the way follows the plan.
 //        The step's due vehicles form one batch, in control order, decided in two phases:
 //        a. Candidates, on options.threads threads: up to k alternatives (ESX, theta) from the
-//           vehicle's edge to the next critical segment (the next mandatory edge it has not
-//           driven yet, else the destination), avoiding its avoided edges, on the current travel
+//           vehicle's edge to its target, avoiding its avoided edges, on the current travel
 //           times plus (with coordination) each edge's peak load delay over the next lookahead
 //           seconds as the ledger stood when the batch began (a snapshot); with two or more, each
 //           becomes a Candidate (make_candidate: Markov prediction, arrival-time aware, draws
@@ -28,7 +31,7 @@
 //           the load delay of the ledger as it stands now (earlier choices of the batch
 //           included) at each edge's predicted entry time (Candidate::coordination_delay); the
 //           policy decides; the route becomes the chosen candidate followed by the plan beyond the
-//           critical segment; the ledger books it; the sink (a callback, if given) receives the
+//           target; the ledger books it; the sink (a callback, if given) receives the
 //           context, the decision and whether the simulator took the route.
 //        Phase a reads only the snapshot and its own seed and calls no simulator member (the
 //        simulator need not be thread-safe); phase b runs in a fixed order: the
@@ -79,6 +82,7 @@ struct NavigatorOptions {
   double theta = 0.5;             // their largest similarity
   double interval = 30;           // s between observations (the simulator's observation period)
   std::size_t samples = decision::default_time_samples;  // draws per candidate
+  double horizon = 300;     // s of free-flow driving along the plan that candidates cover (0: all)
   std::size_t threads = 1;  // for the candidates of a batch (results do not depend on it)
   CoordinationOptions coordination;
 };
@@ -204,6 +208,7 @@ class Navigator {
   std::optional<std::vector<NodeId>> route_through(NodeId from, const Controlled& c,
                                                    std::span<const NodeId> stops);
   NodeId critical_segment(const VehiclePosition& at, const Controlled& c) const;
+  NodeId target_of(const VehiclePosition& at, const Controlled& c) const;
   decision::DecisionContext context(const Due& d, const AlternativesView<double>& paths) const;
   std::vector<NodeId> splice(std::span<const NodeId> chosen, const Due& d);
   std::string describe(const Controlled& c, NodeId from, NodeId to) const;
@@ -251,10 +256,11 @@ Navigator<S, P>::Navigator(const road::RoadNetwork& net, const road::TurnGraph& 
       search_delay_(tg.graph.num_nodes(), 0.0),
       search_(tg.graph),
       next_observation_(sim.time() + o_.interval) {
-  if (o_.k < 2 || !(o_.decision_distance >= 0) || !(o_.interval > 0) || o_.threads < 1) {
+  if (o_.k < 2 || !(o_.decision_distance >= 0) || !(o_.interval > 0) || o_.threads < 1 ||
+      !(o_.horizon >= 0)) {
     throw InvalidArgument("Navigator: need k >= 2 (got " + std::to_string(o_.k) +
                           "), threads >= 1 (got " + std::to_string(o_.threads) +
-                          "), decision_distance >= 0 and interval > 0");
+                          "), decision_distance >= 0, interval > 0 and horizon >= 0");
   }
   for (std::size_t w = 0; w < o_.threads; ++w)
     queries_.push_back(std::make_unique<Query>(tg.graph));
@@ -319,6 +325,9 @@ void Navigator<S, P>::finish(Controlled& c) {
   c.active = false;
   c.finished = true;
   if (c.booking.held) ledger_.drop(c.booking);
+  c.plan = {};  // only the name stays (control() of it again is an error)
+  c.booking = {};
+  c.preferences = {};
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -398,6 +407,22 @@ NodeId Navigator<S, P>::critical_segment(const VehiclePosition& at, const Contro
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
+NodeId Navigator<S, P>::target_of(const VehiclePosition& at, const Controlled& c) const {
+  const NodeId critical = critical_segment(at, c);
+  if (o_.horizon <= 0) return critical;
+  // Along the plan from the vehicle's edge: the critical segment, or the first edge beyond the
+  // horizon, whichever comes first.
+  auto it = std::find(c.plan.begin(), c.plan.end(), at.edge);
+  if (it == c.plan.end()) return critical;
+  double ahead = 0;
+  for (++it; it != c.plan.end(); ++it) {
+    ahead += free_flow_.edge_time(*it);
+    if (*it == critical || ahead >= o_.horizon) return *it;
+  }
+  return critical;
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
 auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::optional<Due> {
   std::optional<VehiclePosition> at = sim_->position(name);
   if (!at) {
@@ -414,7 +439,7 @@ auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::option
   Due d;
   d.name = &name;
   d.vehicle = &c;
-  d.target = critical_segment(*at, c);
+  d.target = target_of(*at, c);
   d.at = std::move(*at);
   return d;
 }
@@ -573,14 +598,18 @@ template <TrafficSimulator S, decision::DecisionPolicy P>
 std::vector<NodeId> Navigator<S, P>::splice(std::span<const NodeId> chosen, const Due& d) {
   std::vector<NodeId> route(chosen.begin(), chosen.end());
   if (d.target == d.at.destination()) return route;
-  // Beyond the critical segment: the current plan's remainder from it on, else a new free-flow
-  // route through the mandatory edges after it.
+  // Beyond the target: the current plan's remainder from it on (the target is on the plan, after
+  // the vehicle's edge), else a new free-flow route through the mandatory edges after it.
   const Controlled& c = *d.vehicle;
-  const auto from = std::find(c.plan.begin(), c.plan.end(), d.target);
+  const auto here = std::find(c.plan.begin(), c.plan.end(), d.at.edge);
+  const auto from = std::find(here, c.plan.end(), d.target);
   if (from != c.plan.end()) {
     route.insert(route.end(), from + 1, c.plan.end());
-  } else if (const auto rest =
-                 route_through(d.target, c, stops_after(c, c.passed + 1, d.at.destination()))) {
+    return route;
+  }
+  const bool at_mandatory = d.target == critical_segment(d.at, c) && d.target != d.at.destination();
+  const std::size_t next = c.passed + (at_mandatory ? 1 : 0);
+  if (const auto rest = route_through(d.target, c, stops_after(c, next, d.at.destination()))) {
     route.insert(route.end(), rest->begin() + 1, rest->end());
   }
   return route;
