@@ -17,3 +17,23 @@ add_executable(dynroute-queue-sim queue_sim/dynroute_queue_sim.cpp)
 target_include_directories(dynroute-queue-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dynroute-queue-sim PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
                       CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
+
+# dynroute-sumo: the navigator in SUMO through libsumo (in-process) or libtraci (TCP). SUMO ships
+# no CMake config: its headers and libraries are looked for by name (Debian: apt-get install sumo).
+find_path(SUMO_INCLUDE_DIR libsumo/libsumo.h)
+find_library(SUMO_LIBSUMO sumocpp)
+find_library(SUMO_LIBTRACI tracicpp)
+if(SUMO_INCLUDE_DIR AND SUMO_LIBSUMO AND SUMO_LIBTRACI)
+  add_executable(dynroute-sumo sumo/dynroute_sumo.cpp sumo/backend_libsumo.cpp
+                 sumo/backend_libtraci.cpp)
+  target_include_directories(dynroute-sumo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(dynroute-sumo SYSTEM PRIVATE ${SUMO_INCLUDE_DIR})
+  target_compile_definitions(dynroute-sumo PRIVATE
+    DYNROUTE_SUMO_CHART_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/sumo/chart.py")
+  target_link_libraries(dynroute-sumo PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
+                        ${SUMO_LIBSUMO} ${SUMO_LIBTRACI} CLI11::CLI11 nlohmann_json::nlohmann_json
+                        dynroute_dev_flags)
+  set(DYNROUTE_HAS_SUMO_DRIVER ON PARENT_SCOPE)
+else()
+  message(STATUS "dynroute-sumo skipped: SUMO's libsumo/libtraci not found (apt-get install sumo)")
+endif()

@@ -23,9 +23,9 @@
 #include <iostream>
 #include <string>
 
-#include <random>
 #include <unordered_set>
 
+#include "common/navigation_report.hpp"
 #include "dynroute/decision/policy.hpp"
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
@@ -79,40 +79,6 @@ nlohmann::json group_json(const GroupMetrics& g) {
       {"teleports", g.teleports}};
 }
 
-// The controlled vehicles: each with probability `penetration`, drawn in file order.
-std::unordered_set<std::string> draw_controlled(const std::vector<dynroute::io::Demand>& demand,
-                                                double penetration, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::bernoulli_distribution pick(penetration);
-  std::unordered_set<std::string> out;
-  for (const auto& d : demand) {
-    if (pick(rng)) out.insert(d.id);
-  }
-  return out;
-}
-
-nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r) {
-  const auto& scores = r.decision.rationale.scores;  // by candidate, when the policy scored them
-  nlohmann::json candidates = nlohmann::json::array();
-  for (std::size_t i = 0; i < r.context.candidates.size(); ++i) {
-    const auto& c = r.context.candidates[i];
-    nlohmann::json one = {{"edges", c.edges},
-                          {"expected_time", c.expected_time},
-                          {"coordination_delay", c.coordination_delay}};
-    if (i < scores.size()) one["posterior"] = scores[i].posterior;
-    candidates.push_back(std::move(one));
-  }
-  return {{"time", r.time},
-          {"vehicle", r.vehicle},
-          {"edge", r.context.current_edge},
-          {"target", r.context.target_edge},
-          {"chosen", r.decision.chosen},
-          {"applied", r.applied},
-          {"policy", r.decision.rationale.policy},
-          {"candidates", std::move(candidates)},
-          {"rationale", r.decision.rationale.text}};
-}
-
 struct Run {
   queue_sim::QueueSimulator sim;
   dynroute::navigate::NavigatorStats stats;
@@ -138,7 +104,7 @@ void drive(const dynroute::road::RoadNetwork& net, const dynroute::road::TurnGra
   if (policy != nullptr) {
     nav.emplace(net, tg, run.sim, *policy, options,
                 [&](const dynroute::navigate::DecisionRecord& r) {
-                  run.decisions.push_back(decision_json(r));
+                  run.decisions.push_back(navigation_report::decision_json(r));
                 });
   }
   double next_report = run.sim.time() + 600;
@@ -197,7 +163,9 @@ int run(const Options& o) {
   const dynroute::road::RoadNetwork net = dynroute::io::read_sumo_net(o.net);
   const dynroute::road::TurnGraph tg = dynroute::road::build_turn_graph(net);
   const auto demand = dynroute::io::read_sumo_routes(o.routes, net);
-  const auto controlled = draw_controlled(demand, o.penetration, o.seed);
+  std::vector<std::string> ids;
+  for (const auto& d : demand) ids.push_back(d.id);
+  const auto controlled = navigation_report::draw_controlled(ids, o.penetration, o.seed);
   Run r{queue_sim::QueueSimulator(net, tg, demand), {}, {}, {}, 0};
   const double end = r.sim.time() + o.duration;
   const auto options = navigator_options(o);

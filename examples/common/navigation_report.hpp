@@ -1,0 +1,64 @@
+// What the simulator drivers (dynroute-queue-sim, dynroute-sumo) share: the seeded choice of the
+// controlled vehicles, one decision as a JSON line, and latency percentiles.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "dynroute/navigate/navigator.hpp"
+
+namespace navigation_report {
+
+// Each vehicle with probability `penetration`, drawn in the given (file) order with the seed: the
+// same vehicles for every policy.
+inline std::unordered_set<std::string> draw_controlled(const std::vector<std::string>& vehicles,
+                                                       double penetration, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::bernoulli_distribution pick(penetration);
+  std::unordered_set<std::string> out;
+  for (const auto& v : vehicles) {
+    if (pick(rng)) out.insert(v);
+  }
+  return out;
+}
+
+inline nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r) {
+  const auto& scores = r.decision.rationale.scores;  // by candidate, when the policy scored them
+  nlohmann::json candidates = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.context.candidates.size(); ++i) {
+    const auto& c = r.context.candidates[i];
+    nlohmann::json one = {{"edges", c.edges},
+                          {"expected_time", c.expected_time},
+                          {"coordination_delay", c.coordination_delay}};
+    if (i < scores.size()) one["posterior"] = scores[i].posterior;
+    candidates.push_back(std::move(one));
+  }
+  return {{"time", r.time},
+          {"vehicle", r.vehicle},
+          {"edge", r.context.current_edge},
+          {"target", r.context.target_edge},
+          {"chosen", r.decision.chosen},
+          {"applied", r.applied},
+          {"policy", r.decision.rationale.policy},
+          {"fallbacks", r.decision.rationale.fallbacks},
+          {"candidates", std::move(candidates)},
+          {"rationale", r.decision.rationale.text}};
+}
+
+// {"p50", "p95", "max"} of the samples (0 for none).
+inline nlohmann::json percentiles(std::vector<double> samples) {
+  if (samples.empty()) return {{"p50", 0}, {"p95", 0}, {"max", 0}};
+  std::sort(samples.begin(), samples.end());
+  const auto at = [&](double q) {
+    return samples[std::min(samples.size() - 1, static_cast<std::size_t>(q * samples.size()))];
+  };
+  return {{"p50", at(0.5)}, {"p95", at(0.95)}, {"max", samples.back()}};
+}
+
+}  // namespace navigation_report

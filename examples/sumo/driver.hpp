@@ -1,0 +1,152 @@
+// One SUMO run with the navigator deciding for the controlled vehicles: the loop, its progress
+// display and what it measures. A template over the SUMO API (libsumo or libtraci, see
+// sumo_simulator.hpp); backend_libsumo.cpp and backend_libtraci.cpp instantiate it.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "common/navigation_report.hpp"
+#include "dynroute/decision/policy.hpp"
+#include "dynroute/navigate/navigator.hpp"
+#include "sumo/sumo_simulator.hpp"
+
+namespace sumo_driver {
+
+struct DriveOptions {
+  std::vector<std::string> sumo_command;  // "sumo", options...
+  std::string policy;                     // static, sumo-rerouting (no navigator) or a policy
+  std::unordered_set<std::string> controlled;
+  double end = 3600;  // s of simulated time at most
+  navigate::NavigatorOptions navigator;
+};
+
+struct DriveResult {
+  navigate::NavigatorStats stats;
+  std::vector<nlohmann::json> decisions;
+  std::vector<navigate::VehicleError> errors;
+  std::vector<double> latency_us;  // per decision (an update's time shared by its decisions)
+  std::size_t refused_routes = 0;
+  double end_time = 0, wall_s = 0;
+  bool complete = true;
+  std::string failure;  // why the run stopped early, if it did
+};
+
+// Simulated time, vehicles running and arrived, and the time left: a bar redrawn in place on a
+// terminal, otherwise one line at every 10 %.
+class Progress {
+ public:
+  Progress(double begin, double end, bool terminal)
+      : begin_(begin), end_(end), terminal_(terminal), started_(std::chrono::steady_clock::now()) {}
+  void show(double now, std::size_t running, std::size_t arrived);
+  void done() const {
+    if (terminal_) std::fputc('\n', stderr);
+  }
+
+ private:
+  double begin_, end_;
+  bool terminal_;
+  std::chrono::steady_clock::time_point started_;
+  int next_tenth_ = 1;
+  double last_draw_ = -1;
+};
+
+inline void Progress::show(double now, std::size_t running, std::size_t arrived) {
+  const double share = std::clamp((now - begin_) / std::max(1.0, end_ - begin_), 0.0, 1.0);
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  const double eta = share > 0 ? elapsed * (1 - share) / share : 0;
+  if (terminal_) {
+    if (now - last_draw_ < 10 && share < 1) return;
+    last_draw_ = now;
+    const int filled = static_cast<int>(share * 30);
+    std::fprintf(stderr, "\r[%-30.*s] %6.0f s  running %5zu  arrived %6zu  ETA %4.0f s", filled,
+                 "##############################", now, running, arrived, eta);
+    return;
+  }
+  if (share * 10 + 1e-9 < next_tenth_) return;
+  std::fprintf(stderr, "dynroute-sumo: %3d %% (%.0f s), running %zu, arrived %zu, ETA %.0f s\n",
+               next_tenth_ * 10, now, running, arrived, eta);
+  while (share * 10 + 1e-9 >= next_tenth_) ++next_tenth_;
+}
+
+template <class Api, class Policy>
+void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
+                  Policy* policy, const DriveOptions& o, DriveResult& result, bool terminal) {
+  using Nav = navigate::Navigator<SumoSimulator<Api>, Policy>;
+  std::optional<Nav> nav;
+  if (policy != nullptr) {
+    nav.emplace(net, tg, sim, *policy, o.navigator, [&](const navigate::DecisionRecord& r) {
+      result.decisions.push_back(navigation_report::decision_json(r));
+    });
+  }
+  Progress progress(sim.time(), o.end, terminal);
+  while (!sim.finished() && sim.time() < o.end) {
+    sim.step();
+    if (nav) {
+      for (const std::string& name : sim.departed()) {
+        if (o.controlled.count(name) != 0) nav->control(name);
+      }
+      const std::size_t before = nav->stats().decisions;
+      const auto start = std::chrono::steady_clock::now();
+      nav->update();
+      const double us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+              .count();
+      const std::size_t made = nav->stats().decisions - before;
+      for (std::size_t i = 0; i < made; ++i) result.latency_us.push_back(us / made);
+    }
+    progress.show(sim.time(), sim.running(), sim.arrived_total());
+  }
+  progress.done();
+  if (nav) {
+    result.stats = nav->stats();
+    result.errors = nav->errors();
+  }
+}
+
+// Runs SUMO to the end (or o.end) with the navigator for the controlled vehicles. A SUMO error
+// mid-run ends the run with complete = false and the reason; what was gathered stays.
+template <class Api>
+DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const DriveOptions& o,
+                  bool terminal) {
+  DriveResult result;
+  const auto started = std::chrono::steady_clock::now();
+  SumoSimulator<Api> sim(net, tg, o.navigator.interval);
+  sim.start(o.sumo_command);
+  decision::ArgminPolicy argmin;
+  decision::RuleBasedPolicy rules;
+  decision::BayesianPolicy bayes;
+  try {
+    if (o.policy == "argmin") {
+      navigate_run(net, tg, sim, &argmin, o, result, terminal);
+    } else if (o.policy == "rules") {
+      navigate_run(net, tg, sim, &rules, o, result, terminal);
+    } else if (o.policy == "bayes") {
+      navigate_run(net, tg, sim, &bayes, o, result, terminal);
+    } else {
+      navigate_run<Api, decision::ArgminPolicy>(net, tg, sim, nullptr, o, result, terminal);
+    }
+  } catch (const std::exception& e) {
+    result.complete = false;
+    result.failure = e.what();
+  }
+  result.end_time = sim.time();
+  result.refused_routes = sim.refused_routes();
+  try {
+    sim.close();  // writes SUMO's outputs
+  } catch (const std::exception& e) {
+    if (result.complete) result.failure = e.what();
+    result.complete = false;
+  }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return result;
+}
+
+}  // namespace sumo_driver

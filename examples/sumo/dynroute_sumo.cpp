@@ -1,0 +1,225 @@
+// dynroute-sumo: the navigator in SUMO, against SUMO's static routes and its rerouting device.
+//
+//   dynroute-sumo --scenario manhattan --policy bayes --penetration 0.3 --seed 1 --out runs/bayes
+//   dynroute-sumo --sumocfg grid4x4.sumocfg --policy sumo-rerouting --rerouting-period 60 ...
+//   dynroute-sumo compare runs/static runs/sumo-rerouting runs/bayes [--chart chart.png]
+//
+// The controlled vehicles are drawn with the seed from the demand in file order (each with
+// probability --penetration): the same vehicles in every mode. `static` leaves them on their
+// routes, `sumo-rerouting` gives exactly them SUMO's rerouting device (--device.rerouting.explicit,
+// period --rerouting-period), argmin / rules / bayes route them with the navigator. Prints the
+// per-group table (all, controlled, uncontrolled) and writes DIR/metrics.json, DIR/decisions.jsonl
+// and DIR/tripinfo.xml. libsumo by default, --traci for libtraci over TCP. Exit status: 0, 2 for
+// bad arguments or input, 3 when SUMO failed mid-run (the metrics gathered so far are still
+// written, "complete": false).
+#include <unistd.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "dynroute/io/sumo_net.hpp"
+#include "dynroute/io/sumo_routes.hpp"
+#include "sumo/backends.hpp"
+#include "sumo/compare.hpp"
+#include "sumo/scenario.hpp"
+#include "sumo/tripinfo.hpp"
+
+namespace {
+
+using namespace sumo_driver;
+namespace fs = std::filesystem;
+
+struct Options {
+  std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
+  std::string coordination = "off";
+  double penetration = 0.3, rerouting_period = 60, end = 3600;
+  std::uint64_t seed = 1;
+  std::size_t threads = 1;
+  bool traci = false;
+};
+
+Scenario load_scenario(const Options& o) {
+  if (!o.sumocfg.empty()) return read_sumocfg(o.sumocfg);
+  return generate_manhattan(fs::path(o.out) / "scenario", 42);
+}
+
+std::vector<std::string> demand_ids(const Scenario& s, const dynroute::road::RoadNetwork& net) {
+  std::vector<std::string> ids;
+  for (const fs::path& file : s.routes) {
+    for (const auto& d : dynroute::io::read_sumo_routes(file.string(), net)) ids.push_back(d.id);
+  }
+  return ids;
+}
+
+std::string joined(const std::vector<std::string>& ids) {
+  std::string out;
+  for (const auto& id : ids) {
+    if (!out.empty()) out += ',';
+    out += id;
+  }
+  return out;
+}
+
+std::vector<std::string> sumo_command(const Options& o, const Scenario& s,
+                                      const std::vector<std::string>& controlled) {
+  std::vector<std::string> cmd = {"sumo"};
+  cmd.insert(cmd.end(), s.sumo_input.begin(), s.sumo_input.end());
+  const std::string tripinfo = (fs::path(o.out) / "tripinfo.xml").string();
+  for (const std::string& arg :
+       {std::string("--tripinfo-output"), tripinfo,
+        std::string("--tripinfo-output.write-unfinished"), std::string("true"),
+        std::string("--seed"), std::to_string(o.seed), std::string("--no-step-log"),
+        std::string("true"), std::string("--no-warnings"), std::string("true"),
+        std::string("--duration-log.disable"), std::string("true")}) {
+    cmd.push_back(arg);
+  }
+  if (o.policy == "sumo-rerouting" && !controlled.empty()) {
+    cmd.insert(cmd.end(), {"--device.rerouting.explicit", joined(controlled),
+                           "--device.rerouting.period", std::to_string(o.rerouting_period)});
+  }
+  return cmd;
+}
+
+void print_table(const Options& o, const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
+  std::printf("policy %s, coordination %s, penetration %.2f, seed %llu\n", o.policy.c_str(),
+              o.coordination.c_str(), o.penetration, static_cast<unsigned long long>(o.seed));
+  std::printf("%-13s %6s %8s %9s %9s %9s %10s %10s %9s\n", "group", "count", "arrived", "travel s",
+              "duration", "waiting", "time loss", "route m", "reroutes");
+  for (const auto& [name, g] : rows) {
+    std::printf("%-13s %6zu %8zu %9.1f %9.1f %9.1f %10.1f %10.1f %9ld\n", name.c_str(), g.count,
+                g.arrived, g.travel_time, g.duration, g.waiting_time, g.time_loss, g.route_length,
+                g.reroutes);
+  }
+}
+
+nlohmann::json metrics_json(const Options& o, const DriveResult& r,
+                            const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
+  nlohmann::json groups;
+  for (const auto& [name, g] : rows) groups[name] = group_json(g);
+  return {{"policy", o.policy},
+          {"coordination", o.coordination},
+          {"penetration", o.penetration},
+          {"seed", o.seed},
+          {"rerouting_period", o.rerouting_period},
+          {"complete", r.complete},
+          {"end", r.end_time},
+          {"groups", groups},
+          {"decisions",
+           {{"count", r.stats.decisions},
+            {"applied", r.stats.applied},
+            {"rejected_routes", r.refused_routes},
+            {"single_route", r.stats.single_route},
+            {"unroutable", r.stats.unroutable},
+            {"vanished", r.stats.vanished}}},
+          {"timing",
+           {{"wall_s", r.wall_s},
+            {"threads", o.threads},
+            {"backend", o.traci ? "libtraci" : "libsumo"},
+            {"latency_us", navigation_report::percentiles(r.latency_us)}}}};
+}
+
+int run(const Options& o) {
+  const Scenario scenario = load_scenario(o);
+  const auto net = dynroute::io::read_sumo_net(scenario.net.string());
+  const auto tg = dynroute::road::build_turn_graph(net);
+  const std::vector<std::string> ids = demand_ids(scenario, net);
+  const auto controlled = navigation_report::draw_controlled(ids, o.penetration, o.seed);
+  std::vector<std::string> controlled_ids, uncontrolled_ids;
+  for (const auto& id : ids)
+    (controlled.count(id) ? controlled_ids : uncontrolled_ids).push_back(id);
+  fs::create_directories(o.out);
+
+  DriveOptions d;
+  d.sumo_command = sumo_command(o, scenario, controlled_ids);
+  d.policy = o.policy;
+  d.controlled = controlled;
+  d.end = o.end;
+  d.navigator.threads = o.threads;
+  d.navigator.coordination.enabled = o.coordination == "on";
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  const DriveResult r =
+      o.traci ? drive_libtraci(net, tg, d, terminal) : drive_libsumo(net, tg, d, terminal);
+
+  const auto trips = read_tripinfo((fs::path(o.out) / "tripinfo.xml").string());
+  const std::vector<std::pair<std::string, GroupMetrics>> rows = {
+      {"all", summarise(trips, ids)},
+      {"controlled", summarise(trips, controlled_ids)},
+      {"uncontrolled", summarise(trips, uncontrolled_ids)}};
+  print_table(o, rows);
+  std::printf("decisions %zu (applied %zu, refused by SUMO %zu), single routes %zu\n",
+              r.stats.decisions, r.stats.applied, r.refused_routes, r.stats.single_route);
+  for (const auto& e : r.errors) {
+    std::fprintf(stderr, "dynroute-sumo: vehicle '%s' at %.0f s: %s\n", e.vehicle.c_str(), e.time,
+                 e.message.c_str());
+  }
+  std::ofstream(fs::path(o.out) / "metrics.json") << metrics_json(o, r, rows).dump(2) << "\n";
+  std::ofstream log(fs::path(o.out) / "decisions.jsonl");
+  for (const auto& line : r.decisions) log << line.dump() << "\n";
+  if (!r.complete) {
+    std::fprintf(stderr, "dynroute-sumo: SUMO stopped at %.0f s: %s (metrics so far written)\n",
+                 r.end_time, r.failure.c_str());
+    return 3;
+  }
+  return 0;
+}
+
+void add_run_options(CLI::App& app, Options& o) {
+  auto* cfg = app.add_option("--sumocfg", o.sumocfg, "the SUMO configuration to run");
+  auto* scenario = app.add_option("--scenario", o.scenario, "a built-in scenario: manhattan")
+                       ->check(CLI::IsMember({"manhattan"}));
+  cfg->excludes(scenario);
+  app.add_option("--policy", o.policy, "static, sumo-rerouting, argmin, rules or bayes (default)")
+      ->check(CLI::IsMember({"static", "sumo-rerouting", "argmin", "rules", "bayes"}));
+  app.add_option("--rerouting-period", o.rerouting_period,
+                 "s between reroutes of SUMO's device (sumo-rerouting; default 60)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--penetration", o.penetration, "share of controlled vehicles (default 0.3)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--seed", o.seed, "seed of the controlled vehicles and of SUMO (default 1)");
+  app.add_option("--end", o.end, "stop at this simulated time, s (default 3600)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--coordination", o.coordination, "on or off (default off)")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
+  app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
+  app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dynroute-sumo: the dynroute navigator in SUMO"};
+  Options o;
+  add_run_options(app, o);
+  std::vector<std::string> compare_dirs;
+  std::string chart;
+  CLI::App* compare = app.add_subcommand("compare", "print runs side by side and chart them");
+  compare->add_option("dirs", compare_dirs, "output directories of dynroute-sumo runs")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  compare->add_option("--chart", chart,
+                      "write the bar chart here (default DIR1/../comparison.png)");
+  try {
+    app.parse(argc, argv);
+    if (!compare->parsed() && o.sumocfg.empty() && o.scenario.empty()) {
+      throw CLI::RequiredError("--sumocfg or --scenario");
+    }
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (compare->parsed()) return compare_runs(compare_dirs, chart);
+    return run(o);
+  } catch (const std::exception& e) {
+    std::cerr << "dynroute-sumo: " << e.what() << "\n";
+    return 2;
+  }
+}

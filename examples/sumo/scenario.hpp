@@ -1,0 +1,81 @@
+// Where a dynroute-sumo run's network and demand come from: a .sumocfg file, or the built-in
+// Manhattan scenario generated with SUMO's own tools (no data files).
+#pragma once
+
+#include <pugixml.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dynroute/core/error.hpp"
+
+namespace sumo_driver {
+
+struct Scenario {
+  std::filesystem::path net;
+  std::vector<std::filesystem::path> routes;
+  std::vector<std::string> sumo_input;  // how SUMO is told: {"-c", cfg} or {"-n", net, "-r", ...}
+};
+
+// The net-file and route-files of a SUMO configuration (paths relative to the file).
+inline Scenario read_sumocfg(const std::filesystem::path& cfg) {
+  pugi::xml_document doc;
+  const pugi::xml_parse_result ok = doc.load_file(cfg.c_str());
+  if (!ok) {
+    throw dynroute::ParseError(cfg.string(), 0,
+                               std::string("not a SUMO configuration: ") + ok.description());
+  }
+  const pugi::xml_node input = doc.child("configuration").child("input");
+  const std::string net = input.child("net-file").attribute("value").as_string();
+  const std::string routes = input.child("route-files").attribute("value").as_string();
+  if (net.empty() || routes.empty()) {
+    throw dynroute::ParseError(
+        cfg.string(), 0, "needs <input> with <net-file value=...> and <route-files value=...>");
+  }
+  Scenario s;
+  const std::filesystem::path dir = cfg.parent_path();
+  s.net = dir / net;
+  std::stringstream list(routes);
+  for (std::string file; std::getline(list, file, ',');) {
+    if (!file.empty()) s.routes.push_back(dir / file);
+  }
+  s.sumo_input = {"-c", cfg.string()};
+  return s;
+}
+
+// Runs a command; throws with its text if it fails.
+inline void run_tool(const std::string& command) {
+  if (std::system(command.c_str()) != 0) {
+    throw dynroute::Error("dynroute-sumo: this command failed: " + command);
+  }
+}
+
+// The paper's Manhattan grid, generated in `dir`: 5 x 4 junctions 300 m by 200 m apart, two lanes
+// each way, traffic lights guessed; 150 random trips, one per second, drawn with `seed`
+// (../shared/notes/SUMO.md's recipe).
+inline Scenario generate_manhattan(const std::filesystem::path& dir, std::uint64_t seed) {
+  std::filesystem::create_directories(dir);
+  const std::string sumo_home = std::getenv("SUMO_HOME") ? std::getenv("SUMO_HOME") : "";
+  if (sumo_home.empty()) {
+    throw dynroute::Error(
+        "dynroute-sumo: set SUMO_HOME (Debian: export SUMO_HOME=/usr/share/sumo)");
+  }
+  Scenario s;
+  s.net = dir / "manhattan.net.xml";
+  s.routes = {dir / "manhattan.trips.xml"};
+  const std::string quiet = " > \"" + (dir / "generate.log").string() + "\" 2>&1";
+  run_tool(
+      "netgenerate --grid --grid.x-number 5 --grid.y-number 4 --grid.x-length 300"
+      " --grid.y-length 200 -L 2 --tls.guess --seed " +
+      std::to_string(seed) + " -o \"" + s.net.string() + "\"" + quiet);
+  run_tool("python3 \"" + sumo_home + "/tools/randomTrips.py\" -n \"" + s.net.string() +
+           "\" -e 150 -p 1 --seed " + std::to_string(seed) + " -o \"" + s.routes[0].string() +
+           "\"" + quiet);
+  s.sumo_input = {"-n", s.net.string(), "-r", s.routes[0].string()};
+  return s;
+}
+
+}  // namespace sumo_driver

@@ -1,0 +1,240 @@
+// SumoSimulator<Api>: SUMO as a navigate::TrafficSimulator, through libsumo (in-process) or
+// libtraci (TCP to a sumo process): the two share one C++ API in two namespaces, so the adapter is
+// a template over a struct naming them and their exception type, Error (see backend_*.cpp). SUMO
+// stays out of the core library.
+//
+// Contract
+//   start(args) starts SUMO with the command line `args` ("sumo", options...); step() advances one
+//   step and collects the departed and arrived vehicles and the vehicles that started a teleport
+//   (listed in vanished(): SUMO moves them on without driving; the navigator drops them);
+//   finished() once SUMO expects no more vehicles; close() ends SUMO (also on destruction).
+//   position(v): nothing if SUMO no longer knows v; its edge (invalid on an internal junction edge
+//   or while teleporting), the distance to the lane's end, its route (edge ids mapped to the turn
+//   graph) and route index. observe(edge): every step the adapter accumulates each edge's
+//   vehicle-weighted mean speed; at each observation_period it closes an interval (mean speed,
+//   mean vehicles, travel time = length / mean speed where vehicles drove), and observe()
+//   returns the latest closed interval (negative: unknown). signal_wait(turn): 0 while the
+//   turn's link shows green, else the seconds to the light's next switch (a lower bound); nothing
+//   for an unsignalised turn. set_route(v, route): SUMO's setRoute; false (nothing changed) when
+//   SUMO refuses it (counted in refused_routes()).
+//   Checked: a SUMO error while starting or stepping propagates as libsumo::TraCIException or
+//   libsumo::FatalTraCIError (the caller reports it); an edge id SUMO reports that the net does
+//   not have throws dynroute::UnknownId.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "dynroute/navigate/simulator.hpp"
+#include "dynroute/road/road_network.hpp"
+#include "dynroute/road/turn_graph.hpp"
+
+namespace sumo_driver {
+
+using namespace dynroute;
+
+template <class Api>
+class SumoSimulator {
+ public:
+  SumoSimulator(const road::RoadNetwork& net, const road::TurnGraph& tg,
+                double observation_period = 30);
+  ~SumoSimulator() { close(); }
+  SumoSimulator(const SumoSimulator&) = delete;
+  SumoSimulator& operator=(const SumoSimulator&) = delete;
+
+  void start(const std::vector<std::string>& args);
+  void step();
+  bool finished() const { return Api::Simulation::getMinExpectedNumber() <= 0; }
+  void close();
+
+  double time() const { return now_; }
+  double step_length() const { return step_length_; }
+  const std::vector<std::string>& departed() const { return departed_; }
+  const std::vector<std::string>& arrived() const { return arrived_; }
+  const std::vector<std::string>& vanished() const { return vanished_; }
+  std::optional<navigate::VehiclePosition> position(const std::string& vehicle) const;
+  traffic::EdgeObservation observe(NodeId edge) const { return closed_[edge.index()]; }
+  std::optional<double> signal_wait(ArcId turn) const;
+  bool set_route(const std::string& vehicle, std::span<const NodeId> route);
+
+  std::size_t refused_routes() const noexcept { return refused_; }
+  std::size_t running() const { return static_cast<std::size_t>(running_); }
+  std::size_t arrived_total() const noexcept { return arrived_total_; }
+
+ private:
+  NodeId node_of(const std::string& edge) const;
+  double lane_length(const std::string& lane) const;
+  void accumulate_edges();
+  void close_interval();
+
+  const road::RoadNetwork* net_;
+  const road::TurnGraph* tg_;
+  double period_;
+  bool started_ = false;
+  double now_ = 0, step_length_ = 1, next_close_ = 0;
+  int running_ = 0;
+  std::size_t arrived_total_ = 0, refused_ = 0;
+  std::vector<std::string> departed_, arrived_, vanished_;
+  std::unordered_map<std::string, NodeId> node_by_edge_;
+  std::vector<std::string> edge_ids_;                            // by node
+  mutable std::unordered_map<std::string, double> lane_length_;  // a cache of SUMO's lane lengths
+  std::vector<double> speed_time_, vehicle_steps_;               // of the open interval, by node
+  double interval_steps_ = 0;
+  std::vector<traffic::EdgeObservation> closed_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Implementation
+
+template <class Api>
+SumoSimulator<Api>::SumoSimulator(const road::RoadNetwork& net, const road::TurnGraph& tg,
+                                  double observation_period)
+    : net_(&net), tg_(&tg), period_(observation_period) {
+  if (!(period_ > 0)) {
+    throw InvalidArgument("SumoSimulator: observation period " + std::to_string(period_) +
+                          " must be > 0");
+  }
+  const std::size_t n = tg.graph.num_nodes();
+  for (std::uint32_t v = 0; v < n; ++v) {
+    edge_ids_.push_back(tg.sumo_id(net, NodeId(v)));
+    node_by_edge_.emplace(edge_ids_.back(), NodeId(v));
+  }
+  speed_time_.assign(n, 0.0);
+  vehicle_steps_.assign(n, 0.0);
+  closed_.assign(n, traffic::EdgeObservation{-1, -1, -1, -1});
+}
+
+template <class Api>
+void SumoSimulator<Api>::start(const std::vector<std::string>& args) {
+  Api::Simulation::start(args);
+  started_ = true;
+  now_ = Api::Simulation::getTime();
+  step_length_ = Api::Simulation::getDeltaT();
+  next_close_ = now_ + period_;
+}
+
+template <class Api>
+void SumoSimulator<Api>::close() {
+  if (!started_) return;
+  started_ = false;
+  Api::Simulation::close();
+}
+
+template <class Api>
+void SumoSimulator<Api>::step() {
+  Api::Simulation::step();
+  now_ = Api::Simulation::getTime();
+  departed_ = Api::Simulation::getDepartedIDList();
+  arrived_ = Api::Simulation::getArrivedIDList();
+  vanished_ = Api::Simulation::getStartingTeleportIDList();
+  arrived_total_ += arrived_.size();
+  running_ = Api::Vehicle::getIDCount();
+  accumulate_edges();
+  if (now_ + 1e-9 >= next_close_) {
+    close_interval();
+    while (next_close_ <= now_ + 1e-9) next_close_ += period_;
+  }
+}
+
+template <class Api>
+void SumoSimulator<Api>::accumulate_edges() {
+  for (std::size_t v = 0; v < edge_ids_.size(); ++v) {
+    const int vehicles = Api::Edge::getLastStepVehicleNumber(edge_ids_[v]);
+    if (vehicles <= 0) continue;
+    speed_time_[v] += vehicles * Api::Edge::getLastStepMeanSpeed(edge_ids_[v]);
+    vehicle_steps_[v] += vehicles;
+  }
+  interval_steps_ += 1;
+}
+
+template <class Api>
+void SumoSimulator<Api>::close_interval() {
+  for (std::size_t v = 0; v < edge_ids_.size(); ++v) {
+    traffic::EdgeObservation& obs = closed_[v];
+    obs = {-1, 0, -1, -1};
+    if (vehicle_steps_[v] > 0) {
+      obs.mean_speed = speed_time_[v] / vehicle_steps_[v];
+      obs.vehicles = vehicle_steps_[v] / std::max(1.0, interval_steps_);
+      const double length = net_->edge_length(tg_->edge[NodeId(static_cast<std::uint32_t>(v))]);
+      if (obs.mean_speed > 0.1) obs.travel_time = length / obs.mean_speed;
+    }
+    speed_time_[v] = 0;
+    vehicle_steps_[v] = 0;
+  }
+  interval_steps_ = 0;
+}
+
+template <class Api>
+NodeId SumoSimulator<Api>::node_of(const std::string& edge) const {
+  const auto it = node_by_edge_.find(edge);
+  if (it == node_by_edge_.end()) throw UnknownId("edge", edge);
+  return it->second;
+}
+
+template <class Api>
+double SumoSimulator<Api>::lane_length(const std::string& lane) const {
+  const auto it = lane_length_.find(lane);
+  if (it != lane_length_.end()) return it->second;
+  const double length = Api::Lane::getLength(lane);
+  lane_length_.emplace(lane, length);
+  return length;
+}
+
+template <class Api>
+std::optional<navigate::VehiclePosition> SumoSimulator<Api>::position(
+    const std::string& vehicle) const {
+  navigate::VehiclePosition at;
+  try {
+    const std::string road = Api::Vehicle::getRoadID(vehicle);
+    for (const std::string& edge : Api::Vehicle::getRoute(vehicle))
+      at.route.push_back(node_of(edge));
+    const int index = Api::Vehicle::getRouteIndex(vehicle);
+    if (index < 0) return std::nullopt;  // not yet inserted
+    at.route_index = static_cast<std::size_t>(index);
+    if (road.empty() || road.front() == ':') return at;  // teleporting or inside a junction
+    at.edge = node_of(road);
+    const std::string lane = Api::Vehicle::getLaneID(vehicle);
+    at.distance_left = std::max(0.0, lane_length(lane) - Api::Vehicle::getLanePosition(vehicle));
+  } catch (const typename Api::Error&) {
+    return std::nullopt;  // SUMO does not know the vehicle (any more)
+  }
+  return at;
+}
+
+template <class Api>
+std::optional<double> SumoSimulator<Api>::signal_wait(ArcId turn) const {
+  const road::Connection& c = net_->connections[tg_->connection[turn]];
+  if (!c.traffic_light.valid()) return std::nullopt;
+  const std::string& light = net_->traffic_lights[c.traffic_light].id;
+  const std::string state = Api::TrafficLight::getRedYellowGreenState(light);
+  const auto link = static_cast<std::size_t>(c.link_index);
+  if (link < state.size() && road::passes(state[link])) return 0.0;
+  return std::max(0.0, Api::TrafficLight::getNextSwitch(light) - now_);
+}
+
+template <class Api>
+bool SumoSimulator<Api>::set_route(const std::string& vehicle, std::span<const NodeId> route) {
+  std::vector<std::string> edges;
+  edges.reserve(route.size());
+  for (NodeId v : route) {
+    if (!v.valid() || v.index() >= edge_ids_.size()) {
+      ++refused_;
+      return false;
+    }
+    edges.push_back(edge_ids_[v.index()]);
+  }
+  try {
+    Api::Vehicle::setRoute(vehicle, edges);
+  } catch (const typename Api::Error&) {
+    ++refused_;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace sumo_driver

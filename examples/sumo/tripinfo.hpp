@@ -1,0 +1,85 @@
+// SUMO's tripinfo output (one <tripinfo> per vehicle; with --tripinfo-output.write-unfinished also
+// the ones still driving at the end, arrival="-1") summed up per group of vehicles.
+#pragma once
+
+#include <pugixml.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <unordered_map>
+
+#include "dynroute/core/error.hpp"
+
+namespace sumo_driver {
+
+struct Trip {
+  bool arrived = false;
+  double duration = 0, depart_delay = 0, waiting = 0, time_loss = 0, route_length = 0;
+  int reroutes = 0;
+};
+
+inline std::unordered_map<std::string, Trip> read_tripinfo(const std::string& path) {
+  pugi::xml_document doc;
+  const pugi::xml_parse_result ok = doc.load_file(path.c_str());
+  if (!ok) throw dynroute::ParseError(path, 0, std::string("unreadable: ") + ok.description());
+  std::unordered_map<std::string, Trip> trips;
+  for (const pugi::xml_node t : doc.child("tripinfos").children("tripinfo")) {
+    Trip trip;
+    trip.arrived = t.attribute("arrival").as_double(-1) >= 0;
+    trip.duration = t.attribute("duration").as_double();
+    trip.depart_delay = t.attribute("departDelay").as_double();
+    trip.waiting = t.attribute("waitingTime").as_double();
+    trip.time_loss = t.attribute("timeLoss").as_double();
+    trip.route_length = t.attribute("routeLength").as_double();
+    trip.reroutes = t.attribute("rerouteNo").as_int();
+    trips[t.attribute("id").as_string()] = trip;
+  }
+  return trips;
+}
+
+struct GroupMetrics {
+  std::size_t count = 0, arrived = 0;
+  double travel_time = 0, duration = 0, waiting_time = 0, time_loss = 0, route_length = 0;
+  long reroutes = 0;
+};
+
+// Means over the group's arrived vehicles (travel time = duration + depart delay); count is every
+// vehicle of the group in the demand, arrived or not.
+template <class Members>
+GroupMetrics summarise(const std::unordered_map<std::string, Trip>& trips, const Members& members) {
+  GroupMetrics g;
+  for (const std::string& id : members) {
+    ++g.count;
+    const auto it = trips.find(id);
+    if (it == trips.end()) continue;
+    const Trip& t = it->second;
+    g.reroutes += t.reroutes;
+    if (!t.arrived) continue;
+    ++g.arrived;
+    g.travel_time += t.duration + t.depart_delay;
+    g.duration += t.duration;
+    g.waiting_time += t.waiting;
+    g.time_loss += t.time_loss;
+    g.route_length += t.route_length;
+  }
+  if (g.arrived > 0) {
+    const double n = static_cast<double>(g.arrived);
+    g.travel_time /= n, g.duration /= n, g.waiting_time /= n, g.time_loss /= n;
+    g.route_length /= n;
+  }
+  return g;
+}
+
+inline nlohmann::json group_json(const GroupMetrics& g) {
+  return {{"count", g.count},
+          {"arrived", g.arrived},
+          {"travel_time", g.travel_time},
+          {"duration", g.duration},
+          {"waiting_time", g.waiting_time},
+          {"time_loss", g.time_loss},
+          {"route_length", g.route_length},
+          {"reroutes", g.reroutes}};
+}
+
+}  // namespace sumo_driver
