@@ -96,7 +96,12 @@ TEST_CASE("the first observation of an edge counts no transition; an empty edge 
   CHECK(est.transitions(NodeId(0)) == 1);
   // The class saw exactly one transition, 3 -> 0: alpha = 0.5 gives (1 + 0.5) / (1 + 4 * 0.5).
   CHECK(est.class_matrix(0)(3, 0) == doctest::Approx(1.5 / 3.0));
-  CHECK(est.class_matrix(0)(0, 3) == doctest::Approx(0.25));
+  // Row 0 has seen nothing: the state persists (free flow stays free flow until seen otherwise).
+  CHECK(est.class_matrix(0)(0, 0) == 1.0);
+  CHECK(est.class_matrix(0)(0, 3) == 0.0);
+  const MarkovEdgeStates fresh(std::vector<double>{10.0}, four_states());
+  CHECK(fresh.expected_time(NodeId(0), 4).mean ==
+        doctest::Approx(fresh.expected_time(NodeId(0), 0).mean));
 }
 
 TEST_CASE("sparse edges borrow their class matrix and laws (shrinkage)") {

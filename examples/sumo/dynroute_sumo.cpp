@@ -39,6 +39,7 @@ struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
   double penetration = 0.3, rerouting_period = 60, end = 3600;
+  double signal_lookahead = dynroute::navigate::NavigatorOptions{}.signal_lookahead;
   std::uint64_t seed = 1;
   std::size_t threads = 1;
   bool traci = false;
@@ -141,6 +142,7 @@ int run(const Options& o) {
   d.controlled = controlled;
   d.end = o.end;
   d.navigator.threads = o.threads;
+  d.navigator.signal_lookahead = o.signal_lookahead;
   d.navigator.coordination.enabled = o.coordination == "on";
   const bool terminal = isatty(fileno(stderr)) != 0;
   const DriveResult r =
@@ -188,6 +190,9 @@ void add_run_options(CLI::App& app, Options& o) {
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
+  app.add_option("--signal-lookahead", o.signal_lookahead,
+                 "s ahead within which candidates wait as the signal plans say (default 60)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
   app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");
 }

@@ -6,7 +6,8 @@
 //   leaves its current edge options.start_offset seconds after the end of the latest interval the
 //   Markov model observed.
 //     nodes, edges   the route, as turn-graph nodes and as SUMO edge ids;
-//     expected_time  junction times and signal waits of the turns, plus the Markov prediction of
+//     expected_time  junction times and signal waits of the turns (the model's expected waits,
+//                    or options.signal_waits where given), plus the Markov prediction of
 //                    each later edge at the time the vehicle reaches it (MarkovEdgeStates::
 //                    predict_path, whose arrival clock counts those junction times and waits);
 //                    without a Markov model, the TravelTimeModel's current times;
@@ -44,6 +45,9 @@ struct CandidateOptions {
   double start_offset = 0;  // s after the latest observed interval's end (see the contract)
   std::size_t samples = default_time_samples;
   std::uint64_t seed = 0;  // of the draws; the same for every candidate of one decision
+  // The signal wait of each turn of the route (nodes.size() - 1 of them), replacing the model's
+  // expected wait: e.g. the wait at the vehicle's predicted arrival under the signal's own plan.
+  std::span<const double> signal_waits = {};
 };
 
 inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGraph& tg,
@@ -52,6 +56,11 @@ inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGr
                                 const std::vector<NodeId>& nodes, const Preferences& prefs,
                                 const CandidateOptions& options = {}) {
   if (nodes.empty()) throw InvalidArgument("make_candidate: the route has no edges");
+  if (!options.signal_waits.empty() && options.signal_waits.size() + 1 != nodes.size()) {
+    throw InvalidArgument("make_candidate: " + std::to_string(options.signal_waits.size()) +
+                          " signal waits for a route of " + std::to_string(nodes.size()) +
+                          " edges (need one per turn)");
+  }
   Candidate c;
   c.nodes = nodes;
   c.edges = tg.route(net, nodes);
@@ -65,7 +74,9 @@ inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGr
                             c.edges[i + 1] + "'");
     }
     const road::Connection& conn = net.connections[tg.connection[turn]];
-    delays.push_back(conn.via_time + model.signal_wait(turn));
+    const double wait =
+        options.signal_waits.empty() ? model.signal_wait(turn) : options.signal_waits[i];
+    delays.push_back(conn.via_time + wait);
     c.static_cost +=
         conn.via_time + model.free_flow_edge_time(nodes[i + 1]) + model.static_signal_wait(turn);
     c.length += conn.via_length + model.length(nodes[i + 1]);

@@ -51,6 +51,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <exception>
 #include <functional>
@@ -82,7 +83,10 @@ struct NavigatorOptions {
   double theta = 0.5;             // their largest similarity
   double interval = 30;           // s between observations (the simulator's observation period)
   std::size_t samples = decision::default_time_samples;  // draws per candidate
-  double horizon = 300;     // s of free-flow driving along the plan that candidates cover (0: all)
+  double horizon = 300;  // s of free-flow driving along the plan that candidates cover (0: all)
+  // s ahead within which a signal's wait is the one its own plan gives at the predicted arrival
+  // (exact for fixed-time programs); beyond, and with 0, the expected red wait.
+  double signal_lookahead = 60;
   std::size_t threads = 1;  // for the candidates of a batch (results do not depend on it)
   CoordinationOptions coordination;
 };
@@ -197,6 +201,7 @@ class Navigator {
   void add_load_delays(Due& d) const;
   void book(Controlled& c, const std::vector<NodeId>& route, const VehiclePosition& at);
   std::vector<double> entry_times(std::span<const NodeId> route, double start) const;
+  std::vector<double> signal_waits(std::span<const NodeId> route, double start) const;
   double seconds_to_edge_end(const VehiclePosition& at) const;
   // The node filter of a vehicle's searches: everything but its avoided edges.
   static auto allowed_by(const Controlled& c) {
@@ -560,6 +565,32 @@ std::vector<double> Navigator<S, P>::entry_times(std::span<const NodeId> route,
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
+std::vector<double> Navigator<S, P>::signal_waits(std::span<const NodeId> route,
+                                                  double start) const {
+  // Along the route at the current travel times: a signal reached within signal_lookahead
+  // seconds waits as its plan says at that moment; later ones wait the expected red wait.
+  std::vector<double> waits;
+  waits.reserve(route.size() - 1);
+  double clock = start;
+  for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+    const ArcId turn = tg_->turn(route[i], route[i + 1]);
+    double wait = model_.signal_wait(turn);
+    const road::Connection& c = net_->connections[tg_->connection[turn]];
+    if (c.traffic_light.valid() && clock - start <= o_.signal_lookahead) {
+      const road::TrafficLight& light = net_->traffic_lights[c.traffic_light];
+      const double planned =
+          light.phases.empty()
+              ? INFINITY
+              : light.wait_for_green(static_cast<std::size_t>(c.link_index), clock);
+      if (std::isfinite(planned)) wait = planned;
+    }
+    waits.push_back(wait);
+    clock += model_(turn) - model_.signal_wait(turn) + wait;
+  }
+  return waits;
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
 double Navigator<S, P>::seconds_to_edge_end(const VehiclePosition& at) const {
   const double speed = model_.length(at.edge) / model_.edge_time(at.edge);
   return at.distance_left / std::max(speed, 0.1);
@@ -586,10 +617,14 @@ decision::DecisionContext Navigator<S, P>::context(const Due& d,
   const double since_observation = d.now - (next_observation_ - o_.interval);
   const decision::CandidateOptions options{since_observation + seconds_to_edge_end(d.at),
                                            o_.samples, d.seed};
+  const double leave = d.now + seconds_to_edge_end(d.at);
   for (std::size_t i = 0; i < paths.size(); ++i) {
     const std::vector<NodeId> nodes(paths[i].nodes.begin(), paths[i].nodes.end());
-    ctx.candidates.push_back(
-        decision::make_candidate(*net_, *tg_, model_, &markov_, nodes, ctx.preferences, options));
+    const std::vector<double> waits = signal_waits(nodes, leave);
+    decision::CandidateOptions with_waits = options;
+    with_waits.signal_waits = waits;
+    ctx.candidates.push_back(decision::make_candidate(*net_, *tg_, model_, &markov_, nodes,
+                                                      ctx.preferences, with_waits));
   }
   return ctx;
 }

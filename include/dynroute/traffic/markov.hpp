@@ -9,7 +9,10 @@
 //   Chain. Transitions between consecutive observations are counted per edge and per edge class
 //   (the first observation of an edge counts none). Class matrices have a symmetric Dirichlet
 //   prior alpha; an edge's matrix shrinks toward its class's with strength beta (pseudo-counts):
-//     P_class[i][j] = (N_class[i][j] + alpha) / (N_class[i] + K alpha)
+//     P_class[i][j] = (N_class[i][j] + alpha) / (N_class[i] + K alpha), or [i == j] while the
+//                     class has seen no transition out of state i (no evidence of change: before
+//                     the first observations every edge is predicted at free flow, not at a mix
+//                     of all states, which put routes at 3.5 x their free-flow time)
 //     P_edge[i][j]  = (n_edge[i][j] + beta P_class[i][j]) / (n_edge[i] + beta)
 //   State laws. Per edge and state, from the observations with vehicles entering (what a driver who
 //   enters the edge meets; an observation whose `entered` is unknown counts): the mean and variance
@@ -361,8 +364,10 @@ inline StateMatrix MarkovEdgeStates::class_matrix(std::uint32_t c) const {
   for (int i = 0; i < k_; ++i) {
     double row = 0;
     for (int j = 0; j < k_; ++j) row += class_counts_[cell(c, i, j)];
-    for (int j = 0; j < k_; ++j)
-      p(i, j) = (class_counts_[cell(c, i, j)] + o_.alpha) / (row + k_ * o_.alpha);
+    for (int j = 0; j < k_; ++j) {
+      p(i, j) = row == 0 ? (i == j ? 1.0 : 0.0)  // no evidence of change: the state persists
+                         : (class_counts_[cell(c, i, j)] + o_.alpha) / (row + k_ * o_.alpha);
+    }
   }
   return p;
 }
