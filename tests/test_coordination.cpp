@@ -5,6 +5,7 @@
 // edge cuts off gets an error naming it, and the others still arrive.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -74,13 +75,18 @@ struct Diamond {
 struct HerdRun {
   std::map<std::string, std::string> branch;  // vehicle -> "n1" or "s1", the edge it drove
   std::vector<std::string> log;               // one line per decision
+  // Steps at which the ledger held other than one entry per edge each vehicle has not left yet
+  // (of those booked), and entries left at the end.
+  std::size_t ledger_mismatches = 0, ledger_left = 0;
+  double max_own_delay = 0;  // the largest coordination delay a lone vehicle saw
   double mean_travel_time = 0;
   std::size_t arrived = 0, decisions = 0;
 };
 
 template <class Policy>
-HerdRun herd(const Diamond& g, Policy policy, bool coordination, std::size_t threads) {
-  queue_sim::QueueSimulator sim(g.net, g.tg, g.trips(50));
+HerdRun herd(const Diamond& g, Policy policy, bool coordination, std::size_t threads,
+             int vehicles = 50) {
+  queue_sim::QueueSimulator sim(g.net, g.tg, g.trips(vehicles));
   navigate::NavigatorOptions options;
   options.coordination.enabled = coordination;
   options.threads = threads;
@@ -90,7 +96,10 @@ HerdRun herd(const Diamond& g, Policy policy, bool coordination, std::size_t thr
         std::string line = r.vehicle;
         line += ' ';
         line += std::to_string(r.time) + ' ' + std::to_string(r.decision.chosen);
-        for (const auto& c : r.context.candidates) line += ' ' + std::to_string(c.expected_time);
+        for (const auto& c : r.context.candidates) {
+          line += ' ' + std::to_string(c.expected_time);
+          run.max_own_delay = std::max(run.max_own_delay, c.coordination_delay);
+        }
         run.log.push_back(std::move(line));
       });
   const NodeId n1 = g.node("n1"), s1 = g.node("s1");
@@ -98,12 +107,18 @@ HerdRun herd(const Diamond& g, Policy policy, bool coordination, std::size_t thr
     sim.step();
     for (const std::string& name : sim.departed()) nav.control(name);
     nav.update();
+    std::size_t ahead = 0;
     for (const auto& trip : sim.trips()) {
       const auto at = sim.position(trip.id);
-      if (at && (at->edge == n1 || at->edge == s1))
-        run.branch[trip.id] = at->edge == n1 ? "n1" : "s1";
+      if (!at) continue;
+      if (at->edge == n1 || at->edge == s1) run.branch[trip.id] = at->edge == n1 ? "n1" : "s1";
+      // Booked from the edge after the one the route was set on; the edge a vehicle is on stays
+      // booked until it leaves it.
+      ahead += at->route.size() - std::max<std::size_t>(at->route_index, 1);
     }
+    if (coordination && nav.ledger().total() != ahead) ++run.ledger_mismatches;
   }
+  run.ledger_left = nav.ledger().total();
   for (const auto& trip : sim.trips()) {
     if (trip.arrived < 0) continue;
     ++run.arrived;
@@ -178,6 +193,18 @@ TEST_CASE("the ledger counts booked entries per bucket, releases what is passed,
   CHECK(ledger.peak_delay(n1, 0, 59) == 0);
   CHECK(ledger.peak_delay(n1, 0, 60) == doctest::Approx(ledger.delay(n1, 1)));
   CHECK(ledger.delay_at(n1, 100) == doctest::Approx(ledger.delay(n1, 1)));
+  // Three more in bucket 2: the peak over buckets 1 and 2 is bucket 2's load (3), not their sum.
+  navigate::Booking c1 = ledger.book(route, std::vector<double>{130, 190, 250});
+  navigate::Booking c2 = ledger.book(route, std::vector<double>{140, 190, 250});
+  navigate::Booking c3 = ledger.book(route, std::vector<double>{150, 190, 250});
+  ledger.hold(c1);
+  ledger.hold(c2);
+  ledger.hold(c3);
+  CHECK(ledger.peak_delay(n1, 60, 179) == doctest::Approx(ledger.delay(n1, 3)));
+  // "in" has two lanes: twice the capacity of a one-lane edge of the same speed.
+  const NodeArray<double> capacity = navigate::lane_capacities(g.net, g.tg);
+  CHECK(capacity[g.node("in")] == doctest::Approx(2 * capacity[n1]));
+  CHECK(capacity[n1] == doctest::Approx(13.9 / (13.9 * 1.5 + 7.5)));
 
   navigate::CoordinationOptions bad;
   bad.bucket = 0;
@@ -204,6 +231,16 @@ TEST_CASE("herding: 50 vehicles from one origin to one destination spread with c
   CHECK(south <= 40);
   CHECK(on.mean_travel_time < off.mean_travel_time);
   CHECK(on.decisions > 0);
+  CHECK(on.ledger_mismatches == 0);  // booked as routes were set, released as edges were passed
+  CHECK(on.ledger_left == 0);
+}
+
+TEST_CASE("a lone coordinated vehicle is not delayed by its own booking") {
+  const Diamond g;
+  const HerdRun alone = herd(g, decision::ArgminPolicy{}, true, 1, 1);
+  REQUIRE(alone.decisions == 1);
+  CHECK(alone.max_own_delay == 0);
+  CHECK(alone.ledger_mismatches == 0);
 }
 
 TEST_CASE("a batch decides the same on 1 and 2 threads, run twice") {

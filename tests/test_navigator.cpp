@@ -75,16 +75,21 @@ class CheckingSimulator {
     return sim_.set_route(v, route);
   }
 
-  // Notes which vehicles are on their mandatory edge now: call after every step.
+  // Notes which vehicles are on their mandatory edge, or on their avoided one, now: call after
+  // every step (what they drove, not only what they were told).
   void note_positions() {
     for (const auto& [v, m] : mandatory) {
       const auto at = sim_.position(v);
       if (at && at->edge == m) drove_mandatory.insert(v);
     }
+    for (const auto& [v, a] : avoid) {
+      const auto at = sim_.position(v);
+      if (at && at->edge == a) drove_avoided.insert(v);
+    }
   }
 
   std::map<std::string, NodeId> destination, mandatory, avoid;
-  std::set<std::string> gone, drove_mandatory;
+  std::set<std::string> gone, drove_mandatory, drove_avoided;
   int routes_set = 0, bad_start = 0, not_a_path = 0, wrong_end = 0, misses_mandatory = 0,
       enters_avoided = 0;
 
@@ -93,6 +98,18 @@ class CheckingSimulator {
   queue_sim::QueueSimulator& sim_;
 };
 static_assert(navigate::TrafficSimulator<CheckingSimulator>);
+
+// Bayes, or (adversarial) always the last candidate whatever it breaks: the navigator's own
+// filters, not the policy's, must keep the routes legal.
+struct MaybeLast {
+  bool last = false;
+  decision::BayesianPolicy bayes;
+  decision::Decision decide(const decision::DecisionContext& ctx) {
+    decision::Decision d = bayes.decide(ctx);
+    if (last) d.chosen = ctx.candidates.size() - 1;
+    return d;
+  }
+};
 
 struct AlwaysFails {
   std::string_view name() const { return "llm"; }
@@ -107,33 +124,38 @@ TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, a
   const Grid g;
   queue_sim::QueueSimulator queue(g.net, g.tg, g.demand);
   CheckingSimulator sim(g, queue);
-  decision::BayesianPolicy bayes;
+  MaybeLast policy;
   navigate::NavigatorOptions options;
   SUBCASE("candidates to the critical segment") { options.horizon = 0; }
+  SUBCASE("a policy that always takes the last candidate, 20 s horizon") {
+    policy.last = true;
+    options.horizon = 20;
+  }
   SUBCASE("candidates to 20 s ahead on the plan, then the plan") { options.horizon = 20; }
   SUBCASE("coordinated, on two threads") {
     options.coordination.enabled = true;
     options.threads = 2;
   }
   std::size_t decisions_named = 0, decisions = 0, short_of_target = 0, horizon_targets = 0;
-  navigate::Navigator nav(g.net, g.tg, sim, bayes, options, [&](const navigate::DecisionRecord& r) {
-    ++decisions;
-    for (const auto& c : r.context.candidates) {
-      short_of_target += c.edges.back() != r.context.target_edge ? 1 : 0;
-    }
-    // A target that is neither the destination nor a mandatory edge comes from the horizon.
-    const auto id = [&](NodeId v) { return g.tg.sumo_id(g.net, v); };
-    const auto m = sim.mandatory.find(r.vehicle);
-    const bool critical = r.context.target_edge == id(sim.destination.at(r.vehicle)) ||
-                          (m != sim.mandatory.end() && r.context.target_edge == id(m->second));
-    horizon_targets += critical ? 0 : 1;
-    bool names_all = true;
-    for (std::size_t i = 0; i < r.context.candidates.size(); ++i) {
-      names_all = names_all && r.decision.rationale.text.find("path" + std::to_string(i + 1)) !=
-                                   std::string::npos;
-    }
-    decisions_named += names_all ? 1 : 0;
-  });
+  navigate::Navigator nav(
+      g.net, g.tg, sim, policy, options, [&](const navigate::DecisionRecord& r) {
+        ++decisions;
+        for (const auto& c : r.context.candidates) {
+          short_of_target += c.edges.back() != r.context.target_edge ? 1 : 0;
+        }
+        // A target that is neither the destination nor a mandatory edge comes from the horizon.
+        const auto id = [&](NodeId v) { return g.tg.sumo_id(g.net, v); };
+        const auto m = sim.mandatory.find(r.vehicle);
+        const bool critical = r.context.target_edge == id(sim.destination.at(r.vehicle)) ||
+                              (m != sim.mandatory.end() && r.context.target_edge == id(m->second));
+        horizon_targets += critical ? 0 : 1;
+        bool names_all = true;
+        for (std::size_t i = 0; i < r.context.candidates.size(); ++i) {
+          names_all = names_all && r.decision.rationale.text.find("path" + std::to_string(i + 1)) !=
+                                       std::string::npos;
+        }
+        decisions_named += names_all ? 1 : 0;
+      });
   // Every third vehicle is controlled; some must pass B1B2, some must avoid B2C2.
   const NodeId must = g.tg.node_of(g.net, "B1B2"), never = g.tg.node_of(g.net, "B2C2");
   std::set<std::string> controlled;
@@ -176,6 +198,14 @@ TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, a
   CHECK(decisions == st.decisions);
   CHECK(decisions_named == decisions);
   CHECK(sim.routes_set == static_cast<int>(st.planned + st.applied));
+  CHECK(st.planned == st.controlled);  // every vehicle got its plan
+  CHECK(st.refused == 0);              // and every decision's route reached its destination
+  CHECK(st.applied == st.decisions);
+  CHECK(sim.drove_avoided.empty());
+  CHECK(nav.ledger().total() == 0);  // every booking released by the end
+  // Choices predicted slower than the plan: at most max_detours per vehicle, however it chooses.
+  CHECK(st.detours <= st.controlled * options.max_detours);
+  if (policy.last) CHECK(st.detours > st.controlled);  // the adversary used them
   CHECK(sim.bad_start == 0);
   CHECK(sim.not_a_path == 0);
   CHECK(sim.wrong_end == 0);
@@ -215,10 +245,32 @@ TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls bac
   }
   CHECK(nav.stats().decisions > 0);
   CHECK(fell_back == nav.stats().decisions);
-  const bool first_still_driving_at_100 = queue.trips()[0].arrived > 100;
-  CHECK(nav.stats().vanished == (first_still_driving_at_100 ? 1u : 0u));
+  REQUIRE(queue.trips()[0].arrived > 100);  // it was still driving when it vanished
+  CHECK(nav.stats().vanished == 1);
   CHECK(nav.stats().arrived + nav.stats().vanished == demand.size());
   CHECK_THROWS_AS(nav.control(demand[1].id), InvalidArgument);  // controlled twice
+}
+
+TEST_CASE("a vehicle the simulator loses before its plan is set is counted, the others arrive") {
+  const Grid g;
+  std::vector<io::Demand> demand(g.demand.begin(), g.demand.begin() + 20);
+  queue_sim::QueueSimulator queue(g.net, g.tg, demand);
+  CheckingSimulator sim(g, queue);
+  sim.gone.insert(demand[3].id);  // unknown to position() from its departure on
+  decision::BayesianPolicy bayes;
+  navigate::Navigator nav(g.net, g.tg, sim, bayes);
+  while (!queue.finished() && queue.time() < 20000) {
+    queue.step();
+    for (const std::string& name : queue.departed()) {
+      if (name != demand[3].id) sim.destination[name] = queue.position(name)->destination();
+      nav.control(name);
+    }
+    nav.update();
+  }
+  CHECK(nav.stats().controlled == 20);
+  CHECK(nav.stats().vanished == 1);
+  CHECK(nav.stats().planned == 19);
+  CHECK(nav.stats().arrived == 19);  // its arrival in the queue simulator is not counted again
 }
 
 TEST_CASE("the same run gives the same decisions, twice and on 1 or 2 threads, coordinated") {

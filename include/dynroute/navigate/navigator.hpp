@@ -23,16 +23,21 @@
 //        a. Candidates, on options.threads threads: up to k alternatives (ESX, theta) from the
 //           vehicle's edge to its target, avoiding its avoided edges, on the current travel
 //           times plus (with coordination) each edge's peak load delay over the next lookahead
-//           seconds as the ledger stood when the batch began (a snapshot); with two or more, each
+//           seconds as the ledger stood when the batch began (a snapshot, in which a vehicle's
+//           own booking counts: one vehicle's share of the load); with two or more, each
 //           becomes a Candidate (make_candidate: Markov prediction, arrival-time aware, draws
-//           seeded by the decision's number, numbered in batch order).
+//           seeded by the decision's number, numbered in batch order). The plan's own way to the
+//           target is always a candidate (added if the search did not return it).
 //        b. Choice, one vehicle after another in batch order: with coordination, the vehicle's own
 //           booking leaves the ledger and each candidate's time (expected and every draw) gains
 //           the load delay of the ledger as it stands now (earlier choices of the batch
-//           included) at each edge's predicted entry time (Candidate::coordination_delay); the
-//           policy decides; the route becomes the chosen candidate followed by the plan beyond the
-//           target; the ledger books it; the sink (a callback, if given) receives the
-//           context, the decision and whether the simulator took the route.
+//           included) at each edge's predicted entry time (Candidate::coordination_delay); a
+//           vehicle that has made max_detours choices predicted slower than its plan is offered
+//           only candidates no slower than its plan (so that no policy, however it chooses, can
+//           keep a vehicle circling: after its detours the predicted remaining trip only
+//           shrinks); the policy decides; the route becomes the chosen candidate followed by the
+//           plan beyond the target; the ledger books it; the sink (a callback, if given) receives
+//           the context, the decision and whether the simulator took the route.
 //        Phase a reads only the snapshot and its own seed and calls no simulator member (the
 //        simulator need not be thread-safe); phase b runs in a fixed order: the
 //        decisions are the same for any thread count.
@@ -41,7 +46,9 @@
 //   arrives or vanishes. Off, no booking is made and the load delays are 0.
 //   Routes set are paths of the turn graph from the vehicle's edge that end at its destination;
 //   a refused route leaves the vehicle on its own (counted, refused); a vehicle the simulator no
-//   longer knows, or lists as vanished, is dropped (counted, vanished). The core writes no files.
+//   longer knows, or lists as vanished, is dropped (counted, vanished), also before its plan was
+//   set; one that departs inside a junction is planned at the first update() it is on an edge.
+//   The core writes no files.
 //   Checked (InvalidArgument): options (k >= 2, decision_distance >= 0, interval > 0,
 //   threads >= 1, the coordination options); control() of a vehicle twice. An exception from the
 //   policy or a candidate's prediction propagates from update() (FallbackChain turns a policy's
@@ -84,6 +91,9 @@ struct NavigatorOptions {
   double interval = 30;           // s between observations (the simulator's observation period)
   std::size_t samples = decision::default_time_samples;  // draws per candidate
   double horizon = 300;  // s of free-flow driving along the plan that candidates cover (0: all)
+  // Choices predicted slower than the plan a vehicle may make (a Bayesian or language-model
+  // policy may have reasons); after them it is offered only candidates no slower than its plan.
+  std::size_t max_detours = 3;
   // s ahead within which a signal's wait is the one its own plan gives at the predicted arrival
   // (exact for fixed-time programs); beyond, and with 0, the expected red wait.
   double signal_lookahead = 60;
@@ -114,7 +124,7 @@ struct VehicleError {
 
 struct NavigatorStats {
   std::size_t controlled = 0, planned = 0, unroutable = 0, decisions = 0, applied = 0, refused = 0,
-              single_route = 0, vanished = 0, arrived = 0, batches = 0;
+              single_route = 0, vanished = 0, arrived = 0, batches = 0, detours = 0;
 };
 
 namespace detail {
@@ -172,7 +182,9 @@ class Navigator {
     Booking booking;           // its entries in the ledger (with coordination)
     NodeId decided;            // the edge whose end junction is decided
     std::size_t passed = 0;    // mandatory edges driven so far (they are passed in order)
-    bool active = false;       // departed and not yet arrived or vanished
+    std::size_t detours = 0;   // choices predicted slower than the plan they replaced
+    bool departed = false;     // the simulator has reported it (or knew it at control())
+    bool active = false;       // planned, on the road, not yet arrived or vanished
     bool finished = false;     // arrived, vanished or released: out of the sweep
   };
   // One due decision of a batch: phase a fills context and entry times, phase b concludes.
@@ -184,6 +196,8 @@ class Navigator {
     std::uint64_t seed = 0;
     NodeId target;
     std::size_t paths = 0;
+    static constexpr std::size_t none = static_cast<std::size_t>(-1);
+    std::size_t own = none;  // the candidate that is the plan's own way to the target
     decision::DecisionContext context;
     std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
     std::exception_ptr error;
@@ -214,7 +228,10 @@ class Navigator {
                                                    std::span<const NodeId> stops);
   NodeId critical_segment(const VehiclePosition& at, const Controlled& c) const;
   NodeId target_of(const VehiclePosition& at, const Controlled& c) const;
-  decision::DecisionContext context(const Due& d, const AlternativesView<double>& paths) const;
+  decision::DecisionContext context(const Due& d) const;
+  decision::Candidate candidate(const Due& d, const std::vector<NodeId>& nodes) const;
+  void add_plan_candidate(Due& d) const;
+  void limit_detours(Due& d) const;
   std::vector<NodeId> splice(std::span<const NodeId> chosen, const Due& d);
   std::string describe(const Controlled& c, NodeId from, NodeId to) const;
 
@@ -281,7 +298,10 @@ void Navigator<S, P>::control(const std::string& vehicle, VehiclePreferences pre
   }
   sweep_.emplace_back(&it->first, &it->second);
   ++stats_.controlled;
-  if (sim_->position(vehicle)) plan_departure(vehicle, it->second);
+  if (sim_->position(vehicle)) {
+    it->second.departed = true;
+    plan_departure(vehicle, it->second);
+  }
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -292,13 +312,13 @@ void Navigator<S, P>::update() {
   }
   for (const std::string& name : sim_->departed()) {
     const auto it = vehicles_.find(name);
-    if (it != vehicles_.end() && !it->second.active && !it->second.finished) {
-      plan_departure(name, it->second);
-    }
+    if (it == vehicles_.end() || it->second.finished) continue;
+    it->second.departed = true;
+    if (!it->second.active) plan_departure(name, it->second);
   }
   const auto leave = [this](const std::string& name, std::size_t& counter) {
     const auto it = vehicles_.find(name);
-    if (it == vehicles_.end() || !it->second.active) return;
+    if (it == vehicles_.end() || it->second.finished || !it->second.departed) return;
     finish(it->second);
     ++counter;
   };
@@ -306,8 +326,11 @@ void Navigator<S, P>::update() {
   for (const std::string& name : sim_->vanished()) leave(name, stats_.vanished);
   std::vector<Due> batch;
   for (const auto& [name, c] : sweep_) {
-    if (!c->active) continue;
-    if (std::optional<Due> d = due(*name, *c)) batch.push_back(std::move(*d));
+    if (c->active) {
+      if (std::optional<Due> d = due(*name, *c)) batch.push_back(std::move(*d));
+    } else if (c->departed && !c->finished) {
+      plan_departure(*name, *c);  // it was inside a junction when it departed
+    }
   }
   if (!batch.empty()) decide_batch(batch);
   std::erase_if(sweep_, [](const auto& entry) { return entry.second->finished; });
@@ -386,7 +409,12 @@ std::string Navigator<S, P>::describe(const Controlled& c, NodeId from, NodeId t
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::plan_departure(const std::string& name, Controlled& c) {
   const std::optional<VehiclePosition> at = sim_->position(name);
-  if (!at || !at->edge.valid()) return;
+  if (!at) {  // gone before its route could be set
+    finish(c);
+    ++stats_.vanished;
+    return;
+  }
+  if (!at->edge.valid()) return;  // inside a junction: planned at the next update()
   c.active = true;
   const auto& mandatory = c.preferences.mandatory;
   if (c.passed < mandatory.size() && at->edge == mandatory[c.passed]) ++c.passed;
@@ -480,14 +508,54 @@ void Navigator<S, P>::prepare(Due& d, Query& query) const {
   const detail::LoadedTimes loaded{&model_, &search_delay_};
   const AlternativesView<double> paths =
       query.run(loaded, model_, d.at.edge, d.target, alt, AllowAll{}, allowed_by(*d.vehicle));
-  d.paths = paths.size();
-  if (d.paths < 2) return;
-  d.context = context(d, paths);
-  if (!o_.coordination.enabled) return;
+  if (paths.size() == 0) return;  // d.paths == 0: the target is cut off
+  d.context = context(d);
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const std::vector<NodeId> nodes(paths[i].nodes.begin(), paths[i].nodes.end());
+    d.context.candidates.push_back(candidate(d, nodes));
+  }
+  add_plan_candidate(d);
+  d.paths = d.context.candidates.size();
+  if (d.paths < 2 || !o_.coordination.enabled) return;
   const double start = d.now + seconds_to_edge_end(d.at);
   for (const decision::Candidate& c : d.context.candidates) {
     d.entry_times.push_back(entry_times(c.nodes, start));
   }
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::add_plan_candidate(Due& d) const {
+  // The plan's own way to the target, if the vehicle is on its plan (not after a refused route).
+  const std::vector<NodeId>& plan = d.vehicle->plan;
+  const auto here = std::find(plan.begin(), plan.end(), d.at.edge);
+  const auto to = std::find(here, plan.end(), d.target);
+  if (to == plan.end()) return;
+  const std::vector<NodeId> own(here, to + 1);
+  auto& candidates = d.context.candidates;
+  const auto it = std::find_if(candidates.begin(), candidates.end(),
+                               [&](const decision::Candidate& c) { return c.nodes == own; });
+  d.own = static_cast<std::size_t>(it - candidates.begin());
+  if (it == candidates.end()) candidates.push_back(candidate(d, own));
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::limit_detours(Due& d) const {
+  // Once its detours are spent, a vehicle sees only candidates no slower than its plan.
+  if (d.own == Due::none || d.vehicle->detours < o_.max_detours) return;
+  auto& candidates = d.context.candidates;
+  const double limit = candidates[d.own].expected_time + 1e-9;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (candidates[i].expected_time > limit) continue;
+    if (i == d.own) d.own = kept;
+    if (kept != i) {  // (a vector moved onto itself would be left empty)
+      if (!d.entry_times.empty()) d.entry_times[kept] = std::move(d.entry_times[i]);
+      candidates[kept] = std::move(candidates[i]);
+    }
+    ++kept;
+  }
+  candidates.resize(kept);
+  if (!d.entry_times.empty()) d.entry_times.resize(kept);
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -520,9 +588,27 @@ void Navigator<S, P>::conclude(Due& d) {
     if (c.booking.held) ledger_.drop(c.booking);  // a vehicle does not delay itself
     add_load_delays(d);
   }
-  const decision::Decision choice = policy_->decide(d.context);
+  limit_detours(d);
+  if (d.context.candidates.size() < 2) {
+    ++stats_.single_route;
+    if (o_.coordination.enabled && !c.booking.held) ledger_.hold(c.booking);
+    return;
+  }
+  decision::Decision choice;
+  try {
+    choice = policy_->decide(d.context);
+  } catch (...) {  // the ledger stays whole: the vehicle keeps its route and its booking
+    if (o_.coordination.enabled && !c.booking.held) ledger_.hold(c.booking);
+    throw;
+  }
   ++stats_.decisions;
-  const std::vector<NodeId> route = splice(d.context.candidates[choice.chosen].nodes, d);
+  const auto& chosen = d.context.candidates[choice.chosen];
+  if (d.own != Due::none &&
+      chosen.expected_time > d.context.candidates[d.own].expected_time + 1e-9) {
+    ++c.detours;
+    ++stats_.detours;
+  }
+  const std::vector<NodeId> route = splice(chosen.nodes, d);
   const bool reaches = route.back() == d.at.destination();
   const bool applied = reaches && sim_->set_route(*d.name, route);
   if (applied) {
@@ -597,8 +683,7 @@ double Navigator<S, P>::seconds_to_edge_end(const VehiclePosition& at) const {
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
-decision::DecisionContext Navigator<S, P>::context(const Due& d,
-                                                   const AlternativesView<double>& paths) const {
+decision::DecisionContext Navigator<S, P>::context(const Due& d) const {
   const Controlled& c = *d.vehicle;
   decision::DecisionContext ctx;
   ctx.vehicle = *d.name;
@@ -613,20 +698,20 @@ decision::DecisionContext Navigator<S, P>::context(const Due& d,
     ctx.preferences.mandatory.push_back(tg_->sumo_id(*net_, mandatory[m]));
   }
   for (NodeId a : c.preferences.avoid) ctx.preferences.avoid.push_back(tg_->sumo_id(*net_, a));
-  // The clock of the predictions starts at the end of the latest observed interval.
-  const double since_observation = d.now - (next_observation_ - o_.interval);
-  const decision::CandidateOptions options{since_observation + seconds_to_edge_end(d.at),
-                                           o_.samples, d.seed};
-  const double leave = d.now + seconds_to_edge_end(d.at);
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    const std::vector<NodeId> nodes(paths[i].nodes.begin(), paths[i].nodes.end());
-    const std::vector<double> waits = signal_waits(nodes, leave);
-    decision::CandidateOptions with_waits = options;
-    with_waits.signal_waits = waits;
-    ctx.candidates.push_back(decision::make_candidate(*net_, *tg_, model_, &markov_, nodes,
-                                                      ctx.preferences, with_waits));
-  }
   return ctx;
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+decision::Candidate Navigator<S, P>::candidate(const Due& d,
+                                               const std::vector<NodeId>& nodes) const {
+  // The clock of the predictions starts at the end of the latest observed interval.
+  const double to_edge_end = seconds_to_edge_end(d.at);
+  const double since_observation = d.now - (next_observation_ - o_.interval);
+  const std::vector<double> waits = signal_waits(nodes, d.now + to_edge_end);
+  decision::CandidateOptions options{since_observation + to_edge_end, o_.samples, d.seed};
+  options.signal_waits = waits;
+  return decision::make_candidate(*net_, *tg_, model_, &markov_, nodes, d.context.preferences,
+                                  options);
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
