@@ -153,6 +153,23 @@ if(TARGET dynroute-queue-sim)
            STDERR "not a SUMO route file")
 endif()
 
+# dynroute-sumo in SUMO (libsumo and libtraci): tests/scripts/sumo_driver.py says what it checks.
+if(TARGET dynroute-sumo)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME sumo_driver
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/sumo_driver.py
+                   $<TARGET_FILE:dynroute-sumo> ${CMAKE_CURRENT_BINARY_DIR}/sumo_driver
+                   ${DYNROUTE_SHARED_DIR})
+  # SUMO's own library leaks at exit; that is not ours to fix, and not hidden for our code.
+  set_tests_properties(sumo_driver PROPERTIES
+    ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
+    TIMEOUT 600)
+  cli_test(sumo_missing_cfg $<TARGET_FILE:dynroute-sumo> 2
+           ARGS --sumocfg ${CMAKE_CURRENT_BINARY_DIR}/no-such.sumocfg STDERR "no-such.sumocfg")
+  cli_test(sumo_no_scenario $<TARGET_FILE:dynroute-sumo> 2 ARGS --policy bayes
+           STDERR "--sumocfg or --scenario")
+endif()
+
 # The house format (.clang-format) is enforced, not just shipped.
 find_program(DYNROUTE_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(DYNROUTE_CLANG_FORMAT)

@@ -80,13 +80,22 @@ inline void print_rationales(const std::vector<Run>& runs) {
   }
 }
 
+// The Python with Debian's matplotlib: $DYNROUTE_PYTHON, else /usr/bin/python3 (a python3 earlier
+// on PATH, e.g. pyenv's, may lack it), else python3.
+inline std::string python() {
+  if (const char* chosen = std::getenv("DYNROUTE_PYTHON"); chosen != nullptr && *chosen != 0) {
+    return chosen;
+  }
+  return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+
 inline int compare_runs(const std::vector<std::string>& dirs, std::string chart) {
   std::vector<Run> runs;
   for (const auto& dir : dirs) runs.push_back(read_run(dir));
   print_side_by_side(runs);
   if (chart.empty())
     chart = (std::filesystem::path(dirs[0]).parent_path() / "comparison.png").string();
-  std::string command = "python3 \"" DYNROUTE_SUMO_CHART_SCRIPT "\" --out \"" + chart + "\"";
+  std::string command = python() + " \"" DYNROUTE_SUMO_CHART_SCRIPT "\" --out \"" + chart + "\"";
   for (const auto& dir : dirs) command += " \"" + dir + "\"";
   if (std::system(command.c_str()) != 0) {
     std::fprintf(stderr, "dynroute-sumo compare: the chart failed (%s)\n", command.c_str());

@@ -23,7 +23,10 @@ struct DriveOptions {
   std::vector<std::string> sumo_command;  // "sumo", options...
   std::string policy;                     // static, sumo-rerouting (no navigator) or a policy
   std::unordered_set<std::string> controlled;
-  double end = 3600;  // s of simulated time at most
+  double end = 86400;  // s of simulated time at most
+  // > 0: SUMO's rerouting device reroutes each controlled vehicle this often (set per vehicle at
+  // its departure: a global period would reach every trip, whose routing device SUMO adds anyway)
+  double rerouting_period = 0;
   navigate::NavigatorOptions navigator;
 };
 
@@ -89,6 +92,13 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
   Progress progress(sim.time(), o.end, terminal);
   while (!sim.finished() && sim.time() < o.end) {
     sim.step();
+    if (o.rerouting_period > 0) {
+      for (const std::string& name : sim.departed()) {
+        if (o.controlled.count(name) != 0) {
+          sim.set_parameter(name, "device.rerouting.period", std::to_string(o.rerouting_period));
+        }
+      }
+    }
     if (nav) {
       for (const std::string& name : sim.departed()) {
         if (o.controlled.count(name) != 0) nav->control(name);

@@ -6,12 +6,13 @@
 //
 // The controlled vehicles are drawn with the seed from the demand in file order (each with
 // probability --penetration): the same vehicles in every mode. `static` leaves them on their
-// routes, `sumo-rerouting` gives exactly them SUMO's rerouting device (--device.rerouting.explicit,
-// period --rerouting-period), argmin / rules / bayes route them with the navigator. Prints the
-// per-group table (all, controlled, uncontrolled) and writes DIR/metrics.json, DIR/decisions.jsonl
-// and DIR/tripinfo.xml. libsumo by default, --traci for libtraci over TCP. Exit status: 0, 2 for
-// bad arguments or input, 3 when SUMO failed mid-run (the metrics gathered so far are still
-// written, "complete": false).
+// routes, `sumo-rerouting` gives exactly them SUMO's rerouting device (--device.rerouting.explicit)
+// with period --rerouting-period, set per vehicle at its departure (a global period would reach
+// every trip: SUMO gives each one a routing device for its first route), argmin / rules / bayes
+// route them with the navigator. Prints the per-group table (all, controlled, uncontrolled) and
+// writes DIR/metrics.json, DIR/decisions.jsonl and DIR/tripinfo.xml. libsumo by default, --traci
+// for libtraci over TCP. Exit status: 0, 2 for bad arguments or input, 3 when SUMO failed mid-run
+// (the metrics gathered so far are still written, "complete": false).
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -38,7 +39,7 @@ namespace fs = std::filesystem;
 struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
-  double penetration = 0.3, rerouting_period = 60, end = 3600;
+  double penetration = 0.3, rerouting_period = 60, end = 86400;
   double signal_lookahead = dynroute::navigate::NavigatorOptions{}.signal_lookahead;
   std::uint64_t seed = 1;
   std::size_t threads = 1;
@@ -72,17 +73,23 @@ std::vector<std::string> sumo_command(const Options& o, const Scenario& s,
   std::vector<std::string> cmd = {"sumo"};
   cmd.insert(cmd.end(), s.sumo_input.begin(), s.sumo_input.end());
   const std::string tripinfo = (fs::path(o.out) / "tripinfo.xml").string();
-  for (const std::string& arg :
-       {std::string("--tripinfo-output"), tripinfo,
-        std::string("--tripinfo-output.write-unfinished"), std::string("true"),
-        std::string("--seed"), std::to_string(o.seed), std::string("--no-step-log"),
-        std::string("true"), std::string("--no-warnings"), std::string("true"),
-        std::string("--duration-log.disable"), std::string("true")}) {
-    cmd.push_back(arg);
-  }
+  const std::vector<std::string> options = {"--tripinfo-output",
+                                            tripinfo,
+                                            "--tripinfo-output.write-unfinished",
+                                            "true",
+                                            "--seed",
+                                            std::to_string(o.seed),
+                                            "--end",
+                                            std::to_string(o.end),
+                                            "--no-step-log",
+                                            "true",
+                                            "--no-warnings",
+                                            "true",
+                                            "--duration-log.disable",
+                                            "true"};
+  cmd.insert(cmd.end(), options.begin(), options.end());
   if (o.policy == "sumo-rerouting" && !controlled.empty()) {
-    cmd.insert(cmd.end(), {"--device.rerouting.explicit", joined(controlled),
-                           "--device.rerouting.period", std::to_string(o.rerouting_period)});
+    cmd.insert(cmd.end(), {"--device.rerouting.explicit", joined(controlled)});
   }
   return cmd;
 }
@@ -141,6 +148,7 @@ int run(const Options& o) {
   d.policy = o.policy;
   d.controlled = controlled;
   d.end = o.end;
+  if (o.policy == "sumo-rerouting") d.rerouting_period = o.rerouting_period;
   d.navigator.threads = o.threads;
   d.navigator.signal_lookahead = o.signal_lookahead;
   d.navigator.coordination.enabled = o.coordination == "on";
@@ -184,7 +192,9 @@ void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--penetration", o.penetration, "share of controlled vehicles (default 0.3)")
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", o.seed, "seed of the controlled vehicles and of SUMO (default 1)");
-  app.add_option("--end", o.end, "stop at this simulated time, s (default 3600)")
+  app.add_option(
+         "--end", o.end,
+         "stop at this simulated time, s (default: once every vehicle arrived, at most a day)")
       ->check(CLI::PositiveNumber);
   app.add_option("--coordination", o.coordination, "on or off (default off)")
       ->check(CLI::IsMember({"on", "off"}));

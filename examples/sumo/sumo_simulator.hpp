@@ -61,6 +61,10 @@ class SumoSimulator {
   traffic::EdgeObservation observe(NodeId edge) const { return closed_[edge.index()]; }
   std::optional<double> signal_wait(ArcId turn) const;
   bool set_route(const std::string& vehicle, std::span<const NodeId> route);
+  // SUMO's Vehicle::setParameter (e.g. "device.rerouting.period" for one vehicle).
+  void set_parameter(const std::string& vehicle, const std::string& key, const std::string& value) {
+    Api::Vehicle::setParameter(vehicle, key, value);
+  }
 
   std::size_t refused_routes() const noexcept { return refused_; }
   std::size_t running() const { return static_cast<std::size_t>(running_); }

@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""dynroute-sumo end to end in SUMO. On the generated Manhattan (no data files): every controlled
+vehicle arrives, SUMO took every route, decisions were made with rationales naming candidates,
+two runs with the same seed write identical metrics.json (outside "timing") and decisions.jsonl,
+libtraci gives what libsumo gives, the sumo-rerouting mode equips exactly the controlled vehicles,
+and `compare` prints the modes and writes a PNG. On Grid 4x4 (../shared; skipped without it, failed
+under CI=true): all controlled vehicles arrive and no route is refused.
+
+    sumo_driver.py SIM OUT_DIR SHARED_DIR
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+
+def run(sim, *args):
+    result = subprocess.run([sim, *args], capture_output=True, text=True)
+    if result.returncode != 0:
+        sys.exit(f"{' '.join(args)}: exit {result.returncode}\n{result.stdout}\n{result.stderr}")
+    return result.stdout
+
+
+def load(out):
+    with open(os.path.join(out, "metrics.json")) as f:
+        metrics = json.load(f)
+    with open(os.path.join(out, "decisions.jsonl")) as f:
+        decisions = f.read()
+    timing = metrics.pop("timing")
+    return metrics, decisions, timing
+
+
+def check(condition, message):
+    if not condition:
+        sys.exit("FAILED: " + message)
+
+
+def check_navigated(metrics, decisions, where):
+    controlled = metrics["groups"]["controlled"]
+    check(controlled["count"] > 0, f"{where}: no controlled vehicles")
+    check(controlled["arrived"] == controlled["count"],
+          f"{where}: {controlled['arrived']} of {controlled['count']} controlled vehicles arrived")
+    check(metrics["complete"], f"{where}: the run did not complete")
+    check(metrics["decisions"]["count"] > 0, f"{where}: no decisions")
+    check(metrics["decisions"]["rejected_routes"] == 0,
+          f"{where}: SUMO refused {metrics['decisions']['rejected_routes']} routes")
+    lines = [json.loads(line) for line in decisions.splitlines()]
+    check(len(lines) == metrics["decisions"]["count"], f"{where}: decisions.jsonl has {len(lines)} lines")
+    for d in lines:
+        names = all(f"path{i + 1}" in d["rationale"] for i in range(len(d["candidates"])))
+        check(len(d["candidates"]) >= 2 and names,
+              f"{where}: a decision whose rationale does not name its candidates: {d}")
+
+
+def manhattan(sim, out):
+    first, again, traci = (os.path.join(out, name) for name in ("bayes", "bayes-again", "traci"))
+    common = ["--scenario", "manhattan", "--policy", "bayes", "--seed", "3", "--coordination", "on"]
+    run(sim, *common, "--out", first)
+    run(sim, *common, "--threads", "2", "--out", again)
+    run(sim, *common, "--traci", "--out", traci)
+    m1, d1, t1 = load(first)
+    m2, d2, _ = load(again)
+    m3, d3, t3 = load(traci)
+    check_navigated(m1, d1, "manhattan")
+    check(m1 == m2 and d1 == d2, "manhattan: two runs (1 and 2 threads) differ outside timing")
+    check(m1 == m3 and d1 == d3, "manhattan: libtraci and libsumo differ")
+    check(t1["backend"] == "libsumo" and t3["backend"] == "libtraci", "backends not as asked")
+    check(os.path.getsize(os.path.join(first, "tripinfo.xml")) > 0, "no tripinfo.xml")
+    rerouting = os.path.join(out, "sumo-rerouting")
+    run(sim, "--scenario", "manhattan", "--policy", "sumo-rerouting", "--seed", "3", "--out", rerouting)
+    mr, _, _ = load(rerouting)
+    check(mr["groups"]["uncontrolled"]["reroutes"] == load_static_reroutes(sim, out),
+          "sumo-rerouting rerouted vehicles outside the controlled group")
+    check(mr["groups"]["controlled"]["reroutes"] > 0, "sumo-rerouting: the device never rerouted")
+    chart = os.path.join(out, "chart.png")
+    table = run(sim, "compare", rerouting, first, "--chart", chart)
+    check("sumo-rerouting" in table and "bayes+coord" in table and "time loss" in table,
+          "compare: table lacks the modes:\n" + table)
+    with open(chart, "rb") as f:
+        check(f.read(8) == b"\x89PNG\r\n\x1a\n", "compare: the chart is not a PNG")
+    check("Why (bayes+coord" in table, "compare: no sample rationales:\n" + table)
+    print(f"manhattan: {m1['decisions']['count']} decisions; repeatable, libtraci = libsumo")
+
+
+def load_static_reroutes(sim, out):
+    # Trips get a routing device for their first route: the static run's reroute counts are the
+    # baseline the uncontrolled vehicles keep under sumo-rerouting.
+    static = os.path.join(out, "static")
+    run(sim, "--scenario", "manhattan", "--policy", "static", "--seed", "3", "--out", static)
+    return load(static)[0]["groups"]["uncontrolled"]["reroutes"]
+
+
+def grid(sim, out, shared):
+    cfg = os.path.join(shared, "data", "resco", "grid4x4", "grid4x4.sumocfg")
+    if not os.path.exists(cfg):
+        if os.environ.get("CI") == "true":
+            sys.exit(f"FAILED: CI=true but the shared data is missing: {cfg}")
+        print(f"SKIPPED: Grid 4x4 needs the shared data sets ({cfg})")
+        return
+    target = os.path.join(out, "grid4x4")
+    run(sim, "--sumocfg", cfg, "--policy", "bayes", "--out", target)
+    metrics, decisions, _ = load(target)
+    check_navigated(metrics, decisions, "grid4x4")
+    print(f"grid4x4: {metrics['decisions']['count']} decisions, all controlled vehicles arrived")
+
+
+def main():
+    sim, out, shared = sys.argv[1:4]
+    shutil.rmtree(out, ignore_errors=True)
+    os.makedirs(out)
+    manhattan(sim, out)
+    grid(sim, out, shared)
+
+
+if __name__ == "__main__":
+    main()
