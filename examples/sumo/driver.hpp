@@ -37,6 +37,8 @@ struct DriveResult {
   std::vector<double> latency_us;  // per decision (an update's time shared by its decisions)
   std::size_t refused_routes = 0;
   double end_time = 0, wall_s = 0;
+  double step_s = 0, navigator_s = 0;  // wall time in SUMO's steps (with the adapter's
+                                       // observations) and in the navigator's updates
   bool complete = true;
   std::string failure;  // why the run stopped early, if it did
 };
@@ -79,6 +81,10 @@ inline void Progress::show(double now, std::size_t running, std::size_t arrived)
   while (share * 10 + 1e-9 >= next_tenth_) ++next_tenth_;
 }
 
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 template <class Api, class Policy>
 void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
                   Policy* policy, const DriveOptions& o, DriveResult& result, bool terminal) {
@@ -91,7 +97,9 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
   }
   Progress progress(sim.time(), o.end, terminal);
   while (!sim.finished() && sim.time() < o.end) {
+    const auto step_start = std::chrono::steady_clock::now();
     sim.step();
+    result.step_s += seconds_since(step_start);
     if (o.rerouting_period > 0) {
       for (const std::string& name : sim.departed()) {
         if (o.controlled.count(name) != 0) {
@@ -106,9 +114,8 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
       const std::size_t before = nav->stats().decisions;
       const auto start = std::chrono::steady_clock::now();
       nav->update();
-      const double us =
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
-              .count();
+      const double us = 1e6 * seconds_since(start);
+      result.navigator_s += us / 1e6;
       const std::size_t made = nav->stats().decisions - before;
       for (std::size_t i = 0; i < made; ++i) result.latency_us.push_back(us / made);
     }

@@ -127,6 +127,8 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
             {"vanished", r.stats.vanished}}},
           {"timing",
            {{"wall_s", r.wall_s},
+            {"sumo_steps_s", r.step_s},
+            {"navigator_s", r.navigator_s},
             {"threads", o.threads},
             {"backend", o.traci ? "libtraci" : "libsumo"},
             {"latency_us", navigation_report::percentiles(r.latency_us)}}}};
