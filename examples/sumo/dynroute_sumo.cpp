@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -39,8 +40,10 @@ namespace fs = std::filesystem;
 struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
-  double penetration = 0.3, rerouting_period = 60, end = 86400;
+  double penetration = 0.3, rerouting_period = 60;
+  double end = 0;  // 0: see end_of
   double signal_lookahead = dynroute::navigate::NavigatorOptions{}.signal_lookahead;
+  double decision_distance = dynroute::navigate::NavigatorOptions{}.decision_distance;
   std::uint64_t seed = 1;
   std::size_t threads = 1;
   bool traci = false;
@@ -54,7 +57,9 @@ Scenario load_scenario(const Options& o) {
 std::vector<std::string> demand_ids(const Scenario& s, const dynroute::road::RoadNetwork& net) {
   std::vector<std::string> ids;
   for (const fs::path& file : s.routes) {
-    for (const auto& d : dynroute::io::read_sumo_routes(file.string(), net)) ids.push_back(d.id);
+    for (const auto& d : dynroute::io::read_sumo_routes(file.string(), net)) {
+      if (d.depart >= s.begin && d.depart < s.end) ids.push_back(d.id);
+    }
   }
   return ids;
 }
@@ -68,6 +73,13 @@ std::string joined(const std::vector<std::string>& ids) {
   return out;
 }
 
+// When the run stops: --end, else the configuration's end plus half an hour for the vehicles
+// still driving then (later departures are inserted but counted in no group), else a day.
+double end_of(const Options& o, const Scenario& s) {
+  if (o.end > 0) return o.end;
+  return std::isfinite(s.end) ? s.end + 1800 : s.begin + 86400;
+}
+
 std::vector<std::string> sumo_command(const Options& o, const Scenario& s,
                                       const std::vector<std::string>& controlled) {
   std::vector<std::string> cmd = {"sumo"};
@@ -75,12 +87,14 @@ std::vector<std::string> sumo_command(const Options& o, const Scenario& s,
   const std::string tripinfo = (fs::path(o.out) / "tripinfo.xml").string();
   const std::vector<std::string> options = {"--tripinfo-output",
                                             tripinfo,
+                                            "--begin",
+                                            std::to_string(s.begin),
                                             "--tripinfo-output.write-unfinished",
                                             "true",
                                             "--seed",
                                             std::to_string(o.seed),
                                             "--end",
-                                            std::to_string(o.end),
+                                            std::to_string(end_of(o, s)),
                                             "--no-step-log",
                                             "true",
                                             "--no-warnings",
@@ -149,10 +163,11 @@ int run(const Options& o) {
   d.sumo_command = sumo_command(o, scenario, controlled_ids);
   d.policy = o.policy;
   d.controlled = controlled;
-  d.end = o.end;
+  d.end = end_of(o, scenario);
   if (o.policy == "sumo-rerouting") d.rerouting_period = o.rerouting_period;
   d.navigator.threads = o.threads;
   d.navigator.signal_lookahead = o.signal_lookahead;
+  d.navigator.decision_distance = o.decision_distance;
   d.navigator.coordination.enabled = o.coordination == "on";
   const bool terminal = isatty(fileno(stderr)) != 0;
   const DriveResult r =
@@ -196,14 +211,18 @@ void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--seed", o.seed, "seed of the controlled vehicles and of SUMO (default 1)");
   app.add_option(
          "--end", o.end,
-         "stop at this simulated time, s (default: once every vehicle arrived, at most a day)")
+         "stop at this simulated time, s (default: the configuration's end + 1800 s, else once "
+         "every vehicle arrived, at most a day)")
       ->check(CLI::PositiveNumber);
   app.add_option("--coordination", o.coordination, "on or off (default off)")
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
   app.add_option("--signal-lookahead", o.signal_lookahead,
-                 "s ahead within which candidates wait as the signal plans say (default 60)")
+                 "s ahead within which candidates wait as the signal plans say (default 30)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--decision-distance", o.decision_distance,
+                 "m before the end of its edge at which a vehicle decides (default 60)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
   app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");

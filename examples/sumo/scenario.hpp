@@ -4,6 +4,7 @@
 
 #include <pugixml.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -18,6 +19,9 @@ struct Scenario {
   std::filesystem::path net;
   std::vector<std::filesystem::path> routes;
   std::vector<std::string> sumo_input;  // how SUMO is told: {"-c", cfg} or {"-n", net, "-r", ...}
+  // The configuration's time window: SUMO inserts no vehicle departing before `begin`; the groups
+  // count the vehicles departing in [begin, end).
+  double begin = 0, end = INFINITY;
 };
 
 // The net-file and route-files of a SUMO configuration (paths relative to the file).
@@ -43,6 +47,9 @@ inline Scenario read_sumocfg(const std::filesystem::path& cfg) {
     if (!file.empty()) s.routes.push_back(dir / file);
   }
   s.sumo_input = {"-c", cfg.string()};
+  const pugi::xml_node time = doc.child("configuration").child("time");
+  s.begin = time.child("begin").attribute("value").as_double(0);
+  s.end = time.child("end").attribute("value").as_double(INFINITY);
   return s;
 }
 
