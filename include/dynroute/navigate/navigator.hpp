@@ -26,16 +26,16 @@
 //           seconds as the ledger stood when the batch began (a snapshot, in which a vehicle's
 //           own booking counts: one vehicle's share of the load); with two or more, each
 //           becomes a Candidate (make_candidate: Markov prediction, arrival-time aware, draws
-//           seeded by the decision's number, numbered in batch order). The plan's own way to the
-//           target is always a candidate (added if the search did not return it).
+//           seeded by the decision's number, numbered in batch order).
 //        b. Choice, one vehicle after another in batch order: with coordination, the vehicle's own
 //           booking leaves the ledger and each candidate's time (expected and every draw) gains
 //           the load delay of the ledger as it stands now (earlier choices of the batch
 //           included) at each edge's predicted entry time (Candidate::coordination_delay); a
-//           vehicle that has made max_detours choices predicted slower than its plan is offered
-//           only candidates no slower than its plan (so that no policy, however it chooses, can
-//           keep a vehicle circling: after its detours the predicted remaining trip only
-//           shrinks); the policy decides; the route becomes the chosen candidate followed by the
+//           vehicle that has made max_detours choices slower than its plan's own way to the target
+//           (at the current travel times) is offered only candidates no slower than that way,
+//           which is then always one of them (so that no policy, however it chooses, can keep a
+//           vehicle circling: after its detours the remaining trip only shrinks while the times
+//           hold); the policy decides; the route becomes the chosen candidate followed by the
 //           plan beyond the target; the ledger books it; the sink (a callback, if given) receives
 //           the context, the decision and whether the simulator took the route.
 //        Phase a reads only the snapshot and its own seed and calls no simulator member (the
@@ -196,8 +196,7 @@ class Navigator {
     std::uint64_t seed = 0;
     NodeId target;
     std::size_t paths = 0;
-    static constexpr std::size_t none = static_cast<std::size_t>(-1);
-    std::size_t own = none;  // the candidate that is the plan's own way to the target
+    double plan_time = INFINITY;  // of the plan's own way to the target (infinite: off its plan)
     decision::DecisionContext context;
     std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
     std::exception_ptr error;
@@ -232,6 +231,7 @@ class Navigator {
   decision::Candidate candidate(const Due& d, const std::vector<NodeId>& nodes) const;
   void add_plan_candidate(Due& d) const;
   void limit_detours(Due& d) const;
+  double route_time(std::span<const NodeId> route) const;  // at the current travel times
   std::vector<NodeId> splice(std::span<const NodeId> chosen, const Due& d);
   std::string describe(const Controlled& c, NodeId from, NodeId to) const;
 
@@ -525,29 +525,37 @@ void Navigator<S, P>::prepare(Due& d, Query& query) const {
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::add_plan_candidate(Due& d) const {
-  // The plan's own way to the target, if the vehicle is on its plan (not after a refused route).
+  // The plan's own way to the target, if the vehicle is on its plan (not after a refused route):
+  // its current travel time, and, once the vehicle's detours are spent, a candidate.
   const std::vector<NodeId>& plan = d.vehicle->plan;
   const auto here = std::find(plan.begin(), plan.end(), d.at.edge);
   const auto to = std::find(here, plan.end(), d.target);
   if (to == plan.end()) return;
   const std::vector<NodeId> own(here, to + 1);
+  d.plan_time = route_time(own);
+  if (d.vehicle->detours < o_.max_detours) return;
   auto& candidates = d.context.candidates;
-  const auto it = std::find_if(candidates.begin(), candidates.end(),
-                               [&](const decision::Candidate& c) { return c.nodes == own; });
-  d.own = static_cast<std::size_t>(it - candidates.begin());
-  if (it == candidates.end()) candidates.push_back(candidate(d, own));
+  const bool listed = std::any_of(candidates.begin(), candidates.end(),
+                                  [&](const decision::Candidate& c) { return c.nodes == own; });
+  if (!listed) candidates.push_back(candidate(d, own));
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+double Navigator<S, P>::route_time(std::span<const NodeId> route) const {
+  double seconds = 0;
+  for (std::size_t i = 0; i + 1 < route.size(); ++i)
+    seconds += model_(tg_->turn(route[i], route[i + 1]));
+  return seconds;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::limit_detours(Due& d) const {
   // Once its detours are spent, a vehicle sees only candidates no slower than its plan.
-  if (d.own == Due::none || d.vehicle->detours < o_.max_detours) return;
+  if (!std::isfinite(d.plan_time) || d.vehicle->detours < o_.max_detours) return;
   auto& candidates = d.context.candidates;
-  const double limit = candidates[d.own].expected_time + 1e-9;
   std::size_t kept = 0;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (candidates[i].expected_time > limit) continue;
-    if (i == d.own) d.own = kept;
+    if (route_time(candidates[i].nodes) > d.plan_time + 1e-9) continue;
     if (kept != i) {  // (a vector moved onto itself would be left empty)
       if (!d.entry_times.empty()) d.entry_times[kept] = std::move(d.entry_times[i]);
       candidates[kept] = std::move(candidates[i]);
@@ -603,8 +611,7 @@ void Navigator<S, P>::conclude(Due& d) {
   }
   ++stats_.decisions;
   const auto& chosen = d.context.candidates[choice.chosen];
-  if (d.own != Due::none &&
-      chosen.expected_time > d.context.candidates[d.own].expected_time + 1e-9) {
+  if (route_time(chosen.nodes) > d.plan_time + 1e-9) {
     ++c.detours;
     ++stats_.detours;
   }
