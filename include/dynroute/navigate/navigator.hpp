@@ -213,8 +213,12 @@ class Navigator {
   void conclude(Due& d);
   void add_load_delays(Due& d) const;
   void book(Controlled& c, const std::vector<NodeId>& route, const VehiclePosition& at);
-  std::vector<double> entry_times(std::span<const NodeId> route, double start) const;
-  std::vector<double> signal_waits(std::span<const NodeId> route, double start) const;
+  // Per turn of a route: the signal wait, and the time the vehicle enters the next edge.
+  struct Timeline {
+    std::vector<double> waits, entries;
+  };
+  Timeline timeline(std::span<const NodeId> route, double start) const;
+  double planned_wait(ArcId turn, double arrival) const;
   double seconds_to_edge_end(const VehiclePosition& at) const;
   // The node filter of a vehicle's searches: everything but its avoided edges.
   static auto allowed_by(const Controlled& c) {
@@ -519,7 +523,7 @@ void Navigator<S, P>::prepare(Due& d, Query& query) const {
   if (d.paths < 2 || !o_.coordination.enabled) return;
   const double start = d.now + seconds_to_edge_end(d.at);
   for (const decision::Candidate& c : d.context.candidates) {
-    d.entry_times.push_back(entry_times(c.nodes, start));
+    d.entry_times.push_back(timeline(c.nodes, start).entries);
   }
 }
 
@@ -633,16 +637,18 @@ template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::book(Controlled& c, const std::vector<NodeId>& route,
                            const VehiclePosition& at) {
   if (c.booking.held) ledger_.drop(c.booking);
-  c.booking = ledger_.book(route, entry_times(route, sim_->time() + seconds_to_edge_end(at)));
+  c.booking = ledger_.book(route, timeline(route, sim_->time() + seconds_to_edge_end(at)).entries);
   ledger_.hold(c.booking);
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
-std::vector<double> Navigator<S, P>::entry_times(std::span<const NodeId> route,
-                                                 double start) const {
-  // Leaving route[0] at `start`, then the turns' and edges' current travel times.
-  std::vector<double> times;
-  times.reserve(route.size() - 1);
+auto Navigator<S, P>::timeline(std::span<const NodeId> route, double start) const -> Timeline {
+  // Leaving route[0] at `start`, then the turns' and edges' current travel times; a signal
+  // reached within signal_lookahead seconds waits as its plan says at that moment, later ones
+  // the expected red wait.
+  Timeline t;
+  t.waits.reserve(route.size() - 1);
+  t.entries.reserve(route.size() - 1);
   double clock = start;
   for (std::size_t i = 0; i + 1 < route.size(); ++i) {
     const ArcId turn = tg_->turn(route[i], route[i + 1]);
@@ -651,36 +657,25 @@ std::vector<double> Navigator<S, P>::entry_times(std::span<const NodeId> route,
                             "' to edge '" + tg_->sumo_id(*net_, route[i + 1]) + "'");
     }
     const double edge = model_.edge_time(route[i + 1]);
-    times.push_back(clock + model_(turn) - edge);
-    clock = times.back() + edge;
+    const double junction = model_(turn) - edge - model_.signal_wait(turn);
+    t.waits.push_back(clock - start <= o_.signal_lookahead ? planned_wait(turn, clock)
+                                                           : model_.signal_wait(turn));
+    t.entries.push_back(clock + junction + t.waits.back());
+    clock = t.entries.back() + edge;
   }
-  return times;
+  return t;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
-std::vector<double> Navigator<S, P>::signal_waits(std::span<const NodeId> route,
-                                                  double start) const {
-  // Along the route at the current travel times: a signal reached within signal_lookahead
-  // seconds waits as its plan says at that moment; later ones wait the expected red wait.
-  std::vector<double> waits;
-  waits.reserve(route.size() - 1);
-  double clock = start;
-  for (std::size_t i = 0; i + 1 < route.size(); ++i) {
-    const ArcId turn = tg_->turn(route[i], route[i + 1]);
-    double wait = model_.signal_wait(turn);
-    const road::Connection& c = net_->connections[tg_->connection[turn]];
-    if (c.traffic_light.valid() && clock - start <= o_.signal_lookahead) {
-      const road::TrafficLight& light = net_->traffic_lights[c.traffic_light];
-      const double planned =
-          light.phases.empty()
-              ? INFINITY
-              : light.wait_for_green(static_cast<std::size_t>(c.link_index), clock);
-      if (std::isfinite(planned)) wait = planned;
-    }
-    waits.push_back(wait);
-    clock += model_(turn) - model_.signal_wait(turn) + wait;
-  }
-  return waits;
+double Navigator<S, P>::planned_wait(ArcId turn, double arrival) const {
+  // What the signal's own plan makes a vehicle arriving then wait (exact for fixed-time plans);
+  // the expected red wait where the turn has no signal plan.
+  const road::Connection& c = net_->connections[tg_->connection[turn]];
+  if (!c.traffic_light.valid()) return model_.signal_wait(turn);
+  const road::TrafficLight& light = net_->traffic_lights[c.traffic_light];
+  if (light.phases.empty()) return model_.signal_wait(turn);
+  const double wait = light.wait_for_green(static_cast<std::size_t>(c.link_index), arrival);
+  return std::isfinite(wait) ? wait : model_.signal_wait(turn);
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -714,9 +709,9 @@ decision::Candidate Navigator<S, P>::candidate(const Due& d,
   // The clock of the predictions starts at the end of the latest observed interval.
   const double to_edge_end = seconds_to_edge_end(d.at);
   const double since_observation = d.now - (next_observation_ - o_.interval);
-  const std::vector<double> waits = signal_waits(nodes, d.now + to_edge_end);
+  const Timeline times = timeline(nodes, d.now + to_edge_end);
   decision::CandidateOptions options{since_observation + to_edge_end, o_.samples, d.seed};
-  options.signal_waits = waits;
+  options.signal_waits = times.waits;
   return decision::make_candidate(*net_, *tg_, model_, &markov_, nodes, d.context.preferences,
                                   options);
 }
