@@ -26,7 +26,9 @@
 //           seconds as the ledger stood when the batch began (a snapshot, in which a vehicle's
 //           own booking counts: one vehicle's share of the load); with two or more, each
 //           becomes a Candidate (make_candidate: Markov prediction, arrival-time aware, draws
-//           seeded by the decision's number, numbered in batch order).
+//           seeded by the decision's number, numbered in batch order; a signal the vehicle
+//           reaches within signal_lookahead seconds waits what its plan gives at the predicted
+//           arrival, later ones the expected red wait).
 //        b. Choice, one vehicle after another in batch order: with coordination, the vehicle's own
 //           booking leaves the ledger and each candidate's time (expected and every draw) gains
 //           the load delay of the ledger as it stands now (earlier choices of the batch
@@ -50,9 +52,9 @@
 //   set; one that departs inside a junction is planned at the first update() it is on an edge.
 //   The core writes no files.
 //   Checked (InvalidArgument): options (k >= 2, decision_distance >= 0, interval > 0,
-//   threads >= 1, the coordination options); control() of a vehicle twice. An exception from the
-//   policy or a candidate's prediction propagates from update() (FallbackChain turns a policy's
-//   PolicyFailure into a fallback).
+//   threads >= 1, horizon >= 0, the coordination options); control() of a vehicle twice. An
+//   exception from the policy or a candidate's prediction propagates from update() (FallbackChain
+//   turns a policy's PolicyFailure into a fallback).
 //   Complexity per decision: one alternatives query, k candidates, one policy call; per batch
 //   with coordination O(nodes) for the snapshot.
 #pragma once
