@@ -49,7 +49,8 @@ inline void print_side_by_side(const std::vector<Run>& runs) {
       std::printf("%-13s %-14s", group, m[1]);
       for (const Run& r : runs) {
         const auto& g = r.metrics["groups"][group];
-        std::printf(" %15.1f", g.value(m[0], 0.0));
+        const double value = g.value(m[0], 0.0);
+        std::printf(std::string(m[0]) == "arrived" ? " %15.0f" : " %15.1f", value);
       }
       std::printf("\n");
     }

@@ -23,7 +23,8 @@ struct DriveOptions {
   std::vector<std::string> sumo_command;  // "sumo", options...
   std::string policy;                     // static, sumo-rerouting (no navigator) or a policy
   std::unordered_set<std::string> controlled;
-  double end = 86400;  // s of simulated time at most
+  std::size_t vehicles = 0;  // expected in all (for the progress display)
+  double end = 86400;        // s of simulated time at most
   // > 0: SUMO's rerouting device reroutes each controlled vehicle this often (set per vehicle at
   // its departure: a global period would reach every trip, whose routing device SUMO adds anyway)
   double rerouting_period = 0;
@@ -44,11 +45,17 @@ struct DriveResult {
 };
 
 // Simulated time, vehicles running and arrived, and the time left: a bar redrawn in place on a
-// terminal, otherwise one line at every 10 %.
+// terminal, otherwise one line at every 10 %. Progress is the larger of the share of the time
+// window and the share of the expected vehicles that arrived (a run to the last arrival has no
+// useful end time).
 class Progress {
  public:
-  Progress(double begin, double end, bool terminal)
-      : begin_(begin), end_(end), terminal_(terminal), started_(std::chrono::steady_clock::now()) {}
+  Progress(double begin, double end, std::size_t vehicles, bool terminal)
+      : begin_(begin),
+        end_(end),
+        vehicles_(vehicles),
+        terminal_(terminal),
+        started_(std::chrono::steady_clock::now()) {}
   void show(double now, std::size_t running, std::size_t arrived);
   void done() const {
     if (terminal_) std::fputc('\n', stderr);
@@ -56,6 +63,7 @@ class Progress {
 
  private:
   double begin_, end_;
+  std::size_t vehicles_;
   bool terminal_;
   std::chrono::steady_clock::time_point started_;
   int next_tenth_ = 1;
@@ -63,7 +71,9 @@ class Progress {
 };
 
 inline void Progress::show(double now, std::size_t running, std::size_t arrived) {
-  const double share = std::clamp((now - begin_) / std::max(1.0, end_ - begin_), 0.0, 1.0);
+  const double by_time = (now - begin_) / std::max(1.0, end_ - begin_);
+  const double by_arrivals = static_cast<double>(arrived) / std::max<double>(1.0, vehicles_);
+  const double share = std::clamp(std::max(by_time, by_arrivals), 0.0, 1.0);
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   const double eta = share > 0 ? elapsed * (1 - share) / share : 0;
@@ -95,7 +105,7 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
       result.decisions.push_back(navigation_report::decision_json(r));
     });
   }
-  Progress progress(sim.time(), o.end, terminal);
+  Progress progress(sim.time(), o.end, o.vehicles, terminal);
   while (!sim.finished() && sim.time() < o.end) {
     const auto step_start = std::chrono::steady_clock::now();
     sim.step();

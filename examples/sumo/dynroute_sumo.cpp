@@ -163,6 +163,7 @@ int run(const Options& o) {
   d.sumo_command = sumo_command(o, scenario, controlled_ids);
   d.policy = o.policy;
   d.controlled = controlled;
+  d.vehicles = ids.size();
   d.end = end_of(o, scenario);
   if (o.policy == "sumo-rerouting") d.rerouting_period = o.rerouting_period;
   d.navigator.threads = o.threads;
