@@ -231,6 +231,7 @@ class Navigator {
   std::vector<NodeId> stops_after(const Controlled& c, std::size_t passed, NodeId dest) const;
   std::optional<std::vector<NodeId>> route_through(NodeId from, const Controlled& c,
                                                    std::span<const NodeId> stops);
+  static void note_mandatory(Controlled& c, NodeId edge);
   NodeId critical_segment(const VehiclePosition& at, const Controlled& c) const;
   NodeId target_of(const VehiclePosition& at, const Controlled& c) const;
   decision::DecisionContext context(const Due& d) const;
@@ -422,8 +423,7 @@ void Navigator<S, P>::plan_departure(const std::string& name, Controlled& c) {
   }
   if (!at->edge.valid()) return;  // inside a junction: planned at the next update()
   c.active = true;
-  const auto& mandatory = c.preferences.mandatory;
-  if (c.passed < mandatory.size() && at->edge == mandatory[c.passed]) ++c.passed;
+  note_mandatory(c, at->edge);
   const auto plan = route_through(at->edge, c, stops_after(c, c.passed, at->destination()));
   if (!plan) {
     fail(name, c, describe(c, at->edge, at->destination()) + ": it keeps its own route");
@@ -436,6 +436,13 @@ void Navigator<S, P>::plan_departure(const std::string& name, Controlled& c) {
   } else {
     ++stats_.refused;
   }
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::note_mandatory(Controlled& c, NodeId edge) {
+  // Mandatory edges are passed in order: the next one counts once the vehicle is on it.
+  const auto& mandatory = c.preferences.mandatory;
+  if (c.passed < mandatory.size() && edge == mandatory[c.passed]) ++c.passed;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -469,8 +476,7 @@ auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::option
     ++stats_.vanished;
     return std::nullopt;
   }
-  const auto& mandatory = c.preferences.mandatory;
-  if (c.passed < mandatory.size() && at->edge == mandatory[c.passed]) ++c.passed;
+  note_mandatory(c, at->edge);
   if (at->edge.valid()) ledger_.pass(c.booking, at->edge);
   if (!at->edge.valid() || at->distance_left > o_.decision_distance) return std::nullopt;
   if (c.decided == at->edge || at->route_index + 1 >= at->route.size()) return std::nullopt;
