@@ -389,3 +389,45 @@ TEST_CASE("bad-input matrix for the route reader") {
   expect_parse_errors(cases,
                       [&](const std::string& text) { io::parse_sumo_routes(text, "r.xml", net); });
 }
+
+TEST_CASE("the files of one demand share vTypes and routes, and no vehicle id repeats") {
+  const RoadNetwork net = io::parse_sumo_net(tiny_net, "tiny.net.xml");
+  const std::string additional = R"(<additional>
+    <vType id="coach" vClass="bus"/>
+    <route id="loop" edges="E0 E1 E2"/>
+    <edgeData id="out" file="edges.xml"/>
+</additional>
+)";
+  const std::string routes = R"(<routes>
+    <vehicle id="b" depart="9" type="coach" route="loop"/>
+    <trip id="a" depart="4" type="coach" from="E1" to="E2"/>
+</routes>
+)";
+  const std::string more = R"(<routes>
+    <trip id="c" depart="1" from="E0" to="E1"/>
+</routes>
+)";
+  const std::vector<io::Demand> d =
+      io::parse_sumo_demand({{additional, "a.xml"}, {routes, "r.xml"}, {more, "m.xml"}}, net);
+  REQUIRE(d.size() == 3);
+  CHECK(d[0].id == "c");  // sorted by departure over all files
+  CHECK(d[1].id == "a");
+  CHECK(d[1].vehicle_class == vehicle_class_bit("bus"));
+  CHECK(d[2].id == "b");
+  // SUMO lets a trip start inside a junction; the reader keeps no internal edges.
+  const auto inside = io::parse_sumo_routes(replace(more, "from=\"E0\"", "from=\":J1_0\""), "m.xml",
+                                            io::parse_sumo_net(tiny_net, "t.net.xml"));
+  CHECK_FALSE(inside.at(0).from.valid());
+  CHECK(inside.at(0).to == net.edge("E1"));
+  CHECK(d[2].route.size() == 3);
+  // The order matters as it does to SUMO: a type is known only to the files after its own.
+  CHECK_THROWS_WITH_AS(io::parse_sumo_demand({{routes, "r.xml"}, {additional, "a.xml"}}, net),
+                       "r.xml:2: vehicle 'b' has unknown vType 'coach'", ParseError);
+  CHECK_THROWS_WITH_AS(io::parse_sumo_demand({{additional, "a.xml"},
+                                              {routes, "r.xml"},
+                                              {replace(more, "id=\"c\"", "id=\"a\""), "m.xml"}},
+                                             net),
+                       "m.xml:2: vehicle id 'a' appears twice", ParseError);
+  CHECK_THROWS_WITH_AS(io::parse_sumo_demand({{additional, "a.xml"}, {additional, "a2.xml"}}, net),
+                       "a2.xml:2: vType id 'coach' appears twice", ParseError);
+}

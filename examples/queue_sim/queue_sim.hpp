@@ -165,6 +165,7 @@ inline std::optional<std::vector<NodeId>> QueueSimulator::route_of(const io::Dem
   if (!d.is_trip()) {
     for (road::EdgeId e : d.route) route.push_back(tg_->node[e]);
   } else {  // free-flow shortest path through the via edges
+    if (!d.from.valid() || !d.to.valid()) return std::nullopt;  // from or to inside a junction
     std::vector<NodeId> stops = {tg_->node[d.from]};
     for (road::EdgeId e : d.via) stops.push_back(tg_->node[e]);
     stops.push_back(tg_->node[d.to]);

@@ -9,7 +9,9 @@
 // routes, `sumo-rerouting` gives exactly them SUMO's rerouting device (--device.rerouting.explicit)
 // with period --rerouting-period, set per vehicle at its departure (a global period would reach
 // every trip: SUMO gives each one a routing device for its first route), argmin / rules / bayes
-// route them with the navigator. Prints the per-group table (all, controlled, uncontrolled) and
+// route them with the navigator. --request FROM:TO:SHARE rewrites that share of the demand to one
+// origin and destination (request.hpp), a group of its own and controlled in every mode.
+// Prints the per-group table (all, controlled, uncontrolled, requested) and
 // writes DIR/metrics.json, DIR/decisions.jsonl and DIR/tripinfo.xml. libsumo by default, --traci
 // for libtraci over TCP. Exit status: 0, 2 for bad arguments or input, 3 when SUMO failed mid-run
 // (the metrics gathered so far are still written, "complete": false).
@@ -23,12 +25,14 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
 #include "sumo/backends.hpp"
 #include "sumo/compare.hpp"
+#include "sumo/request.hpp"
 #include "sumo/scenario.hpp"
 #include "sumo/tripinfo.hpp"
 
@@ -40,6 +44,7 @@ namespace fs = std::filesystem;
 struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
+  std::string request;  // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
   double penetration = 0.3, rerouting_period = 60;
   double end = 0;  // 0: see end_of
   double signal_lookahead = dynroute::navigate::NavigatorOptions{}.signal_lookahead;
@@ -55,11 +60,12 @@ Scenario load_scenario(const Options& o) {
 }
 
 std::vector<std::string> demand_ids(const Scenario& s, const dynroute::road::RoadNetwork& net) {
+  std::vector<std::string> files;
+  for (const fs::path& file : s.additional) files.push_back(file.string());
+  for (const fs::path& file : s.routes) files.push_back(file.string());
   std::vector<std::string> ids;
-  for (const fs::path& file : s.routes) {
-    for (const auto& d : dynroute::io::read_sumo_routes(file.string(), net)) {
-      if (d.depart >= s.begin && d.depart < s.end) ids.push_back(d.id);
-    }
+  for (const auto& d : dynroute::io::read_sumo_demand(files, net)) {
+    if (d.depart >= s.begin && d.depart < s.end) ids.push_back(d.id);
   }
   return ids;
 }
@@ -102,6 +108,9 @@ std::vector<std::string> sumo_command(const Options& o, const Scenario& s,
                                             "--duration-log.disable",
                                             "true"};
   cmd.insert(cmd.end(), options.begin(), options.end());
+  std::vector<std::string> routes;
+  for (const fs::path& file : s.routes) routes.push_back(file.string());
+  cmd.insert(cmd.end(), {"--route-files", joined(routes)});  // overrides the configuration's
   if (o.policy == "sumo-rerouting" && !controlled.empty()) {
     cmd.insert(cmd.end(), {"--device.rerouting.explicit", joined(controlled)});
   }
@@ -125,6 +134,7 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
   nlohmann::json groups;
   for (const auto& [name, g] : rows) groups[name] = group_json(g);
   return {{"policy", o.policy},
+          {"request", o.request.empty() ? nlohmann::json() : nlohmann::json(o.request)},
           {"coordination", o.coordination},
           {"penetration", o.penetration},
           {"seed", o.seed},
@@ -149,15 +159,25 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
 }
 
 int run(const Options& o) {
-  const Scenario scenario = load_scenario(o);
+  Scenario scenario = load_scenario(o);
   const auto net = dynroute::io::read_sumo_net(scenario.net.string());
   const auto tg = dynroute::road::build_turn_graph(net);
   const std::vector<std::string> ids = demand_ids(scenario, net);
-  const auto controlled = navigation_report::draw_controlled(ids, o.penetration, o.seed);
-  std::vector<std::string> controlled_ids, uncontrolled_ids;
-  for (const auto& id : ids)
-    (controlled.count(id) ? controlled_ids : uncontrolled_ids).push_back(id);
+  auto controlled = navigation_report::draw_controlled(ids, o.penetration, o.seed);
+  std::unordered_set<std::string> requested;
   fs::create_directories(o.out);
+  if (!o.request.empty()) {
+    const Request request = parse_request(o.request, net);
+    requested = draw_requested(ids, request.share, o.seed);
+    controlled.insert(requested.begin(), requested.end());
+    scenario.routes =
+        write_requested_demand(scenario.routes, requested, request, fs::path(o.out) / "scenario");
+  }
+  std::vector<std::string> controlled_ids, uncontrolled_ids, requested_ids;
+  for (const auto& id : ids) {
+    (controlled.count(id) ? controlled_ids : uncontrolled_ids).push_back(id);
+    if (requested.count(id)) requested_ids.push_back(id);
+  }
 
   DriveOptions d;
   d.sumo_command = sumo_command(o, scenario, controlled_ids);
@@ -175,10 +195,11 @@ int run(const Options& o) {
       o.traci ? drive_libtraci(net, tg, d, terminal) : drive_libsumo(net, tg, d, terminal);
 
   const auto trips = read_tripinfo((fs::path(o.out) / "tripinfo.xml").string());
-  const std::vector<std::pair<std::string, GroupMetrics>> rows = {
+  std::vector<std::pair<std::string, GroupMetrics>> rows = {
       {"all", summarise(trips, ids)},
       {"controlled", summarise(trips, controlled_ids)},
       {"uncontrolled", summarise(trips, uncontrolled_ids)}};
+  if (!o.request.empty()) rows.emplace_back("requested", summarise(trips, requested_ids));
   print_table(o, rows);
   std::printf("decisions %zu (applied %zu, refused by SUMO %zu), single routes %zu\n",
               r.stats.decisions, r.stats.applied, r.refused_routes, r.stats.single_route);
@@ -225,6 +246,9 @@ void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--decision-distance", o.decision_distance,
                  "m before the end of its edge at which a vehicle decides (default 60)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--request", o.request,
+                 "FROM_EDGE:TO_EDGE:SHARE: that share of the vehicles (drawn with the seed, "
+                 "always controlled) keep their departure time and travel FROM to TO");
   app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
   app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");
 }

@@ -18,13 +18,26 @@ namespace sumo_driver {
 struct Scenario {
   std::filesystem::path net;
   std::vector<std::filesystem::path> routes;
-  std::vector<std::string> sumo_input;  // how SUMO is told: {"-c", cfg} or {"-n", net, "-r", ...}
+  std::vector<std::filesystem::path> additional;  // SUMO loads them first (vTypes, routes)
+  std::vector<std::string> sumo_input;  // how SUMO is told: {"-c", cfg} or {"-n", net}; the
+                                        // driver adds --route-files
   // The configuration's time window: SUMO inserts no vehicle departing before `begin`; the groups
   // count the vehicles departing in [begin, end).
   double begin = 0, end = INFINITY;
 };
 
-// The net-file and route-files of a SUMO configuration (paths relative to the file).
+// Splits SUMO's comma-separated file list, each relative to `dir`.
+inline std::vector<std::filesystem::path> file_list(const std::filesystem::path& dir,
+                                                    const std::string& list) {
+  std::vector<std::filesystem::path> files;
+  std::stringstream in(list);
+  for (std::string file; std::getline(in, file, ',');) {
+    if (!file.empty()) files.push_back(dir / file);
+  }
+  return files;
+}
+
+// The net-file, route-files and additional-files of a SUMO configuration (paths relative to it).
 inline Scenario read_sumocfg(const std::filesystem::path& cfg) {
   pugi::xml_document doc;
   const pugi::xml_parse_result ok = doc.load_file(cfg.c_str());
@@ -42,10 +55,8 @@ inline Scenario read_sumocfg(const std::filesystem::path& cfg) {
   Scenario s;
   const std::filesystem::path dir = cfg.parent_path();
   s.net = dir / net;
-  std::stringstream list(routes);
-  for (std::string file; std::getline(list, file, ',');) {
-    if (!file.empty()) s.routes.push_back(dir / file);
-  }
+  s.routes = file_list(dir, routes);
+  s.additional = file_list(dir, input.child("additional-files").attribute("value").as_string());
   s.sumo_input = {"-c", cfg.string()};
   const pugi::xml_node time = doc.child("configuration").child("time");
   s.begin = time.child("begin").attribute("value").as_double(0);
@@ -81,7 +92,7 @@ inline Scenario generate_manhattan(const std::filesystem::path& dir, std::uint64
   run_tool("python3 \"" + sumo_home + "/tools/randomTrips.py\" -n \"" + s.net.string() +
            "\" -e 150 -p 1 --seed " + std::to_string(seed) + " -o \"" + s.routes[0].string() +
            "\"" + quiet);
-  s.sumo_input = {"-n", s.net.string(), "-r", s.routes[0].string()};
+  s.sumo_input = {"-n", s.net.string()};  // the route files follow as --route-files
   return s;
 }
 

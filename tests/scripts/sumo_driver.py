@@ -3,7 +3,7 @@
 vehicle arrives, SUMO took every route, decisions were made with rationales naming candidates,
 two runs with the same seed write identical metrics.json (outside "timing") and decisions.jsonl,
 libtraci gives what libsumo gives, the sumo-rerouting mode equips exactly the controlled vehicles,
-and `compare` prints the modes and writes a PNG. On Grid 4x4 (../shared; skipped without it, failed
+and `compare` prints the modes and writes a PNG; --request rewrites the drawn share of the demand. On Grid 4x4 (../shared; skipped without it, failed
 under CI=true): all controlled vehicles arrive and no route is refused.
 
     sumo_driver.py SIM OUT_DIR SHARED_DIR
@@ -91,6 +91,46 @@ def load_static_reroutes(sim, out):
     return load(static)[0]["groups"]["uncontrolled"]["reroutes"]
 
 
+def trip_ends(tripinfo):
+    # {id: (departure edge, arrival edge)} from SUMO's tripinfo (lane ids are EDGE_INDEX).
+    import xml.etree.ElementTree as ET
+    ends = {}
+    for t in ET.parse(tripinfo).getroot().iter("tripinfo"):
+        ends[t.get("id")] = (t.get("departLane").rsplit("_", 1)[0], t.get("arrivalLane").rsplit("_", 1)[0])
+    return ends
+
+
+def request(sim, out):
+    # --request: round(0.1 * 150) = 15 vehicles drawn with the seed travel A0B0 -> E3D3 in every
+    # mode, are the controlled vehicles at penetration 0, and form their own group.
+    wanted = ("A0B0", "E3D3")
+    runs = {}
+    for policy in ("static", "bayes"):
+        target = os.path.join(out, "request-" + policy)
+        run(sim, "--scenario", "manhattan", "--policy", policy, "--seed", "5", "--penetration", "0",
+            "--request", "A0B0:E3D3:0.1", "--coordination", "on", "--out", target)
+        metrics, decisions, _ = load(target)
+        ends = trip_ends(os.path.join(target, "tripinfo.xml"))
+        runs[policy] = {v for v, e in ends.items() if e == wanted}
+        requested = metrics["groups"]["requested"]
+        check(requested["count"] == 15 and requested["arrived"] == 15,
+              f"request/{policy}: requested group {requested}")
+        check(metrics["groups"]["controlled"] == requested,
+              f"request/{policy}: at penetration 0 the controlled are the requested vehicles")
+        check(len(runs[policy]) >= 15, f"request/{policy}: {len(runs[policy])} trips A0B0 -> E3D3")
+        if policy == "bayes":
+            check_navigated(metrics, decisions, "request/bayes")
+    check(runs["static"] == runs["bayes"], "request: the modes requested different vehicles")
+    for bad, says in (("A0B0:NOPE:0.1", "the net has no edge 'NOPE'"),
+                      ("A0B0:E3D3:1.5", "share '1.5' is not a number in (0, 1]"),
+                      ("A0B0-E3D3", "expected FROM_EDGE:TO_EDGE:SHARE")):
+        result = subprocess.run([sim, "--scenario", "manhattan", "--request", bad, "--out",
+                                 os.path.join(out, "request-bad")], capture_output=True, text=True)
+        check(result.returncode == 2 and says in result.stderr,
+              f"--request {bad}: exit {result.returncode}, {result.stderr!r}")
+    print("request: 15 requested vehicles, the same in both modes, all arrived")
+
+
 def grid(sim, out, shared):
     cfg = os.path.join(shared, "data", "resco", "grid4x4", "grid4x4.sumocfg")
     if not os.path.exists(cfg):
@@ -110,6 +150,7 @@ def main():
     shutil.rmtree(out, ignore_errors=True)
     os.makedirs(out)
     manhattan(sim, out)
+    request(sim, out)
     grid(sim, out, shared)
 
 

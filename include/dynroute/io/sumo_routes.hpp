@@ -4,13 +4,19 @@
 // Contract
 //   Keeps, in order of departure (ties in file order): every <vehicle> with its route (an embedded
 //   <route edges="..."/>, or route="ID" naming a top-level <route id=... edges=...>) and every
-//   <trip> with its from, to and optional via edges; each with id, depart (s) and the vehicle class
+//   <trip> with its from, to and optional via edges (a from or to on a junction's internal edge,
+//   id ":...", which SUMO accepts, is left invalid); each with id, depart (s) and the vehicle class
 //   of its <vType> (vClass, default passenger; a vehicle without type is a passenger car).
 //   Checked, as ParseError naming file:line: malformed XML; a root other than <routes>; a missing
 //   id or depart; a depart that is not a number (SUMO's "triggered", "now" and the like are not
 //   supported) or is negative; an edge id that `net` lacks; an unknown vType or route id; an empty
 //   route; a trip without from or to; a repeated vehicle, vType or route id; <flow> and
 //   <personTrip> elements (not supported); an unknown vehicle class.
+//   Several files (read_sumo_demand) are read as SUMO loads them, in the order given (its
+//   additional files, then its route files): a vType or route id defined in one is known to the
+//   files after it, a vehicle id is unique across all, and the result is sorted over all of them.
+//   A file's root may be <routes> or <additional> (SUMO's additional files carry vTypes and routes
+//   beside detectors and outputs, which are skipped).
 //   Complexity: O(file size) plus a hash lookup per edge id.
 #pragma once
 
@@ -36,19 +42,38 @@ struct Demand {
   double depart = 0;  // s
   road::VehicleClasses vehicle_class = road::passenger;
   std::vector<road::EdgeId> route;  // a <vehicle>'s edges; empty for a trip
-  road::EdgeId from, to;            // the route's ends, or the trip's
-  std::vector<road::EdgeId> via;    // a trip's via edges
+  road::EdgeId from, to;  // the route's ends, or the trip's (invalid: a junction's internal edge)
+  std::vector<road::EdgeId> via;  // a trip's via edges
   bool is_trip() const noexcept { return route.empty(); }
 };
 
-// Parses the text of a route file whose edges belong to `net`; `source` names it in errors.
-std::vector<Demand> parse_sumo_routes(const std::string& text, const std::string& source,
+// The text of one file of the demand, and what names it in errors.
+struct DemandText {
+  std::string text, source;
+};
+
+// Parses the files in order (see the contract); their edges belong to `net`.
+std::vector<Demand> parse_sumo_demand(const std::vector<DemandText>& files,
                                       const road::RoadNetwork& net);
 
-DYNROUTE_FILE_ABI_BEGIN  // it calls read_file, whose body depends on DYNROUTE_WITH_ZLIB
+// Parses the text of one route file whose edges belong to `net`; `source` names it in errors.
+inline std::vector<Demand> parse_sumo_routes(const std::string& text, const std::string& source,
+                                             const road::RoadNetwork& net) {
+  return parse_sumo_demand({DemandText{text, source}}, net);
+}
+
+DYNROUTE_FILE_ABI_BEGIN  // they call read_file, whose body depends on DYNROUTE_WITH_ZLIB
     inline std::vector<Demand>
     read_sumo_routes(const std::string& path, const road::RoadNetwork& net) {
   return parse_sumo_routes(read_file(path), path, net);
+}
+
+// Reads the files in the order SUMO loads them: additional files first, then route files.
+inline std::vector<Demand> read_sumo_demand(const std::vector<std::string>& paths,
+                                            const road::RoadNetwork& net) {
+  std::vector<DemandText> files;
+  for (const std::string& path : paths) files.push_back({read_file(path), path});
+  return parse_sumo_demand(files, net);
 }
 DYNROUTE_FILE_ABI_END
 
@@ -57,19 +82,26 @@ DYNROUTE_FILE_ABI_END
 
 namespace detail {
 
+// What the files of one demand share: the ids seen so far and the vehicles read.
+struct DemandTables {
+  std::unordered_map<std::string, road::VehicleClasses> types;
+  std::unordered_map<std::string, std::vector<road::EdgeId>> routes;
+  std::unordered_set<std::string> ids;
+  std::vector<Demand> demand;
+};
+
+// Reads one file into the shared tables.
 class SumoRoutesParser : XmlReader {
  public:
-  SumoRoutesParser(const std::string& text, const std::string& source, const road::RoadNetwork& net)
-      : XmlReader(text, source), net_(net) {}
+  SumoRoutesParser(const DemandText& file, const road::RoadNetwork& net, DemandTables& tables)
+      : XmlReader(file.text, file.source), net_(net), tables_(tables) {}
 
-  std::vector<Demand> run() {
+  void run() {
     pugi::xml_document doc;
     load(doc);
-    const pugi::xml_node root = this->root(doc, "routes", "SUMO route file");
+    pugi::xml_node root = doc.child("additional");
+    if (!root) root = this->root(doc, "routes", "SUMO route file");
     for (pugi::xml_node child : root.children()) read_element(child);
-    std::stable_sort(demand_.begin(), demand_.end(),
-                     [](const Demand& a, const Demand& b) { return a.depart < b.depart; });
-    return std::move(demand_);
   }
 
  private:
@@ -97,7 +129,7 @@ class SumoRoutesParser : XmlReader {
         node.attribute("vClass") ? node.attribute("vClass").value() : std::string("passenger");
     const road::VehicleClasses bit = road::vehicle_class_bit(vclass);
     if (bit == 0) fail(node, "unknown vehicle class '" + vclass + "' of vType '" + id + "'");
-    if (!types_.emplace(id, bit).second) fail(node, "vType id '" + id + "' appears twice");
+    if (!tables_.types.emplace(id, bit).second) fail(node, "vType id '" + id + "' appears twice");
   }
 
   std::vector<road::EdgeId> edges(pugi::xml_node node, const char* attr, bool required_attr) {
@@ -124,7 +156,7 @@ class SumoRoutesParser : XmlReader {
     const std::string id = required(node, "id");
     std::vector<road::EdgeId> route = edges(node, "edges", true);
     if (route.empty()) fail(node, "route '" + id + "' has no edges");
-    if (!routes_.emplace(id, std::move(route)).second) {
+    if (!tables_.routes.emplace(id, std::move(route)).second) {
       fail(node, "route id '" + id + "' appears twice");
     }
   }
@@ -132,12 +164,12 @@ class SumoRoutesParser : XmlReader {
   Demand start(pugi::xml_node node) {
     Demand d;
     d.id = required(node, "id");
-    if (!ids_.insert(d.id).second) fail(node, "vehicle id '" + d.id + "' appears twice");
+    if (!tables_.ids.insert(d.id).second) fail(node, "vehicle id '" + d.id + "' appears twice");
     d.depart = number(node, "depart");
     if (d.depart < 0) fail(node, "vehicle '" + d.id + "' departs at a negative time");
     if (const pugi::xml_attribute type = node.attribute("type")) {
-      const auto it = types_.find(type.value());
-      if (it == types_.end()) {
+      const auto it = tables_.types.find(type.value());
+      if (it == tables_.types.end()) {
         fail(node, "vehicle '" + d.id + "' has unknown vType '" + type.value() + "'");
       }
       d.vehicle_class = it->second;
@@ -148,8 +180,8 @@ class SumoRoutesParser : XmlReader {
   void read_vehicle(pugi::xml_node node) {
     Demand d = start(node);
     if (const pugi::xml_attribute named = node.attribute("route")) {
-      const auto it = routes_.find(named.value());
-      if (it == routes_.end()) {
+      const auto it = tables_.routes.find(named.value());
+      if (it == tables_.routes.end()) {
         fail(node, "vehicle '" + d.id + "' names unknown route '" + named.value() + "'");
       }
       d.route = it->second;
@@ -161,29 +193,38 @@ class SumoRoutesParser : XmlReader {
     }
     d.from = d.route.front();
     d.to = d.route.back();
-    demand_.push_back(std::move(d));
+    tables_.demand.push_back(std::move(d));
+  }
+
+  // A trip's from or to edge; invalid for a junction's internal edge (":J_0"), which the net
+  // reader does not keep but SUMO accepts there.
+  road::EdgeId trip_end(pugi::xml_node node, const char* attr) const {
+    const std::string id = required(node, attr);
+    if (id.starts_with(':')) return road::EdgeId::invalid();
+    return edge(node, id);
   }
 
   void read_trip(pugi::xml_node node) {
     Demand d = start(node);
-    d.from = edge(node, required(node, "from"));
-    d.to = edge(node, required(node, "to"));
+    d.from = trip_end(node, "from");
+    d.to = trip_end(node, "to");
     d.via = edges(node, "via", false);
-    demand_.push_back(std::move(d));
+    tables_.demand.push_back(std::move(d));
   }
 
   const road::RoadNetwork& net_;
-  std::unordered_map<std::string, road::VehicleClasses> types_;
-  std::unordered_map<std::string, std::vector<road::EdgeId>> routes_;
-  std::unordered_set<std::string> ids_;
-  std::vector<Demand> demand_;
+  DemandTables& tables_;
 };
 
 }  // namespace detail
 
-inline std::vector<Demand> parse_sumo_routes(const std::string& text, const std::string& source,
+inline std::vector<Demand> parse_sumo_demand(const std::vector<DemandText>& files,
                                              const road::RoadNetwork& net) {
-  return detail::SumoRoutesParser(text, source, net).run();
+  detail::DemandTables tables;
+  for (const DemandText& file : files) detail::SumoRoutesParser(file, net, tables).run();
+  std::stable_sort(tables.demand.begin(), tables.demand.end(),
+                   [](const Demand& a, const Demand& b) { return a.depart < b.depart; });
+  return std::move(tables.demand);
 }
 
 }  // namespace dynroute::io
