@@ -45,6 +45,9 @@ struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
   std::string request;  // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
+  double demand_until = INFINITY;
+  std::vector<std::string>
+      sumo_args;  // passed on to SUMO as they are  // vehicles departing from then on are left out
   double penetration = 0.3, rerouting_period = 60;
   double end = 0;  // 0: see end_of
   double signal_lookahead = dynroute::navigate::NavigatorOptions{}.signal_lookahead;
@@ -55,8 +58,10 @@ struct Options {
 };
 
 Scenario load_scenario(const Options& o) {
-  if (!o.sumocfg.empty()) return read_sumocfg(o.sumocfg);
-  return generate_manhattan(fs::path(o.out) / "scenario", 42);
+  Scenario s = o.sumocfg.empty() ? generate_manhattan(fs::path(o.out) / "scenario", 42)
+                                 : read_sumocfg(o.sumocfg);
+  s.end = std::min(s.end, o.demand_until);
+  return s;
 }
 
 std::vector<std::string> demand_ids(const Scenario& s, const dynroute::road::RoadNetwork& net) {
@@ -111,6 +116,7 @@ std::vector<std::string> sumo_command(const Options& o, const Scenario& s,
   std::vector<std::string> routes;
   for (const fs::path& file : s.routes) routes.push_back(file.string());
   cmd.insert(cmd.end(), {"--route-files", joined(routes)});  // overrides the configuration's
+  cmd.insert(cmd.end(), o.sumo_args.begin(), o.sumo_args.end());
   if (o.policy == "sumo-rerouting" && !controlled.empty()) {
     cmd.insert(cmd.end(), {"--device.rerouting.explicit", joined(controlled)});
   }
@@ -166,12 +172,16 @@ int run(const Options& o) {
   auto controlled = navigation_report::draw_controlled(ids, o.penetration, o.seed);
   std::unordered_set<std::string> requested;
   fs::create_directories(o.out);
-  if (!o.request.empty()) {
-    const Request request = parse_request(o.request, net);
-    requested = draw_requested(ids, request.share, o.seed);
-    controlled.insert(requested.begin(), requested.end());
-    scenario.routes =
-        write_requested_demand(scenario.routes, requested, request, fs::path(o.out) / "scenario");
+  if (!o.request.empty() || std::isfinite(o.demand_until)) {
+    DemandRewrite rewrite;
+    rewrite.until = o.demand_until;
+    if (!o.request.empty()) {
+      rewrite.request = parse_request(o.request, net);
+      rewrite.requested = draw_requested(ids, rewrite.request.share, o.seed);
+      requested = rewrite.requested;
+      controlled.insert(requested.begin(), requested.end());
+    }
+    scenario.routes = rewrite_demand(scenario.routes, rewrite, fs::path(o.out) / "scenario");
   }
   std::vector<std::string> controlled_ids, uncontrolled_ids, requested_ids;
   for (const auto& id : ids) {
@@ -249,6 +259,13 @@ void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--request", o.request,
                  "FROM_EDGE:TO_EDGE:SHARE: that share of the vehicles (drawn with the seed, "
                  "always controlled) keep their departure time and travel FROM to TO");
+  app.add_option("--demand-until", o.demand_until,
+                 "leave out the vehicles departing at or after this time, s (the run goes on "
+                 "until the others arrive)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--sumo-arg", o.sumo_args,
+                 "pass this on to SUMO (repeat it: --sumo-arg=--vehroute-output --sumo-arg=r.xml)")
+      ->allow_extra_args(false);
   app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
   app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");
 }

@@ -2,7 +2,7 @@
 // their departure time but all travel from one edge to another. dynroute-sumo rewrites the demand
 // for them (each becomes a <trip> from FROM to TO, routed by SUMO at insertion) into the output
 // directory and runs SUMO on the rewritten files; the requested vehicles are controlled in every
-// mode that controls vehicles.
+// mode that controls vehicles. The same rewrite cuts a demand short (--demand-until).
 #pragma once
 
 #include <pugixml.hpp>
@@ -87,13 +87,21 @@ inline void replace_with_trip(pugi::xml_node element, const Request& r) {
 
 }  // namespace detail
 
-// Writes each route file with the requested vehicles rewritten into `dir` (same names, one file
-// per input file, uncompressed) and returns the new paths. A requested id that no file holds is an
-// error: the draw came from these files.
-inline std::vector<std::filesystem::path> write_requested_demand(
-    const std::vector<std::filesystem::path>& route_files,
-    const std::unordered_set<std::string>& requested, const Request& r,
+// How the demand is rewritten: the requested vehicles get the request's origin and destination,
+// and vehicles departing at or after `until` are dropped (a scenario's first half hour, say).
+struct DemandRewrite {
+  std::unordered_set<std::string> requested;
+  Request request;
+  double until = INFINITY;
+};
+
+// Writes each route file, rewritten, into `dir` (named rewritten.FILE, one per input file,
+// uncompressed) and returns the new paths. A requested id that no file holds is an error: the draw
+// came from these files.
+inline std::vector<std::filesystem::path> rewrite_demand(
+    const std::vector<std::filesystem::path>& route_files, const DemandRewrite& rewrite,
     const std::filesystem::path& dir) {
+  const auto& requested = rewrite.requested;
   std::filesystem::create_directories(dir);
   std::vector<std::filesystem::path> written;
   std::size_t rewritten = 0;
@@ -103,18 +111,22 @@ inline std::vector<std::filesystem::path> write_requested_demand(
     if (!doc.load_buffer(text.data(), text.size())) {
       throw dynroute::ParseError(file.string(), 0, "not XML");
     }
-    std::vector<pugi::xml_node> hits;
+    std::vector<pugi::xml_node> hits, late;
     for (pugi::xml_node v : doc.child("routes").children()) {
       const std::string name = v.name();
-      if ((name == "vehicle" || name == "trip") && requested.count(v.attribute("id").value())) {
+      if (name != "vehicle" && name != "trip") continue;
+      if (v.attribute("depart").as_double(0) >= rewrite.until) {
+        late.push_back(v);
+      } else if (requested.count(v.attribute("id").value())) {
         hits.push_back(v);
       }
     }
-    for (pugi::xml_node v : hits) detail::replace_with_trip(v, r);
+    for (pugi::xml_node v : hits) detail::replace_with_trip(v, rewrite.request);
+    for (pugi::xml_node v : late) v.parent().remove_child(v);
     rewritten += hits.size();
     std::string stem = file.filename().string();
     if (stem.size() > 3 && stem.substr(stem.size() - 3) == ".gz") stem.resize(stem.size() - 3);
-    written.push_back(dir / ("requested." + stem));
+    written.push_back(dir / ("rewritten." + stem));
     if (!doc.save_file(written.back().c_str())) {
       throw dynroute::Error("dynroute-sumo: cannot write " + written.back().string());
     }

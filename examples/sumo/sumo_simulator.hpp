@@ -12,7 +12,8 @@
 //   or while teleporting), the distance to the lane's end, its route (edge ids mapped to the turn
 //   graph) and route index. observe(edge): every step the adapter accumulates each edge's
 //   vehicle-weighted mean speed; at each observation_period it closes an interval (mean speed,
-//   mean vehicles, travel time = length / mean speed where vehicles drove), and observe()
+//   mean vehicles, travel time = length / mean speed where there were vehicles, the speed at
+//   least kCrawl), and observe()
 //   returns the latest closed interval (negative: unknown). signal_wait(turn): 0 while the
 //   turn's link shows green, else the seconds to the light's next switch (a lower bound); nothing
 //   for an unsignalised turn. set_route(v, route): SUMO's setRoute; false (nothing changed) when
@@ -37,6 +38,10 @@
 namespace sumo_driver {
 
 using namespace dynroute;
+
+// m/s: the slowest mean speed an interval's travel time assumes where vehicles stood (SUMO
+// reports 0 for a queue at a stop line; its length / 0 would be infinite).
+inline constexpr double kCrawl = 0.1;
 
 template <class Api>
 class SumoSimulator {
@@ -165,7 +170,8 @@ void SumoSimulator<Api>::close_interval() {
       obs.mean_speed = speed_time_[v] / vehicle_steps_[v];
       obs.vehicles = vehicle_steps_[v] / std::max(1.0, interval_steps_);
       const double length = net_->edge_length(tg_->edge[NodeId(static_cast<std::uint32_t>(v))]);
-      if (obs.mean_speed > 0.1) obs.travel_time = length / obs.mean_speed;
+      // Vehicles that stood all interval long (a queue) are slow, not unknown.
+      obs.travel_time = length / std::max(obs.mean_speed, kCrawl);
     }
     speed_time_[v] = 0;
     vehicle_steps_[v] = 0;

@@ -1,0 +1,396 @@
+#!/usr/bin/env python3
+"""The paper's SUMO experiments with dynroute-sumo, written up as docs/results.md.
+
+Table 3: on each of the five networks, 30 % of the vehicles controlled, every mode (SUMO's static
+routes, SUMO's rerouting device every 60 s, dynroute's argmin, rules and bayes policies, bayes with
+coordination), three seeds. Table 5: the request experiment, 1 / 5 / 10 / 15 % of the vehicles
+travelling the paper's origin-destination pair (SUMO.md), those vehicles alone controlled, with
+static, sumo-rerouting and bayes with coordination off and on.
+
+Every run is one independent command line:
+
+    reproduce.py DATA_DIR [--jobs N]           run them here, N at a time, then write the doc
+    reproduce.py DATA_DIR --emit-jobs FILE     only write the command lines, one per line
+                                               (GNU parallel, a Slurm job array), then run
+    reproduce.py DATA_DIR --report-only        to write the doc from the runs' metrics.json
+
+A run whose DIR/metrics.json exists (complete) is not run again unless --force.
+DATA_DIR is ../shared/data (the nets' folders as its README lists them).
+"""
+import argparse
+import concurrent.futures
+import json
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+# The paper's networks: configuration under DATA_DIR, extra options, the request experiment's
+# origin and destination, and the paper's own figures (Table 3: dynamic Dijkstra / DynamicRouteGPT
+# time loss at 30 %; Table 5: travel time of the requested vehicles at 1 / 5 / 10 / 15 %).
+NETWORKS = [
+    {"name": "Manhattan", "cfg": "xrouting_manhattan/scenario.portable.sumocfg.xml", "extra": [],
+     "od": ("right0D0", "A2left2"), "paper3": (126.62, 55.36),
+     "paper5": (236, 119.22, 293.27, 301.43)},
+    {"name": "Grid 4x4", "cfg": "resco/grid4x4/grid4x4.sumocfg", "extra": [],
+     "od": ("top2C3", "D3top3"), "paper3": (28.01, 7.36),
+     "paper5": (95, 546.41, 916.53, 1313.79)},
+    # The paper uses Hangzhou's first 30 minutes (1661 vehicles).
+    {"name": "Hangzhou 4x4", "cfg": "hangzhou4x4/hangzhou_4x4_gudang_18041610_1h.sumocfg",
+     "extra": ["--demand-until", "1800"], "od": ("road_0_4_0", "road_1_2_2"),
+     "paper3": (79.70, 78.82), "paper5": (398, 834.51, 492.16, 455.67)},
+    {"name": "Cologne3", "cfg": "resco/cologne3/cologne3.sumocfg", "extra": [],
+     "od": ("31864804", "-4999334"), "paper3": None, "paper5": (48, 708.36, 1328, 1935)},
+    {"name": "Ingolstadt21", "cfg": "resco/ingolstadt21/ingolstadt21.sumocfg", "extra": [],
+     "od": ("-30482615#4", "-315358244"), "paper3": None,
+     "paper5": (444, 1661, 1908.33, 3849.70)},
+]
+TABLE3_MODES = [("static", []), ("sumo-rerouting", []), ("argmin", []), ("rules", []),
+                ("bayes", []), ("bayes+coord", ["--coordination", "on"])]
+TABLE5_MODES = [("static", []), ("sumo-rerouting", []), ("bayes", ["--coordination", "off"]),
+                ("bayes+coord", ["--coordination", "on"])]
+SHARES = [0.01, 0.05, 0.10, 0.15]
+PENETRATION = 0.3
+
+
+def slug(text):
+    return text.lower().replace(" ", "").replace("+", "-")
+
+
+def plan(data_dir, runs_dir, sim, seeds):
+    """Every run as {"key", "out", "argv"}: Table 3 first, then Table 5."""
+    jobs = []
+    for net in NETWORKS:
+        cfg = os.path.join(data_dir, net["cfg"])
+        base = [sim, "--sumocfg", cfg, *net["extra"]]
+        for seed in seeds:
+            for mode, options in TABLE3_MODES:
+                out = os.path.join(runs_dir, "table3", slug(net["name"]), f"{slug(mode)}-s{seed}")
+                argv = [*base, "--policy", mode.split("+")[0], *options, "--penetration",
+                        str(PENETRATION), "--seed", str(seed), "--out", out]
+                jobs.append({"key": ("3", net["name"], mode, seed, None), "out": out, "argv": argv})
+            for share in SHARES:
+                request = f"{net['od'][0]}:{net['od'][1]}:{share}"
+                for mode, options in TABLE5_MODES:
+                    out = os.path.join(runs_dir, "table5", slug(net["name"]),
+                                       f"{slug(mode)}-rp{round(share * 100)}-s{seed}")
+                    argv = [*base, "--policy", mode.split("+")[0], *options, "--penetration", "0",
+                            "--request", request, "--seed", str(seed), "--out", out]
+                    jobs.append({"key": ("5", net["name"], mode, seed, share), "out": out,
+                                 "argv": argv})
+    jobs.sort(key=lambda j: j["key"][0])
+    return jobs
+
+
+def finished(job):
+    try:
+        with open(os.path.join(job["out"], "metrics.json")) as f:
+            return json.load(f).get("complete", False)
+    except (OSError, ValueError):
+        return False
+
+
+def run_one(job):
+    os.makedirs(job["out"], exist_ok=True)
+    started = time.monotonic()
+    with open(os.path.join(job["out"], "log.txt"), "w") as log:
+        log.write(shlex.join(job["argv"]) + "\n")
+        log.flush()
+        code = subprocess.run(job["argv"], stdout=log, stderr=subprocess.STDOUT,
+                              env={**os.environ, "SUMO_HOME": os.environ.get(
+                                  "SUMO_HOME", "/usr/share/sumo")}).returncode
+    return code, time.monotonic() - started
+
+
+def run_all(jobs, workers):
+    """Runs the jobs, `workers` at a time, with one progress line per finished run."""
+    todo = [j for j in jobs if not finished(j)]
+    print(f"reproduce: {len(jobs) - len(todo)} of {len(jobs)} runs already done, "
+          f"{len(todo)} to run with {workers} at a time", file=sys.stderr)
+    failed = []
+    started = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(run_one, j): j for j in todo}
+        for done, future in enumerate(concurrent.futures.as_completed(futures), 1):
+            job = futures[future]
+            code, seconds = future.result()
+            if code != 0:
+                failed.append(job)
+            elapsed = time.monotonic() - started
+            eta = elapsed * (len(todo) - done) / done
+            print(f"reproduce: [{done}/{len(todo)}] {os.path.relpath(job['out'])} "
+                  f"{'ok' if code == 0 else f'FAILED (exit {code})'} in {seconds:.0f} s, "
+                  f"ETA {eta / 60:.0f} min", file=sys.stderr)
+    for job in failed:
+        print(f"reproduce: failed: {shlex.join(job['argv'])} (see {job['out']}/log.txt)",
+              file=sys.stderr)
+    return failed
+
+
+def load_metrics(jobs):
+    metrics = {}
+    for job in jobs:
+        try:
+            with open(os.path.join(job["out"], "metrics.json")) as f:
+                metrics[job["key"]] = json.load(f)
+        except (OSError, ValueError):
+            pass
+    return metrics
+
+
+def mean(values):
+    values = list(values)
+    return sum(values) / len(values) if values else float("nan")
+
+
+def group_mean(metrics, table, net, mode, seeds, group, field, share=None):
+    return mean(metrics[(table, net, mode, s, share)]["groups"][group][field] for s in seeds
+                if (table, net, mode, s, share) in metrics)
+
+
+def arrived_text(metrics, table, net, mode, seeds, group, share=None):
+    runs = [metrics[(table, net, mode, s, share)]["groups"][group] for s in seeds
+            if (table, net, mode, s, share) in metrics]
+    return f"{sum(g['arrived'] for g in runs)}/{sum(g['count'] for g in runs)}"
+
+
+def change(ours, theirs):
+    return 100 * (ours - theirs) / theirs if theirs else float("nan")
+
+
+def table3_rows(metrics, net, seeds):
+    lines = ["| mode | controlled arrived | travel s | waiting s | time loss s | uncontrolled "
+             "time loss s | all time loss s | decisions | wall s |", "|---" * 9 + "|"]
+    for mode, _ in TABLE3_MODES:
+        if ("3", net, mode, seeds[0], None) not in metrics:
+            continue
+        g = lambda group, field: group_mean(metrics, "3", net, mode, seeds, group, field)
+        decisions = mean(metrics[("3", net, mode, s, None)]["decisions"]["count"] for s in seeds
+                         if ("3", net, mode, s, None) in metrics)
+        wall = mean(metrics[("3", net, mode, s, None)]["timing"]["wall_s"] for s in seeds
+                    if ("3", net, mode, s, None) in metrics)
+        lines.append(f"| {mode} | {arrived_text(metrics, '3', net, mode, seeds, 'controlled')} | "
+                     f"{g('controlled', 'travel_time'):.1f} | {g('controlled', 'waiting_time'):.1f} "
+                     f"| {g('controlled', 'time_loss'):.1f} | {g('uncontrolled', 'time_loss'):.1f} "
+                     f"| {g('all', 'time_loss'):.1f} | {decisions:.0f} | {wall:.1f} |")
+    return lines
+
+
+def verdict3(metrics, net, seeds, mode):
+    """(controlled change %, uncontrolled change %, all arrived, per-seed controlled changes)."""
+    ours = group_mean(metrics, "3", net, mode, seeds, "controlled", "time_loss")
+    device = group_mean(metrics, "3", net, "sumo-rerouting", seeds, "controlled", "time_loss")
+    ours_u = group_mean(metrics, "3", net, mode, seeds, "uncontrolled", "time_loss")
+    device_u = group_mean(metrics, "3", net, "sumo-rerouting", seeds, "uncontrolled", "time_loss")
+    per_seed = []
+    arrived = True
+    for s in seeds:
+        a, b = metrics.get(("3", net, mode, s, None)), metrics.get(("3", net, "sumo-rerouting", s, None))
+        if a and b:
+            per_seed.append(change(a["groups"]["controlled"]["time_loss"],
+                                   b["groups"]["controlled"]["time_loss"]))
+            c = a["groups"]["controlled"]
+            arrived = arrived and c["arrived"] == c["count"]
+    return change(ours, device), change(ours_u, device_u), arrived, per_seed
+
+
+def summary3(metrics, seeds):
+    lines = ["| network | mode | controlled arrive | controlled time loss vs sumo-rerouting "
+             "(per seed) | uncontrolled vs sumo-rerouting | targets (-15 %, +2 %) | paper: dynamic "
+             "Dijkstra -> DynamicRouteGPT |", "|---" * 7 + "|"]
+    for net in NETWORKS:
+        for mode in ("bayes", "bayes+coord"):
+            if ("3", net["name"], mode, seeds[0], None) not in metrics:
+                continue
+            c, u, arrived, per_seed = verdict3(metrics, net["name"], seeds, mode)
+            met = c <= -15 and u <= 2 and arrived
+            paper = net["paper3"]
+            paper_text = (f"{paper[0]:.1f} -> {paper[1]:.1f} ({change(paper[1], paper[0]):+.0f} %)"
+                          if paper else "not in the paper")
+            seeds_text = ", ".join(f"{x:+.0f}" for x in per_seed)
+            lines.append(f"| {net['name']} | {mode} | {'all' if arrived else 'NOT all'} | "
+                         f"{c:+.1f} % ({seeds_text}) | {u:+.1f} % | {'met' if met else 'missed'} | "
+                         f"{paper_text} |")
+    return lines
+
+
+def overhead(metrics, seeds):
+    net = "Ingolstadt21"
+    walls = {mode: mean(metrics[("3", net, mode, s, None)]["timing"]["wall_s"] for s in seeds
+                        if ("3", net, mode, s, None) in metrics) for mode in ("static", "bayes",
+                                                                              "bayes+coord")}
+    return walls
+
+
+def table5_rows(metrics, net, seeds):
+    header = "| share | requested | " + " | ".join(
+        f"{mode} travel s" for mode, _ in TABLE5_MODES) + " | " + " | ".join(
+        f"{mode} time loss s" for mode, _ in TABLE5_MODES) + " | paper travel s |"
+    lines = [header, "|---" * (3 + 2 * len(TABLE5_MODES)) + "|"]
+    for i, share in enumerate(SHARES):
+        if ("5", net["name"], "static", seeds[0], share) not in metrics:
+            continue
+        g = lambda mode, field: group_mean(metrics, "5", net["name"], mode, seeds, "requested",
+                                           field, share)
+        travel = " | ".join(f"{g(mode, 'travel_time'):.1f}" for mode, _ in TABLE5_MODES)
+        loss = " | ".join(f"{g(mode, 'time_loss'):.1f}" for mode, _ in TABLE5_MODES)
+        arrived = arrived_text(metrics, "5", net["name"], "bayes+coord", seeds, "requested", share)
+        lines.append(f"| {share * 100:.0f} % | {arrived} | {travel} | {loss} | "
+                     f"{net['paper5'][i]} |")
+    return lines
+
+
+def verdict5(metrics, seeds):
+    lines = ["| network | requested travel s at 15 %: static / sumo-rerouting / bayes / "
+             "bayes+coord | bayes+coord below both | coordination's effect |", "|---" * 4 + "|"]
+    for net in NETWORKS:
+        if ("5", net["name"], "static", seeds[0], 0.15) not in metrics:
+            continue
+        g = {mode: group_mean(metrics, "5", net["name"], mode, seeds, "requested", "travel_time",
+                              0.15) for mode, _ in TABLE5_MODES}
+        below = g["bayes+coord"] < min(g["static"], g["sumo-rerouting"])
+        lines.append(f"| {net['name']} | {g['static']:.1f} / {g['sumo-rerouting']:.1f} / "
+                     f"{g['bayes']:.1f} / {g['bayes+coord']:.1f} | {'yes' if below else 'NO'} | "
+                     f"{change(g['bayes+coord'], g['bayes']):+.1f} % |")
+    return lines
+
+
+def shell(command):
+    try:
+        return subprocess.run(command, capture_output=True, text=True, shell=True).stdout.strip()
+    except OSError:
+        return "?"
+
+
+def machine():
+    cpu = shell("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2").strip()
+    memory = shell("awk '/MemTotal/ {printf \"%.0f GiB\", $2 / 1048576}' /proc/meminfo")
+    sumo = shell("sumo --version | head -1")
+    return f"{cpu}, {os.cpu_count()} cores, {memory}; {platform.platform()}; {sumo}"
+
+
+def chart(metrics, seeds, path):
+    """Controlled time loss per network and mode (Table 3), requested travel time at 15 %
+    (Table 5). Needs matplotlib (Debian's python3-matplotlib, /usr/bin/python3)."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("reproduce: no matplotlib here, no chart (run with /usr/bin/python3)", file=sys.stderr)
+        return False
+    names = [n["name"] for n in NETWORKS]
+    fig, axes = plt.subplots(1, 2, figsize=(14, 4.8))
+    for ax, table, modes, group, field, share, title in (
+            (axes[0], "3", TABLE3_MODES, "controlled", "time_loss", None,
+             "Table 3: controlled vehicles' mean time loss, 30 % controlled"),
+            (axes[1], "5", TABLE5_MODES, "requested", "travel_time", 0.15,
+             "Table 5: requested vehicles' mean travel time, 15 % requested")):
+        width = 0.8 / len(modes)
+        for i, (mode, _) in enumerate(modes):
+            values = [group_mean(metrics, table, n, mode, seeds, group, field, share) for n in names]
+            ax.bar([x + i * width for x in range(len(names))], values, width, label=mode)
+        ax.set_xticks([x + 0.4 - width / 2 for x in range(len(names))], names)
+        ax.set_ylabel("s")
+        ax.set_title(title, fontsize=10)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return True
+
+
+def write_doc(metrics, seeds, args, jobs, path):
+    commit = shell(f"git -C {shlex.quote(ROOT)} rev-parse --short HEAD")
+    dirty = shell(f"git -C {shlex.quote(ROOT)} status --porcelain --untracked-files=no")
+    png = os.path.splitext(path)[0] + ".png"
+    has_chart = chart(metrics, seeds, png)
+    walls = overhead(metrics, seeds)
+    out = ["# dynroute in SUMO: the paper's experiments, measured", "",
+           f"Written by `examples/sumo/reproduce.py` at commit {commit}"
+           f"{' (with uncommitted changes)' if dirty else ''}, {time.strftime('%Y-%m-%d')}, "
+           f"from {len(metrics)} runs ({len(jobs)} planned), seeds {', '.join(map(str, seeds))}.",
+           f"Machine: {machine()}.", "",
+           "The command (then `--report-only` rewrites this page from the runs):", "",
+           "```", f"/usr/bin/python3 examples/sumo/reproduce.py {args.data_dir} --jobs {args.jobs}",
+           "```", "", "Each run is one command line, for example:", "", "```",
+           shlex.join(jobs[0]["argv"]), shlex.join(jobs[-1]["argv"]), "```", "",
+           "Means over the seeds' arrived vehicles; travel time = duration + departure delay. "
+           "SUMO's rerouting device runs every 60 s for exactly the controlled vehicles. The "
+           "paper's figures come from its own SUMO set-up and cannot be reproduced exactly "
+           "(../shared/notes/SUMO.md); they stand beside ours for reference only.", ""]
+    if has_chart:
+        out += [f"![results]({os.path.basename(png)})", ""]
+    out += ["## Targets at penetration 0.3 (Table 3)", ""] + summary3(metrics, seeds) + [""]
+    if walls.get("static"):
+        out += [f"Controller overhead on Ingolstadt21: wall time static {walls['static']:.1f} s, "
+                f"bayes {walls['bayes']:.1f} s ({walls['bayes'] / walls['static']:.2f} x), "
+                f"bayes+coord {walls['bayes+coord']:.1f} s "
+                f"({walls['bayes+coord'] / walls['static']:.2f} x); target at most 1.25 x. "
+                f"(Runs share the machine with --jobs {args.jobs}.)", ""]
+    out += ["## Request experiment at 15 % (Table 5)", ""] + verdict5(metrics, seeds) + [""]
+    out += ["What the figures mean, where a target is missed and what we learnt: "
+            "[results-discussion.md](results-discussion.md).", ""]
+    out += ["## Table 3 by network", ""]
+    for net in NETWORKS:
+        out += [f"### {net['name']}", ""] + table3_rows(metrics, net["name"], seeds) + [""]
+    out += ["## Table 5 by network", "",
+            "Only the requested vehicles are controlled (penetration 0); `requested` counts those "
+            "of the bayes+coord runs that arrived.", ""]
+    for net in NETWORKS:
+        out += [f"### {net['name']}: {net['od'][0]} -> {net['od'][1]}", ""] + table5_rows(
+            metrics, net, seeds) + [""]
+    with open(path, "w") as f:
+        f.write("\n".join(out))
+    print(f"reproduce: wrote {path}", file=sys.stderr)
+
+
+def default_sim():
+    for build in ("demo", "werror", "release"):
+        candidate = os.path.join(ROOT, "build", build, "examples", "dynroute-sumo")
+        if os.path.exists(candidate):
+            return candidate
+    return "dynroute-sumo"
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("data_dir", help="../shared/data")
+    parser.add_argument("--sim", default=default_sim(), help="the dynroute-sumo binary")
+    parser.add_argument("--runs", default=os.path.join(ROOT, "build", "reproduce"),
+                        help="where the runs' output directories go")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--jobs", type=int, default=2, help="runs at a time (default 2)")
+    parser.add_argument("--emit-jobs", metavar="FILE", help="write the command lines, run nothing")
+    parser.add_argument("--report-only", action="store_true", help="only write the doc")
+    parser.add_argument("--force", action="store_true", help="rerun runs already done")
+    parser.add_argument("--doc", default=os.path.join(ROOT, "docs", "results.md"))
+    args = parser.parse_args()
+    for net in NETWORKS:
+        cfg = os.path.join(args.data_dir, net["cfg"])
+        if not os.path.exists(cfg):
+            sys.exit(f"reproduce: {cfg} is missing (DATA_DIR is ../shared/data)")
+    jobs = plan(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim, args.seeds)
+    if args.emit_jobs:
+        with open(args.emit_jobs, "w") as f:
+            f.writelines(shlex.join(j["argv"]) + "\n" for j in jobs)
+        print(f"reproduce: {len(jobs)} command lines in {args.emit_jobs}", file=sys.stderr)
+        return 0
+    failed = []
+    if not args.report_only:
+        if args.force:
+            for job in jobs:
+                try:
+                    os.remove(os.path.join(job["out"], "metrics.json"))
+                except OSError:
+                    pass
+        failed = run_all(jobs, args.jobs)
+    write_doc(load_metrics(jobs), args.seeds, args, jobs, args.doc)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
