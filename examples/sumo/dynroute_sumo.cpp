@@ -251,7 +251,7 @@ void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
   app.add_option("--signal-lookahead", o.signal_lookahead,
-                 "s ahead within which candidates wait as the signal plans say (default 30)")
+                 "s ahead within which candidates wait as the signal plans say (default 90)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--decision-distance", o.decision_distance,
                  "m before the end of its edge at which a vehicle decides (default 60)")

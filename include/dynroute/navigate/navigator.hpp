@@ -98,7 +98,8 @@ struct NavigatorOptions {
   std::size_t max_detours = 3;
   // s ahead within which a signal's wait is the one its own plan gives at the predicted arrival
   // (exact for fixed-time programs); beyond, and with 0, the expected red wait.
-  double signal_lookahead = 30;
+  // (90 s: measured in SUMO against 30, 60, 150 and 300, docs/results-discussion.md)
+  double signal_lookahead = 90;
   std::size_t threads = 1;  // for the candidates of a batch (results do not depend on it)
   CoordinationOptions coordination;
 };
