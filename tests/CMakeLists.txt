@@ -194,6 +194,7 @@ if(TARGET dynroute::gzip)
 endif()
 
 dynroute_add_test(test_decision SOURCES test_decision.cpp)
+dynroute_add_test(test_llm SOURCES test_llm.cpp)
 dynroute_add_test(test_decision_nets SHARED SOURCES test_decision_nets.cpp LIBS dynroute::sumo dynroute::gzip)
 dynroute_add_test(test_prediction SHARED SOURCES test_prediction.cpp LIBS dynroute::sumo dynroute::gzip)
 target_include_directories(test_prediction PRIVATE ${PROJECT_SOURCE_DIR}/examples)

@@ -91,6 +91,7 @@ struct Rationale {
   std::vector<Counterfactual> rejected;
   std::vector<std::string> fallbacks;  // "policy: why it failed", in order tried
   std::string text;                    // one paragraph, like the paper's appendix
+  std::string model_reason;            // a language model's own reason, when one decided
 };
 
 struct Decision {
