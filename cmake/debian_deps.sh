@@ -3,7 +3,7 @@
 DYNROUTE_DEBIAN_PACKAGES=(
   g++ cmake ninja-build pkg-config python3 xz-utils clang-format
   libeigen3-dev doctest-dev libbenchmark-dev libpugixml-dev zlib1g-dev liblzma-dev
-  libcli11-dev nlohmann-json3-dev libboost-graph-dev python3-matplotlib
+  libcli11-dev nlohmann-json3-dev libcpp-httplib-dev libboost-graph-dev python3-matplotlib
   libigraph-dev libarpack2-dev libglpk-dev libplfit-dev libblas-dev liblapack-dev libgmp-dev
   sumo sumo-tools
 )

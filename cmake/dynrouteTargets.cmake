@@ -31,3 +31,19 @@ if(TARGET ZLIB::ZLIB)
   target_compile_definitions(dynroute_gzip INTERFACE DYNROUTE_WITH_ZLIB=1)
   list(APPEND DYNROUTE_EXPORTED_TARGETS dynroute_gzip)
 endif()
+
+# <dynroute/llm/openai_backend.hpp>: the OpenAI-compatible HTTP backend of the LLM policy
+# (cpp-httplib, which ships only a pkg-config file, and nlohmann_json).
+find_package(nlohmann_json 3 CONFIG QUIET)
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(CPP_HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+endif()
+if(TARGET nlohmann_json::nlohmann_json AND TARGET PkgConfig::CPP_HTTPLIB)
+  add_library(dynroute_llm INTERFACE)
+  add_library(dynroute::llm ALIAS dynroute_llm)
+  set_target_properties(dynroute_llm PROPERTIES EXPORT_NAME llm)
+  target_link_libraries(dynroute_llm INTERFACE dynroute nlohmann_json::nlohmann_json
+                        PkgConfig::CPP_HTTPLIB)
+  list(APPEND DYNROUTE_EXPORTED_TARGETS dynroute_llm)
+endif()
