@@ -122,7 +122,8 @@ struct ScriptedBackend {
   }
 };
 static_assert(LlmBackend<ScriptedBackend>);
-static_assert(decision::DecisionPolicy<LlmPolicy<ScriptedBackend>>);
+static_assert(decision::BatchDecisionPolicy<LlmPolicy<ScriptedBackend>>);
+static_assert(!decision::BatchDecisionPolicy<decision::BayesianPolicy>);
 
 LlmReply says(std::string content) { return {std::move(content), 100, 12}; }
 

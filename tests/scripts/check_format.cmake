@@ -3,6 +3,7 @@
 file(GLOB_RECURSE files
      "${ROOT}/include/*.hpp" "${ROOT}/examples/*.cpp" "${ROOT}/examples/*.hpp"
      "${ROOT}/bench/*.cpp" "${ROOT}/bench/*.hpp" "${ROOT}/tests/*.cpp" "${ROOT}/tests/*.hpp")
+list(FILTER files EXCLUDE REGEX "/node_modules/")  # examples/llm's npm packages
 execute_process(COMMAND ${CLANG_FORMAT} --dry-run --Werror ${files}
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

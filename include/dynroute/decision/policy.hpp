@@ -26,6 +26,7 @@
 #include <cstdio>
 #include <numeric>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -47,6 +48,14 @@ class PolicyFailure : public Error {
 template <class P>
 concept DecisionPolicy = requires(P& policy, const DecisionContext& context) {
   { policy.decide(context) } -> std::same_as<Decision>;
+};
+
+// A policy that prepares a whole batch of decisions at once (a language model's sends the prompts
+// concurrently): the navigator calls prefetch(batch) before it calls decide() for each of them.
+template <class P>
+concept BatchDecisionPolicy = DecisionPolicy<P> &&
+    requires(P& policy, std::span<const DecisionContext* const> batch) {
+  policy.prefetch(batch);
 };
 
 // Builds the rationale of a choice from the context: shared by every policy (and the LLM adapter).

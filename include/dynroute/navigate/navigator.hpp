@@ -40,6 +40,9 @@
 //           hold); the policy decides; the route becomes the chosen candidate followed by the
 //           plan beyond the target; the ledger books it; the sink (a callback, if given) receives
 //           the context, the decision and whether the simulator took the route.
+//        Between the phases, a BatchDecisionPolicy (a language model's, which sends the prompts
+//        concurrently) gets every context of the batch as phase a left it (without
+//        coordination, exactly what phase b hands to its decide()).
 //        Phase a reads only the snapshot and its own seed and calls no simulator member (the
 //        simulator need not be thread-safe); phase b runs in a fixed order: the
 //        decisions are the same for any thread count.
@@ -510,6 +513,13 @@ void Navigator<S, P>::decide_batch(std::vector<Due>& batch) {
       batch[i].error = std::current_exception();
     }
   });
+  if constexpr (decision::BatchDecisionPolicy<P>) {
+    std::vector<const decision::DecisionContext*> contexts;
+    for (const Due& d : batch) {
+      if (!d.error && d.context.candidates.size() >= 2) contexts.push_back(&d.context);
+    }
+    if (!contexts.empty()) policy_->prefetch(contexts);
+  }
   for (Due& d : batch) conclude(d);
 }
 
@@ -529,11 +539,14 @@ void Navigator<S, P>::prepare(Due& d, Query& query) const {
   }
   add_plan_candidate(d);
   d.paths = d.context.candidates.size();
-  if (d.paths < 2 || !o_.coordination.enabled) return;
-  const double start = d.now + seconds_to_edge_end(d.at);
-  for (const decision::Candidate& c : d.context.candidates) {
-    d.entry_times.push_back(timeline(c.nodes, start).entries);
+  if (d.paths < 2) return;
+  if (o_.coordination.enabled) {
+    const double start = d.now + seconds_to_edge_end(d.at);
+    for (const decision::Candidate& c : d.context.candidates) {
+      d.entry_times.push_back(timeline(c.nodes, start).entries);
+    }
   }
+  limit_detours(d);  // (the vehicle's detours change only with its own decision, in phase b)
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -609,7 +622,6 @@ void Navigator<S, P>::conclude(Due& d) {
     if (c.booking.held) ledger_.drop(c.booking);  // a vehicle does not delay itself
     add_load_delays(d);
   }
-  limit_detours(d);
   if (d.context.candidates.size() < 2) {
     ++stats_.single_route;
     if (o_.coordination.enabled && !c.booking.held) ledger_.hold(c.booking);
