@@ -33,6 +33,10 @@ if(SUMO_INCLUDE_DIR AND SUMO_LIBSUMO AND SUMO_LIBTRACI)
   target_link_libraries(dynroute-sumo PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
                         ${SUMO_LIBSUMO} ${SUMO_LIBTRACI} CLI11::CLI11 nlohmann_json::nlohmann_json
                         dynroute_dev_flags)
+  if(TARGET dynroute::llm)  # --policy llm
+    target_link_libraries(dynroute-sumo PRIVATE dynroute::llm)
+    target_compile_definitions(dynroute-sumo PRIVATE DYNROUTE_SUMO_LLM=1)
+  endif()
   set(DYNROUTE_HAS_SUMO_DRIVER ON PARENT_SCOPE)
 else()
   message(STATUS "dynroute-sumo skipped: SUMO's libsumo/libtraci not found (apt-get install sumo)")

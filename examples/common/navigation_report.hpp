@@ -39,16 +39,20 @@ inline nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r)
     if (i < scores.size()) one["posterior"] = scores[i].posterior;
     candidates.push_back(std::move(one));
   }
-  return {{"time", r.time},
-          {"vehicle", r.vehicle},
-          {"edge", r.context.current_edge},
-          {"target", r.context.target_edge},
-          {"chosen", r.decision.chosen},
-          {"applied", r.applied},
-          {"policy", r.decision.rationale.policy},
-          {"fallbacks", r.decision.rationale.fallbacks},
-          {"candidates", std::move(candidates)},
-          {"rationale", r.decision.rationale.text}};
+  nlohmann::json out = {{"time", r.time},
+                        {"vehicle", r.vehicle},
+                        {"edge", r.context.current_edge},
+                        {"target", r.context.target_edge},
+                        {"chosen", r.decision.chosen},
+                        {"applied", r.applied},
+                        {"policy", r.decision.rationale.policy},
+                        {"fallbacks", r.decision.rationale.fallbacks},
+                        {"candidates", std::move(candidates)},
+                        {"rationale", r.decision.rationale.text}};
+  if (!r.decision.rationale.model_reason.empty()) {
+    out["model_reason"] = r.decision.rationale.model_reason;
+  }
+  return out;
 }
 
 // {"p50", "p95", "max"} of the samples (0 for none).

@@ -13,7 +13,12 @@
 #include <vector>
 
 #include "common/navigation_report.hpp"
+#include "common/sft_export.hpp"
 #include "dynroute/decision/policy.hpp"
+#if defined(DYNROUTE_SUMO_LLM)
+#include "dynroute/llm/openai_backend.hpp"
+#include "dynroute/llm/policy.hpp"
+#endif
 #include "dynroute/navigate/navigator.hpp"
 #include "sumo/sumo_simulator.hpp"
 
@@ -29,6 +34,11 @@ struct DriveOptions {
   // its departure: a global period would reach every trip, whose routing device SUMO adds anyway)
   double rerouting_period = 0;
   navigate::NavigatorOptions navigator;
+  bool export_sft = false;  // keep every decision as a fine-tuning record (DriveResult::sft)
+#if defined(DYNROUTE_SUMO_LLM)
+  llm::OpenAiOptions llm_server;  // for policy "llm"
+  llm::LlmOptions llm;
+#endif
 };
 
 struct DriveResult {
@@ -42,7 +52,31 @@ struct DriveResult {
                                        // observations) and in the navigator's updates
   bool complete = true;
   std::string failure;  // why the run stopped early, if it did
+  navigation_report::SftExport sft;
+  nlohmann::json llm;  // policy "llm": what the model decided and why it did not
+  std::vector<double> llm_latency_ms;
 };
+
+#if defined(DYNROUTE_SUMO_LLM)
+// The LLM policy's counts for metrics.json (its latencies go under "timing").
+inline nlohmann::json llm_json(const llm::LlmStats& s, const llm::OpenAiOptions& server) {
+  nlohmann::json fallbacks;
+  for (std::size_t i = 0; i < llm::llm_failure_count; ++i) {
+    fallbacks[std::string(llm::failure_name(static_cast<llm::LlmFailure>(i)))] = s.fallbacks[i];
+  }
+  return {{"url", server.base_url},
+          {"model", server.model},
+          {"decisions", s.decisions},
+          {"by_model", s.by_model},
+          {"fallbacks", fallbacks},
+          {"fallback_total", s.fallback_total()},
+          {"requests", s.requests},
+          {"cache_hits", s.cache_hits},
+          {"agree_with_bayes", s.agree_with_bayes},
+          {"prompt_tokens", s.prompt_tokens},
+          {"completion_tokens", s.completion_tokens}};
+}
+#endif
 
 // Simulated time, vehicles running and arrived, and the time left: a bar redrawn in place on a
 // terminal, otherwise one line at every 10 %. Progress is the larger of the share of the time
@@ -103,6 +137,7 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
   if (policy != nullptr) {
     nav.emplace(net, tg, sim, *policy, o.navigator, [&](const navigate::DecisionRecord& r) {
       result.decisions.push_back(navigation_report::decision_json(r));
+      if (o.export_sft) result.sft.add(r);
     });
   }
   Progress progress(sim.time(), o.end, o.vehicles, terminal);
@@ -157,6 +192,23 @@ DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const
       navigate_run(net, tg, sim, &rules, o, result, terminal);
     } else if (o.policy == "bayes") {
       navigate_run(net, tg, sim, &bayes, o, result, terminal);
+#if defined(DYNROUTE_SUMO_LLM)
+    } else if (o.policy == "llm") {
+      llm::OpenAiBackend backend(o.llm_server);
+      llm::LlmPolicy<llm::OpenAiBackend> model(backend, decision::RuleBasedPolicy{}, o.llm);
+      const auto record = [&] {  // also when SUMO fails mid-run: what was asked stays
+        const llm::LlmStats stats = model.stats();
+        result.llm = llm_json(stats, o.llm_server);
+        result.llm_latency_ms = stats.latency_ms;
+      };
+      try {
+        navigate_run(net, tg, sim, &model, o, result, terminal);
+      } catch (...) {
+        record();
+        throw;
+      }
+      record();
+#endif
     } else {
       navigate_run<Api, decision::ArgminPolicy>(net, tg, sim, nullptr, o, result, terminal);
     }

@@ -44,10 +44,13 @@ namespace fs = std::filesystem;
 struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
-  std::string request;  // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
-  double demand_until = INFINITY;
-  std::vector<std::string>
-      sumo_args;  // passed on to SUMO as they are  // vehicles departing from then on are left out
+  std::string request;                 // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
+  double demand_until = INFINITY;      // vehicles departing from then on are left out
+  std::vector<std::string> sumo_args;  // passed on to SUMO as they are
+  std::string export_sft;              // fine-tuning records of the policy's decisions
+  std::string llm_url = "http://127.0.0.1:8080/v1", llm_model = "local";
+  double llm_timeout = 30, llm_deadline = 30;
+  std::size_t llm_concurrency = 4;
   double penetration = 0.3, rerouting_period = 60;
   double end = 0;  // 0: see end_of
   double signal_lookahead = dynroute::navigate::NavigatorOptions{}.signal_lookahead;
@@ -155,8 +158,13 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
             {"single_route", r.stats.single_route},
             {"unroutable", r.stats.unroutable},
             {"vanished", r.stats.vanished}}},
+          {"llm", r.llm},
+          {"sft", o.export_sft.empty()
+                      ? nlohmann::json()
+                      : nlohmann::json{{"file", o.export_sft}, {"records", r.sft.size()}}},
           {"timing",
            {{"wall_s", r.wall_s},
+            {"llm_latency_ms", navigation_report::percentiles(r.llm_latency_ms)},
             {"sumo_steps_s", r.step_s},
             {"navigator_s", r.navigator_s},
             {"threads", o.threads},
@@ -200,6 +208,21 @@ int run(const Options& o) {
   d.navigator.signal_lookahead = o.signal_lookahead;
   d.navigator.decision_distance = o.decision_distance;
   d.navigator.coordination.enabled = o.coordination == "on";
+  d.export_sft = !o.export_sft.empty();
+#if defined(DYNROUTE_SUMO_LLM)
+  d.llm_server.base_url = o.llm_url;
+  d.llm_server.model = o.llm_model;
+  d.llm_server.read_timeout = o.llm_timeout;
+  d.llm.batch_deadline = o.llm_deadline;
+  d.llm.max_concurrency = o.llm_concurrency;
+  if (o.policy == "llm") dynroute::llm::OpenAiBackend{d.llm_server};  // a bad URL fails here
+#else
+  if (o.policy == "llm") {
+    throw dynroute::Error(
+        "--policy llm: this dynroute-sumo was built without dynroute::llm "
+        "(apt-get install libcpp-httplib-dev, then reconfigure)");
+  }
+#endif
   const bool terminal = isatty(fileno(stderr)) != 0;
   const DriveResult r =
       o.traci ? drive_libtraci(net, tg, d, terminal) : drive_libsumo(net, tg, d, terminal);
@@ -218,6 +241,17 @@ int run(const Options& o) {
                  e.message.c_str());
   }
   std::ofstream(fs::path(o.out) / "metrics.json") << metrics_json(o, r, rows).dump(2) << "\n";
+  if (!o.export_sft.empty()) {
+    r.sft.write(o.export_sft);
+    std::printf("fine-tuning records: %zu in %s (alpaca, sharegpt, dataset_info.json)\n",
+                r.sft.size(), o.export_sft.c_str());
+  }
+  if (!r.llm.is_null()) {
+    std::printf("llm: %zu decisions by the model, %zu fell back, %zu requests, p50 %.0f ms\n",
+                r.llm["by_model"].get<std::size_t>(), r.llm["fallback_total"].get<std::size_t>(),
+                r.llm["requests"].get<std::size_t>(),
+                navigation_report::percentiles(r.llm_latency_ms)["p50"].get<double>());
+  }
   std::ofstream log(fs::path(o.out) / "decisions.jsonl");
   for (const auto& line : r.decisions) log << line.dump() << "\n";
   if (!r.complete) {
@@ -233,8 +267,23 @@ void add_run_options(CLI::App& app, Options& o) {
   auto* scenario = app.add_option("--scenario", o.scenario, "a built-in scenario: manhattan")
                        ->check(CLI::IsMember({"manhattan"}));
   cfg->excludes(scenario);
-  app.add_option("--policy", o.policy, "static, sumo-rerouting, argmin, rules or bayes (default)")
-      ->check(CLI::IsMember({"static", "sumo-rerouting", "argmin", "rules", "bayes"}));
+  app.add_option("--policy", o.policy,
+                 "static, sumo-rerouting, argmin, rules, bayes (default) or llm")
+      ->check(CLI::IsMember({"static", "sumo-rerouting", "argmin", "rules", "bayes", "llm"}));
+  app.add_option("--llm-url", o.llm_url,
+                 "the OpenAI-compatible server of --policy llm (default http://127.0.0.1:8080/v1; "
+                 "key from $DYNROUTE_LLM_API_KEY)");
+  app.add_option("--llm-model", o.llm_model, "the model name sent to it (default local)");
+  app.add_option("--llm-timeout", o.llm_timeout, "s to wait for one reply (default 30)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--llm-deadline", o.llm_deadline,
+                 "s a batch of decisions waits for its replies; late ones fall back (default 30)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--llm-concurrency", o.llm_concurrency, "requests in flight (default 4)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{256}));
+  app.add_option("--export-sft", o.export_sft,
+                 "write the decisions as fine-tuning data: FILE.json -> FILE.alpaca.json, "
+                 "FILE.sharegpt.json and dataset_info.json beside them");
   app.add_option("--rerouting-period", o.rerouting_period,
                  "s between reroutes of SUMO's device (sumo-rerouting; default 60)")
       ->check(CLI::PositiveNumber);

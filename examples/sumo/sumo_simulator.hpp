@@ -10,17 +10,16 @@
 //   finished() once SUMO expects no more vehicles; close() ends SUMO (also on destruction).
 //   position(v): nothing if SUMO no longer knows v; its edge (invalid on an internal junction edge
 //   or while teleporting), the distance to the lane's end, its route (edge ids mapped to the turn
-//   graph) and route index. observe(edge): every step the adapter accumulates each edge's
-//   vehicle-weighted mean speed; at each observation_period it closes an interval (mean speed,
-//   mean vehicles, travel time = length / mean speed where there were vehicles, the speed at
-//   least kCrawl), and observe()
-//   returns the latest closed interval (negative: unknown). signal_wait(turn): 0 while the
-//   turn's link shows green, else the seconds to the light's next switch (a lower bound); nothing
-//   for an unsignalised turn. set_route(v, route): SUMO's setRoute; false (nothing changed) when
-//   SUMO refuses it (counted in refused_routes()).
-//   Checked: a SUMO error while starting or stepping propagates as libsumo::TraCIException or
-//   libsumo::FatalTraCIError (the caller reports it); an edge id SUMO reports that the net does
-//   not have throws dynroute::UnknownId.
+//   graph, cached per vehicle until set_route changes it) and route index. observe(edge):
+//   every step the adapter accumulates each edge's vehicle-weighted mean speed; at each
+//   observation_period it closes an interval (mean speed, mean vehicles, travel time = length /
+//   mean speed where there were vehicles, the speed at least kCrawl), and observe() returns the
+//   latest closed interval (negative: unknown). signal_wait(turn): 0 while the turn's link shows
+//   green, else the seconds to the light's next switch (a lower bound); nothing for an unsignalised
+//   turn. set_route(v, route): SUMO's setRoute; false (nothing changed) when SUMO refuses it
+//   (counted in refused_routes()). Checked: a SUMO error while starting or stepping propagates as
+//   libsumo::TraCIException or libsumo::FatalTraCIError (the caller reports it); an edge id SUMO
+//   reports that the net does not have throws dynroute::UnknownId.
 #pragma once
 
 #include <algorithm>
@@ -92,7 +91,11 @@ class SumoSimulator {
   std::unordered_map<std::string, NodeId> node_by_edge_;
   std::vector<std::string> edge_ids_;                            // by node
   mutable std::unordered_map<std::string, double> lane_length_;  // a cache of SUMO's lane lengths
-  std::vector<double> speed_time_, vehicle_steps_;               // of the open interval, by node
+  // Each vehicle's route in the turn graph as last read or set (SUMO changes a route only when
+  // told to, or through a rerouting device, which the navigated vehicles do not have); reading it
+  // from SUMO every step and mapping its edge ids was most of position()'s time.
+  mutable std::unordered_map<std::string, std::vector<NodeId>> routes_;
+  std::vector<double> speed_time_, vehicle_steps_;  // of the open interval, by node
   double interval_steps_ = 0;
   std::vector<traffic::EdgeObservation> closed_;
 };
@@ -141,6 +144,7 @@ void SumoSimulator<Api>::step() {
   departed_ = Api::Simulation::getDepartedIDList();
   arrived_ = Api::Simulation::getArrivedIDList();
   vanished_ = Api::Simulation::getStartingTeleportIDList();
+  for (const std::string& v : arrived_) routes_.erase(v);
   arrived_total_ += arrived_.size();
   running_ = Api::Vehicle::getIDCount();
   accumulate_edges();
@@ -201,8 +205,14 @@ std::optional<navigate::VehiclePosition> SumoSimulator<Api>::position(
   navigate::VehiclePosition at;
   try {
     const std::string road = Api::Vehicle::getRoadID(vehicle);
-    for (const std::string& edge : Api::Vehicle::getRoute(vehicle))
-      at.route.push_back(node_of(edge));
+    auto cached = routes_.find(vehicle);
+    if (cached == routes_.end()) {
+      std::vector<NodeId> route;
+      for (const std::string& edge : Api::Vehicle::getRoute(vehicle))
+        route.push_back(node_of(edge));
+      cached = routes_.emplace(vehicle, std::move(route)).first;
+    }
+    at.route = cached->second;
     const int index = Api::Vehicle::getRouteIndex(vehicle);
     if (index < 0) return std::nullopt;  // not yet inserted
     at.route_index = static_cast<std::size_t>(index);
@@ -240,6 +250,7 @@ bool SumoSimulator<Api>::set_route(const std::string& vehicle, std::span<const N
   }
   try {
     Api::Vehicle::setRoute(vehicle, edges);
+    routes_.erase(vehicle);  // read again: SUMO keeps the edges already driven in front
   } catch (const typename Api::Error&) {
     ++refused_;
     return false;
