@@ -164,6 +164,18 @@ if(TARGET dynroute-sumo)
   set_tests_properties(sumo_driver PROPERTIES
     ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
     TIMEOUT 600)
+  # The LLM policy against a real local model (examples/llm/serve): tests/scripts/llm_server.py.
+  # Not in the sanitizer pass: its C++ side (policy, HTTP backend, faults) runs there in test_llm
+  # and test_llm_http, and the model's few minutes of answers would only be repeated.
+  if(TARGET dynroute::llm AND NOT DYNROUTE_SANITIZE)
+    add_test(NAME llm_server
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/llm_server.py
+                     $<TARGET_FILE:dynroute-sumo> ${PROJECT_SOURCE_DIR}/examples/llm/serve
+                     ${CMAKE_CURRENT_BINARY_DIR}/llm_server ${DYNROUTE_SHARED_DIR})
+    set_tests_properties(llm_server PROPERTIES
+      ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
+      SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL ON)
+  endif()
   cli_test(sumo_missing_cfg $<TARGET_FILE:dynroute-sumo> 2
            ARGS --sumocfg ${CMAKE_CURRENT_BINARY_DIR}/no-such.sumocfg STDERR "no-such.sumocfg")
   cli_test(sumo_no_scenario $<TARGET_FILE:dynroute-sumo> 2 ARGS --policy bayes

@@ -9,6 +9,9 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$root/cmake/debian_deps.sh"
 dynroute_install_debian_deps
+# Node 20 and the pinned npm packages of the local LLM server (examples/llm/serve) for its tests.
+source "$root/examples/llm/node_env.sh"
+dynroute_llm_setup
 
 jobs="$(nproc 2>/dev/null || echo 2)"
 build_and_test() {

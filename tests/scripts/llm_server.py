@@ -1,0 +1,207 @@
+#!/usr/bin/env python3
+"""The LLM policy against a real model: examples/llm/serve runs ../shared/models/stories260K.gguf
+(llama.cpp through node-llama-cpp) on 127.0.0.1, and
+
+- the server answers OpenAI's wire format: a chat completion whose content, forced by the JSON
+  schema, is {"choice": integer in range, "reason": string}, with token usage;
+- dynroute-sumo --policy llm on the generated Manhattan (penetration 0.3): every controlled vehicle
+  arrives, SUMO took every route, decisions by the model and by each fallback cause add up to all
+  decisions, the model decided some, and the latency percentiles are reported;
+- the fallback path: against a port where nothing listens, every decision falls back (unreachable,
+  then circuit_open once the breaker opens), none is lost, and every controlled vehicle arrives;
+- --export-sft on Grid 4x4 (../shared) writes LLaMA-Factory's alpaca and sharegpt files and their
+  dataset_info.json entries, one record per decision, answers in the reply format.
+
+The model writes children's stories: nothing here judges its choices. Skipped (exit 77) without
+../shared, failed under CI=true.
+
+    llm_server.py SIM SERVE OUT_DIR SHARED_DIR
+"""
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+
+def check(condition, message):
+    if not condition:
+        sys.exit("FAILED: " + message)
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_server(serve, model, port, log_path):
+    log = open(log_path, "w")
+    server = subprocess.Popen([serve, model, str(port)], stdout=log, stderr=subprocess.STDOUT,
+                              start_new_session=True)
+    deadline = time.monotonic() + 300  # the first start may npm ci the pinned packages
+    while time.monotonic() < deadline:
+        with open(log_path) as f:
+            if "dynroute-llm: ready" in f.read():
+                return server
+        if server.poll() is not None:
+            break
+        time.sleep(0.2)
+    with open(log_path) as f:
+        sys.exit(f"FAILED: the server did not start:\n{f.read()}")
+
+
+def wire_format(port):
+    schema = {"type": "object", "required": ["choice", "reason"], "additionalProperties": False,
+              "properties": {"choice": {"type": "integer", "minimum": 1, "maximum": 3},
+                             "reason": {"type": "string", "maxLength": 120}}}
+    body = {"model": "stories260K", "temperature": 0, "seed": 42, "max_tokens": 96,
+            "messages": [{"role": "system", "content": "Reply with JSON."},
+                         {"role": "user", "content": "Which path, 1, 2 or 3?"}],
+            "response_format": {"type": "json_schema",
+                                "json_schema": {"name": "route_choice", "schema": schema}}}
+    request = urllib.request.Request(f"http://127.0.0.1:{port}/v1/chat/completions",
+                                     data=json.dumps(body).encode(),
+                                     headers={"Content-Type": "application/json"})
+    started = time.monotonic()
+    with urllib.request.urlopen(request, timeout=60) as response:
+        reply = json.load(response)
+    took = time.monotonic() - started
+    content = json.loads(reply["choices"][0]["message"]["content"])
+    check(reply["object"] == "chat.completion", f"not a chat completion: {reply}")
+    check(isinstance(content["choice"], int) and 1 <= content["choice"] <= 3,
+          f"choice out of range: {content}")
+    check(isinstance(content["reason"], str), f"reason not a string: {content}")
+    check(reply["usage"]["prompt_tokens"] > 0 and reply["usage"]["completion_tokens"] > 0,
+          f"no token usage: {reply['usage']}")
+    print(f"wire format: choice {content['choice']}, {reply['usage']}, {took * 1000:.0f} ms")
+
+
+def run(sim, *args):
+    result = subprocess.run([sim, *args], capture_output=True, text=True)
+    if result.returncode != 0:
+        sys.exit(f"FAILED: {' '.join(args)}: exit {result.returncode}\n{result.stdout}\n"
+                 f"{result.stderr}")
+    return result.stdout
+
+
+def load(out):
+    with open(os.path.join(out, "metrics.json")) as f:
+        return json.load(f)
+
+
+def check_arrivals(metrics, where):
+    controlled = metrics["groups"]["controlled"]
+    check(controlled["count"] > 0 and controlled["arrived"] == controlled["count"],
+          f"{where}: {controlled['arrived']} of {controlled['count']} controlled vehicles arrived")
+    check(metrics["decisions"]["rejected_routes"] == 0, f"{where}: SUMO refused routes")
+
+
+def with_model(sim, port, out):
+    target = os.path.join(out, "llm")
+    run(sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", "0.3", "--seed", "1",
+        "--llm-url", f"http://127.0.0.1:{port}/v1", "--llm-model", "stories260K", "--out", target)
+    metrics = load(target)
+    check_arrivals(metrics, "llm")
+    llm = metrics["llm"]
+    check(llm["decisions"] == metrics["decisions"]["count"] > 0, f"llm: decisions {llm}")
+    check(llm["by_model"] + llm["fallback_total"] == llm["decisions"], f"llm: lost decisions {llm}")
+    check(llm["by_model"] > 0, f"llm: the model decided nothing: {llm}")
+    check(llm["requests"] > 0 and llm["prompt_tokens"] > 0, f"llm: no requests: {llm}")
+    latency = metrics["timing"]["llm_latency_ms"]
+    check(latency["p50"] > 0 and latency["p95"] >= latency["p50"], f"llm: latency {latency}")
+    with open(os.path.join(target, "decisions.jsonl")) as f:
+        lines = [json.loads(line) for line in f]
+    by_model = [d for d in lines if d["policy"] == "llm"]
+    check(len(by_model) == llm["by_model"], "llm: decisions.jsonl disagrees with metrics.json")
+    check(all("model_reason" in d for d in by_model), "llm: a model decision without its reason")
+    print(f"llm: {llm['by_model']} decisions by the model, fallbacks {llm['fallbacks']}, "
+          f"{llm['requests']} requests, latency p50 {latency['p50']:.0f} ms, "
+          f"p95 {latency['p95']:.0f} ms")
+
+
+def without_server(sim, out):
+    target = os.path.join(out, "llm-down")
+    run(sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", "0.3", "--seed", "1",
+        "--llm-url", f"http://127.0.0.1:{free_port()}/v1", "--llm-timeout", "1", "--out", target)
+    metrics = load(target)
+    check_arrivals(metrics, "llm-down")
+    llm = metrics["llm"]
+    fallbacks = llm["fallbacks"]
+    check(llm["by_model"] == 0 and llm["fallback_total"] == llm["decisions"] > 0,
+          f"llm-down: {llm}")
+    check(fallbacks["unreachable"] > 0 and fallbacks["circuit_open"] > 0,
+          f"llm-down: expected unreachable, then circuit_open: {fallbacks}")
+    print(f"llm-down: all {llm['decisions']} decisions fell back: {fallbacks}")
+
+
+def export_sft(sim, out, shared):
+    cfg = os.path.join(shared, "data", "resco", "grid4x4", "grid4x4.sumocfg")
+    target = os.path.join(out, "sft-run")
+    sft = os.path.join(out, "sft", "grid4x4.json")
+    run(sim, "--sumocfg", cfg, "--policy", "rules", "--end", "900", "--export-sft", sft,
+        "--out", target)
+    decisions = load(target)["decisions"]["count"]
+    folder = os.path.dirname(sft)
+    with open(os.path.join(folder, "grid4x4.alpaca.json")) as f:
+        alpaca = json.load(f)
+    with open(os.path.join(folder, "grid4x4.sharegpt.json")) as f:
+        sharegpt = json.load(f)
+    with open(os.path.join(folder, "dataset_info.json")) as f:
+        info = json.load(f)
+    check(len(alpaca) == len(sharegpt) == decisions > 0,
+          f"sft: {len(alpaca)} alpaca, {len(sharegpt)} sharegpt records for {decisions} decisions")
+    check(set(alpaca[0]) == {"instruction", "input", "output", "system"}, f"alpaca: {alpaca[0]}")
+    turns = sharegpt[0]["conversations"]
+    check([t["from"] for t in turns] == ["human", "gpt"] and set(turns[0]) == {"from", "value"},
+          f"sharegpt: {sharegpt[0]}")
+    for record in alpaca:
+        answer = json.loads(record["output"])
+        paths = record["instruction"].count("\n- path")
+        check(1 <= answer["choice"] <= paths and isinstance(answer["reason"], str),
+              f"sft: an answer out of the reply format: {record['output']}")
+    check(info["grid4x4_alpaca"]["file_name"] == "grid4x4.alpaca.json"
+          and info["grid4x4_alpaca"]["columns"] == {"prompt": "instruction", "query": "input",
+                                                    "response": "output", "system": "system"},
+          f"dataset_info alpaca: {info}")
+    check(info["grid4x4_sharegpt"]["formatting"] == "sharegpt"
+          and info["grid4x4_sharegpt"]["columns"]["messages"] == "conversations"
+          and info["grid4x4_sharegpt"]["tags"]["user_tag"] == "human",
+          f"dataset_info sharegpt: {info}")
+    print(f"sft: {decisions} records from Grid 4x4 (rules), alpaca and sharegpt")
+
+
+def main():
+    sim, serve, out, shared = sys.argv[1:5]
+    model = os.path.join(shared, "models", "stories260K.gguf")
+    if not os.path.exists(model):
+        if os.environ.get("CI") == "true":
+            sys.exit(f"FAILED: CI=true but the shared model is missing: {model}")
+        print(f"SKIPPED: the LLM tests need the shared model ({model})")
+        sys.exit(77)
+    shutil.rmtree(out, ignore_errors=True)
+    os.makedirs(out)
+    port = free_port()
+    log_path = os.path.join(out, "server.log")
+    server = start_server(serve, model, port, log_path)
+    try:
+        print(f"server: started on 127.0.0.1:{port}")
+        wire_format(port)
+        with_model(sim, port, out)
+    finally:
+        os.killpg(server.pid, signal.SIGTERM)
+        server.wait(timeout=30)
+    with open(log_path) as f:
+        log = f.read()
+    check("stopping after" in log, f"the server did not stop on SIGTERM:\n{log}")
+    print("server: " + [l for l in log.splitlines() if "stopping after" in l][0])
+    without_server(sim, out)
+    export_sft(sim, out, shared)
+
+
+if __name__ == "__main__":
+    main()
