@@ -55,6 +55,8 @@ struct Options {
   double end = 0;  // 0: see end_of
   double signal_lookahead = dynroute::navigate::NavigatorOptions{}.signal_lookahead;
   double decision_distance = dynroute::navigate::NavigatorOptions{}.decision_distance;
+  std::size_t alternatives = dynroute::navigate::NavigatorOptions{}.k;
+  double horizon = dynroute::navigate::NavigatorOptions{}.horizon;
   std::uint64_t seed = 1;
   std::size_t threads = 1;
   bool traci = false;
@@ -207,6 +209,8 @@ int run(const Options& o) {
   d.navigator.threads = o.threads;
   d.navigator.signal_lookahead = o.signal_lookahead;
   d.navigator.decision_distance = o.decision_distance;
+  d.navigator.k = o.alternatives;
+  d.navigator.horizon = o.horizon;
   d.navigator.coordination.enabled = o.coordination == "on";
   d.export_sft = !o.export_sft.empty();
 #if defined(DYNROUTE_SUMO_LLM)
@@ -315,6 +319,12 @@ void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--sumo-arg", o.sumo_args,
                  "pass this on to SUMO (repeat it: --sumo-arg=--vehroute-output --sumo-arg=r.xml)")
       ->allow_extra_args(false);
+  app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
+      ->check(CLI::Range(std::size_t{2}, std::size_t{16}));
+  app.add_option(
+         "--horizon", o.horizon,
+         "s of free-flow driving along the plan that candidates cover, 0: all (default 300)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
   app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");
 }
