@@ -266,11 +266,17 @@ TEST_CASE("prefetch sends a batch concurrently, bounded, and its replies serve d
   batch.push_back(context("veh_0"));  // a repeated prompt is sent once
   std::vector<const DecisionContext*> pointers;
   for (const auto& c : batch) pointers.push_back(&c);
+  const auto start = std::chrono::steady_clock::now();
   policy.prefetch(pointers);
+  // It returned when the replies were in, not at the 30 s deadline.
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
   CHECK(backend.calls == 6);
   CHECK(backend.most_in_flight == 3);
   for (const auto& c : batch) CHECK(policy.decide(c).rationale.policy == "llm");
   CHECK(backend.calls == 6);  // decide() asked nothing more
+  policy.prefetch(pointers);  // all cached now: nothing is sent
+  CHECK(backend.calls == 6);
+  CHECK(policy.stats().requests == 6);
 }
 
 TEST_CASE("a reply later than the batch deadline becomes a fallback") {
@@ -308,4 +314,145 @@ TEST_CASE("LlmPolicy rejects options it cannot work with") {
   options = {};
   options.batch_deadline = 0;
   CHECK_THROWS_AS(LlmPolicy(backend, decision::RuleBasedPolicy{}, options), InvalidArgument);
+}
+
+namespace {
+
+// An independent check that a message can go into JSON: well-formed UTF-8, shortest forms only.
+bool valid_utf8(const std::string& text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    const std::size_t n = b < 0x80                 ? 1
+                          : b >= 0xC2 && b <= 0xDF ? 2
+                          : b >= 0xE0 && b <= 0xEF ? 3
+                          : b >= 0xF0 && b <= 0xF4 ? 4
+                                                   : 0;
+    if (n == 0 || i + n > text.size()) return false;
+    for (std::size_t k = 1; k < n; ++k) {
+      if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return false;
+    }
+    i += n;
+  }
+  return true;
+}
+
+std::string nested_arrays(int levels) {
+  return R"({"choice": 1, "reason": "r", "x": )" + std::string(levels, '[') +
+         std::string(levels, ']') + "}";
+}
+
+}  // namespace
+
+TEST_CASE("parse_reply edge cases: fences, integers, nesting, text that must stay valid UTF-8") {
+  const auto cause = [](const std::string& reply) {
+    try {
+      parse_reply(reply, 3);
+    } catch (const LlmError& e) {
+      return e.cause();
+    }
+    return LlmFailure::deadline;  // (accepted)
+  };
+  CHECK(cause("```json\n{\"choice\": 1, \"reason\": \"r\"}\n```\nHope this helps!") ==
+        LlmFailure::malformed);
+  CHECK(cause("```python\n{\"choice\": 1, \"reason\": \"r\"}\n```") == LlmFailure::malformed);
+  CHECK(cause(R"({"choice": 123456789012345678901234, "reason": "r"})") ==
+        LlmFailure::out_of_range);
+  CHECK(cause(R"({"choice": "02", "reason": "r"})") == LlmFailure::malformed);
+  CHECK(cause(R"({"choice": 1, "reason": "\udc00"})") == LlmFailure::malformed);
+  CHECK(cause("{\"choice\": 1, \"reason\": \"a\tb\"}") == LlmFailure::malformed);  // raw tab
+  // The object is level 1: 31 arrays inside reach level 32, 32 arrays go deeper.
+  CHECK(cause(nested_arrays(31)) == LlmFailure::deadline);
+  CHECK(cause(nested_arrays(32)) == LlmFailure::malformed);
+  // A message quoting a reply cut inside a two-byte character is still valid UTF-8.
+  const std::string story = std::string(79, 'x') + "\xc3\xa9" + " et la suite";
+  try {
+    parse_reply(story, 3);
+    FAIL("accepted");
+  } catch (const LlmError& e) {
+    CHECK(valid_utf8(e.what()));
+    CHECK(std::string(e.what()).find(std::string(79, 'x') + "...'") != std::string::npos);
+  }
+  // A reason with bytes that are not UTF-8 keeps its text, the bytes replaced.
+  const ModelChoice odd = parse_reply("{\"choice\": 1, \"reason\": \"ok \xff\xfe done\"}", 3);
+  CHECK(odd.reason == "ok ?? done");
+  CHECK(parse_reply(R"({"choice": 1, "reason": "\u00e9\u00e9"})", 1, 3).reason == "\xc3\xa9");
+}
+
+TEST_CASE("a choice that covers fewer mandatory edges than another candidate is illegal") {
+  ScriptedBackend backend;
+  backend.answer = [](const LlmRequest&) { return says(R"({"choice": 1, "reason": "r"})"); };
+  LlmPolicy policy(backend);
+  DecisionContext ctx = context();
+  ctx.preferences.mandatory = {"A2A1"};
+  ctx.candidates[1].mandatory_covered = {"A2A1"};
+  ctx.candidates[2].mandatory_covered = {"A2A1"};
+  const decision::Decision d = policy.decide(ctx);
+  CHECK(d.rationale.policy == "rules");
+  CHECK(d.chosen == 1);
+  CHECK(d.rationale.fallbacks.at(0).find("path1 covers fewer mandatory edges") !=
+        std::string::npos);
+  CHECK(policy.stats().fallbacks[static_cast<std::size_t>(LlmFailure::illegal)] == 1);
+}
+
+TEST_CASE("a malformed reply is not cached: the same prompt asks the model again") {
+  ScriptedBackend backend;
+  backend.answer = [&](const LlmRequest&) {
+    return says(backend.calls == 1 ? "oops" : R"({"choice": 2, "reason": "r"})");
+  };
+  LlmPolicy policy(backend);
+  CHECK(policy.decide(context()).rationale.policy == "rules");
+  CHECK(policy.decide(context()).rationale.policy == "llm");
+  CHECK(backend.calls == 2);
+}
+
+TEST_CASE("an exception that is not an LlmError reaches decide(), also from a prefetch worker") {
+  ScriptedBackend backend;
+  backend.answer = [](const LlmRequest&) -> LlmReply { throw std::runtime_error("out of memory"); };
+  LlmPolicy policy(backend);
+  const DecisionContext ctx = context();
+  const DecisionContext* one[] = {&ctx};
+  policy.prefetch(one);  // the worker must not terminate the process
+  CHECK_THROWS_WITH_AS(policy.decide(ctx), "out of memory", std::runtime_error);
+  CHECK_THROWS_WITH_AS(policy.decide(context("other")), "out of memory", std::runtime_error);
+}
+
+TEST_CASE(
+    "a late reply fills the cache, and a worker waiting on it does not starve the next batch") {
+  ScriptedBackend backend;
+  std::mutex m;
+  std::condition_variable cv;
+  bool release = false;
+  backend.answer = [&](const LlmRequest& r) {
+    if (r.user.find("veh_slow") != std::string::npos) {
+      std::unique_lock lock(m);
+      cv.wait_for(lock, std::chrono::seconds(5), [&] { return release; });
+    }
+    return says(R"({"choice": 1, "reason": "r"})");
+  };
+  LlmOptions options;
+  options.max_concurrency = 1;
+  options.batch_deadline = 0.5;
+  LlmPolicy policy(backend, decision::RuleBasedPolicy{}, options);
+  const DecisionContext slow = context("veh_slow"), fast = context("veh_fast");
+  const DecisionContext* first[] = {&slow};
+  policy.prefetch(first);
+  CHECK(policy.decide(slow).rationale.fallbacks.at(0).find("llm: deadline") == 0);
+  const DecisionContext* second[] = {&fast};
+  policy.prefetch(second);  // the one worker is still held by veh_slow: another takes veh_fast
+  CHECK(policy.decide(fast).rationale.policy == "llm");
+  {
+    std::lock_guard lock(m);
+    release = true;
+  }
+  cv.notify_all();
+  // Once the late reply is in, the same prompt is decided by the model from the cache (until
+  // then this batch's failure for it stands, which asks nothing).
+  const DecisionContext* third[] = {&fast};
+  policy.prefetch(third);  // a new batch, in which veh_slow's prompt has no failure (cached fast)
+  for (int i = 0; i < 500 && policy.stats().requests < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  REQUIRE(policy.stats().requests == 2);  // (counted together with its caching)
+  CHECK(policy.decide(slow).rationale.policy == "llm");
+  CHECK(backend.calls == 2);
 }

@@ -93,6 +93,20 @@ class FaultServer {
       if (count == 1) return void(res.status = 503);
       return reply(R"({"choice": 3, "reason": "second try"})");
     }
+    if (mode == "busy") {
+      if (count == 1) return void(res.status = 429);
+      return reply(R"({"choice": 3, "reason": "second try"})");
+    }
+    if (mode == "fail2") {
+      if (count <= 2) return void(res.status = 500);
+      return reply(R"({"choice": 2, "reason": "recovered"})");
+    }
+    if (mode == "unicode") {  // an error page in French, 300 bytes: cut at 200 inside a character
+      res.status = 500;
+      std::string page;
+      for (int i = 0; i < 150; ++i) page += "\xc3\xa9";
+      return res.set_content(page, "text/plain");
+    }
     res.status = 404;
   }
 
@@ -196,10 +210,20 @@ TEST_CASE("the request carries the messages, the schema and the key; the reply i
   CHECK(schema["properties"]["choice"]["minimum"] == 1);
   CHECK(schema["required"] == json::array({"choice", "reason"}));
   CHECK(server.last_auth() == "Bearer sk-test");
+  CHECK(body["seed"] == 42);
+  CHECK(body["max_tokens"] == 128);
+  CHECK(body["messages"][0]["content"].get<std::string>().find("\"choice\"") != std::string::npos);
+  CHECK(body["response_format"]["json_schema"]["name"] == "route_choice");
+  CHECK(body["response_format"]["json_schema"]["strict"] == true);
+  CHECK(schema["properties"]["reason"]["maxLength"] == 240);
+  CHECK(schema["additionalProperties"] == false);
   const LlmStats s = policy.stats();
   CHECK(s.prompt_tokens == 321);
   CHECK(s.completion_tokens == 17);
   ::unsetenv("DYNROUTE_TEST_LLM_KEY");
+  OpenAiBackend keyless(o);  // the variable is unset now: no Authorization header
+  keyless.complete({"s", "u", 3, 240});
+  CHECK(server.last_auth().empty());
 }
 
 TEST_CASE("fault matrix: every misbehaviour ends in a fallback decision, its cause counted") {
@@ -226,7 +250,6 @@ TEST_CASE("fault matrix: every misbehaviour ends in a fallback decision, its cau
     OpenAiBackend backend(o);
     LlmPolicy policy(backend);
     const decision::Decision d = policy.decide(context());
-    CHECK(d.chosen < 3);
     CHECK(d.rationale.policy == "rules");
     CHECK(d.chosen == 1);  // the rules' choice: path1 is forbidden
     REQUIRE(d.rationale.fallbacks.size() == 1);
@@ -251,32 +274,89 @@ TEST_CASE("a 503 is retried with backoff; a 500 only as often as retries says") 
   OpenAiBackend failing(e);
   CHECK_THROWS_AS(failing.complete({"s", "u", 3, 240}), LlmError);
   CHECK(server.requests("error") == 3);
+  OpenAiOptions busy = fast(server.url("busy"));  // 429: retried
+  busy.retries = 1;
+  busy.backoff = 0.2;
+  OpenAiBackend patient(busy);
+  const auto start = std::chrono::steady_clock::now();
+  CHECK(patient.complete({"s", "u", 3, 240}).content.find("second try") != std::string::npos);
+  CHECK(std::chrono::steady_clock::now() - start >= std::chrono::milliseconds(200));  // backoff
+  CHECK(server.requests("busy") == 2);
+  OpenAiOptions missing = fast(server.url("nope"));  // 404: a client error is not retried
+  missing.retries = 2;
+  OpenAiBackend lost(missing);
+  try {
+    lost.complete({"s", "u", 3, 240});
+    FAIL("no error");
+  } catch (const LlmError& error) {
+    CHECK(error.cause() == LlmFailure::http_status);
+    CHECK(error.http_status() == 404);
+  }
+  CHECK(server.requests("nope") == 1);
 }
+
+TEST_CASE("an error page that is not plain ASCII still makes a message JSON can hold") {
+  FaultServer server;
+  OpenAiOptions o = fast(server.url("unicode"));
+  o.retries = 0;
+  OpenAiBackend backend(o);
+  LlmPolicy policy(backend);
+  const decision::Decision d = policy.decide(context());
+  REQUIRE(d.rationale.fallbacks.size() == 1);
+  CHECK_NOTHROW(json(d.rationale.fallbacks).dump());  // decisions.jsonl is written this way
+  CHECK(d.rationale.fallbacks[0].find("\xc3\xa9\xc3\xa9") != std::string::npos);
+}
+
+namespace {
+
+LlmFailure cause_of(OpenAiBackend& backend) {
+  try {
+    backend.complete({"s", "u", 3, 240});
+  } catch (const LlmError& e) {
+    return e.cause();
+  }
+  return LlmFailure::deadline;  // (no failure: the call succeeded)
+}
+
+}  // namespace
 
 TEST_CASE("the circuit opens after repeated failures and closes after a success") {
   FaultServer server;
-  OpenAiOptions o = fast(server.url("error"));
+  OpenAiOptions o = fast(server.url("fail2"));
   o.retries = 0;
   o.breaker_failures = 2;
-  o.breaker_cooldown = 0.2;
+  o.breaker_cooldown = 1;
   OpenAiBackend backend(o);
-  const LlmRequest request{"s", "u", 3, 240};
-  const auto cause = [&] {
-    try {
-      backend.complete(request);
-    } catch (const LlmError& e) {
-      return e.cause();
-    }
-    return LlmFailure::deadline;  // (not thrown: no failure)
-  };
-  CHECK(cause() == LlmFailure::http_status);
-  CHECK(cause() == LlmFailure::http_status);
-  CHECK(cause() == LlmFailure::circuit_open);  // not sent
-  CHECK(server.requests("error") == 2);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  CHECK(cause() == LlmFailure::http_status);  // half open: one call through, failed
-  CHECK(cause() == LlmFailure::circuit_open);
-  CHECK(server.requests("error") == 3);
+  CHECK(cause_of(backend) == LlmFailure::http_status);
+  CHECK(cause_of(backend) == LlmFailure::http_status);
+  CHECK(cause_of(backend) == LlmFailure::circuit_open);  // not sent
+  CHECK(server.requests("fail2") == 2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  CHECK(cause_of(backend) == LlmFailure::deadline);  // half open: one call through, answered
+  CHECK(cause_of(backend) == LlmFailure::deadline);  // closed again
+  CHECK(server.requests("fail2") == 4);
+}
+
+TEST_CASE("half open lets one call through; the others fail at once until it is answered") {
+  FaultServer server;
+  OpenAiOptions o = fast(server.url("hang"));  // each call hangs past its 0.5 s read timeout
+  o.retries = 0;
+  o.breaker_failures = 1;
+  o.breaker_cooldown = 0.3;
+  OpenAiBackend backend(o);
+  CHECK(cause_of(backend) == LlmFailure::timeout);  // opens the circuit
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  std::vector<std::thread> callers;
+  std::atomic<int> resting{0};
+  for (int i = 0; i < 4; ++i) {
+    callers.emplace_back([&] {
+      if (cause_of(backend) == LlmFailure::circuit_open) ++resting;
+    });
+  }
+  for (auto& t : callers) t.join();
+  CHECK(resting == 3);
+  CHECK(server.requests("hang") == 2);
+  // (the server's hanging handlers finish before it stops)
 }
 
 TEST_CASE("OpenAiBackend rejects options it cannot use, naming them") {

@@ -86,8 +86,7 @@ class SftExport {
       text += (&cf == &d.rationale.rejected.front() ? ": " : "; ");
       text += "path" + std::to_string(cf.candidate + 1) + " " + cf.reason;
     }
-    dynroute::llm::detail::truncate_utf8(text, limit);
-    return text;
+    return dynroute::llm::detail::printable(text, limit);
   }
 
   static void save(const std::filesystem::path& file, const nlohmann::json& value) {

@@ -56,16 +56,61 @@ inline std::string_view failure_name(LlmFailure f) noexcept {
   return names[static_cast<std::size_t>(f)];
 }
 
-// A PolicyFailure with its cause: FallbackChain and LlmPolicy both understand it.
+// A PolicyFailure with its cause (and, for http_status, the status): FallbackChain and
+// LlmPolicy both understand it.
 class LlmError : public decision::PolicyFailure {
  public:
-  LlmError(LlmFailure cause, const std::string& message)
-      : PolicyFailure(std::string(failure_name(cause)) + ": " + message), cause_(cause) {}
+  LlmError(LlmFailure cause, const std::string& message, int http_status = 0)
+      : PolicyFailure(std::string(failure_name(cause)) + ": " + message),
+        cause_(cause),
+        http_status_(http_status) {}
   LlmFailure cause() const noexcept { return cause_; }
+  int http_status() const noexcept { return http_status_; }
 
  private:
   LlmFailure cause_;
+  int http_status_;
 };
+
+namespace detail {
+
+// Up to `bytes` of `text` for an error message or a log: cut at a UTF-8 character boundary,
+// invalid UTF-8 and control characters other than newline and tab replaced by '?', so that the
+// text can go into JSON as it is.
+inline std::string printable(std::string_view text, std::size_t bytes) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto lead = static_cast<unsigned char>(text[i]);
+    std::size_t length = lead < 0x80           ? 1
+                         : (lead >> 5) == 0x6  ? 2
+                         : (lead >> 4) == 0xE  ? 3
+                         : (lead >> 3) == 0x1E ? 4
+                                               : 0;
+    bool valid = length > 0 && i + length <= text.size();
+    for (std::size_t k = 1; valid && k < length; ++k) {
+      valid = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+    }
+    if (valid && length == 1 && lead < 0x20 && lead != '\n' && lead != '\t') valid = false;
+    if (valid && length > 1) {  // no overlong forms, surrogates or code points past U+10FFFF
+      const auto second = static_cast<unsigned char>(text[i + 1]);
+      valid = !(lead == 0xC0 || lead == 0xC1 || (lead == 0xE0 && second < 0xA0) ||
+                (lead == 0xED && second >= 0xA0) || (lead == 0xF0 && second < 0x90) ||
+                (lead == 0xF4 && second >= 0x90) || lead > 0xF4);
+    }
+    if (!valid) length = 1;
+    if (out.size() + length > bytes) break;
+    if (valid) {
+      out.append(text.substr(i, length));
+    } else {
+      out += '?';
+    }
+    i += length;
+  }
+  return out;
+}
+
+}  // namespace detail
 
 template <class B>
 concept LlmBackend = requires(B& backend, const LlmRequest& request) {

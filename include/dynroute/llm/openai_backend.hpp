@@ -14,7 +14,8 @@
 //   body that is not a chat completion). Unreachable, timeout, 429 and 5xx are retried up to
 //   `retries` times, waiting backoff, 2 backoff, ... seconds. After breaker_failures failed
 //   calls in a row the circuit opens: calls fail at once with circuit_open for
-//   breaker_cooldown seconds, then one call is let through, and a success closes it.
+//   breaker_cooldown seconds, then one call is let through (the others still fail at once), and
+//   its success closes the circuit, its failure opens it again.
 //   Thread safety: complete() may run on several threads at once (one connection per call).
 //   Checked: a base_url that is not http(s)://host[:port][/path], timeouts <= 0, retries < 0,
 //   backoff < 0 or breaker_failures < 1 throw InvalidArgument naming the value.
@@ -71,6 +72,7 @@ class OpenAiBackend {
   std::string api_key_;
   std::mutex mutex_;  // guards the breaker
   int failures_in_row_ = 0;
+  bool probing_ = false;  // a half-open call is out
   std::chrono::steady_clock::time_point open_until_{};
 };
 
@@ -148,9 +150,7 @@ inline LlmReply OpenAiBackend::complete(const LlmRequest& request) {
 
 inline bool OpenAiBackend::retryable(const LlmError& e) {
   if (e.cause() == LlmFailure::unreachable || e.cause() == LlmFailure::timeout) return true;
-  if (e.cause() != LlmFailure::http_status) return false;
-  const std::string what = e.what();  // "http_status: HTTP 503 ..."
-  return what.find("HTTP 5") != std::string::npos || what.find("HTTP 429") != std::string::npos;
+  return e.cause() == LlmFailure::http_status && (e.http_status() == 429 || e.http_status() >= 500);
 }
 
 inline LlmReply OpenAiBackend::attempt(const std::string& body) {
@@ -175,9 +175,10 @@ inline LlmReply OpenAiBackend::attempt(const std::string& body) {
                        std::to_string(took) + " s");
   }
   if (result->status != 200) {
-    throw LlmError(LlmFailure::http_status, "HTTP " + std::to_string(result->status) + " from " +
-                                                origin_ + path_ + ": " +
-                                                result->body.substr(0, 200));
+    throw LlmError(LlmFailure::http_status,
+                   "HTTP " + std::to_string(result->status) + " from " + origin_ + path_ + ": " +
+                       detail::printable(result->body, 200),
+                   result->status);
   }
   try {
     const nlohmann::json reply = nlohmann::json::parse(result->body);
@@ -191,25 +192,25 @@ inline LlmReply OpenAiBackend::attempt(const std::string& body) {
   } catch (const nlohmann::json::exception& e) {
     throw LlmError(LlmFailure::bad_response, "not a chat completion from " + origin_ + path_ +
                                                  " (" + e.what() +
-                                                 "): " + result->body.substr(0, 200));
+                                                 "): " + detail::printable(result->body, 200));
   }
 }
 
 inline void OpenAiBackend::admit() {
   std::lock_guard lock(mutex_);
   if (failures_in_row_ < o_.breaker_failures) return;
-  const auto now = std::chrono::steady_clock::now();
-  if (now < open_until_) {
-    throw LlmError(LlmFailure::circuit_open,
-                   std::to_string(failures_in_row_) + " failed calls in a row to " + origin_ +
-                       "; resting for " + std::to_string(o_.breaker_cooldown) + " s");
+  if (!probing_ && std::chrono::steady_clock::now() >= open_until_) {
+    probing_ = true;  // half open: this one call goes through, the others wait for its outcome
+    return;
   }
-  // Half open: let this call through; a failure opens the circuit again.
-  failures_in_row_ = o_.breaker_failures - 1;
+  throw LlmError(LlmFailure::circuit_open,
+                 std::to_string(failures_in_row_) + " failed calls in a row to " + origin_ +
+                     "; resting for " + std::to_string(o_.breaker_cooldown) + " s");
 }
 
 inline void OpenAiBackend::record(bool ok) {
   std::lock_guard lock(mutex_);
+  probing_ = false;
   if (ok) {
     failures_in_row_ = 0;
     return;

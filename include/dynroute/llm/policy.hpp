@@ -17,7 +17,11 @@
 //   the call returns when all replied or batch_deadline seconds passed; a prompt still
 //   unanswered then falls back with cause "deadline" when its decide() comes (its reply, if it
 //   comes later, still fills the cache).
-//   Only successful replies are cached (at most cache_entries; the oldest leave first).
+//   Only replies that parse are cached (at most cache_entries; the oldest leave first). A reply
+//   later than its batch's deadline still fills the cache, and a decide() that finds it there
+//   uses it. A worker busy with a late reply does not count against the next batch's
+//   max_concurrency. An exception other than LlmError from the backend, on a worker too, is
+//   rethrown from the decide() of its prompt.
 //   Thread safety: decide and prefetch are called from one thread; the workers call the backend
 //   concurrently (LlmBackend requires that to be safe).
 //   Checked: options (max_concurrency >= 1, batch_deadline > 0) throw InvalidArgument; an empty
@@ -31,6 +35,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
+#include <exception>
 #include <mutex>
 #include <optional>
 #include <span>
@@ -94,7 +99,9 @@ class LlmPolicy {
     LlmFailure cause;
     std::string message;
   };
-  using Outcome = std::variant<LlmReply, Failed>;
+  // A reply, a failure with its cause, or an exception other than LlmError (rethrown by the
+  // decide() that meets it: a worker thread must not let it escape).
+  using Outcome = std::variant<LlmReply, Failed, std::exception_ptr>;
   struct Job {
     LlmRequest request;
     std::size_t batch;
@@ -104,7 +111,7 @@ class LlmPolicy {
                                    std::size_t& bayes_choice) const;
   Outcome ask(const LlmRequest& request);
   std::optional<Outcome> known(const std::string& prompt);
-  void remember(const std::string& prompt, const LlmReply& reply);
+  void remember(const std::string& prompt, const LlmReply& reply, std::size_t choices);
   decision::Decision conclude(const decision::DecisionContext& ctx, const LlmReply& reply,
                               const std::vector<double>& posterior, std::size_t bayes_choice);
   decision::Decision fall_back(const decision::DecisionContext& ctx, LlmFailure cause,
@@ -123,7 +130,7 @@ class LlmPolicy {
   std::deque<std::string> cache_order_;
   std::unordered_map<std::string, Outcome> batch_outcomes_;  // this batch's, by prompt
   std::deque<Job> jobs_;
-  std::size_t batch_ = 0, pending_ = 0;
+  std::size_t batch_ = 0, pending_ = 0, busy_ = 0;
   bool stopping_ = false;
   std::vector<std::thread> workers_;
 };
@@ -172,36 +179,48 @@ typename LlmPolicy<B, F>::Outcome LlmPolicy<B, F>::ask(const LlmRequest& request
     outcome = backend_->complete(request);
   } catch (const LlmError& e) {
     outcome = Failed{e.cause(), e.what()};
+  } catch (...) {
+    outcome = std::current_exception();
   }
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  std::lock_guard lock(mutex_);
+  std::lock_guard lock(mutex_);  // counted and cached at once: stats() never sees one alone
   ++stats_.requests;
   stats_.latency_ms.push_back(ms);
   if (const auto* reply = std::get_if<LlmReply>(&outcome)) {
     stats_.prompt_tokens += std::max(0L, reply->prompt_tokens);
     stats_.completion_tokens += std::max(0L, reply->completion_tokens);
+    remember(request.user, *reply, request.choices);
   }
   return outcome;
 }
 
 template <LlmBackend B, decision::DecisionPolicy F>
 auto LlmPolicy<B, F>::known(const std::string& prompt) -> std::optional<Outcome> {
+  // This batch's reply; else a cached one (also a reply that came after the batch's deadline);
+  // else this batch's failure.
   std::lock_guard lock(mutex_);
-  if (const auto it = batch_outcomes_.find(prompt); it != batch_outcomes_.end()) {
-    return it->second;
-  }
+  const auto batch = batch_outcomes_.find(prompt);
+  const bool in_batch = batch != batch_outcomes_.end();
+  if (in_batch && std::holds_alternative<LlmReply>(batch->second)) return batch->second;
   if (const auto it = cache_.find(prompt); it != cache_.end()) {
-    ++stats_.cache_hits;
+    if (!in_batch) ++stats_.cache_hits;
     return it->second;
   }
+  if (in_batch) return batch->second;
   return std::nullopt;
 }
 
-// (called with mutex_ held)
+// Caches a reply that parses (a malformed one is not worth keeping); called with mutex_ held.
 template <LlmBackend B, decision::DecisionPolicy F>
-void LlmPolicy<B, F>::remember(const std::string& prompt, const LlmReply& reply) {
+void LlmPolicy<B, F>::remember(const std::string& prompt, const LlmReply& reply,
+                               std::size_t choices) {
   if (o_.cache_entries == 0 || cache_.count(prompt) != 0) return;
+  try {
+    parse_reply(reply.content, choices);
+  } catch (const LlmError&) {
+    return;
+  }
   cache_.emplace(prompt, reply);
   cache_order_.push_back(prompt);
   while (cache_order_.size() > o_.cache_entries) {
@@ -221,13 +240,9 @@ decision::Decision LlmPolicy<B, F>::decide(const decision::DecisionContext& ctx)
     ++stats_.decisions;
   }
   std::optional<Outcome> outcome = known(request.user);
-  if (!outcome) {
-    outcome = ask(request);
-    if (const auto* reply = std::get_if<LlmReply>(&*outcome)) {
-      std::lock_guard lock(mutex_);
-      remember(request.user, *reply);
-    }
-  }
+  if (!outcome) outcome = ask(request);
+  if (const auto* error = std::get_if<std::exception_ptr>(&*outcome))
+    std::rethrow_exception(*error);
   if (const auto* failed = std::get_if<Failed>(&*outcome)) {
     return fall_back(ctx, failed->cause, failed->message);
   }
@@ -246,11 +261,13 @@ decision::Decision LlmPolicy<B, F>::conclude(const decision::DecisionContext& ct
   const ModelChoice choice = parse_reply(reply.content, ctx.candidates.size());
   const std::vector<std::size_t> legal = decision::admissible(ctx);
   if (std::find(legal.begin(), legal.end(), choice.index) == legal.end()) {
+    const decision::Candidate& chosen = ctx.candidates[choice.index];
+    const decision::Candidate& better = ctx.candidates[legal.front()];
+    const bool forbidden = !chosen.forbidden_hit.empty() && better.forbidden_hit.empty();
     throw LlmError(LlmFailure::illegal,
-                   "path" + std::to_string(choice.index + 1) + " breaks the " +
-                       (ctx.candidates[choice.index].forbidden_hit.empty()
-                            ? "mandatory edges"
-                            : "forbidden edge " + ctx.candidates[choice.index].forbidden_hit[0]) +
+                   "path" + std::to_string(choice.index + 1) +
+                       (forbidden ? " uses forbidden edge " + chosen.forbidden_hit[0]
+                                  : " covers fewer mandatory edges") +
                        " while path" + std::to_string(legal.front() + 1) + " does not");
   }
   decision::Decision d{
@@ -296,7 +313,8 @@ void LlmPolicy<B, F>::prefetch(std::span<const decision::DecisionContext* const>
     ++pending_;
   }
   if (pending_ == 0) return;
-  while (workers_.size() < o_.max_concurrency) workers_.emplace_back([this] { work(); });
+  // max_concurrency idle workers for this batch, beside those still busy with late replies.
+  while (workers_.size() < busy_ + o_.max_concurrency) workers_.emplace_back([this] { work(); });
   wake_.notify_all();
   const auto until = std::chrono::steady_clock::now() +
                      std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -320,10 +338,11 @@ void LlmPolicy<B, F>::work() {
     if (stopping_) return;
     Job job = std::move(jobs_.front());
     jobs_.pop_front();
+    ++busy_;
     lock.unlock();
     Outcome outcome = ask(job.request);
     lock.lock();
-    if (const auto* reply = std::get_if<LlmReply>(&outcome)) remember(job.request.user, *reply);
+    --busy_;
     if (job.batch == batch_) {
       batch_outcomes_.emplace(job.request.user, std::move(outcome));
       if (--pending_ == 0) done_.notify_all();

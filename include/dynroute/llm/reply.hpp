@@ -6,12 +6,12 @@
 //   inside a ```json fence, with surrounding whitespace. "choice" must be an integer (JSON number
 //   without fraction or exponent, or such a number in a string) in [1, choices]; "reason" must
 //   be a string (escapes decoded, \u included; cut to max_reason_chars bytes, never inside a UTF-8
-//   sequence). Other
+//   sequence, invalid UTF-8 and control characters replaced by '?'). Other
 //   members are skipped. Returns the 0-based index and the reason.
-//   Checked: anything else throws LlmError: malformed (not JSON, trailing text, nesting deeper
-//   than 32, a missing or mistyped member, an unpaired surrogate) or out_of_range (a choice
-//   outside [1, choices]), naming what it found (at most 80 characters of it).
-//   Complexity: O(content size), no recursion deeper than 32.
+//   Checked: anything else throws LlmError: malformed (not JSON, trailing text, also after a
+//   fence, containers nested deeper than 32 levels, the object being level 1, a missing or mistyped
+//   member, an unpaired surrogate) or out_of_range (a choice outside [1, choices]), naming what it
+//   found (at most 80 characters of it). Complexity: O(content size), no recursion deeper than 32.
 #pragma once
 
 #include <cstddef>
@@ -38,8 +38,8 @@ ModelChoice parse_reply(std::string_view content, std::size_t choices,
 namespace detail {
 
 inline std::string excerpt(std::string_view text) {
-  std::string out(text.substr(0, 80));
-  if (text.size() > 80) out += "...";
+  std::string out = printable(text, 80);
+  if (text.size() > out.size()) out += "...";
   return "'" + out + "'";
 }
 
@@ -67,7 +67,7 @@ class JsonCursor {
       } else if (peek() == '-' || (peek() >= '0' && peek() <= '9')) {
         member(key, 'n', number());
       } else {
-        skip_value(1);
+        skip_value(2);  // (the object itself is level 1)
         member(key, 'o', std::string());
       }
       space();
@@ -221,10 +221,10 @@ class JsonCursor {
     }
   }
 
-  // Skips any JSON value; depth counts the enclosing objects and arrays.
+  // Skips any JSON value; a container in it is at level `depth` (the top object is level 1).
   void skip_value(int depth) {
-    if (depth > 32) fail("nesting deeper than 32");
     const char c = peek();
+    if ((c == '{' || c == '[') && depth > 32) fail("nesting deeper than 32");
     if (c == '"') {
       string();
     } else if (c == '-' || (c >= '0' && c <= '9')) {
@@ -262,39 +262,34 @@ class JsonCursor {
   std::size_t at_ = 0;
 };
 
-// The object inside an optional ```json ... ``` fence.
+// The object inside an optional ``` or ```json fence, which must close the content (only
+// whitespace after it); anything else is returned as it is, for the parser to judge.
 inline std::string_view unfenced(std::string_view content) {
   const auto first = content.find_first_not_of(" \n\r\t");
   if (first == std::string_view::npos || content.substr(first, 3) != "```") return content;
   const auto open = content.find('\n', first);
+  if (open == std::string_view::npos) return content;
+  const std::string_view language = content.substr(first + 3, open - first - 3);
+  if (language != "" && language != "json" && language != "json\r") return content;
   const auto close = content.rfind("```");
-  if (open == std::string_view::npos || close <= open) return content;
+  if (close <= open || content.find_first_not_of(" \n\r\t", close + 3) != std::string_view::npos) {
+    return content;
+  }
   return content.substr(open + 1, close - open - 1);
 }
 
-// An integer choice from a number's text or a string holding one; nothing if it is not one.
+// An integer choice from a number's text or a string holding one (JSON's integer syntax: no
+// leading zeros, no fraction or exponent); nothing if it is not one. Beyond 18 digits it is
+// clamped (to +-10^18), which is out of any range of candidates all the same.
 inline std::optional<long long> integer(const std::string& text) {
-  if (text.empty() || text.size() > 18) return std::nullopt;
-  std::size_t i = text[0] == '-' ? 1 : 0;
-  if (i == text.size()) return std::nullopt;
+  const std::size_t start = !text.empty() && text[0] == '-' ? 1 : 0;
+  if (start == text.size() || (text[start] == '0' && text.size() > start + 1)) return std::nullopt;
   long long value = 0;
-  for (; i < text.size(); ++i) {
+  for (std::size_t i = start; i < text.size(); ++i) {
     if (text[i] < '0' || text[i] > '9') return std::nullopt;
-    value = value * 10 + (text[i] - '0');
+    value = value < 100000000000000000LL ? value * 10 + (text[i] - '0') : 1000000000000000000LL;
   }
-  return text[0] == '-' ? -value : value;
-}
-
-// Cuts `text` to at most `bytes` without splitting a UTF-8 sequence.
-inline void truncate_utf8(std::string& text, std::size_t bytes) {
-  if (text.size() <= bytes) return;
-  text.resize(bytes);
-  std::size_t lead = text.size();
-  while (lead > 0 && (static_cast<unsigned char>(text[lead - 1]) & 0xC0) == 0x80) --lead;
-  if (lead == 0) return text.clear();
-  const auto byte = static_cast<unsigned char>(text[lead - 1]);
-  const std::size_t length = byte < 0x80 ? 1 : byte >= 0xF0 ? 4 : byte >= 0xE0 ? 3 : 2;
-  if (lead - 1 + length > text.size()) text.resize(lead - 1);
+  return start == 1 ? -value : value;
 }
 
 }  // namespace detail
@@ -331,8 +326,7 @@ inline ModelChoice parse_reply(std::string_view content, std::size_t choices,
   if (!reason) {
     throw LlmError(LlmFailure::malformed, "no string \"reason\" in " + detail::excerpt(content));
   }
-  detail::truncate_utf8(*reason, max_reason_chars);
-  return {static_cast<std::size_t>(*number - 1), std::move(*reason)};
+  return {static_cast<std::size_t>(*number - 1), detail::printable(*reason, max_reason_chars)};
 }
 
 }  // namespace dynroute::llm
