@@ -52,10 +52,15 @@ foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights not_a_policy:Decis
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
 endforeach()
 
-# The package as consumers use it.
+# The package as consumers use it (with the llm component where it was built).
+set(_dynroute_consumer_llm OFF)
+if(TARGET dynroute::llm)
+  set(_dynroute_consumer_llm ON)
+endif()
 foreach(mode find_package add_subdirectory)
   add_test(NAME consumer_${mode}
            COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DSOURCE=${PROJECT_SOURCE_DIR} -DBUILD=${PROJECT_BINARY_DIR}
+                   -DLLM=${_dynroute_consumer_llm}
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_${mode}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 endforeach()

@@ -4,6 +4,21 @@
 
 #include <iostream>
 
+#if defined(CONSUMER_LLM)
+#include <dynroute/llm/openai_backend.hpp>
+#include <dynroute/llm/policy.hpp>
+
+// The llm component links: its backend builds a request body, and no server is needed for that.
+bool llm_component_works() {
+  dynroute::llm::OpenAiBackend backend({.base_url = "http://127.0.0.1:9/v1"});
+  dynroute::llm::LlmPolicy policy(backend);
+  const auto body = backend.body({"system", "user", 3, 240});
+  return body["response_format"]["type"] == "json_schema" && policy.stats().decisions == 0;
+}
+#else
+bool llm_component_works() { return true; }
+#endif
+
 int main() {
   const auto grid = dynroute::make_grid(30, 30);
   dynroute::Dijkstra<dynroute::StaticDigraph, std::int64_t> search(grid.graph);
@@ -15,5 +30,5 @@ int main() {
       "inline");
   std::cout << "dynroute " << dynroute::version_major << "." << dynroute::version_minor
             << ": grid cost " << path->cost << ", " << net.edges.size() << " SUMO edge\n";
-  return net.edges.size() == 1 ? 0 : 1;
+  return net.edges.size() == 1 && llm_component_works() ? 0 : 1;
 }

@@ -1,5 +1,5 @@
 # cmake -DMODE=find_package|add_subdirectory -DSOURCE=<dynroute src> -DBUILD=<dynroute build>
-#       -DWORK=<scratch dir> -P run.cmake
+#       -DWORK=<scratch dir> -DLLM=ON|OFF -P run.cmake
 # Builds and runs the consumer project of MODE from scratch.
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
@@ -14,10 +14,10 @@ set(consumer "${SOURCE}/tests/consumer/${MODE}")
 if(MODE STREQUAL "find_package")
   step(${CMAKE_COMMAND} --install "${BUILD}" --prefix "${WORK}/prefix")
   step(${CMAKE_COMMAND} -S "${consumer}" -B "${WORK}/build" -DCMAKE_PREFIX_PATH=${WORK}/prefix
-       -DCMAKE_BUILD_TYPE=Release)
+       -DCMAKE_BUILD_TYPE=Release -DLLM=${LLM})
 else()
   step(${CMAKE_COMMAND} -S "${consumer}" -B "${WORK}/build" -DDYNROUTE_SOURCE_DIR=${SOURCE}
-       -DCMAKE_BUILD_TYPE=Release)
+       -DCMAKE_BUILD_TYPE=Release -DLLM=${LLM})
 endif()
 step(${CMAKE_COMMAND} --build "${WORK}/build")
 step("${WORK}/build/consumer")
