@@ -24,6 +24,10 @@ build_and_test() {
 
 echo "== dynroute: warnings as errors"
 build_and_test "$root/build/werror"
+if [ -f "$root/build/werror/tests/llm_server/summary.txt" ]; then
+  echo "== dynroute: the LLM policy against the local model (tests/scripts/llm_server.py)"
+  cat "$root/build/werror/tests/llm_server/summary.txt"
+fi
 if [ "${DYNROUTE_SKIP_SANITIZERS:-0}" != "1" ]; then
   echo "== dynroute: AddressSanitizer + UndefinedBehaviorSanitizer"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

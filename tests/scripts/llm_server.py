@@ -28,6 +28,14 @@ import time
 import urllib.request
 
 
+SUMMARY = []  # what the test saw, also written to OUT_DIR/summary.txt (run_tests.sh prints it)
+
+
+def say(line):
+    print(line)
+    SUMMARY.append(line)
+
+
 def check(condition, message):
     if not condition:
         sys.exit("FAILED: " + message)
@@ -78,7 +86,7 @@ def wire_format(port):
     check(isinstance(content["reason"], str), f"reason not a string: {content}")
     check(reply["usage"]["prompt_tokens"] > 0 and reply["usage"]["completion_tokens"] > 0,
           f"no token usage: {reply['usage']}")
-    print(f"wire format: choice {content['choice']}, {reply['usage']}, {took * 1000:.0f} ms")
+    say(f"wire format: choice {content['choice']}, {reply['usage']}, {took * 1000:.0f} ms")
 
 
 def run(sim, *args):
@@ -119,7 +127,7 @@ def with_model(sim, port, out):
     by_model = [d for d in lines if d["policy"] == "llm"]
     check(len(by_model) == llm["by_model"], "llm: decisions.jsonl disagrees with metrics.json")
     check(all("model_reason" in d for d in by_model), "llm: a model decision without its reason")
-    print(f"llm: {llm['by_model']} decisions by the model, fallbacks {llm['fallbacks']}, "
+    say(f"llm: {llm['by_model']} decisions by the model, fallbacks {llm['fallbacks']}, "
           f"{llm['requests']} requests, latency p50 {latency['p50']:.0f} ms, "
           f"p95 {latency['p95']:.0f} ms")
 
@@ -136,7 +144,7 @@ def without_server(sim, out):
           f"llm-down: {llm}")
     check(fallbacks["unreachable"] > 0 and fallbacks["circuit_open"] > 0,
           f"llm-down: expected unreachable, then circuit_open: {fallbacks}")
-    print(f"llm-down: all {llm['decisions']} decisions fell back: {fallbacks}")
+    say(f"llm-down: all {llm['decisions']} decisions fell back: {fallbacks}")
 
 
 def export_sft(sim, out, shared):
@@ -172,7 +180,7 @@ def export_sft(sim, out, shared):
           and info["grid4x4_sharegpt"]["columns"]["messages"] == "conversations"
           and info["grid4x4_sharegpt"]["tags"]["user_tag"] == "human",
           f"dataset_info sharegpt: {info}")
-    print(f"sft: {decisions} records from Grid 4x4 (rules), alpaca and sharegpt")
+    say(f"sft: {decisions} records from Grid 4x4 (rules), alpaca and sharegpt")
 
 
 def main():
@@ -189,7 +197,7 @@ def main():
     log_path = os.path.join(out, "server.log")
     server = start_server(serve, model, port, log_path)
     try:
-        print(f"server: started on 127.0.0.1:{port}")
+        say(f"server: started on 127.0.0.1:{port} ({model})")
         wire_format(port)
         with_model(sim, port, out)
     finally:
@@ -198,9 +206,11 @@ def main():
     with open(log_path) as f:
         log = f.read()
     check("stopping after" in log, f"the server did not stop on SIGTERM:\n{log}")
-    print("server: " + [l for l in log.splitlines() if "stopping after" in l][0])
+    say("server: " + [l for l in log.splitlines() if "stopping after" in l][0])
     without_server(sim, out)
     export_sft(sim, out, shared)
+    with open(os.path.join(out, "summary.txt"), "w") as f:
+        f.write("\n".join(SUMMARY) + "\n")
 
 
 if __name__ == "__main__":
