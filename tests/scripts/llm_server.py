@@ -186,12 +186,12 @@ def export_sft(sim, out, shared):
 def main():
     sim, serve, out, shared = sys.argv[1:5]
     model = os.path.join(shared, "models", "stories260K.gguf")
+    shutil.rmtree(out, ignore_errors=True)  # (no summary of an earlier run survives a skip)
     if not os.path.exists(model):
         if os.environ.get("CI") == "true":
             sys.exit(f"FAILED: CI=true but the shared model is missing: {model}")
         print(f"SKIPPED: the LLM tests need the shared model ({model})")
         sys.exit(77)
-    shutil.rmtree(out, ignore_errors=True)
     os.makedirs(out)
     port = free_port()
     log_path = os.path.join(out, "server.log")
