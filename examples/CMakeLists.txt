@@ -1,7 +1,10 @@
-find_package(CLI11 CONFIG REQUIRED)
-find_package(nlohmann_json 3.10 CONFIG REQUIRED)
-if(NOT TARGET dynroute::sumo OR NOT TARGET dynroute::gzip)
-  message(FATAL_ERROR "the examples need pugixml and zlib (apt-get install libpugixml-dev zlib1g-dev)")
+find_package(CLI11 CONFIG QUIET)
+find_package(nlohmann_json 3.10 CONFIG QUIET)
+if(NOT TARGET CLI11::CLI11 OR NOT TARGET nlohmann_json::nlohmann_json OR NOT TARGET dynroute::sumo
+   OR NOT TARGET dynroute::gzip)
+  message(STATUS "dynroute: examples skipped: they need CLI11, nlohmann_json, pugixml and zlib "
+                 "(apt-get install libcli11-dev nlohmann-json3-dev libpugixml-dev zlib1g-dev)")
+  return()
 endif()
 
 add_executable(dynroute-ksp ksp/dynroute_ksp.cpp)

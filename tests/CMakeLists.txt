@@ -1,4 +1,9 @@
-find_package(doctest CONFIG REQUIRED)
+find_package(doctest CONFIG QUIET)
+if(NOT TARGET doctest::doctest OR NOT TARGET dynroute::sumo OR NOT TARGET dynroute::gzip)
+  message(STATUS "dynroute: tests skipped: they need doctest, pugixml and zlib "
+                 "(apt-get install doctest-dev libpugixml-dev zlib1g-dev)")
+  return()
+endif()
 
 # Where the shared data sets are expected: ../shared beside the clone (override at configure time
 # with -DDYNROUTE_SHARED_DIR=..., or at run time with the environment variable of the same name).
@@ -51,6 +56,14 @@ foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights not_a_policy:Decis
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${cf_cmd};-DDYNROUTE_CONTROL" -DEXIT=0
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect.cmake)
 endforeach()
+
+# Only a compiler, CMake and Eigen: the default configure, build and install still work, and each
+# optional package can be missing (tests/scripts/configure_optional.cmake).
+add_test(NAME configure_optional_packages
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/configure_optional -DGENERATOR=${CMAKE_GENERATOR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/configure_optional.cmake)
+set_tests_properties(configure_optional_packages PROPERTIES TIMEOUT 600)
 
 # The package as consumers use it (with the llm component where it was built).
 set(_dynroute_consumer_llm OFF)
@@ -160,7 +173,11 @@ endif()
 
 # dynroute-sumo in SUMO (libsumo and libtraci): tests/scripts/sumo_driver.py says what it checks.
 if(TARGET dynroute-sumo)
-  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+endif()
+if(TARGET dynroute-sumo AND NOT Python3_Interpreter_FOUND)
+  message(STATUS "dynroute: the SUMO driver's tests skipped: they need python3")
+elseif(TARGET dynroute-sumo)
   add_test(NAME sumo_driver
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/sumo_driver.py
                    $<TARGET_FILE:dynroute-sumo> ${CMAKE_CURRENT_BINARY_DIR}/sumo_driver
