@@ -196,7 +196,7 @@ elseif(TARGET dynroute-sumo)
                      ${CMAKE_CURRENT_BINARY_DIR}/llm_server ${DYNROUTE_SHARED_DIR})
     set_tests_properties(llm_server PROPERTIES
       ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
-      SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL ON)
+      SKIP_RETURN_CODE 77 TIMEOUT 900)
   endif()
   cli_test(sumo_missing_cfg $<TARGET_FILE:dynroute-sumo> 2
            ARGS --sumocfg ${CMAKE_CURRENT_BINARY_DIR}/no-such.sumocfg STDERR "no-such.sumocfg")
