@@ -174,36 +174,45 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
             {"latency_us", navigation_report::percentiles(r.latency_us)}}}};
 }
 
-int run(const Options& o) {
-  Scenario scenario = load_scenario(o);
-  const auto net = dynroute::io::read_sumo_net(scenario.net.string());
-  const auto tg = dynroute::road::build_turn_graph(net);
-  const std::vector<std::string> ids = demand_ids(scenario, net);
-  auto controlled = navigation_report::draw_controlled(ids, o.penetration, o.seed);
+// The vehicles of each group, in demand order, and the controlled ones as a set (for the driver).
+struct Groups {
+  std::vector<std::string> all, controlled, uncontrolled, requested;
+  std::unordered_set<std::string> controlled_set;
+};
+
+// Draws the controlled (and, with --request, the requested) vehicles, and rewrites the demand
+// into the output directory when --request or --demand-until asks for it.
+Groups prepare_demand(const Options& o, Scenario& scenario,
+                      const dynroute::road::RoadNetwork& net) {
+  Groups g;
+  g.all = demand_ids(scenario, net);
+  g.controlled_set = navigation_report::draw_controlled(g.all, o.penetration, o.seed);
   std::unordered_set<std::string> requested;
-  fs::create_directories(o.out);
   if (!o.request.empty() || std::isfinite(o.demand_until)) {
     DemandRewrite rewrite;
     rewrite.until = o.demand_until;
     if (!o.request.empty()) {
       rewrite.request = parse_request(o.request, net);
-      rewrite.requested = draw_requested(ids, rewrite.request.share, o.seed);
+      rewrite.requested = draw_requested(g.all, rewrite.request.share, o.seed);
       requested = rewrite.requested;
-      controlled.insert(requested.begin(), requested.end());
+      g.controlled_set.insert(requested.begin(), requested.end());
     }
     scenario.routes = rewrite_demand(scenario.routes, rewrite, fs::path(o.out) / "scenario");
   }
-  std::vector<std::string> controlled_ids, uncontrolled_ids, requested_ids;
-  for (const auto& id : ids) {
-    (controlled.count(id) ? controlled_ids : uncontrolled_ids).push_back(id);
-    if (requested.count(id)) requested_ids.push_back(id);
+  for (const auto& id : g.all) {
+    (g.controlled_set.count(id) ? g.controlled : g.uncontrolled).push_back(id);
+    if (requested.count(id)) g.requested.push_back(id);
   }
+  return g;
+}
 
+// What the driver and the navigator are told.
+DriveOptions drive_options(const Options& o, const Scenario& scenario, const Groups& g) {
   DriveOptions d;
-  d.sumo_command = sumo_command(o, scenario, controlled_ids);
+  d.sumo_command = sumo_command(o, scenario, g.controlled);
   d.policy = o.policy;
-  d.controlled = controlled;
-  d.vehicles = ids.size();
+  d.controlled = g.controlled_set;
+  d.vehicles = g.all.size();
   d.end = end_of(o, scenario);
   if (o.policy == "sumo-rerouting") d.rerouting_period = o.rerouting_period;
   d.navigator.threads = o.threads;
@@ -227,16 +236,12 @@ int run(const Options& o) {
         "(apt-get install libcpp-httplib-dev, then reconfigure)");
   }
 #endif
-  const bool terminal = isatty(fileno(stderr)) != 0;
-  const DriveResult r =
-      o.traci ? drive_libtraci(net, tg, d, terminal) : drive_libsumo(net, tg, d, terminal);
+  return d;
+}
 
-  const auto trips = read_tripinfo((fs::path(o.out) / "tripinfo.xml").string());
-  std::vector<std::pair<std::string, GroupMetrics>> rows = {
-      {"all", summarise(trips, ids)},
-      {"controlled", summarise(trips, controlled_ids)},
-      {"uncontrolled", summarise(trips, uncontrolled_ids)}};
-  if (!o.request.empty()) rows.emplace_back("requested", summarise(trips, requested_ids));
+// The table and the lines on the terminal; metrics.json, decisions.jsonl and the SFT files.
+void report(const Options& o, const DriveResult& r,
+            const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
   print_table(o, rows);
   std::printf("decisions %zu (applied %zu, refused by SUMO %zu), single routes %zu\n",
               r.stats.decisions, r.stats.applied, r.refused_routes, r.stats.single_route);
@@ -258,6 +263,26 @@ int run(const Options& o) {
   }
   std::ofstream log(fs::path(o.out) / "decisions.jsonl");
   for (const auto& line : r.decisions) log << line.dump() << "\n";
+}
+
+int run(const Options& o) {
+  Scenario scenario = load_scenario(o);
+  const auto net = dynroute::io::read_sumo_net(scenario.net.string());
+  const auto tg = dynroute::road::build_turn_graph(net);
+  fs::create_directories(o.out);
+  const Groups g = prepare_demand(o, scenario, net);
+  const DriveOptions d = drive_options(o, scenario, g);
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  const DriveResult r =
+      o.traci ? drive_libtraci(net, tg, d, terminal) : drive_libsumo(net, tg, d, terminal);
+
+  const auto trips = read_tripinfo((fs::path(o.out) / "tripinfo.xml").string());
+  std::vector<std::pair<std::string, GroupMetrics>> rows = {
+      {"all", summarise(trips, g.all)},
+      {"controlled", summarise(trips, g.controlled)},
+      {"uncontrolled", summarise(trips, g.uncontrolled)}};
+  if (!o.request.empty()) rows.emplace_back("requested", summarise(trips, g.requested));
+  report(o, r, rows);
   if (!r.complete) {
     std::fprintf(stderr, "dynroute-sumo: SUMO stopped at %.0f s: %s (metrics so far written)\n",
                  r.end_time, r.failure.c_str());
