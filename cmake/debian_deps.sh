@@ -1,7 +1,7 @@
 # Sourced by examples/run_demo.sh and tests/run_tests.sh: installs, with apt on Debian bookworm,
 # every package dynroute's build, tests, examples and benchmarks use. Skips apt if all are present.
 DYNROUTE_DEBIAN_PACKAGES=(
-  g++ cmake ninja-build pkg-config python3 xz-utils clang-format
+  g++ cmake ninja-build pkg-config python3 xz-utils clang-format ca-certificates
   libeigen3-dev doctest-dev libbenchmark-dev libpugixml-dev zlib1g-dev liblzma-dev
   libcli11-dev nlohmann-json3-dev libcpp-httplib-dev libboost-graph-dev python3-matplotlib
   libigraph-dev libarpack2-dev libglpk-dev libplfit-dev libblas-dev liblapack-dev libgmp-dev

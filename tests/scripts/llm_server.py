@@ -109,12 +109,20 @@ def check_arrivals(metrics, where):
     check(metrics["decisions"]["rejected_routes"] == 0, f"{where}: SUMO refused routes")
 
 
-def with_model(sim, port, out):
-    target = os.path.join(out, "llm")
+def llm_run(sim, out, name, url, *options):
+    # The generated Manhattan at penetration 0.3 with --policy llm; every controlled vehicle must
+    # arrive. Returns the run's directory and metrics.
+    target = os.path.join(out, name)
     run(sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", "0.3", "--seed", "1",
-        "--llm-url", f"http://127.0.0.1:{port}/v1", "--llm-model", "stories260K", "--out", target)
+        "--llm-url", url, *options, "--out", target)
     metrics = load(target)
-    check_arrivals(metrics, "llm")
+    check_arrivals(metrics, name)
+    return target, metrics
+
+
+def with_model(sim, port, out):
+    target, metrics = llm_run(sim, out, "llm", f"http://127.0.0.1:{port}/v1", "--llm-model",
+                              "stories260K")
     llm = metrics["llm"]
     check(llm["decisions"] == metrics["decisions"]["count"] > 0, f"llm: decisions {llm}")
     check(llm["by_model"] + llm["fallback_total"] == llm["decisions"], f"llm: lost decisions {llm}")
@@ -133,11 +141,8 @@ def with_model(sim, port, out):
 
 
 def without_server(sim, out):
-    target = os.path.join(out, "llm-down")
-    run(sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", "0.3", "--seed", "1",
-        "--llm-url", f"http://127.0.0.1:{free_port()}/v1", "--llm-timeout", "1", "--out", target)
-    metrics = load(target)
-    check_arrivals(metrics, "llm-down")
+    _, metrics = llm_run(sim, out, "llm-down", f"http://127.0.0.1:{free_port()}/v1",
+                         "--llm-timeout", "1")
     llm = metrics["llm"]
     fallbacks = llm["fallbacks"]
     check(llm["by_model"] == 0 and llm["fallback_total"] == llm["decisions"] > 0,
