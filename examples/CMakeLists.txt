@@ -8,6 +8,7 @@ if(NOT TARGET CLI11::CLI11 OR NOT TARGET nlohmann_json::nlohmann_json OR NOT TAR
 endif()
 
 add_executable(dynroute-ksp ksp/dynroute_ksp.cpp)
+target_include_directories(dynroute-ksp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dynroute-ksp PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
                       CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
 

@@ -246,3 +246,4 @@ dynroute_add_test(test_coordination SOURCES test_coordination.cpp LIBS dynroute:
 target_include_directories(test_coordination PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_include_directories(test_replay PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(test_replay PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+add_subdirectory(fuzz)

@@ -32,6 +32,7 @@
 #include "dynroute/io/sumo_routes.hpp"
 #include "sumo/backends.hpp"
 #include "sumo/compare.hpp"
+#include "sumo/options.hpp"
 #include "sumo/request.hpp"
 #include "sumo/scenario.hpp"
 #include "sumo/tripinfo.hpp"
@@ -40,27 +41,6 @@ namespace {
 
 using namespace sumo_driver;
 namespace fs = std::filesystem;
-
-struct Options {
-  std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
-  std::string coordination = "off";
-  std::string request;                 // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
-  double demand_until = INFINITY;      // vehicles departing from then on are left out
-  std::vector<std::string> sumo_args;  // passed on to SUMO as they are
-  std::string export_sft;              // fine-tuning records of the policy's decisions
-  std::string llm_url = "http://127.0.0.1:8080/v1", llm_model = "local";
-  double llm_timeout = 30, llm_deadline = 30;
-  std::size_t llm_concurrency = 4;
-  double penetration = 0.3, rerouting_period = 60;
-  double end = 0;  // 0: see end_of
-  double signal_lookahead = dynroute::navigate::NavigatorOptions{}.signal_lookahead;
-  double decision_distance = dynroute::navigate::NavigatorOptions{}.decision_distance;
-  std::size_t alternatives = dynroute::navigate::NavigatorOptions{}.k;
-  double horizon = dynroute::navigate::NavigatorOptions{}.horizon;
-  std::uint64_t seed = 1;
-  std::size_t threads = 1;
-  bool traci = false;
-};
 
 Scenario load_scenario(const Options& o) {
   Scenario s = o.sumocfg.empty() ? generate_manhattan(fs::path(o.out) / "scenario", 42)
@@ -291,69 +271,6 @@ int run(const Options& o) {
   return 0;
 }
 
-void add_run_options(CLI::App& app, Options& o) {
-  auto* cfg = app.add_option("--sumocfg", o.sumocfg, "the SUMO configuration to run");
-  auto* scenario = app.add_option("--scenario", o.scenario, "a built-in scenario: manhattan")
-                       ->check(CLI::IsMember({"manhattan"}));
-  cfg->excludes(scenario);
-  app.add_option("--policy", o.policy,
-                 "static, sumo-rerouting, argmin, rules, bayes (default) or llm")
-      ->check(CLI::IsMember({"static", "sumo-rerouting", "argmin", "rules", "bayes", "llm"}));
-  app.add_option("--llm-url", o.llm_url,
-                 "the OpenAI-compatible server of --policy llm (default http://127.0.0.1:8080/v1; "
-                 "key from $DYNROUTE_LLM_API_KEY)");
-  app.add_option("--llm-model", o.llm_model, "the model name sent to it (default local)");
-  app.add_option("--llm-timeout", o.llm_timeout, "s to wait for one reply (default 30)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--llm-deadline", o.llm_deadline,
-                 "s a batch of decisions waits for its replies; late ones fall back (default 30)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--llm-concurrency", o.llm_concurrency, "requests in flight (default 4)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{256}));
-  app.add_option("--export-sft", o.export_sft,
-                 "write the decisions as fine-tuning data: FILE.json -> FILE.alpaca.json, "
-                 "FILE.sharegpt.json and dataset_info.json beside them");
-  app.add_option("--rerouting-period", o.rerouting_period,
-                 "s between reroutes of SUMO's device (sumo-rerouting; default 60)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--penetration", o.penetration, "share of controlled vehicles (default 0.3)")
-      ->check(CLI::Range(0.0, 1.0));
-  app.add_option("--seed", o.seed, "seed of the controlled vehicles and of SUMO (default 1)");
-  app.add_option(
-         "--end", o.end,
-         "stop at this simulated time, s (default: the configuration's end + 1800 s, else once "
-         "every vehicle arrived, at most a day)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--coordination", o.coordination, "on or off (default off)")
-      ->check(CLI::IsMember({"on", "off"}));
-  app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
-  app.add_option("--signal-lookahead", o.signal_lookahead,
-                 "s ahead within which candidates wait as the signal plans say (default 90)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--decision-distance", o.decision_distance,
-                 "m before the end of its edge at which a vehicle decides (default 60)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--request", o.request,
-                 "FROM_EDGE:TO_EDGE:SHARE: that share of the vehicles (drawn with the seed, "
-                 "always controlled) keep their departure time and travel FROM to TO");
-  app.add_option("--demand-until", o.demand_until,
-                 "leave out the vehicles departing at or after this time, s (the run goes on "
-                 "until the others arrive)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--sumo-arg", o.sumo_args,
-                 "pass this on to SUMO (repeat it: --sumo-arg=--vehroute-output --sumo-arg=r.xml)")
-      ->allow_extra_args(false);
-  app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
-      ->check(CLI::Range(std::size_t{2}, std::size_t{16}));
-  app.add_option(
-         "--horizon", o.horizon,
-         "s of free-flow driving along the plan that candidates cover, 0: all (default 300)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
-  app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -370,9 +287,7 @@ int main(int argc, char** argv) {
                       "write the bar chart here (default DIR1/../comparison.png)");
   try {
     app.parse(argc, argv);
-    if (!compare->parsed() && o.sumocfg.empty() && o.scenario.empty()) {
-      throw CLI::RequiredError("--sumocfg or --scenario");
-    }
+    if (!compare->parsed()) check_run_options(o);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
