@@ -4,6 +4,7 @@
 # same again under AddressSanitizer + UndefinedBehaviorSanitizer.
 #   bash tests/run_tests.sh            # both passes
 #   DYNROUTE_SKIP_SANITIZERS=1 bash tests/run_tests.sh   # the first pass only
+# Between the two passes each libFuzzer harness runs DYNROUTE_FUZZ_SECONDS (default 30; 0 skips).
 # Tests that read ../shared are skipped when it is absent, and fail under CI=true.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -27,6 +28,11 @@ build_and_test "$root/build/werror"
 if [ -f "$root/build/werror/tests/llm_server/summary.txt" ]; then
   echo "== dynroute: the LLM policy against the local model (tests/scripts/llm_server.py)"
   cat "$root/build/werror/tests/llm_server/summary.txt"
+fi
+fuzz_seconds="${DYNROUTE_FUZZ_SECONDS:-30}"
+if [ "$fuzz_seconds" != "0" ]; then
+  echo "== dynroute: fuzzing, ${fuzz_seconds} s per harness (tests/fuzz/run_fuzzers.sh)"
+  bash "$root/tests/fuzz/run_fuzzers.sh" "$fuzz_seconds"
 fi
 if [ "${DYNROUTE_SKIP_SANITIZERS:-0}" != "1" ]; then
   echo "== dynroute: AddressSanitizer + UndefinedBehaviorSanitizer"

@@ -2,7 +2,7 @@
 // depth-first enumeration of every simple path: each path valid and simple, its cost the sum of
 // its weights, costs non-decreasing and equal to the k smallest of the enumeration (so the count is
 // min(k, all simple paths) and the first is a Dijkstra shortest path), no path twice, and the lazy
-// enumeration yields exactly the batch result.
+// enumeration yields exactly the batch result (for k = 1 the same cost: see the contract).
 #include <algorithm>
 #include <cstdint>
 #include <set>
@@ -50,6 +50,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t i = 0; i < got.size(); ++i) {
     const auto p = lazy.next();
     FUZZ_CHECK(p.has_value());
+    FUZZ_CHECK(p->cost == got[i].cost);
+    // k == 1 is one forward Dijkstra: among equal-cost shortest paths it may pick another one
+    // than the enumeration's first (the contract says so). Otherwise the paths are the same.
+    if (q.k == 1) continue;
     FUZZ_CHECK(std::equal(p->arcs.begin(), p->arcs.end(), got[i].arcs.begin(), got[i].arcs.end()));
     FUZZ_CHECK(
         std::equal(p->nodes.begin(), p->nodes.end(), got[i].nodes.begin(), got[i].nodes.end()));
