@@ -1,4 +1,5 @@
-// SUMO .net.xml, plain or gzip, then what every user of a net does next: the turn graph, its
+// SUMO .net.xml, plain or gzip (or, when the input starts with the byte 0x00, a net written from
+// the bytes by net_generator.hpp), then what every user of a net does next: the turn graph, its
 // weights, the signal plans and one search. A net that parses must give finite, non-negative turn
 // weights, signal waits that are non-negative (or infinite for a link that never passes), and a
 // search that terminates with a valid path.
@@ -11,6 +12,7 @@
 #include "dynroute/road/turn_graph.hpp"
 #include "dynroute/search/dijkstra.hpp"
 #include "fuzz/fuzz_support.hpp"
+#include "fuzz/net_generator.hpp"
 
 using namespace dynroute;
 
@@ -56,7 +58,11 @@ void check_turn_graph(const road::RoadNetwork& net) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string bytes(reinterpret_cast<const char*>(data), size);
+  std::string bytes(reinterpret_cast<const char*>(data), size);
+  if (size > 0 && data[0] == 0) {
+    fuzz::Bytes in(data + 1, size - 1);
+    bytes = fuzz::generated_net(in);
+  }
   fuzz::accepts([&] {
     const road::RoadNetwork net =
         io::parse_sumo_net(io::gunzip_if_compressed(bytes, "fuzz.net.xml"), "fuzz.net.xml");
