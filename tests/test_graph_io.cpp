@@ -183,6 +183,11 @@ TEST_CASE("bad-input matrix for the text readers: each error names file:line and
       {"pace header announcing 264 M nodes", true, "p tw 264434346 1\n9 1\n",
        "g.gr:1: the problem line announces 264434346 nodes; the limit is 33554432 "
        "(TextGraphLimits::max_nodes)"},
+      // Found by our fuzzer (tests/fuzz/corpus/text_graph/timeout_unnamed_nodes): 17 bytes
+      // announcing 30 M nodes made the reader and a search allocate 1.8 GB.
+      {"dimacs header announcing 30 M unnamed nodes", false, "c\np sp 30043644 0",
+       "g.gr:2: the problem line announces 30043644 nodes, but 17 bytes can name at most 10 of "
+       "them (plus 65536 unnamed: TextGraphLimits::max_unnamed_nodes)"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.name);

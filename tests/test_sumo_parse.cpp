@@ -198,15 +198,24 @@ TEST_CASE("bad-input matrix for the SUMO reader") {
       // Found by fuzzing: internal lanes were not range-checked and gave negative turn weights.
       {"negative internal length",
        replace(tiny_net, "speed=\"5.00\" length=\"5.00\"", "speed=\"5.00\" length=\"-40\""),
-       "n.xml:4: lane ':J1_0_0' has length -40.000000 and speed 5.000000; need length >= 0 and "
-       "speed > 0"},
+       "n.xml:4: lane ':J1_0_0' has length -40 and speed 5; need 0 <= length <= 1e9 "
+       "m, speed > 0 and length / speed <= 1e9 s"},
+      // Found by fuzzing (tests/fuzz/corpus/sumo_net/crash_lane_time_overflows): finite values
+      // whose quotient overflows gave an infinite turn time.
+      {"lane time overflows",
+       replace(tiny_net, "speed=\"10.00\" length=\"100.00\"", "speed=\"1e-300\" length=\"1e308\""),
+       "n.xml:13: lane 'E0_0' has length 1e+308 and speed 1e-300; need 0 <= length <= 1e9 m, "
+       "speed > 0 and length / speed <= 1e9 s"},
+      {"lane far too long", replace(tiny_net, "length=\"100.00\"", "length=\"2e9\""),
+       "n.xml:13: lane 'E0_0' has length 2e+09 and speed 10; need 0 <= length "
+       "<= 1e9 m, speed > 0 and length / speed <= 1e9 s"},
       {"bad priority", replace(tiny_net, "priority=\"1\" name", "priority=\"high\" name"),
        "n.xml:12: <edge> attribute priority='high' is not an integer"},
       {"bad lane index", replace(tiny_net, "id=\"E0_0\" index=\"0\"", "id=\"E0_0\" index=\"-1\""),
        "n.xml:13: <lane> attribute index='-1' is not an integer"},
       {"negative length", replace(tiny_net, "length=\"100.00\"", "length=\"-4\""),
-       "n.xml:13: lane 'E0_0' has length -4.000000 and speed 10.000000; need length >= 0 and speed "
-       "> 0"},
+       "n.xml:13: lane 'E0_0' has length -4 and speed 10; need 0 <= length <= 1e9 m, "
+       "speed > 0 and length / speed <= 1e9 s"},
       {"unknown junction", replace(tiny_net, "from=\"J0\" to=\"J1\"", "from=\"J7\" to=\"J1\""),
        "n.xml:12: edge 'E0' names unknown junction 'J7'"},
       {"unknown edge in connection",

@@ -11,10 +11,10 @@
 //   Checked, as ParseError naming file:line: malformed XML; a missing root <net>; missing or
 //   non-numeric required attributes (inf and NaN are not numbers here); optional integer
 //   attributes (priority, lane index) that do not parse whole; any lane, internal ones included,
-//   with a negative length or a speed <= 0; unknown vehicle classes; edges naming unknown
-//   junctions; connections naming unknown edges, lanes past the edge's lane count, unknown traffic
-//   lights or a link index past the program's state length; a repeated edge or junction id.
-//   Complexity: O(file size).
+//   with a length outside [0, 1e9] m, a speed <= 0 or a time length / speed above 1e9 s; unknown
+//   vehicle classes; edges naming unknown junctions; connections naming unknown edges, lanes past
+//   the edge's lane count, unknown traffic lights or a link index past the program's state length;
+//   a repeated edge or junction id. Complexity: O(file size).
 #pragma once
 
 #include <pugixml.hpp>
@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -78,11 +79,20 @@ class SumoNetParser : XmlReader {
     std::string next_via;  // the next internal lane of the chain, if any
   };
 
-  // A lane's length must be >= 0 and its speed > 0 (internal lanes too: they time the turns).
+  static std::string short_number(double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", x);
+    return text;
+  }
+  // A lane's length must be in [0, 1e9] m, its speed > 0 and the time to drive it at most 1e9 s
+  // (internal lanes too: they time the turns). The bounds keep every sum of lane times finite:
+  // finite values like length 1e308 at speed 1e-300 would overflow to an infinite turn time.
   void check_lane(pugi::xml_node l, const std::string& id, double length, double speed) const {
-    if (length < 0 || speed <= 0) {
-      fail(l, "lane '" + id + "' has length " + std::to_string(length) + " and speed " +
-                  std::to_string(speed) + "; need length >= 0 and speed > 0");
+    if (length < 0 || length > 1e9 || speed <= 0 || !(length / speed <= 1e9)) {
+      fail(l, "lane '" + id + "' has length " + short_number(length) + " and speed " +
+                  short_number(speed) +
+                  "; need 0 <= length <= 1e9 m, speed > 0 and "
+                  "length / speed <= 1e9 s");
     }
   }
   road::VehicleClasses classes(pugi::xml_node node, const char* attr) const {

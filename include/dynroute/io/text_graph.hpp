@@ -11,7 +11,8 @@
 //   unknown line type; a malformed arc or edge line; ids outside [1, n]; negative or oversized
 //   weights; a count of arcs/edges different from the problem line's; an empty graph (n == 0);
 //   a problem line announcing more nodes than TextGraphLimits::max_nodes (default 2^25, above
-//   the 23.9 M nodes of the biggest DIMACS road graph; pass a larger limit for bigger inputs).
+//   the 23.9 M nodes of the biggest DIMACS road graph; pass a larger limit for bigger inputs), or
+//   more than the file's lines can name plus TextGraphLimits::max_unnamed_nodes (65,536).
 //   Memory for arcs is reserved for at most what the input's bytes can hold, never for a count a
 //   header merely announces, so a short file cannot make the reader allocate gigabytes.
 //   gzip-compressed files are read when dynroute::gzip is linked (see io/file.hpp).
@@ -40,6 +41,9 @@ struct TextGraph {
 // What a problem line may announce.
 struct TextGraphLimits {
   std::size_t max_nodes = std::size_t{1} << 25;
+  // Nodes beyond those the file's lines can name (two per line of at least 4 bytes): isolated
+  // nodes cost memory and carry nothing, so a few-byte header cannot announce millions of them.
+  std::size_t max_unnamed_nodes = std::size_t{1} << 16;
 };
 
 TextGraph parse_dimacs(std::string_view text, const std::string& source,
@@ -136,6 +140,15 @@ TextGraph parse_text_graph(std::string_view text, const std::string& source, std
                          "the problem line announces " + std::to_string(n) +
                              " nodes; the limit is " + std::to_string(limits.max_nodes) +
                              " (TextGraphLimits::max_nodes)");
+      }
+      const std::size_t nameable = 2 * (text.size() / 4 + 1);
+      if (static_cast<std::size_t>(n) > nameable + limits.max_unnamed_nodes) {
+        throw ParseError(source, lines.line_no(),
+                         "the problem line announces " + std::to_string(n) + " nodes, but " +
+                             std::to_string(text.size()) + " bytes can name at most " +
+                             std::to_string(nameable) + " of them (plus " +
+                             std::to_string(limits.max_unnamed_nodes) +
+                             " unnamed: TextGraphLimits::max_unnamed_nodes)");
       }
       problem_line = lines.line_no();
       // Every arc or edge line takes at least 4 bytes ("1 2\n"), and an edge gives two arcs.
