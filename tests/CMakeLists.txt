@@ -247,3 +247,4 @@ target_include_directories(test_coordination PRIVATE ${PROJECT_SOURCE_DIR}/examp
 target_include_directories(test_replay PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(test_replay PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 add_subdirectory(fuzz)
+dynroute_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS dynroute::sumo dynroute::gzip)

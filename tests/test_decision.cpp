@@ -415,7 +415,9 @@ TEST_CASE("Markov options and inputs are checked") {
                        "MarkovEdgeStates::observe: edge <invalid> is out of range: 1 edges",
                        InvalidArgument);
   CHECK_THROWS_WITH_AS(ok.observe(NodeId(0), EdgeObservation{std::nan(""), 1, -1, -1}),
-                       "MarkovEdgeStates::observe: edge 0 got a non-finite observation value",
+                       "MarkovEdgeStates::observe: edge 0 has mean_speed NaN; observations must be "
+                       "finite "
+                       "(negative: not known)",
                        InvalidArgument);
   CHECK_THROWS_WITH_AS(ok.state_time(NodeId(0), 6),
                        "MarkovEdgeStates::state_time: state 6 is outside [0, 4)", InvalidArgument);

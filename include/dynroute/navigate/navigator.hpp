@@ -55,7 +55,10 @@
 //   set; one that departs inside a junction is planned at the first update() it is on an edge.
 //   The core writes no files.
 //   Checked (InvalidArgument): options (k >= 2, decision_distance >= 0, interval > 0,
-//   threads >= 1, horizon >= 0, the coordination options); control() of a vehicle twice. An
+//   threads >= 1, horizon >= 0, the coordination options); control() of a vehicle twice; what
+//   the simulator reports: a clock that goes back (or is NaN) between two update() calls, and a
+//   position whose edge or route names a node outside the turn graph, whose route_index is past
+//   its route or does not hold its edge, or whose distance_left is negative or not finite. An
 //   exception from the policy or a candidate's prediction propagates from update() (FallbackChain
 //   turns a policy's PolicyFailure into a fallback).
 //   Complexity per decision: one alternatives query, k candidates, one policy call; per batch
@@ -210,6 +213,8 @@ class Navigator {
   using Query = AlternativesQuery<StaticDigraph, double>;
 
   void observe_edges();
+  void check_clock();
+  std::optional<VehiclePosition> position_of(const std::string& name) const;
   void plan_departure(const std::string& name, Controlled& c);
   void finish(Controlled& c);
   void fail(const std::string& name, Controlled& c, const std::string& why);
@@ -263,6 +268,7 @@ class Navigator {
   // The vehicles not finished, in control order (a deterministic sweep without lookups).
   std::vector<std::pair<const std::string*, Controlled*>> sweep_;
   double next_observation_;
+  double last_update_ = -INFINITY;  // the simulator's time at the previous update()
   std::uint64_t decision_number_ = 0;
   NavigatorStats stats_;
   std::vector<VehicleError> errors_;
@@ -309,7 +315,7 @@ void Navigator<S, P>::control(const std::string& vehicle, VehiclePreferences pre
   }
   sweep_.emplace_back(&it->first, &it->second);
   ++stats_.controlled;
-  if (sim_->position(vehicle)) {
+  if (position_of(vehicle)) {
     it->second.departed = true;
     plan_departure(vehicle, it->second);
   }
@@ -317,6 +323,7 @@ void Navigator<S, P>::control(const std::string& vehicle, VehiclePreferences pre
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::update() {
+  check_clock();
   if (sim_->time() >= next_observation_) {
     observe_edges();
     while (next_observation_ <= sim_->time()) next_observation_ += o_.interval;
@@ -345,6 +352,48 @@ void Navigator<S, P>::update() {
   }
   if (!batch.empty()) decide_batch(batch);
   std::erase_if(sweep_, [](const auto& entry) { return entry.second->finished; });
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::check_clock() {
+  const double now = sim_->time();
+  if (!(now >= last_update_)) {
+    throw InvalidArgument("Navigator::update: the simulator's time " +
+                          dynroute::detail::number_to_string(now) +
+                          " s is before the previous update's " +
+                          dynroute::detail::number_to_string(last_update_) + " s");
+  }
+  last_update_ = now;
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+std::optional<VehiclePosition> Navigator<S, P>::position_of(const std::string& name) const {
+  std::optional<VehiclePosition> at = sim_->position(name);
+  if (!at) return at;
+  const std::size_t nodes = tg_->graph.num_nodes();
+  const auto bad = [&](const std::string& what) {
+    return InvalidArgument("Navigator: the simulator reports vehicle '" + name + "' " + what +
+                           " (the turn graph has " + std::to_string(nodes) + " edges)");
+  };
+  if (at->edge.valid() && at->edge.index() >= nodes) {
+    throw bad("on edge " + std::to_string(at->edge.value()));
+  }
+  for (NodeId v : at->route) {
+    if (!v.valid() || v.index() >= nodes) throw bad("with route edge " + std::to_string(v.value()));
+  }
+  if (at->route_index >= at->route.size() && !at->route.empty()) {
+    throw bad("at route index " + std::to_string(at->route_index) + " of a route of " +
+              std::to_string(at->route.size()) + " edges");
+  }
+  if (at->edge.valid() && !at->route.empty() && at->route[at->route_index] != at->edge) {
+    throw bad("on edge " + std::to_string(at->edge.value()) + " but at route index " +
+              std::to_string(at->route_index) + ", which holds edge " +
+              std::to_string(at->route[at->route_index].value()));
+  }
+  if (!(at->distance_left >= 0) || !std::isfinite(at->distance_left)) {
+    throw bad("with distance_left " + dynroute::detail::number_to_string(at->distance_left) + " m");
+  }
+  return at;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -419,7 +468,7 @@ std::string Navigator<S, P>::describe(const Controlled& c, NodeId from, NodeId t
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::plan_departure(const std::string& name, Controlled& c) {
-  const std::optional<VehiclePosition> at = sim_->position(name);
+  const std::optional<VehiclePosition> at = position_of(name);
   if (!at) {  // gone before its route could be set
     finish(c);
     ++stats_.vanished;
@@ -474,7 +523,7 @@ NodeId Navigator<S, P>::target_of(const VehiclePosition& at, const Controlled& c
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::optional<Due> {
-  std::optional<VehiclePosition> at = sim_->position(name);
+  std::optional<VehiclePosition> at = position_of(name);
   if (!at) {
     finish(c);
     ++stats_.vanished;

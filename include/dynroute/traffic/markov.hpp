@@ -331,12 +331,7 @@ inline int MarkovEdgeStates::state(NodeId v) const { return current_[checked(v, 
 
 inline void MarkovEdgeStates::observe(NodeId v, const EdgeObservation& obs) {
   const std::size_t e = checked(v, "observe");
-  for (double x : {obs.mean_speed, obs.vehicles, obs.travel_time, obs.entered}) {
-    if (!std::isfinite(x)) {
-      throw InvalidArgument("MarkovEdgeStates::observe: edge " + std::to_string(v.value()) +
-                            " got a non-finite observation value");
-    }
-  }
+  check_observation(obs, "MarkovEdgeStates::observe", v);
   const bool measured = obs.travel_time > 0;
   const double log_ratio = measured ? std::log(obs.travel_time / free_time_[e]) : 0.0;
   const int next = measured ? state_of(log_ratio) : 0;

@@ -140,12 +140,7 @@ inline void TravelTimeModel::observe(NodeId v, const EdgeObservation& obs) {
                           " is out of range: the turn graph has " + std::to_string(length_.size()) +
                           " nodes");
   }
-  for (double x : {obs.mean_speed, obs.vehicles, obs.travel_time, obs.entered}) {
-    if (!std::isfinite(x)) {
-      throw InvalidArgument("TravelTimeModel::observe: edge '" + std::to_string(v.value()) +
-                            "' got a non-finite observation value");
-    }
-  }
+  check_observation(obs, "TravelTimeModel::observe", v);
   double now = -1;
   if (obs.travel_time > 0) {
     now = obs.travel_time;
