@@ -129,6 +129,34 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// One SUMO step, then the rerouting device's period for the new controlled vehicles (the
+// sumo-rerouting mode) or the navigator's update (the navigator's modes), timed.
+template <class Api, class Nav>
+void step_once(SumoSimulator<Api>& sim, Nav* nav, const DriveOptions& o, DriveResult& result) {
+  const auto step_start = std::chrono::steady_clock::now();
+  sim.step();
+  result.step_s += seconds_since(step_start);
+  if (o.rerouting_period > 0) {
+    for (const std::string& name : sim.departed()) {
+      if (o.controlled.count(name) != 0) {
+        sim.set_parameter(name, "device.rerouting.period", std::to_string(o.rerouting_period));
+      }
+    }
+  }
+  if (nav != nullptr) {
+    for (const std::string& name : sim.departed()) {
+      if (o.controlled.count(name) != 0) nav->control(name);
+    }
+    const std::size_t before = nav->stats().decisions;
+    const auto start = std::chrono::steady_clock::now();
+    nav->update();
+    const double us = 1e6 * seconds_since(start);
+    result.navigator_s += us / 1e6;
+    const std::size_t made = nav->stats().decisions - before;
+    for (std::size_t i = 0; i < made; ++i) result.latency_us.push_back(us / made);
+  }
+}
+
 template <class Api, class Policy>
 void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
                   Policy* policy, const DriveOptions& o, DriveResult& result, bool terminal) {
@@ -140,37 +168,25 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
       if (o.export_sft) result.sft.add(r);
     });
   }
-  Progress progress(sim.time(), o.end, o.vehicles, terminal);
-  while (!sim.finished() && sim.time() < o.end) {
-    const auto step_start = std::chrono::steady_clock::now();
-    sim.step();
-    result.step_s += seconds_since(step_start);
-    if (o.rerouting_period > 0) {
-      for (const std::string& name : sim.departed()) {
-        if (o.controlled.count(name) != 0) {
-          sim.set_parameter(name, "device.rerouting.period", std::to_string(o.rerouting_period));
-        }
-      }
-    }
-    if (nav) {
-      for (const std::string& name : sim.departed()) {
-        if (o.controlled.count(name) != 0) nav->control(name);
-      }
-      const std::size_t before = nav->stats().decisions;
-      const auto start = std::chrono::steady_clock::now();
-      nav->update();
-      const double us = 1e6 * seconds_since(start);
-      result.navigator_s += us / 1e6;
-      const std::size_t made = nav->stats().decisions - before;
-      for (std::size_t i = 0; i < made; ++i) result.latency_us.push_back(us / made);
-    }
-    progress.show(sim.time(), sim.running(), sim.arrived_total());
-  }
-  progress.done();
-  if (nav) {
+  // What the navigator counted stays in the result also when SUMO fails mid-run.
+  const auto record = [&] {
+    if (!nav) return;
     result.stats = nav->stats();
     result.errors = nav->errors();
+  };
+  Progress progress(sim.time(), o.end, o.vehicles, terminal);
+  try {
+    while (!sim.finished() && sim.time() < o.end) {
+      step_once(sim, nav ? &*nav : nullptr, o, result);
+      progress.show(sim.time(), sim.running(), sim.arrived_total());
+    }
+  } catch (...) {
+    progress.done();
+    record();
+    throw;
   }
+  progress.done();
+  record();
 }
 
 // Runs SUMO to the end (or o.end) with the navigator for the controlled vehicles. A SUMO error
@@ -181,7 +197,11 @@ DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const
   DriveResult result;
   const auto started = std::chrono::steady_clock::now();
   SumoSimulator<Api> sim(net, tg, o.navigator.interval);
-  sim.start(o.sumo_command);
+  try {
+    sim.start(o.sumo_command);
+  } catch (const std::exception& e) {  // libtraci's socket errors say nothing about SUMO
+    throw dynroute::Error(std::string("SUMO did not start: ") + e.what());
+  }
   decision::ArgminPolicy argmin;
   decision::RuleBasedPolicy rules;
   decision::BayesianPolicy bayes;

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -256,7 +257,7 @@ int run(const Options& o) {
   const DriveResult r =
       o.traci ? drive_libtraci(net, tg, d, terminal) : drive_libsumo(net, tg, d, terminal);
 
-  const auto trips = read_tripinfo((fs::path(o.out) / "tripinfo.xml").string());
+  const auto trips = read_tripinfo((fs::path(o.out) / "tripinfo.xml").string(), !r.complete);
   std::vector<std::pair<std::string, GroupMetrics>> rows = {
       {"all", summarise(trips, g.all)},
       {"controlled", summarise(trips, g.controlled)},
@@ -274,6 +275,9 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A SUMO server (libtraci) or LLM server that dies mid-run must give a write error that ends
+  // the run with its metrics, not a SIGPIPE that kills the driver before it writes them.
+  std::signal(SIGPIPE, SIG_IGN);
   CLI::App app{"dynroute-sumo: the dynroute navigator in SUMO"};
   Options o;
   add_run_options(app, o);

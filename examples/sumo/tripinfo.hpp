@@ -19,10 +19,19 @@ struct Trip {
   int reroutes = 0;
 };
 
-inline std::unordered_map<std::string, Trip> read_tripinfo(const std::string& path) {
+// `truncated_ok`: a run that SUMO did not finish (it was killed) leaves the file cut off; then the
+// trips written before the cut are read and the rest is ignored.
+inline std::unordered_map<std::string, Trip> read_tripinfo(const std::string& path,
+                                                           bool truncated_ok = false) {
   pugi::xml_document doc;
   const pugi::xml_parse_result ok = doc.load_file(path.c_str());
-  if (!ok) throw dynroute::ParseError(path, 0, std::string("unreadable: ") + ok.description());
+  const bool cut_off = ok.status == pugi::status_end_element_mismatch ||
+                       ok.status == pugi::status_bad_start_element ||
+                       ok.status == pugi::status_bad_attribute ||
+                       ok.status == pugi::status_bad_end_element;
+  if (!ok && !(truncated_ok && cut_off)) {
+    throw dynroute::ParseError(path, 0, std::string("unreadable: ") + ok.description());
+  }
   std::unordered_map<std::string, Trip> trips;
   for (const pugi::xml_node t : doc.child("tripinfos").children("tripinfo")) {
     Trip trip;

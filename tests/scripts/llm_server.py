@@ -7,6 +7,8 @@
 - dynroute-sumo --policy llm on the generated Manhattan (penetration 0.3): every controlled vehicle
   arrives, SUMO took every route, decisions by the model and by each fallback cause add up to all
   decisions, the model decided some, and the latency percentiles are reported;
+- a server that dies mid-run (killed once the run is under way): the decisions after it fall back,
+  none is lost, the model's earlier ones stay counted, and every controlled vehicle arrives;
 - the fallback path: against a port where nothing listens, every decision falls back (unreachable,
   then circuit_open once the breaker opens), none is lost, and every controlled vehicle arrives;
 - --export-sft on Grid 4x4 (../shared) writes LLaMA-Factory's alpaca and sharegpt files and their
@@ -152,6 +154,39 @@ def without_server(sim, out):
     say(f"llm-down: all {llm['decisions']} decisions fell back: {fallbacks}")
 
 
+def server_dies(sim, serve, model, out):
+    port = free_port()
+    server = start_server(serve, model, port, os.path.join(out, "dying-server.log"))
+    target = os.path.join(out, "llm-dies")
+    log_path = os.path.join(out, "llm-dies.stderr")
+    with open(log_path, "w") as log:
+        driver = subprocess.Popen(
+            [sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", "0.3", "--seed",
+             "1", "--llm-url", f"http://127.0.0.1:{port}/v1", "--llm-timeout", "2", "--out", target],
+            stdout=subprocess.DEVNULL, stderr=log)
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline and driver.poll() is None:
+            time.sleep(0.1)
+            with open(log_path) as f:
+                if " 10 %" in f.read():
+                    break
+        os.killpg(server.pid, signal.SIGKILL)  # dies, without a word
+        server.wait(timeout=30)
+        driver.wait(timeout=600)
+    with open(log_path) as f:
+        stderr = f.read()
+    check(driver.returncode == 0, f"llm-dies: exit {driver.returncode}\n{stderr}")
+    metrics = load(target)
+    check_arrivals(metrics, "llm-dies")
+    llm = metrics["llm"]
+    lost = llm["fallbacks"]["unreachable"] + llm["fallbacks"]["circuit_open"]
+    check(llm["by_model"] > 0 and lost > 0, f"llm-dies: expected model decisions, then fallbacks: {llm}")
+    check(llm["by_model"] + llm["fallback_total"] == llm["decisions"] == metrics["decisions"]["count"],
+          f"llm-dies: lost decisions: {llm}")
+    say(f"llm-dies: the server killed at 10 %: {llm['by_model']} decisions by the model before, "
+        f"{llm['fallback_total']} fell back ({llm['fallbacks']}), all controlled vehicles arrived")
+
+
 def export_sft(sim, out, shared):
     cfg = os.path.join(shared, "data", "resco", "grid4x4", "grid4x4.sumocfg")
     target = os.path.join(out, "sft-run")
@@ -212,6 +247,7 @@ def main():
         log = f.read()
     check("stopping after" in log, f"the server did not stop on SIGTERM:\n{log}")
     say("server: " + [l for l in log.splitlines() if "stopping after" in l][0])
+    server_dies(sim, serve, model, out)
     without_server(sim, out)
     export_sft(sim, out, shared)
     with open(os.path.join(out, "summary.txt"), "w") as f:

@@ -3,7 +3,9 @@
 vehicle arrives, SUMO took every route, decisions were made with rationales naming candidates,
 two runs with the same seed write identical metrics.json (outside "timing") and decisions.jsonl,
 libtraci gives what libsumo gives, the sumo-rerouting mode equips exactly the controlled vehicles,
-and `compare` prints the modes and writes a PNG; --request rewrites the drawn share of the demand. On Grid 4x4 (../shared; skipped without it, failed
+and `compare` prints the modes and writes a PNG; --request rewrites the drawn share of the demand;
+SUMO killed mid-run (libtraci) ends the run with exit 3, a message saying so and the metrics
+gathered so far, marked "complete": false. On Grid 4x4 (../shared; skipped without it, failed
 under CI=true): all controlled vehicles arrive and no route is refused.
 
     sumo_driver.py SIM OUT_DIR SHARED_DIR
@@ -11,8 +13,10 @@ under CI=true): all controlled vehicles arrive and no route is refused.
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 
 
 def run(sim, *args):
@@ -145,11 +149,58 @@ def grid(sim, out, shared):
     print(f"grid4x4: {metrics['decisions']['count']} decisions, all controlled vehicles arrived")
 
 
+def sumo_server(target):
+    """The SUMO process that dynroute-sumo --traci --out target started. libtraci detaches it
+    (its parent is init), so it is found by its command line: --remote-port and target's path."""
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                args = f.read().split(b"\0")
+        except OSError:
+            continue
+        if b"--remote-port" in args and any(target.encode() in a for a in args):
+            return int(pid)
+    return None
+
+
+def killed_sumo(sim, out):
+    target = os.path.join(out, "killed")
+    log_path = os.path.join(out, "killed.stderr")
+    with open(log_path, "w") as log:
+        driver = subprocess.Popen([sim, "--scenario", "manhattan", "--policy", "bayes", "--traci",
+                                   "--seed", "2", "--out", target],
+                                  stdout=subprocess.DEVNULL, stderr=log)
+        # Kill SUMO once the run is under way: after the first progress line (10 % or more).
+        deadline = time.monotonic() + 120
+        server = None
+        while server is None and time.monotonic() < deadline and driver.poll() is None:
+            time.sleep(0.05)
+            with open(log_path) as f:
+                if " %" in f.read():
+                    server = sumo_server(target)
+        check(server is not None, "killed: no running SUMO server found for dynroute-sumo --traci")
+        os.kill(server, signal.SIGKILL)
+        driver.wait(timeout=120)
+    with open(log_path) as f:
+        stderr = f.read()
+    check(driver.returncode == 3, f"killed: exit {driver.returncode}, expected 3\n{stderr}")
+    check("SUMO stopped at" in stderr and "metrics so far written" in stderr,
+          f"killed: no clear message: {stderr}")
+    metrics, decisions, _ = load(target)
+    check(metrics["complete"] is False, "killed: metrics.json not marked incomplete")
+    check(metrics["groups"]["all"]["count"] > 0, f"killed: no groups: {metrics['groups']}")
+    check(len(decisions.splitlines()) == metrics["decisions"]["count"],
+          "killed: decisions.jsonl disagrees with metrics.json")
+    print(f"killed: exit 3 ({stderr.strip().splitlines()[-1]}), "
+          f"{metrics['decisions']['count']} decisions written, complete false")
+
+
 def main():
     sim, out, shared = sys.argv[1:4]
     shutil.rmtree(out, ignore_errors=True)
     os.makedirs(out)
     manhattan(sim, out)
+    killed_sumo(sim, out)
     request(sim, out)
     grid(sim, out, shared)
 
