@@ -106,6 +106,9 @@ if(TARGET dynroute-ksp)
   cli_test(ksp_esx_grid_30 ${ksp} 0 ARGS --grid 30x30 --from 0 --to 899 -k 3 --algorithm esx --theta 0.5 --json
            STDOUT "\"similarity\":\\[1.0,")
   cli_test(ksp_bad_algorithm ${ksp} 2 ARGS --grid 3x3 --from 0 --to 8 --algorithm dijkstra STDERR "algorithm")
+  # Found by fuzzing (tests/fuzz/corpus/cli/crash_time_cap_inf): inf made a cast overflow.
+  cli_test(ksp_time_cap_inf ${ksp} 2 ARGS --grid 3x3 --from 0 --to 8 --algorithm yen --time-cap-ms 1e925
+           STDERR "--time-cap-ms inf: need a number of ms in \\[0, 1e12\\]")
   cli_test(ksp_k_zero ${ksp} 2 ARGS --grid 3x3 --from 0 --to 8 -k 0 STDERR "-k 0: ask for at least one path")
   cli_test(ksp_unreachable ${ksp} 0 ARGS --graph ${CMAKE_CURRENT_SOURCE_DIR}/scripts/two_islands.gr --format dimacs
            --from 1 --to 3 --json STDOUT "\"paths\":\\[\\]")

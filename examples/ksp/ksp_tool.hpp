@@ -340,6 +340,11 @@ inline void check_options(const Options& o) {
     throw CLI::ValidationError("--graph needs --format dimacs|pace|sumo");
   if (o.repeat == 0 && (o.from.empty() || o.to.empty()))
     throw CLI::ValidationError("--from and --to are required (or --repeat N)");
+  // Found by fuzzing: 1e925 (inf) was cast to an integer of microseconds, undefined behaviour.
+  if (!(o.time_cap_ms >= 0 && o.time_cap_ms <= 1e12)) {
+    throw CLI::ValidationError("--time-cap-ms " + std::to_string(o.time_cap_ms) +
+                               ": need a number of ms in [0, 1e12]");
+  }
 }
 
 }  // namespace ksp_tool
