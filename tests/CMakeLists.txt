@@ -181,6 +181,17 @@ endif()
 if(TARGET dynroute-sumo AND NOT Python3_Interpreter_FOUND)
   message(STATUS "dynroute: the SUMO driver's tests skipped: they need python3")
 elseif(TARGET dynroute-sumo)
+  # The soak run (examples/sumo/soak.py): Ingolstadt21's hour with the controller on, memory not
+  # growing (latency is judged where soak.py writes docs/results.md, on an otherwise idle
+  # machine). Not under the sanitizers: their quarantine grows the heap.
+  if(NOT DYNROUTE_SANITIZE)
+    add_test(NAME soak_ingolstadt21
+             COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/sumo/soak.py
+                     ${DYNROUTE_SHARED_DIR}/data --sim $<TARGET_FILE:dynroute-sumo>
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/soak --memory-only)
+    set_tests_properties(soak_ingolstadt21 PROPERTIES ENVIRONMENT "SUMO_HOME=/usr/share/sumo"
+                         SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endif()
   add_test(NAME sumo_driver
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/sumo_driver.py
                    $<TARGET_FILE:dynroute-sumo> ${CMAKE_CURRENT_BINARY_DIR}/sumo_driver

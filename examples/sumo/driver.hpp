@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <unordered_set>
@@ -33,6 +34,8 @@ struct DriveOptions {
   // > 0: SUMO's rerouting device reroutes each controlled vehicle this often (set per vehicle at
   // its departure: a global period would reach every trip, whose routing device SUMO adds anyway)
   double rerouting_period = 0;
+  double sample_period = 900;  // s of simulated time between DriveResult::samples
+  std::string decisions_path;  // decisions.jsonl: one line per decision, written as it is made
   navigate::NavigatorOptions navigator;
   bool export_sft = false;  // keep every decision as a fine-tuning record (DriveResult::sft)
 #if defined(DYNROUTE_SUMO_LLM)
@@ -43,7 +46,6 @@ struct DriveOptions {
 
 struct DriveResult {
   navigate::NavigatorStats stats;
-  std::vector<nlohmann::json> decisions;
   std::vector<navigate::VehicleError> errors;
   std::vector<double> latency_us;  // per decision (an update's time shared by its decisions)
   std::size_t refused_routes = 0;
@@ -55,7 +57,22 @@ struct DriveResult {
   navigation_report::SftExport sft;
   nlohmann::json llm;  // policy "llm": what the model decided and why it did not
   std::vector<double> llm_latency_ms;
+  // Every DriveOptions::sample_period s of simulated time: the process's memory and the decision
+  // latency over the window (for long runs: does anything grow?).
+  std::vector<nlohmann::json> samples;
 };
+
+// The process's resident set now and at its peak, in MiB (Linux /proc/self/status; 0 elsewhere).
+inline std::pair<double, double> resident_mib() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  double now = 0, peak = 0;
+  while (status >> key) {
+    if (key == "VmRSS:") status >> now;
+    if (key == "VmHWM:") status >> peak;
+  }
+  return {now / 1024, peak / 1024};
+}
 
 #if defined(DYNROUTE_SUMO_LLM)
 // The LLM policy's counts for metrics.json (its latencies go under "timing").
@@ -157,14 +174,33 @@ void step_once(SumoSimulator<Api>& sim, Nav* nav, const DriveOptions& o, DriveRe
   }
 }
 
+// Closes a sampling window: memory now, and the latency of the window's decisions.
+template <class Api>
+void sample(const SumoSimulator<Api>& sim, DriveResult& result, std::size_t& window_start) {
+  const auto [rss, peak] = resident_mib();
+  const std::vector<double> window(
+      result.latency_us.begin() + static_cast<std::ptrdiff_t>(window_start),
+      result.latency_us.end());
+  result.samples.push_back({{"time_s", sim.time()},
+                            {"running", sim.running()},
+                            {"rss_mib", rss},
+                            {"peak_rss_mib", peak},
+                            {"decisions", window.size()},
+                            {"latency_us", navigation_report::percentiles(window)}});
+  window_start = result.latency_us.size();
+}
+
 template <class Api, class Policy>
 void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
                   Policy* policy, const DriveOptions& o, DriveResult& result, bool terminal) {
   using Nav = navigate::Navigator<SumoSimulator<Api>, Policy>;
   std::optional<Nav> nav;
+  // Streamed, not kept: a long run's decisions would otherwise grow the driver's memory.
+  std::ofstream decisions(o.decisions_path);
+  if (!decisions) throw dynroute::Error("cannot write " + o.decisions_path);
   if (policy != nullptr) {
     nav.emplace(net, tg, sim, *policy, o.navigator, [&](const navigate::DecisionRecord& r) {
-      result.decisions.push_back(navigation_report::decision_json(r));
+      decisions << navigation_report::decision_json(r).dump() << "\n";
       if (o.export_sft) result.sft.add(r);
     });
   }
@@ -175,10 +211,16 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
     result.errors = nav->errors();
   };
   Progress progress(sim.time(), o.end, o.vehicles, terminal);
+  double next_sample = sim.time() + o.sample_period;
+  std::size_t window_start = 0;  // the first decision latency of the current window
   try {
     while (!sim.finished() && sim.time() < o.end) {
       step_once(sim, nav ? &*nav : nullptr, o, result);
       progress.show(sim.time(), sim.running(), sim.arrived_total());
+      if (sim.time() + 1e-9 >= next_sample) {
+        sample(sim, result, window_start);
+        next_sample += o.sample_period;
+      }
     }
   } catch (...) {
     progress.done();

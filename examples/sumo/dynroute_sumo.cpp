@@ -152,7 +152,8 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
             {"navigator_s", r.navigator_s},
             {"threads", o.threads},
             {"backend", o.traci ? "libtraci" : "libsumo"},
-            {"latency_us", navigation_report::percentiles(r.latency_us)}}}};
+            {"latency_us", navigation_report::percentiles(r.latency_us)},
+            {"samples", r.samples}}}};
 }
 
 // The vehicles of each group, in demand order, and the controlled ones as a set (for the driver).
@@ -201,6 +202,8 @@ DriveOptions drive_options(const Options& o, const Scenario& scenario, const Gro
   d.navigator.decision_distance = o.decision_distance;
   d.navigator.k = o.alternatives;
   d.navigator.horizon = o.horizon;
+  d.sample_period = o.sample_period;
+  d.decisions_path = (fs::path(o.out) / "decisions.jsonl").string();
   d.navigator.coordination.enabled = o.coordination == "on";
   d.export_sft = !o.export_sft.empty();
 #if defined(DYNROUTE_SUMO_LLM)
@@ -242,8 +245,6 @@ void report(const Options& o, const DriveResult& r,
                 r.llm["requests"].get<std::size_t>(),
                 navigation_report::percentiles(r.llm_latency_ms)["p50"].get<double>());
   }
-  std::ofstream log(fs::path(o.out) / "decisions.jsonl");
-  for (const auto& line : r.decisions) log << line.dump() << "\n";
 }
 
 int run(const Options& o) {

@@ -29,6 +29,7 @@ struct Options {
   double decision_distance = dynroute::navigate::NavigatorOptions{}.decision_distance;
   std::size_t alternatives = dynroute::navigate::NavigatorOptions{}.k;
   double horizon = dynroute::navigate::NavigatorOptions{}.horizon;
+  double sample_period = 900;
   std::uint64_t seed = 1;
   std::size_t threads = 1;
   bool traci = false;
@@ -93,6 +94,10 @@ inline void add_run_options(CLI::App& app, Options& o) {
          "--horizon", o.horizon,
          "s of free-flow driving along the plan that candidates cover, 0: all (default 300)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--sample-period", o.sample_period,
+                 "s of simulated time between samples of memory and decision latency in "
+                 "metrics.json's timing.samples (default 900)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
   app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");
 }

@@ -362,9 +362,23 @@ def write_doc(metrics, seeds, args, jobs, path):
     for net in NETWORKS:
         out += [f"### {net['name']}: {net['od'][0]} -> {net['od'][1]}", ""] + table5_rows(
             metrics, net, seeds) + [""]
+    out += soak_section(path)
     with open(path, "w") as f:
         f.write("\n".join(out))
     print(f"reproduce: wrote {path}", file=sys.stderr)
+
+
+def soak_section(path):
+    """The soak section that examples/sumo/soak.py wrote into the page, kept as it is."""
+    begin, end = "<!-- soak: written by examples/sumo/soak.py -->", "<!-- /soak -->"
+    try:
+        with open(path) as f:
+            text = f.read()
+    except OSError:
+        return []
+    if begin not in text or end not in text:
+        return []
+    return [text[text.index(begin):text.index(end) + len(end)], ""]
 
 
 def default_sim():

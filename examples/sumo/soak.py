@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""The soak run: Ingolstadt21 for its whole hour (57,600 to 61,200 s, then until the last vehicle
+arrives) with 30 % of the vehicles under dynroute's bayes policy with coordination, sampling the
+driver's memory and its decision latency every 15 simulated minutes (metrics.json,
+timing.samples). Fails if the resident set at the end of the hour exceeds the one at 15 minutes by
+more than 10 %, or if a window's decision latency p95 exceeds the first window's by more than 50 %.
+
+    soak.py DATA_DIR [--sim BIN] [--out DIR] [--doc docs/results.md] [--memory-only]
+
+--memory-only judges the memory alone (the test suite's use: its tests share the machine, and a
+latency measured beside them says more about them than about the navigator).
+
+With --doc it writes its section of docs/results.md (between the soak markers; reproduce.py keeps
+that section when it rewrites the page).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+from reproduce import commit_text, default_sim, machine  # noqa: E402
+
+BEGIN, END = "<!-- soak: written by examples/sumo/soak.py -->", "<!-- /soak -->"
+RSS_GROWTH, LATENCY_GROWTH = 1.10, 1.50
+
+
+def run(args):
+    cfg = os.path.join(args.data_dir, "resco", "ingolstadt21", "ingolstadt21.sumocfg")
+    if not os.path.exists(cfg):  # (a user's clone without ../shared)
+        if os.environ.get("CI") == "true":
+            sys.exit(f"soak: FAILED: CI=true but the shared data is missing: {cfg}")
+        print(f"SKIPPED: the soak run needs the shared data sets ({cfg})")
+        sys.exit(77)
+    command = [args.sim, "--sumocfg", cfg, "--policy", "bayes", "--coordination", "on",
+               "--penetration", "0.3", "--seed", "1", "--sample-period", "900", "--out", args.out]
+    started = time.monotonic()
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        sys.exit(f"soak: {' '.join(command)}: exit {result.returncode}\n{result.stderr}")
+    with open(os.path.join(args.out, "metrics.json")) as f:
+        return command, json.load(f), time.monotonic() - started
+
+
+def verdict(samples, latency=True):
+    """The failures, if any: memory (and, if asked, latency) growing over the hour."""
+    hour = [s for s in samples if s["time_s"] <= 61200 + 1e-6]
+    if len(hour) < 4:
+        return [f"only {len(hour)} samples within the hour"]
+    failures = []
+    first, last = hour[0], hour[-1]
+    if last["rss_mib"] > RSS_GROWTH * first["rss_mib"]:
+        failures.append(f"resident set grew from {first['rss_mib']:.1f} to {last['rss_mib']:.1f} MiB")
+    base = first["latency_us"]["p95"]
+    for s in hour[1:] if latency else []:
+        if s["decisions"] > 0 and s["latency_us"]["p95"] > LATENCY_GROWTH * base:
+            failures.append(f"decision latency p95 {s['latency_us']['p95']:.0f} us at "
+                            f"{s['time_s']:.0f} s against {base:.0f} us in the first window")
+    return failures
+
+
+def section(command, metrics, wall, failures):
+    rows = ["| simulated time | minutes into the hour | running vehicles | decisions in the window "
+            "| latency p50 us | latency p95 us | latency max us | RSS MiB | peak RSS MiB |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for s in metrics["timing"]["samples"]:
+        lat = s["latency_us"]
+        rows.append(f"| {s['time_s']:.0f} s | {(s['time_s'] - 57600) / 60:.0f} | {s['running']} | "
+                    f"{s['decisions']} | {lat['p50']:.0f} | {lat['p95']:.0f} | {lat['max']:.0f} | "
+                    f"{s['rss_mib']:.1f} | {s['peak_rss_mib']:.1f} |")
+    controlled = metrics["groups"]["controlled"]
+    verdict_text = ("stable: " if not failures else "NOT stable: ") + (
+        "; ".join(failures) if failures else
+        f"the resident set at the end of the hour within {RSS_GROWTH - 1:.0%} of the one at "
+        f"15 minutes, and no window's latency p95 above {LATENCY_GROWTH:.1f} x the first's")
+    return [BEGIN, "", "## Soak: Ingolstadt21, the whole hour, controller on", "",
+            f"Written by `examples/sumo/soak.py` at commit {commit_text()}, "
+            f"{time.strftime('%Y-%m-%d')}, on {machine()}.", "", "```", " ".join(command), "```",
+            "", f"{metrics['decisions']['count']} decisions, {controlled['arrived']} of "
+            f"{controlled['count']} controlled vehicles arrived, wall time {wall:.1f} s. "
+            "Samples every 15 simulated minutes (the driver's own process; decision latency is "
+            "the navigator's update time shared by the decisions it made):", ""] + rows + [
+            "", f"Verdict: {verdict_text}.", "", END]
+
+
+def write_section(doc, lines):
+    text = open(doc).read() if os.path.exists(doc) else ""
+    block = "\n".join(lines)
+    if BEGIN in text and END in text:
+        text = text[:text.index(BEGIN)] + block + text[text.index(END) + len(END):]
+    else:
+        text = text.rstrip("\n") + "\n\n" + block + "\n"
+    with open(doc, "w") as f:
+        f.write(text)
+    print(f"soak: wrote its section of {doc}", file=sys.stderr)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("data_dir")
+    parser.add_argument("--sim", default=default_sim())
+    parser.add_argument("--out", default=os.path.join(ROOT, "build", "soak"))
+    parser.add_argument("--doc", help="write the soak section of this page (docs/results.md)")
+    parser.add_argument("--memory-only", action="store_true", help="judge the memory alone")
+    args = parser.parse_args()
+    command, metrics, wall = run(args)
+    failures = verdict(metrics["timing"]["samples"], latency=not args.memory_only)
+    for s in metrics["timing"]["samples"]:
+        print(f"soak: {s['time_s']:.0f} s: RSS {s['rss_mib']:.1f} MiB, latency p95 "
+              f"{s['latency_us']['p95']:.0f} us over {s['decisions']} decisions")
+    if args.doc:
+        write_section(args.doc, section(command, metrics, wall, failures))
+    if failures:
+        sys.exit("soak: FAILED: " + "; ".join(failures))
+    print("soak: stable")
+
+
+if __name__ == "__main__":
+    main()
