@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "dynroute/decision/policy.hpp"
+#include "dynroute/io/grid.hpp"
 #include "dynroute/io/sumo_edgedata.hpp"
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
@@ -113,12 +114,11 @@ TEST_CASE("malformed and truncated files: ParseError naming file and line") {
       message_of<ParseError>([] { parse_dimacs("p sp 3 2\na 1 2 5\na 2\n", "roads.gr"); });
   CHECK(says(dimacs, "roads.gr:3:"));
   const std::string pace = message_of<ParseError>([] { parse_pace("p tw 3 2\n1 2\n", "t.gr"); });
-  CHECK(says(pace, "t.gr:"));
-  CHECK(says(pace, "2"));  // the announced count
+  CHECK(says(pace, "t.gr:1: the problem line announces 2 edges, but the file has 1"));
   // A net cut in the middle of an element.
   const std::string cut = diamond_net.substr(0, diamond_net.find("<junction id=\"J3\"") + 20);
   const std::string net = message_of<ParseError>([&] { io::parse_sumo_net(cut, "city.net.xml"); });
-  CHECK(says(net, "city.net.xml:"));
+  CHECK(says(net, "city.net.xml:12: malformed XML"));  // the line of the cut
   // A gzip file cut in half: the file's path and what is wrong with it.
   const std::string gz = gzip_bytes(diamond_net);
   const fs::path half = temp_file("half.net.xml.gz", gz.substr(0, gz.size() / 2));
@@ -148,6 +148,7 @@ TEST_CASE("malformed and truncated files: ParseError naming file and line") {
                             "e.xml", diamond);
   });
   CHECK(says(edgedata, "e.xml:2:"));
+  CHECK(says(edgedata, "60"));
 }
 
 TEST_CASE("unknown ids: UnknownId with the kind and the id; in files, ParseError at its line") {
@@ -195,6 +196,18 @@ TEST_CASE("NaN, negative and infinite weights") {
                (void)k_shortest_paths(negative.graph, negative.weight, NodeId(0), NodeId(3), 2);
              }),
              "arc 2 has weight -0.5"));
+  // A NaN length (the similarity metric) is refused too: it made every similarity NaN, and with
+  // theta 0 exact_filter kept three paths that share arcs (found on review).
+  const auto grid = make_grid(3, 3);
+  ArcArray<double> lengths(grid.graph.num_arcs(), 1.0);
+  lengths[ArcId(0)] = std::nan("");
+  AlternativesOptions o;
+  o.method = AlternativesMethod::exact_filter;
+  o.theta = 0;
+  CHECK(says(message_of<InvalidArgument>([&] {
+               (void)alternatives(grid.graph, grid.weight, lengths, NodeId(0), NodeId(8), o);
+             }),
+             "alternatives: arc 0 has length NaN; lengths must be finite and >= 0"));
   // +infinity is documented as an unusable arc: the target beyond it is unreachable.
   const auto closed = path_graph({1.0, INFINITY});
   Dijkstra<StaticDigraph, double> closed_search(closed.graph);
@@ -210,14 +223,15 @@ TEST_CASE("empty graphs and ids out of range name the id and the graph's size") 
   CHECK(says(message_of<InvalidArgument>(
                  [&] { (void)k_shortest_paths(g.graph, g.weight, NodeId(0), NodeId(7), 1); }),
              "target node 7 is out of range: the graph has 2 nodes"));
-  CHECK(says(message_of<ParseError>([] { parse_dimacs("p sp 0 0\n", "empty.gr"); }), "empty.gr:"));
+  CHECK(says(message_of<ParseError>([] { parse_dimacs("p sp 0 0\n", "empty.gr"); }),
+             "empty.gr:1: empty graph: the problem line announces 0 nodes"));
 }
 
 TEST_CASE("k = 0 is refused, naming k") {
   const auto g = path_graph({1.0, 2.0});
   CHECK(says(message_of<InvalidArgument>(
                  [&] { (void)k_shortest_paths(g.graph, g.weight, NodeId(0), NodeId(2), 0); }),
-             "k"));
+             "k is 0"));
   AlternativesOptions o;
   o.k = 0;
   CHECK(says(message_of<InvalidArgument>(
@@ -327,9 +341,12 @@ struct Diamond {
   }
 };
 
-struct ThrowsLogicError {
-  decision::Decision decide(const decision::DecisionContext&) {
-    throw std::logic_error("policy bug: index table empty");
+// Throws std::logic_error on its first call (a bug in a user's policy), then decides by the rules.
+struct ThrowsLogicErrorOnce {
+  int calls = 0;
+  decision::Decision decide(const decision::DecisionContext& ctx) {
+    if (calls++ == 0) throw std::logic_error("policy bug: index table empty");
+    return decision::RuleBasedPolicy{}.decide(ctx);
   }
 };
 
@@ -371,7 +388,7 @@ TEST_CASE("the simulator's reports: a clock that goes back, unknown edges, bad p
 TEST_CASE("a policy that throws something other than PolicyFailure: it reaches the caller") {
   const Diamond d;
   ScriptedSimulator sim;
-  ThrowsLogicError policy;
+  ThrowsLogicErrorOnce policy;
   navigate::Navigator nav(d.net, d.tg, sim, policy);
   sim.where["v"] = d.on_e0(90);
   sim.departed_now = {"v"};
@@ -384,7 +401,17 @@ TEST_CASE("a policy that throws something other than PolicyFailure: it reaches t
   CHECK(message_of<std::logic_error>([&] { nav.update(); }) == "policy bug: index table empty");
   CHECK(sim.routes_set.size() == routes_before);  // the vehicle keeps its route
   CHECK(nav.stats().decisions == 0);
+  // The navigator goes on: v's junction counts as decided, and a second vehicle gets its decision.
   sim.now = 2;
-  nav.update();  // the navigator goes on (the junction counts as decided)
-  CHECK(nav.stats().controlled == 1);
+  sim.where["w"] = d.on_e0(90);
+  sim.departed_now = {"w"};
+  nav.control("w");
+  nav.update();
+  sim.departed_now.clear();
+  sim.now = 3;
+  sim.where["w"] = d.on_e0(30);
+  nav.update();
+  CHECK(policy.calls == 2);
+  CHECK(nav.stats().decisions == 1);
+  CHECK(sim.routes_set.size() == routes_before + 2);  // w's plan, then its decided route
 }

@@ -3,7 +3,8 @@
 arrives) with 30 % of the vehicles under dynroute's bayes policy with coordination, sampling the
 driver's memory and its decision latency every 15 simulated minutes (metrics.json,
 timing.samples). Fails if the resident set at the end of the hour exceeds the one at 15 minutes by
-more than 10 %, or if a window's decision latency p95 exceeds the first window's by more than 50 %.
+more than 256 bytes per decision made in between, if a window has no decisions, or if a window's
+decision latency p95 exceeds the first window's by more than 50 %.
 
     soak.py DATA_DIR [--sim BIN] [--out DIR] [--doc docs/results.md] [--memory-only]
 
@@ -26,7 +27,9 @@ sys.path.insert(0, HERE)
 from reproduce import commit_text, default_sim, machine  # noqa: E402
 
 BEGIN, END = "<!-- soak: written by examples/sumo/soak.py -->", "<!-- /soak -->"
-RSS_GROWTH, LATENCY_GROWTH = 1.10, 1.50
+# Memory may grow by at most this many bytes per decision between the first and the last sample of
+# the hour (SUMO's own records of the vehicles grow too; measured: about 130 B a decision).
+BYTES_PER_DECISION, LATENCY_GROWTH = 256, 1.50
 
 
 def run(args):
@@ -53,8 +56,13 @@ def verdict(samples, latency=True):
         return [f"only {len(hour)} samples within the hour"]
     failures = []
     first, last = hour[0], hour[-1]
-    if last["rss_mib"] > RSS_GROWTH * first["rss_mib"]:
-        failures.append(f"resident set grew from {first['rss_mib']:.1f} to {last['rss_mib']:.1f} MiB")
+    decisions = sum(s["decisions"] for s in hour[1:])
+    growth = (last["rss_mib"] - first["rss_mib"]) * 2**20
+    if any(s["decisions"] == 0 for s in hour):
+        failures.append("a window without decisions")
+    elif growth > BYTES_PER_DECISION * decisions:
+        failures.append(f"resident set grew from {first['rss_mib']:.1f} to {last['rss_mib']:.1f} MiB, "
+                        f"{growth / decisions:.0f} B per decision")
     base = first["latency_us"]["p95"]
     for s in hour[1:] if latency else []:
         if s["decisions"] > 0 and s["latency_us"]["p95"] > LATENCY_GROWTH * base:
@@ -75,8 +83,8 @@ def section(command, metrics, wall, failures):
     controlled = metrics["groups"]["controlled"]
     verdict_text = ("stable: " if not failures else "NOT stable: ") + (
         "; ".join(failures) if failures else
-        f"the resident set at the end of the hour within {RSS_GROWTH - 1:.0%} of the one at "
-        f"15 minutes, and no window's latency p95 above {LATENCY_GROWTH:.1f} x the first's")
+        f"the resident set grew by at most {BYTES_PER_DECISION} bytes per decision from 15 to 60 "
+        f"minutes, and no window's latency p95 is above {LATENCY_GROWTH:.1f} x the first's")
     return [BEGIN, "", "## Soak: Ingolstadt21, the whole hour, controller on", "",
             f"Written by `examples/sumo/soak.py` at commit {commit_text()}, "
             f"{time.strftime('%Y-%m-%d')}, on {machine()}.", "", "```", " ".join(command), "```",

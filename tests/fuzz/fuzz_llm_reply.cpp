@@ -4,6 +4,7 @@
 // by its fallback, must be a legal candidate: no forbidden edge unless all have one, then the most
 // mandatory edges (checked here by its own definition, not with the library's admissible()).
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,10 +74,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::Bytes in(data, size);
   const std::uint8_t shape = in.byte();
   ReplayBackend backend{std::string(in.rest())};
+  std::optional<std::size_t> parsed;
   fuzz::accepts([&] {
     const llm::ModelChoice choice = llm::parse_reply(backend.content, 3, 64);
     FUZZ_CHECK(choice.index < 3);
     FUZZ_CHECK(choice.reason.size() <= 64 && valid_utf8(choice.reason));
+    parsed = choice.index;
   });
   const decision::DecisionContext ctx = context(shape);
   llm::LlmPolicy policy(backend);
@@ -87,5 +90,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FUZZ_CHECK(preference_rank(ctx.candidates[d.chosen]) == best);
   FUZZ_CHECK(valid_utf8(d.rationale.text) && valid_utf8(d.rationale.model_reason));
   FUZZ_CHECK((d.rationale.policy == "llm") == d.rationale.fallbacks.empty());
+  // A reply that parses to a legal choice is taken as it is (a policy that always fell back
+  // would pass every check above).
+  if (parsed && preference_rank(ctx.candidates[*parsed]) == best) {
+    FUZZ_CHECK(d.rationale.policy == "llm" && d.chosen == *parsed);
+  }
   return 0;
 }

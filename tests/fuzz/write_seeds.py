@@ -36,7 +36,8 @@ LOOP_NET = """<net version="1.9">
 SEEDS = {
     "sumo_net": {"loop.net.xml": LOOP_NET, "tiny.net.xml": TINY_NET,
                  "loop.net.xml.gz": gzip.compress(LOOP_NET.encode(), mtime=0),
-                 "generated": b"\x00" + bytes(range(1, 120))},
+                 "generated": b"\x00" + bytes(range(1, 120)),
+                 "generated_valid": b"\x00\x27" + bytes(range(2, 140))},
     "text_graph": {
         "dimacs.gr": b"\x00c a 3-node DIMACS graph\np sp 3 3\na 1 2 5\na 2 3 7\na 3 1 0\n",
         "pace.gr": b"\x01c PACE\np tw 4 3\n1 2\n2 3\n3 4\n",

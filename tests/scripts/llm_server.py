@@ -179,10 +179,18 @@ def server_dies(sim, serve, model, out):
     metrics = load(target)
     check_arrivals(metrics, "llm-dies")
     llm = metrics["llm"]
-    lost = llm["fallbacks"]["unreachable"] + llm["fallbacks"]["circuit_open"]
-    check(llm["by_model"] > 0 and lost > 0, f"llm-dies: expected model decisions, then fallbacks: {llm}")
+    check(llm["by_model"] > 0 and llm["fallbacks"]["unreachable"] > 0
+          and llm["fallbacks"]["circuit_open"] > 0,
+          f"llm-dies: expected model decisions, then unreachable, then the breaker open: {llm}")
     check(llm["by_model"] + llm["fallback_total"] == llm["decisions"] == metrics["decisions"]["count"],
           f"llm-dies: lost decisions: {llm}")
+    # In decision order: no decision by the model after the first that found the server gone
+    # (beyond the batch then in flight, at most 4 requests, --llm-concurrency).
+    with open(os.path.join(target, "decisions.jsonl")) as f:
+        lines = [json.loads(line) for line in f]
+    gone = [i for i, d in enumerate(lines) if any("unreachable" in x for x in d["fallbacks"])]
+    check(gone and all(d["policy"] != "llm" for d in lines[gone[0] + 4:]),
+          "llm-dies: the model still decided after the server died")
     say(f"llm-dies: the server killed at 10 %: {llm['by_model']} decisions by the model before, "
         f"{llm['fallback_total']} fell back ({llm['fallbacks']}), all controlled vehicles arrived")
 

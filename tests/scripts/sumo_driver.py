@@ -12,6 +12,7 @@ under CI=true): all controlled vehicles arrive and no route is refused.
 """
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -176,7 +177,7 @@ def killed_sumo(sim, out):
         while server is None and time.monotonic() < deadline and driver.poll() is None:
             time.sleep(0.05)
             with open(log_path) as f:
-                if " %" in f.read():
+                if " 10 %" in f.read():
                     server = sumo_server(target)
         check(server is not None, "killed: no running SUMO server found for dynroute-sumo --traci")
         os.kill(server, signal.SIGKILL)
@@ -186,11 +187,19 @@ def killed_sumo(sim, out):
     check(driver.returncode == 3, f"killed: exit {driver.returncode}, expected 3\n{stderr}")
     check("SUMO stopped at" in stderr and "metrics so far written" in stderr,
           f"killed: no clear message: {stderr}")
+    stopped = re.search(r"SUMO stopped at (\d+) s", stderr)
+    check(stopped is not None and float(stopped.group(1)) < 900,
+          f"killed: not stopped mid-run (the demand departs until 150 s, all arrive by ~400 s): "
+          f"{stderr}")
     metrics, decisions, _ = load(target)
     check(metrics["complete"] is False, "killed: metrics.json not marked incomplete")
-    check(metrics["groups"]["all"]["count"] > 0, f"killed: no groups: {metrics['groups']}")
-    check(len(decisions.splitlines()) == metrics["decisions"]["count"],
-          "killed: decisions.jsonl disagrees with metrics.json")
+    everyone = metrics["groups"]["all"]
+    with open(os.path.join(target, "tripinfo.xml")) as f:
+        written = f.read().count("<tripinfo ")
+    check(0 < everyone["arrived"] < everyone["count"] and everyone["arrived"] <= written,
+          f"killed: {everyone['arrived']} of {everyone['count']} arrived, {written} trips written")
+    check(0 < len(decisions.splitlines()) == metrics["decisions"]["count"],
+          "killed: no decisions, or decisions.jsonl disagrees with metrics.json")
     print(f"killed: exit 3 ({stderr.strip().splitlines()[-1]}), "
           f"{metrics['decisions']['count']} decisions written, complete false")
 

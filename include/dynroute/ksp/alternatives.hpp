@@ -47,7 +47,8 @@
 //   per kept path on each arc), never by re-sorting paths.
 //   Results are deterministic. Paths longer than options.max_stretch times the shortest are never
 //   returned (by any method). options.max_iterations bounds the searches of esx and penalty.
-//   Checked: 1 <= k <= 64, 0 <= theta <= 1, penalty > 0, max_stretch >= 1, ids, weights.
+//   Checked: 1 <= k <= 64, 0 <= theta <= 1, penalty > 0, max_stretch >= 1, ids, weights, and
+//   the length of every arc of a path it measures (finite, >= 0).
 #pragma once
 
 #include <algorithm>
@@ -480,6 +481,11 @@ typename KeptPaths<Dist>::Offer KeptPaths<Dist>::offer(PathView<Dist> p, const L
   double total = 0;
   for (ArcId a : p.arcs) {
     const double len = static_cast<double>(length(a));
+    if (!(len >= 0) || !std::isfinite(len)) {  // a NaN length made every similarity NaN
+      throw InvalidArgument("alternatives: arc " + std::to_string(a.value()) + " has length " +
+                            dynroute::detail::number_to_string(len) +
+                            "; lengths must be finite and >= 0");
+    }
     total += len;
     for (std::uint64_t bits = bits_[a.index()]; bits != 0; bits &= bits - 1) {
       shared_[static_cast<std::size_t>(std::countr_zero(bits))] += len;

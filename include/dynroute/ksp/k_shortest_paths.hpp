@@ -66,6 +66,7 @@ template <class Dist>
 struct KShortestPaths {
   std::vector<Path<Dist>> paths;  // in non-decreasing cost
   std::vector<Dist> costs;        // costs[i] == paths[i].cost
+  friend bool operator==(const KShortestPaths&, const KShortestPaths&) = default;
 };
 
 // The paths of one query, as views into the query object (valid until its next query).
