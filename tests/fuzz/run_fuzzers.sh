@@ -17,6 +17,8 @@ jobs="${FUZZ_JOBS:-2}"
 build="$root/build/fuzz"
 shared="${DYNROUTE_SHARED_DIR:-$root/../shared}"
 
+source "$root/cmake/debian_deps.sh"
+dynroute_install_fuzz_deps
 CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DDYNROUTE_BUILD_FUZZERS=ON -DDYNROUTE_BUILD_EXAMPLES=OFF -DDYNROUTE_BUILD_BENCHMARKS=OFF \
   -DDYNROUTE_INSTALL=OFF >/dev/null
