@@ -3,7 +3,7 @@
 // start at the vehicle's edge, are paths, end at its destination, pass its mandatory edges and
 // avoid its avoided ones; every controlled vehicle arrives; a vehicle that vanishes is skipped and
 // counted; a policy that always fails falls back; the same run decides the same twice and on
-// 1 or 2 threads.
+// 1 or 2 threads; on Ingolstadt21, no decision is made on an edge with one way on.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -306,4 +306,34 @@ TEST_CASE("the same run gives the same decisions, twice and on 1 or 2 threads, c
   CHECK(first == second);
   CHECK(first == two);
   CHECK(two == again);
+}
+
+TEST_CASE("no decision where one way leads on: Ingolstadt21's chained edges") {
+  const road::RoadNetwork net = io::read_sumo_net(
+      testing::shared_path("data/resco/ingolstadt21/ingolstadt21.net.xml").string());
+  const road::TurnGraph tg = road::build_turn_graph(net);
+  const std::vector<io::Demand> demand = io::read_sumo_routes(
+      testing::shared_path("data/resco/ingolstadt21/ingolstadt21.rou.xml").string(), net);
+  queue_sim::QueueSimulator queue(net, tg, demand);
+  decision::BayesianPolicy bayes;
+  std::size_t on_one_way = 0, on_choice = 0;
+  navigate::Navigator nav(net, tg, queue, bayes, {}, [&](const navigate::DecisionRecord& r) {
+    const bool one_way = tg.graph.out_degree(tg.node_of(net, r.context.current_edge)) < 2;
+    (one_way ? on_one_way : on_choice) += 1;
+  });
+  std::size_t departed = 0;
+  const double until = queue.time() + 900;
+  while (!queue.finished() && queue.time() < until) {
+    queue.step();
+    for (const std::string& name : queue.departed()) {
+      if (departed++ % 3 == 0) nav.control(name);
+    }
+    nav.update();
+  }
+  MESSAGE("decisions " << nav.stats().decisions << ", junctions with one way on "
+                       << nav.stats().one_way_on);
+  CHECK(on_one_way == 0);
+  CHECK(on_choice == nav.stats().decisions);
+  CHECK(nav.stats().decisions > 100);
+  CHECK(nav.stats().one_way_on > 100);  // the net has them, and they were passed undecided
 }

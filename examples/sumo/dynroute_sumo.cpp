@@ -139,6 +139,7 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
             {"applied", r.stats.applied},
             {"rejected_routes", r.refused_routes},
             {"single_route", r.stats.single_route},
+            {"one_way_on", r.stats.one_way_on},
             {"unroutable", r.stats.unroutable},
             {"vanished", r.stats.vanished}}},
           {"llm", r.llm},
@@ -227,8 +228,11 @@ DriveOptions drive_options(const Options& o, const Scenario& scenario, const Gro
 void report(const Options& o, const DriveResult& r,
             const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
   print_table(o, rows);
-  std::printf("decisions %zu (applied %zu, refused by SUMO %zu), single routes %zu\n",
-              r.stats.decisions, r.stats.applied, r.refused_routes, r.stats.single_route);
+  std::printf(
+      "decisions %zu (applied %zu, refused by SUMO %zu), single routes %zu, junctions with one way "
+      "on %zu\n",
+      r.stats.decisions, r.stats.applied, r.refused_routes, r.stats.single_route,
+      r.stats.one_way_on);
   for (const auto& e : r.errors) {
     std::fprintf(stderr, "dynroute-sumo: vehicle '%s' at %.0f s: %s\n", e.vehicle.c_str(), e.time,
                  e.message.c_str());

@@ -14,7 +14,10 @@
 //        edges and the reason), is released from control and keeps the simulator's route; the
 //        others go on (counted, unroutable).
 //     3. Decisions: a controlled vehicle on an edge (not inside a junction) within
-//        decision_distance metres of its end, whose next junction is not decided yet, is due.
+//        decision_distance metres of its end, whose next junction is not decided yet, is due,
+//        unless that junction has only one way on for it (one turn into an edge it may enter):
+//        there is nothing to choose there, and the next edge's junction decides (counted,
+//        one_way_on).
 //        Its target is the next critical segment (the next mandatory edge it has not driven yet,
 //        else the destination), or, if that lies further along its plan than options.horizon
 //        seconds of free-flow driving, the first plan edge that far ahead (0: no horizon): the
@@ -133,7 +136,8 @@ struct VehicleError {
 
 struct NavigatorStats {
   std::size_t controlled = 0, planned = 0, unroutable = 0, decisions = 0, applied = 0, refused = 0,
-              single_route = 0, vanished = 0, arrived = 0, batches = 0, detours = 0;
+              single_route = 0, vanished = 0, arrived = 0, batches = 0, detours = 0,
+              one_way_on = 0;  // junctions passed undecided: one way on
 };
 
 namespace detail {
@@ -237,6 +241,8 @@ class Navigator {
       return std::find(avoid.begin(), avoid.end(), v) == avoid.end();
     };
   }
+  // The turns out of `edge` into edges the vehicle may enter.
+  std::size_t ways_on(NodeId edge, const Controlled& c) const;
   std::vector<NodeId> stops_after(const Controlled& c, std::size_t passed, NodeId dest) const;
   std::optional<std::vector<NodeId>> route_through(NodeId from, const Controlled& c,
                                                    std::span<const NodeId> stops);
@@ -534,12 +540,24 @@ auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::option
   if (!at->edge.valid() || at->distance_left > o_.decision_distance) return std::nullopt;
   if (c.decided == at->edge || at->route_index + 1 >= at->route.size()) return std::nullopt;
   c.decided = at->edge;
+  if (ways_on(at->edge, c) < 2) {
+    ++stats_.one_way_on;
+    return std::nullopt;
+  }
   Due d;
   d.name = &name;
   d.vehicle = &c;
   d.target = target_of(*at, c);
   d.at = std::move(*at);
   return d;
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+std::size_t Navigator<S, P>::ways_on(NodeId edge, const Controlled& c) const {
+  const auto allowed = allowed_by(c);
+  std::size_t ways = 0;
+  for (ArcId turn : tg_->graph.out_arcs(edge)) ways += allowed(tg_->graph.head(turn)) ? 1 : 0;
+  return ways;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
