@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <random>
 #include <set>
@@ -308,7 +309,17 @@ TEST_CASE("the same run gives the same decisions, twice and on 1 or 2 threads, c
   CHECK(two == again);
 }
 
-TEST_CASE("no decision where one way leads on: Ingolstadt21's chained edges") {
+namespace {
+
+// Decisions per vehicle on Ingolstadt21 (every third vehicle, 900 s of the queue simulator):
+// how many were made on an edge with one way on, and how many repeated the vehicle's previous
+// decision's observation interval and target.
+struct JunctionCounts {
+  std::size_t on_one_way = 0, repeats = 0;
+  navigate::NavigatorStats stats;
+};
+
+JunctionCounts ingolstadt_decisions(bool redecide_unchanged) {
   const road::RoadNetwork net = io::read_sumo_net(
       testing::shared_path("data/resco/ingolstadt21/ingolstadt21.net.xml").string());
   const road::TurnGraph tg = road::build_turn_graph(net);
@@ -316,24 +327,50 @@ TEST_CASE("no decision where one way leads on: Ingolstadt21's chained edges") {
       testing::shared_path("data/resco/ingolstadt21/ingolstadt21.rou.xml").string(), net);
   queue_sim::QueueSimulator queue(net, tg, demand);
   decision::BayesianPolicy bayes;
-  std::size_t on_one_way = 0, on_choice = 0;
-  navigate::Navigator nav(net, tg, queue, bayes, {}, [&](const navigate::DecisionRecord& r) {
-    const bool one_way = tg.graph.out_degree(tg.node_of(net, r.context.current_edge)) < 2;
-    (one_way ? on_one_way : on_choice) += 1;
+  navigate::NavigatorOptions options;
+  options.redecide_unchanged = redecide_unchanged;
+  const double start = queue.time();
+  JunctionCounts counts;
+  std::map<std::string, std::pair<long, std::string>> last;  // interval and target, by vehicle
+  navigate::Navigator nav(net, tg, queue, bayes, options, [&](const navigate::DecisionRecord& r) {
+    const NodeId edge = tg.node_of(net, r.context.current_edge);
+    // One way on, into an edge long enough to be decided on: the navigator must wait for it.
+    const bool one_way =
+        tg.graph.out_degree(edge) == 1 &&
+        net.edge_length(tg.edge[tg.graph.head(*tg.graph.out_arcs(edge).begin())]) >=
+            options.decision_distance;
+    counts.on_one_way += one_way ? 1 : 0;
+    const long interval = static_cast<long>(std::floor((r.time - start) / options.interval));
+    const auto [it, first] = last.try_emplace(r.vehicle, interval, r.context.target_edge);
+    if (!first && it->second == std::pair(interval, r.context.target_edge)) ++counts.repeats;
+    it->second = {interval, r.context.target_edge};
   });
   std::size_t departed = 0;
-  const double until = queue.time() + 900;
-  while (!queue.finished() && queue.time() < until) {
+  while (!queue.finished() && queue.time() < start + 900) {
     queue.step();
     for (const std::string& name : queue.departed()) {
       if (departed++ % 3 == 0) nav.control(name);
     }
     nav.update();
   }
-  MESSAGE("decisions " << nav.stats().decisions << ", junctions with one way on "
-                       << nav.stats().one_way_on);
-  CHECK(on_one_way == 0);
-  CHECK(on_choice == nav.stats().decisions);
-  CHECK(nav.stats().decisions > 100);
-  CHECK(nav.stats().one_way_on > 100);  // the net has them, and they were passed undecided
+  counts.stats = nav.stats();
+  return counts;
+}
+
+}  // namespace
+
+TEST_CASE("no decision where one way leads on, nor where nothing changed: Ingolstadt21") {
+  const JunctionCounts lean = ingolstadt_decisions(false), every = ingolstadt_decisions(true);
+  MESSAGE("decisions " << lean.stats.decisions << " (" << every.stats.decisions
+                       << " redeciding unchanged), passed with one way on " << lean.stats.one_way_on
+                       << ", unchanged " << lean.stats.unchanged);
+  CHECK(lean.on_one_way == 0);
+  CHECK(lean.repeats == 0);
+  CHECK(lean.stats.decisions > 100);
+  CHECK(lean.stats.one_way_on > 100);  // the net has them, and they were passed undecided
+  CHECK(lean.stats.unchanged > 100);
+  CHECK(every.on_one_way == 0);
+  CHECK(every.repeats > 100);  // the option decides again where nothing changed
+  CHECK(every.stats.unchanged == 0);
+  CHECK(every.stats.decisions > lean.stats.decisions);
 }

@@ -152,6 +152,7 @@ void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, cons
                                     {"refused", r.stats.refused},
                                     {"single_route", r.stats.single_route},
                                     {"one_way_on", r.stats.one_way_on},
+                                    {"unchanged", r.stats.unchanged},
                                     {"unroutable", r.stats.unroutable},
                                     {"vanished", r.stats.vanished}}},
                                   {"timing", {{"wall_s", r.wall_s}, {"threads", o.threads}}}};
@@ -197,10 +198,10 @@ int run(const Options& o) {
   print_row("controlled", in);
   print_row("uncontrolled", out);
   std::printf(
-      "decisions %zu (applied %zu, refused %zu), single routes %zu, junctions with one way on "
-      "%zu, vanished %zu\n",
-      r.stats.decisions, r.stats.applied, r.stats.refused, r.stats.single_route, r.stats.one_way_on,
-      r.stats.vanished);
+      "decisions %zu (applied %zu, refused %zu), single routes %zu, vanished %zu; junctions "
+      "passed undecided: %zu with one way on, %zu with nothing new\n",
+      r.stats.decisions, r.stats.applied, r.stats.refused, r.stats.single_route, r.stats.vanished,
+      r.stats.one_way_on, r.stats.unchanged);
   for (const auto& e : r.errors) {
     std::fprintf(stderr, "dynroute-queue-sim: vehicle '%s' at %.0f s: %s\n", e.vehicle.c_str(),
                  e.time, e.message.c_str());

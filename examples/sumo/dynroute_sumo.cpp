@@ -140,6 +140,7 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
             {"rejected_routes", r.refused_routes},
             {"single_route", r.stats.single_route},
             {"one_way_on", r.stats.one_way_on},
+            {"unchanged", r.stats.unchanged},
             {"unroutable", r.stats.unroutable},
             {"vanished", r.stats.vanished}}},
           {"llm", r.llm},
@@ -201,6 +202,7 @@ DriveOptions drive_options(const Options& o, const Scenario& scenario, const Gro
   d.navigator.threads = o.threads;
   d.navigator.signal_lookahead = o.signal_lookahead;
   d.navigator.decision_distance = o.decision_distance;
+  d.navigator.redecide_unchanged = o.redecide_unchanged;
   d.navigator.k = o.alternatives;
   d.navigator.horizon = o.horizon;
   d.sample_period = o.sample_period;
@@ -229,10 +231,10 @@ void report(const Options& o, const DriveResult& r,
             const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
   print_table(o, rows);
   std::printf(
-      "decisions %zu (applied %zu, refused by SUMO %zu), single routes %zu, junctions with one way "
-      "on %zu\n",
+      "decisions %zu (applied %zu, refused by SUMO %zu), single routes %zu; junctions passed "
+      "undecided: %zu with one way on, %zu with nothing new\n",
       r.stats.decisions, r.stats.applied, r.refused_routes, r.stats.single_route,
-      r.stats.one_way_on);
+      r.stats.one_way_on, r.stats.unchanged);
   for (const auto& e : r.errors) {
     std::fprintf(stderr, "dynroute-sumo: vehicle '%s' at %.0f s: %s\n", e.vehicle.c_str(), e.time,
                  e.message.c_str());

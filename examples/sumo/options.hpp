@@ -33,6 +33,7 @@ struct Options {
   std::uint64_t seed = 1;
   std::size_t threads = 1;
   bool traci = false;
+  bool redecide_unchanged = false;
 };
 
 inline void add_run_options(CLI::App& app, Options& o) {
@@ -78,6 +79,9 @@ inline void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--decision-distance", o.decision_distance,
                  "m before the end of its edge at which a vehicle decides (default 60)")
       ->check(CLI::NonNegativeNumber);
+  app.add_flag("--redecide-unchanged", o.redecide_unchanged,
+               "decide at every junction with a choice, also when nothing changed since the "
+               "vehicle's last decision (same observations, same target)");
   app.add_option("--request", o.request,
                  "FROM_EDGE:TO_EDGE:SHARE: that share of the vehicles (drawn with the seed, "
                  "always controlled) keep their departure time and travel FROM to TO");

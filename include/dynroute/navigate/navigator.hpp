@@ -15,9 +15,14 @@
 //        others go on (counted, unroutable).
 //     3. Decisions: a controlled vehicle on an edge (not inside a junction) within
 //        decision_distance metres of its end, whose next junction is not decided yet, is due,
-//        unless that junction has only one way on for it (one turn into an edge it may enter):
-//        there is nothing to choose there, and the next edge's junction decides (counted,
-//        one_way_on).
+//        unless that junction has only one way on for it (one turn into an edge it may enter)
+//        and that edge is at least decision_distance long: there is nothing to choose there,
+//        and the next edge's junction decides (counted, one_way_on). A shorter next edge could
+//        be crossed between two updates, its junction undecided, so the vehicle decides now.
+//        Nor is it due if it decided already since the latest observation, for the same target
+//        (unless options.redecide_unchanged): the travel times and predictions it would decide
+//        on are the ones it decided on (counted, unchanged). With coordination, loads booked
+//        since then wait for the next observation.
 //        Its target is the next critical segment (the next mandatory edge it has not driven yet,
 //        else the destination), or, if that lies further along its plan than options.horizon
 //        seconds of free-flow driving, the first plan edge that far ahead (0: no horizon): the
@@ -110,6 +115,10 @@ struct NavigatorOptions {
   // (90 s: measured in SUMO against 30, 60, 150 and 300, docs/results-discussion.md)
   double signal_lookahead = 90;
   std::size_t threads = 1;  // for the candidates of a batch (results do not depend on it)
+  // Decide again although neither the observations nor the target changed since the vehicle's
+  // last decision. Off: on Ingolstadt21 (0.3, bayes, 3 seeds) 56 % fewer decisions, the
+  // controlled vehicles' time loss 118.6 -> 118.2 s, the others' 143.6 -> 144.5 s.
+  bool redecide_unchanged = false;
   CoordinationOptions coordination;
 };
 
@@ -136,8 +145,9 @@ struct VehicleError {
 
 struct NavigatorStats {
   std::size_t controlled = 0, planned = 0, unroutable = 0, decisions = 0, applied = 0, refused = 0,
-              single_route = 0, vanished = 0, arrived = 0, batches = 0, detours = 0,
-              one_way_on = 0;  // junctions passed undecided: one way on
+              single_route = 0, vanished = 0, arrived = 0, batches = 0, detours = 0;
+  std::size_t one_way_on = 0;  // junctions passed undecided: one way on
+  std::size_t unchanged = 0;   // junctions passed undecided: no new observation, same target
 };
 
 namespace detail {
@@ -191,14 +201,16 @@ class Navigator {
  private:
   struct Controlled {
     VehiclePreferences preferences;
-    std::vector<NodeId> plan;  // the route set last, from the edge it was set on
-    Booking booking;           // its entries in the ledger (with coordination)
-    NodeId decided;            // the edge whose end junction is decided
-    std::size_t passed = 0;    // mandatory edges driven so far (they are passed in order)
-    std::size_t detours = 0;   // choices predicted slower than the plan they replaced
-    bool departed = false;     // the simulator has reported it (or knew it at control())
-    bool active = false;       // planned, on the road, not yet arrived or vanished
-    bool finished = false;     // arrived, vanished or released: out of the sweep
+    std::vector<NodeId> plan;      // the route set last, from the edge it was set on
+    Booking booking;               // its entries in the ledger (with coordination)
+    NodeId decided;                // the edge whose end junction is decided
+    std::size_t passed = 0;        // mandatory edges driven so far (they are passed in order)
+    std::size_t detours = 0;       // choices predicted slower than the plan they replaced
+    std::uint64_t decided_in = 0;  // observations_ at its last decision (0: none yet)
+    NodeId decided_target;         // the target of its last decision
+    bool departed = false;         // the simulator has reported it (or knew it at control())
+    bool active = false;           // planned, on the road, not yet arrived or vanished
+    bool finished = false;         // arrived, vanished or released: out of the sweep
   };
   // One due decision of a batch: phase a fills context and entry times, phase b concludes.
   struct Due {
@@ -241,8 +253,8 @@ class Navigator {
       return std::find(avoid.begin(), avoid.end(), v) == avoid.end();
     };
   }
-  // The turns out of `edge` into edges the vehicle may enter.
-  std::size_t ways_on(NodeId edge, const Controlled& c) const;
+  // Whether the junction at the end of `edge` is a choice (see the contract, 3).
+  bool decides_at_end_of(NodeId edge, const Controlled& c) const;
   std::vector<NodeId> stops_after(const Controlled& c, std::size_t passed, NodeId dest) const;
   std::optional<std::vector<NodeId>> route_through(NodeId from, const Controlled& c,
                                                    std::span<const NodeId> stops);
@@ -276,6 +288,7 @@ class Navigator {
   double next_observation_;
   double last_update_ = -INFINITY;  // the simulator's time at the previous update()
   std::uint64_t decision_number_ = 0;
+  std::uint64_t observations_ = 1;  // observation intervals folded in, plus one
   NavigatorStats stats_;
   std::vector<VehicleError> errors_;
 };
@@ -332,6 +345,7 @@ void Navigator<S, P>::update() {
   check_clock();
   if (sim_->time() >= next_observation_) {
     observe_edges();
+    ++observations_;
     while (next_observation_ <= sim_->time()) next_observation_ += o_.interval;
   }
   for (const std::string& name : sim_->departed()) {
@@ -540,24 +554,36 @@ auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::option
   if (!at->edge.valid() || at->distance_left > o_.decision_distance) return std::nullopt;
   if (c.decided == at->edge || at->route_index + 1 >= at->route.size()) return std::nullopt;
   c.decided = at->edge;
-  if (ways_on(at->edge, c) < 2) {
+  if (!decides_at_end_of(at->edge, c)) {
     ++stats_.one_way_on;
     return std::nullopt;
   }
+  const NodeId target = target_of(*at, c);
+  if (!o_.redecide_unchanged && c.decided_in == observations_ && c.decided_target == target) {
+    ++stats_.unchanged;
+    return std::nullopt;
+  }
+  c.decided_in = observations_;
+  c.decided_target = target;
   Due d;
   d.name = &name;
   d.vehicle = &c;
-  d.target = target_of(*at, c);
+  d.target = target;
   d.at = std::move(*at);
   return d;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
-std::size_t Navigator<S, P>::ways_on(NodeId edge, const Controlled& c) const {
+bool Navigator<S, P>::decides_at_end_of(NodeId edge, const Controlled& c) const {
   const auto allowed = allowed_by(c);
   std::size_t ways = 0;
-  for (ArcId turn : tg_->graph.out_arcs(edge)) ways += allowed(tg_->graph.head(turn)) ? 1 : 0;
-  return ways;
+  NodeId next;
+  for (ArcId turn : tg_->graph.out_arcs(edge)) {
+    if (!allowed(tg_->graph.head(turn))) continue;
+    ++ways;
+    next = tg_->graph.head(turn);
+  }
+  return ways > 1 || (ways == 1 && net_->edge_length(tg_->edge[next]) < o_.decision_distance);
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
