@@ -14,6 +14,12 @@ Every run is one independent command line:
                                                (GNU parallel, a Slurm job array), then run
     reproduce.py DATA_DIR --report-only        to write the doc from the runs' metrics.json
 
+The controller overhead is timed apart: on Ingolstadt21, per seed, static, bayes and bayes with
+coordination one after another, each run alone on the machine (after the tables' runs; with
+--emit-jobs their command lines go to FILE.alone, to be run one at a time). The ratio is taken
+per seed, between runs made minutes apart, then its median: this VM's speed drifts by up to 2 x
+within an hour, and two runs sharing two cores slow each other unevenly.
+
 A run whose DIR/metrics.json exists (complete) is not run again unless --force.
 DATA_DIR is ../shared/data (the nets' folders as its README lists them).
 """
@@ -51,6 +57,8 @@ NETWORKS = [
 ]
 TABLE3_MODES = [("static", []), ("sumo-rerouting", []), ("argmin", []), ("rules", []),
                 ("bayes", []), ("bayes+coord", ["--coordination", "on"])]
+OVERHEAD_NET = "Ingolstadt21"
+OVERHEAD_MODES = [("static", []), ("bayes", []), ("bayes+coord", ["--coordination", "on"])]
 TABLE5_MODES = [("static", []), ("sumo-rerouting", []), ("bayes", ["--coordination", "off"]),
                 ("bayes+coord", ["--coordination", "on"])]
 SHARES = [0.01, 0.05, 0.10, 0.15]
@@ -86,6 +94,21 @@ def plan(data_dir, runs_dir, sim, seeds):
     return jobs
 
 
+def plan_overhead(data_dir, runs_dir, sim, seeds):
+    """The overhead runs, in the order they must run (one at a time): per seed, every mode."""
+    net = next(n for n in NETWORKS if n["name"] == OVERHEAD_NET)
+    base = [sim, "--sumocfg", os.path.join(data_dir, net["cfg"]), *net["extra"]]
+    jobs = []
+    for seed in seeds:
+        for mode, options in OVERHEAD_MODES:
+            out = os.path.join(runs_dir, "overhead", slug(net["name"]), f"{slug(mode)}-s{seed}")
+            argv = [*base, "--policy", mode.split("+")[0], *options, "--penetration",
+                    str(PENETRATION), "--seed", str(seed), "--out", out]
+            jobs.append({"key": ("overhead", net["name"], mode, seed, None), "out": out,
+                         "argv": argv})
+    return jobs
+
+
 def finished(job):
     try:
         with open(os.path.join(job["out"], "metrics.json")) as f:
@@ -106,8 +129,9 @@ def run_one(job):
     return code, time.monotonic() - started
 
 
-def run_all(jobs, workers):
-    """Runs the jobs, `workers` at a time, with one progress line per finished run."""
+def run_all(jobs, workers, note):
+    """Runs the jobs, `workers` at a time, with one progress line per finished run; writes the
+    wall time to the file `note`."""
     todo = [j for j in jobs if not finished(j)]
     print(f"reproduce: {len(jobs) - len(todo)} of {len(jobs)} runs already done, "
           f"{len(todo)} to run with {workers} at a time", file=sys.stderr)
@@ -125,8 +149,9 @@ def run_all(jobs, workers):
             print(f"reproduce: [{done}/{len(todo)}] {os.path.relpath(job['out'])} "
                   f"{'ok' if code == 0 else f'FAILED (exit {code})'} in {seconds:.0f} s, "
                   f"ETA {eta / 60:.0f} min", file=sys.stderr)
-    with open(os.path.join(os.path.dirname(os.path.dirname(jobs[0]["out"])), "elapsed.txt"),
-              "w") as f:
+    if not todo:
+        return failed
+    with open(note, "w") as f:
         f.write(f"{(time.monotonic() - started) / 60:.1f} min for {len(todo)} runs, "
                 f"{workers} at a time\n")
     for job in failed:
@@ -222,12 +247,32 @@ def summary3(metrics, seeds):
     return lines
 
 
-def overhead(metrics, seeds):
-    net = "Ingolstadt21"
-    walls = {mode: mean(metrics[("3", net, mode, s, None)]["timing"]["wall_s"] for s in seeds
-                        if ("3", net, mode, s, None) in metrics) for mode in ("static", "bayes",
-                                                                              "bayes+coord")}
-    return walls
+def median(values):
+    values = sorted(values)
+    if not values:
+        return float("nan")
+    middle = len(values) // 2
+    return values[middle] if len(values) % 2 else (values[middle - 1] + values[middle]) / 2
+
+
+def overhead_lines(metrics, seeds):
+    """Wall time of each mode per seed (runs alone), and the median over seeds of its ratio to
+    the same seed's static run."""
+    wall = lambda mode, s: metrics[("overhead", OVERHEAD_NET, mode, s, None)]["timing"]["wall_s"]
+    done = [s for s in seeds if all(("overhead", OVERHEAD_NET, mode, s, None) in metrics
+                                    for mode, _ in OVERHEAD_MODES)]
+    if not done:
+        return []
+    lines = ["| mode | wall s per seed | ratio to static per seed | median ratio | target |",
+             "|---" * 5 + "|"]
+    for mode, _ in OVERHEAD_MODES:
+        ratios = [wall(mode, s) / wall("static", s) for s in done]
+        target = "" if mode == "static" else (
+            "met (<= 1.25 x)" if median(ratios) <= 1.25 else "missed (> 1.25 x)")
+        lines.append(f"| {mode} | {', '.join(f'{wall(mode, s):.1f}' for s in done)} | "
+                     f"{', '.join(f'{r:.2f}' for r in ratios)} | {median(ratios):.2f} x | "
+                     f"{target} |")
+    return lines
 
 
 def table5_rows(metrics, net, seeds):
@@ -325,13 +370,13 @@ def runs_note(runs_dir, name):
 def write_doc(metrics, seeds, args, jobs, path):
     png = os.path.splitext(path)[0] + ".png"
     has_chart = chart(metrics, seeds, png)
-    walls = overhead(metrics, seeds)
     out = ["# dynroute in SUMO: the paper's experiments, measured", "",
            "<!-- generated by examples/sumo/reproduce.py: edit the script, not this page -->", "",
            f"Written by `examples/sumo/reproduce.py` at commit {commit_text()}, "
            f"{time.strftime('%Y-%m-%d')}, from {len(metrics)} runs ({len(jobs)} planned) made "
            f"at commit {runs_note(args.runs, 'commit.txt')}, seeds {', '.join(map(str, seeds))}.",
-           f"Machine: {machine()}. Wall time of the runs: {runs_note(args.runs, 'elapsed.txt')}.",
+           f"Machine: {machine()}. Wall time of the runs: {runs_note(args.runs, 'elapsed.txt')}; "
+           f"of the overhead runs: {runs_note(args.runs, 'elapsed-overhead.txt')}.",
            "",
            "The command (then `--report-only` rewrites this page from the runs):", "",
            "```", f"/usr/bin/python3 examples/sumo/reproduce.py {args.data_dir} --jobs {args.jobs}",
@@ -344,12 +389,11 @@ def write_doc(metrics, seeds, args, jobs, path):
     if has_chart:
         out += [f"![results]({os.path.basename(png)})", ""]
     out += ["## Targets at penetration 0.3 (Table 3)", ""] + summary3(metrics, seeds) + [""]
-    if walls.get("static"):
-        out += [f"Controller overhead on Ingolstadt21: wall time static {walls['static']:.1f} s, "
-                f"bayes {walls['bayes']:.1f} s ({walls['bayes'] / walls['static']:.2f} x), "
-                f"bayes+coord {walls['bayes+coord']:.1f} s "
-                f"({walls['bayes+coord'] / walls['static']:.2f} x); target at most 1.25 x. "
-                f"(Runs share the machine with --jobs {args.jobs}.)", ""]
+    overhead = overhead_lines(metrics, seeds)
+    if overhead:
+        out += ["## Controller overhead (Ingolstadt21, 30 % controlled)", "",
+                "Each run alone on the machine, per seed static, bayes, bayes+coord one after "
+                "another; the ratio is to the same seed's static run.", ""] + overhead + [""]
     out += ["## Request experiment at 15 % (Table 5)", ""] + verdict5(metrics, seeds) + [""]
     out += ["What the figures mean, where a target is missed and what we learnt: "
             "[results-discussion.md](results-discussion.md).", ""]
@@ -407,15 +451,19 @@ def main():
         if not os.path.exists(cfg):
             sys.exit(f"reproduce: {cfg} is missing (DATA_DIR is ../shared/data)")
     jobs = plan(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim, args.seeds)
+    alone = plan_overhead(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim,
+                          args.seeds)
     if args.emit_jobs:
-        with open(args.emit_jobs, "w") as f:
-            f.writelines(shlex.join(j["argv"]) + "\n" for j in jobs)
-        print(f"reproduce: {len(jobs)} command lines in {args.emit_jobs}", file=sys.stderr)
+        for path, lines in ((args.emit_jobs, jobs), (args.emit_jobs + ".alone", alone)):
+            with open(path, "w") as f:
+                f.writelines(shlex.join(j["argv"]) + "\n" for j in lines)
+        print(f"reproduce: {len(jobs)} command lines in {args.emit_jobs}, {len(alone)} to run one "
+              f"at a time on an idle machine in {args.emit_jobs}.alone", file=sys.stderr)
         return 0
     failed = []
     if not args.report_only:
         if args.force:
-            for job in jobs:
+            for job in jobs + alone:
                 try:
                     os.remove(os.path.join(job["out"], "metrics.json"))
                 except OSError:
@@ -423,8 +471,9 @@ def main():
         os.makedirs(args.runs, exist_ok=True)
         with open(os.path.join(args.runs, "commit.txt"), "w") as f:
             f.write(commit_text() + "\n")
-        failed = run_all(jobs, args.jobs)
-    write_doc(load_metrics(jobs), args.seeds, args, jobs, args.doc)
+        failed = (run_all(jobs, args.jobs, os.path.join(args.runs, "elapsed.txt")) +
+                  run_all(alone, 1, os.path.join(args.runs, "elapsed-overhead.txt")))
+    write_doc(load_metrics(jobs + alone), args.seeds, args, jobs, args.doc)
     return 1 if failed else 0
 
 
