@@ -9,7 +9,10 @@
 // route, 30 m before the edge's end; a vehicle at the end of its route arrives and a new one
 // departs on the next of 1,000 random OD pairs (fixed seed), so the free-flow plan at departure is
 // part of the cost; ten minutes of synthetic observations are behind the Markov model. The
-// default horizon (300 s) applies. Needs ../shared (skipped without it).
+// default horizon (300 s) applies. Vehicles move here while the clock stands still, so the
+// navigator reads every position and decides again where nothing changed (max_speed_factor 0,
+// redecide_unchanged): what is timed is the decision, not how often one is due. Junctions with
+// one way on are still passed undecided. Needs ../shared (skipped without it).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -138,6 +141,8 @@ void run_decisions(benchmark::State& state, std::size_t vehicles, bool coordinat
   options.coordination.enabled = coordination;
   options.threads = threads;
   options.horizon = horizon;
+  options.max_speed_factor = 0;
+  options.redecide_unchanged = true;
   navigate::Navigator nav(inst->net, inst->tg, sim, policy, options);
   for (int i = 0; i < 20; ++i) {  // ten minutes of observations
     sim.advance();

@@ -315,20 +315,32 @@ namespace {
 // how many were made on an edge with one way on, and how many repeated the vehicle's previous
 // decision's observation interval and target.
 struct JunctionCounts {
-  std::size_t on_one_way = 0, repeats = 0;
+  std::size_t on_one_way = 0, repeats = 0, positions_read = 0;
   navigate::NavigatorStats stats;
+  std::vector<std::string> log;  // vehicle, time and choice of every decision
 };
 
-JunctionCounts ingolstadt_decisions(bool redecide_unchanged) {
+// The queue simulator, counting the positions read.
+struct CountingSimulator : queue_sim::QueueSimulator {
+  using QueueSimulator::QueueSimulator;
+  std::optional<navigate::VehiclePosition> position(const std::string& v) const {
+    ++reads;
+    return QueueSimulator::position(v);
+  }
+  mutable std::size_t reads = 0;
+};
+
+JunctionCounts ingolstadt_decisions(bool redecide_unchanged, double max_speed_factor = 2) {
   const road::RoadNetwork net = io::read_sumo_net(
       testing::shared_path("data/resco/ingolstadt21/ingolstadt21.net.xml").string());
   const road::TurnGraph tg = road::build_turn_graph(net);
   const std::vector<io::Demand> demand = io::read_sumo_routes(
       testing::shared_path("data/resco/ingolstadt21/ingolstadt21.rou.xml").string(), net);
-  queue_sim::QueueSimulator queue(net, tg, demand);
+  CountingSimulator queue(net, tg, demand);
   decision::BayesianPolicy bayes;
   navigate::NavigatorOptions options;
   options.redecide_unchanged = redecide_unchanged;
+  options.max_speed_factor = max_speed_factor;
   const double start = queue.time();
   JunctionCounts counts;
   std::map<std::string, std::pair<long, std::string>> last;  // interval and target, by vehicle
@@ -344,6 +356,8 @@ JunctionCounts ingolstadt_decisions(bool redecide_unchanged) {
     const auto [it, first] = last.try_emplace(r.vehicle, interval, r.context.target_edge);
     if (!first && it->second == std::pair(interval, r.context.target_edge)) ++counts.repeats;
     it->second = {interval, r.context.target_edge};
+    counts.log.push_back(r.vehicle + " " + std::to_string(r.time) + " " +
+                         std::to_string(r.decision.chosen));
   });
   std::size_t departed = 0;
   while (!queue.finished() && queue.time() < start + 900) {
@@ -354,6 +368,7 @@ JunctionCounts ingolstadt_decisions(bool redecide_unchanged) {
     nav.update();
   }
   counts.stats = nav.stats();
+  counts.positions_read = queue.reads;
   return counts;
 }
 
@@ -373,4 +388,17 @@ TEST_CASE("no decision where one way leads on, nor where nothing changed: Ingols
   CHECK(every.repeats > 100);  // the option decides again where nothing changed
   CHECK(every.stats.unchanged == 0);
   CHECK(every.stats.decisions > lean.stats.decisions);
+}
+
+TEST_CASE("positions read only when a vehicle could have reached something: the same decisions") {
+  const JunctionCounts lean = ingolstadt_decisions(false),
+                       every_step = ingolstadt_decisions(false, 0);
+  MESSAGE("positions read " << lean.positions_read
+                            << " (every update: " << every_step.positions_read << ")");
+  CHECK(lean.log.size() > 100);
+  CHECK(lean.log == every_step.log);
+  // Queued vehicles wait at their edge's end and are read every update; the others are not.
+  CHECK(static_cast<double>(lean.positions_read) <
+        0.95 * static_cast<double>(every_step.positions_read));
+  CHECK(lean.stats.arrived == every_step.stats.arrived);
 }

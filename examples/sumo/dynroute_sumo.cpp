@@ -203,6 +203,7 @@ DriveOptions drive_options(const Options& o, const Scenario& scenario, const Gro
   d.navigator.signal_lookahead = o.signal_lookahead;
   d.navigator.decision_distance = o.decision_distance;
   d.navigator.redecide_unchanged = o.redecide_unchanged;
+  d.navigator.max_speed_factor = o.max_speed_factor;
   d.navigator.k = o.alternatives;
   d.navigator.horizon = o.horizon;
   d.sample_period = o.sample_period;

@@ -34,6 +34,7 @@ struct Options {
   std::size_t threads = 1;
   bool traci = false;
   bool redecide_unchanged = false;
+  double max_speed_factor = dynroute::navigate::NavigatorOptions{}.max_speed_factor;
 };
 
 inline void add_run_options(CLI::App& app, Options& o) {
@@ -79,6 +80,10 @@ inline void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--decision-distance", o.decision_distance,
                  "m before the end of its edge at which a vehicle decides (default 60)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-speed-factor", o.max_speed_factor,
+                 "the fastest a vehicle drives, times its edge's speed limit; positions are read "
+                 "only when it could have reached something new (default 2; 0: every step)")
+      ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--redecide-unchanged", o.redecide_unchanged,
                "decide at every junction with a choice, also when nothing changed since the "
                "vehicle's last decision (same observations, same target)");

@@ -62,15 +62,18 @@
 //   longer knows, or lists as vanished, is dropped (counted, vanished), also before its plan was
 //   set; one that departs inside a junction is planned at the first update() it is on an edge.
 //   The core writes no files.
+//   Polling: a vehicle's position is read at an update only once, driving at
+//   options.max_speed_factor times its edge's speed limit, it could have reached its decision
+//   zone or the end of its edge since it was last read (0: at every update).
 //   Checked (InvalidArgument): options (k >= 2, decision_distance >= 0, interval > 0,
-//   threads >= 1, horizon >= 0, the coordination options); control() of a vehicle twice; what
-//   the simulator reports: a clock that goes back (or is NaN) between two update() calls, and a
-//   position whose edge or route names a node outside the turn graph, whose route_index is past
-//   its route or does not hold its edge, or whose distance_left is negative or not finite. An
-//   exception from the policy or a candidate's prediction propagates from update() (FallbackChain
-//   turns a policy's PolicyFailure into a fallback).
-//   Complexity per decision: one alternatives query, k candidates, one policy call; per batch
-//   with coordination O(nodes) for the snapshot.
+//   threads >= 1, horizon >= 0, 0 <= max_speed_factor < infinity, the coordination options);
+//   control() of a vehicle twice; what the simulator reports: a clock that goes back (or is NaN)
+//   between two update() calls, and a position whose edge or route names a node outside the turn
+//   graph, whose route_index is past its route or does not hold its edge, or whose distance_left is
+//   negative or not finite. An exception from the policy or a candidate's prediction propagates
+//   from update() (FallbackChain turns a policy's PolicyFailure into a fallback). Complexity per
+//   decision: one alternatives query, k candidates, one policy call; per batch with coordination
+//   O(nodes) for the snapshot.
 #pragma once
 
 #include <algorithm>
@@ -119,6 +122,10 @@ struct NavigatorOptions {
   // last decision. Off: on Ingolstadt21 (0.3, bayes, 3 seeds) 56 % fewer decisions, the
   // controlled vehicles' time loss 118.6 -> 118.2 s, the others' 143.6 -> 144.5 s.
   bool redecide_unchanged = false;
+  // The fastest a vehicle drives, as a multiple of its edge's speed limit (SUMO's default speed
+  // factor is capped at 2). A vehicle's position is read again only when, that fast, it could
+  // have reached its decision zone or its edge's end; 0 reads every position at every update.
+  double max_speed_factor = 2;
   CoordinationOptions coordination;
 };
 
@@ -208,6 +215,7 @@ class Navigator {
     std::size_t detours = 0;       // choices predicted slower than the plan they replaced
     std::uint64_t decided_in = 0;  // observations_ at its last decision (0: none yet)
     NodeId decided_target;         // the target of its last decision
+    double poll_at = -INFINITY;    // the simulator's time before which its position is not read
     bool departed = false;         // the simulator has reported it (or knew it at control())
     bool active = false;           // planned, on the road, not yet arrived or vanished
     bool finished = false;         // arrived, vanished or released: out of the sweep
@@ -253,6 +261,9 @@ class Navigator {
       return std::find(avoid.begin(), avoid.end(), v) == avoid.end();
     };
   }
+  // Sets c.poll_at: when the vehicle, at options.max_speed_factor times its edge's speed limit,
+  // could first reach its decision zone (its junction undecided) or the edge's end, less a step.
+  void schedule_poll(Controlled& c, const VehiclePosition& at) const;
   // Whether the junction at the end of `edge` is a choice (see the contract, 3).
   bool decides_at_end_of(NodeId edge, const Controlled& c) const;
   std::vector<NodeId> stops_after(const Controlled& c, std::size_t passed, NodeId dest) const;
@@ -315,10 +326,12 @@ Navigator<S, P>::Navigator(const road::RoadNetwork& net, const road::TurnGraph& 
       search_(tg.graph),
       next_observation_(sim.time() + o_.interval) {
   if (o_.k < 2 || !(o_.decision_distance >= 0) || !(o_.interval > 0) || o_.threads < 1 ||
-      !(o_.horizon >= 0)) {
+      !(o_.horizon >= 0) || !(o_.max_speed_factor >= 0) || std::isinf(o_.max_speed_factor)) {
     throw InvalidArgument("Navigator: need k >= 2 (got " + std::to_string(o_.k) +
                           "), threads >= 1 (got " + std::to_string(o_.threads) +
-                          "), decision_distance >= 0, interval > 0 and horizon >= 0");
+                          "), decision_distance >= 0, interval > 0, horizon >= 0 and a finite "
+                          "max_speed_factor >= 0 (got " +
+                          dynroute::detail::number_to_string(o_.max_speed_factor) + ")");
   }
   for (std::size_t w = 0; w < o_.threads; ++w)
     queries_.push_back(std::make_unique<Query>(tg.graph));
@@ -365,6 +378,7 @@ void Navigator<S, P>::update() {
   std::vector<Due> batch;
   for (const auto& [name, c] : sweep_) {
     if (c->active) {
+      if (sim_->time() < c->poll_at) continue;  // it cannot have reached anything new yet
       if (std::optional<Due> d = due(*name, *c)) batch.push_back(std::move(*d));
     } else if (c->departed && !c->finished) {
       plan_departure(*name, *c);  // it was inside a junction when it departed
@@ -551,6 +565,7 @@ auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::option
   }
   note_mandatory(c, at->edge);
   if (at->edge.valid()) ledger_.pass(c.booking, at->edge);
+  schedule_poll(c, *at);
   if (!at->edge.valid() || at->distance_left > o_.decision_distance) return std::nullopt;
   if (c.decided == at->edge || at->route_index + 1 >= at->route.size()) return std::nullopt;
   c.decided = at->edge;
@@ -571,6 +586,17 @@ auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::option
   d.target = target;
   d.at = std::move(*at);
   return d;
+}
+
+template <TrafficSimulator S, decision::DecisionPolicy P>
+void Navigator<S, P>::schedule_poll(Controlled& c, const VehiclePosition& at) const {
+  c.poll_at = -INFINITY;
+  if (o_.max_speed_factor == 0 || !at.edge.valid()) return;
+  const double zone = c.decided == at.edge ? 0.0 : o_.decision_distance;
+  const double gap = at.distance_left - zone;
+  if (gap <= 0) return;
+  const double fastest = o_.max_speed_factor * net_->edge_speed(tg_->edge[at.edge], tg_->classes);
+  c.poll_at = sim_->time() + gap / fastest - sim_->step_length();
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
