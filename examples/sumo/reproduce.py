@@ -14,11 +14,12 @@ Every run is one independent command line:
                                                (GNU parallel, a Slurm job array), then run
     reproduce.py DATA_DIR --report-only        to write the doc from the runs' metrics.json
 
-The controller overhead is timed apart: on Ingolstadt21, per seed, static, bayes and bayes with
-coordination one after another, each run alone on the machine (after the tables' runs; with
---emit-jobs their command lines go to FILE.alone, to be run one at a time). The ratio is taken
-per seed, between runs made minutes apart, then its median: this VM's speed drifts by up to 2 x
-within an hour, and two runs sharing two cores slow each other unevenly.
+The controller overhead is timed apart, after the tables' runs: on Ingolstadt21, per seed, a
+static run and a bayes run side by side (the only two runs on the machine, one per core), then a
+static run beside bayes with coordination. Each ratio is between two runs made at the same time,
+then its median over the seeds: this VM's speed drifts by up to 2 x within an hour, so runs made
+minutes apart do not compare. With --emit-jobs these pairs go to FILE.pairs, one line each
+(`A & B & wait`), to be run one line at a time.
 
 A run whose DIR/metrics.json exists (complete) is not run again unless --force.
 DATA_DIR is ../shared/data (the nets' folders as its README lists them).
@@ -58,7 +59,7 @@ NETWORKS = [
 TABLE3_MODES = [("static", []), ("sumo-rerouting", []), ("argmin", []), ("rules", []),
                 ("bayes", []), ("bayes+coord", ["--coordination", "on"])]
 OVERHEAD_NET = "Ingolstadt21"
-OVERHEAD_MODES = [("static", []), ("bayes", []), ("bayes+coord", ["--coordination", "on"])]
+OVERHEAD_MODES = [("bayes", []), ("bayes+coord", ["--coordination", "on"])]  # each beside static
 TABLE5_MODES = [("static", []), ("sumo-rerouting", []), ("bayes", ["--coordination", "off"]),
                 ("bayes+coord", ["--coordination", "on"])]
 SHARES = [0.01, 0.05, 0.10, 0.15]
@@ -95,18 +96,33 @@ def plan(data_dir, runs_dir, sim, seeds):
 
 
 def plan_overhead(data_dir, runs_dir, sim, seeds):
-    """The overhead runs, in the order they must run (one at a time): per seed, every mode."""
+    """The overhead runs as (static, mode) pairs, each pair to run side by side, pairs one after
+    another. A static run's key names the mode it stands beside."""
     net = next(n for n in NETWORKS if n["name"] == OVERHEAD_NET)
     base = [sim, "--sumocfg", os.path.join(data_dir, net["cfg"]), *net["extra"]]
-    jobs = []
-    for seed in seeds:
-        for mode, options in OVERHEAD_MODES:
-            out = os.path.join(runs_dir, "overhead", slug(net["name"]), f"{slug(mode)}-s{seed}")
-            argv = [*base, "--policy", mode.split("+")[0], *options, "--penetration",
-                    str(PENETRATION), "--seed", str(seed), "--out", out]
-            jobs.append({"key": ("overhead", net["name"], mode, seed, None), "out": out,
-                         "argv": argv})
-    return jobs
+    where = os.path.join(runs_dir, "overhead", slug(net["name"]))
+
+    def job(policy, options, seed, key_mode, name):
+        out = os.path.join(where, f"{name}-s{seed}")
+        return {"key": ("overhead", net["name"], key_mode, seed, None), "out": out,
+                "argv": [*base, "--policy", policy, *options, "--penetration", str(PENETRATION),
+                         "--seed", str(seed), "--out", out]}
+
+    return [(job("static", [], seed, f"static beside {mode}", f"static-beside-{slug(mode)}"),
+             job(mode.split("+")[0], options, seed, mode, slug(mode)))
+            for seed in seeds for mode, options in OVERHEAD_MODES]
+
+
+def run_pairs(pairs, note):
+    """Runs each pair's two runs at once, the pairs one after another."""
+    failed = []
+    started = time.monotonic()
+    for pair in pairs:
+        failed += run_all(list(pair), 2, None)
+    with open(note, "w") as f:
+        f.write(f"{(time.monotonic() - started) / 60:.1f} min for {len(pairs)} pairs, each pair "
+                f"side by side\n")
+    return failed
 
 
 def finished(job):
@@ -149,7 +165,7 @@ def run_all(jobs, workers, note):
             print(f"reproduce: [{done}/{len(todo)}] {os.path.relpath(job['out'])} "
                   f"{'ok' if code == 0 else f'FAILED (exit {code})'} in {seconds:.0f} s, "
                   f"ETA {eta / 60:.0f} min", file=sys.stderr)
-    if not todo:
+    if not todo or note is None:
         return failed
     with open(note, "w") as f:
         f.write(f"{(time.monotonic() - started) / 60:.1f} min for {len(todo)} runs, "
@@ -256,23 +272,22 @@ def median(values):
 
 
 def overhead_lines(metrics, seeds):
-    """Wall time of each mode per seed (runs alone), and the median over seeds of its ratio to
-    the same seed's static run."""
+    """Per mode and seed, the wall time of the mode's run and of the static run beside it, their
+    ratio, and the ratio's median over the seeds."""
     wall = lambda mode, s: metrics[("overhead", OVERHEAD_NET, mode, s, None)]["timing"]["wall_s"]
-    done = [s for s in seeds if all(("overhead", OVERHEAD_NET, mode, s, None) in metrics
-                                    for mode, _ in OVERHEAD_MODES)]
-    if not done:
-        return []
-    lines = ["| mode | wall s per seed | ratio to static per seed | median ratio | target |",
-             "|---" * 5 + "|"]
+    lines = ["| mode | wall s per seed: mode / static beside it | ratio per seed | median ratio "
+             "| target (<= 1.25 x) |", "|---" * 5 + "|"]
     for mode, _ in OVERHEAD_MODES:
-        ratios = [wall(mode, s) / wall("static", s) for s in done]
-        target = "" if mode == "static" else (
-            "met (<= 1.25 x)" if median(ratios) <= 1.25 else "missed (> 1.25 x)")
-        lines.append(f"| {mode} | {', '.join(f'{wall(mode, s):.1f}' for s in done)} | "
-                     f"{', '.join(f'{r:.2f}' for r in ratios)} | {median(ratios):.2f} x | "
-                     f"{target} |")
-    return lines
+        static = f"static beside {mode}"
+        done = [s for s in seeds if ("overhead", OVERHEAD_NET, mode, s, None) in metrics and
+                ("overhead", OVERHEAD_NET, static, s, None) in metrics]
+        if not done:
+            continue
+        ratios = [wall(mode, s) / wall(static, s) for s in done]
+        walls = ", ".join(f"{wall(mode, s):.1f} / {wall(static, s):.1f}" for s in done)
+        lines.append(f"| {mode} | {walls} | {', '.join(f'{r:.2f}' for r in ratios)} | "
+                     f"{median(ratios):.2f} x | {'met' if median(ratios) <= 1.25 else 'missed'} |")
+    return lines if len(lines) > 2 else []
 
 
 def table5_rows(metrics, net, seeds):
@@ -374,7 +389,8 @@ def write_doc(metrics, seeds, args, jobs, path):
            "<!-- generated by examples/sumo/reproduce.py: edit the script, not this page -->", "",
            f"Written by `examples/sumo/reproduce.py` at commit {commit_text()}, "
            f"{time.strftime('%Y-%m-%d')}, from {len(metrics)} runs ({len(jobs)} planned) made "
-           f"at commit {runs_note(args.runs, 'commit.txt')}, seeds {', '.join(map(str, seeds))}.",
+           f"at commit {runs_note(args.runs, 'commit.txt')} (the overhead runs at "
+           f"{runs_note(args.runs, 'commit-overhead.txt')}), seeds {', '.join(map(str, seeds))}.",
            f"Machine: {machine()}. Wall time of the runs: {runs_note(args.runs, 'elapsed.txt')}; "
            f"of the overhead runs: {runs_note(args.runs, 'elapsed-overhead.txt')}.",
            "",
@@ -392,8 +408,9 @@ def write_doc(metrics, seeds, args, jobs, path):
     overhead = overhead_lines(metrics, seeds)
     if overhead:
         out += ["## Controller overhead (Ingolstadt21, 30 % controlled)", "",
-                "Each run alone on the machine, per seed static, bayes, bayes+coord one after "
-                "another; the ratio is to the same seed's static run.", ""] + overhead + [""]
+                "Per seed, each mode's run side by side with a static run, the only two runs on "
+                "the machine (one per core): the ratio compares two runs made at the same time.",
+                ""] + overhead + [""]
     out += ["## Request experiment at 15 % (Table 5)", ""] + verdict5(metrics, seeds) + [""]
     out += ["What the figures mean, where a target is missed and what we learnt: "
             "[results-discussion.md](results-discussion.md).", ""]
@@ -451,14 +468,18 @@ def main():
         if not os.path.exists(cfg):
             sys.exit(f"reproduce: {cfg} is missing (DATA_DIR is ../shared/data)")
     jobs = plan(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim, args.seeds)
-    alone = plan_overhead(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim,
+    pairs = plan_overhead(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim,
                           args.seeds)
+    alone = [job for pair in pairs for job in pair]
     if args.emit_jobs:
-        for path, lines in ((args.emit_jobs, jobs), (args.emit_jobs + ".alone", alone)):
-            with open(path, "w") as f:
-                f.writelines(shlex.join(j["argv"]) + "\n" for j in lines)
-        print(f"reproduce: {len(jobs)} command lines in {args.emit_jobs}, {len(alone)} to run one "
-              f"at a time on an idle machine in {args.emit_jobs}.alone", file=sys.stderr)
+        with open(args.emit_jobs, "w") as f:
+            f.writelines(shlex.join(j["argv"]) + "\n" for j in jobs)
+        with open(args.emit_jobs + ".pairs", "w") as f:
+            f.writelines(f"{shlex.join(a['argv'])} & {shlex.join(b['argv'])} & wait\n"
+                         for a, b in pairs)
+        print(f"reproduce: {len(jobs)} command lines in {args.emit_jobs}, {len(pairs)} pairs to "
+              f"run one line at a time on an otherwise idle machine in {args.emit_jobs}.pairs",
+              file=sys.stderr)
         return 0
     failed = []
     if not args.report_only:
@@ -469,10 +490,16 @@ def main():
                 except OSError:
                     pass
         os.makedirs(args.runs, exist_ok=True)
-        with open(os.path.join(args.runs, "commit.txt"), "w") as f:
-            f.write(commit_text() + "\n")
-        failed = (run_all(jobs, args.jobs, os.path.join(args.runs, "elapsed.txt")) +
-                  run_all(alone, 1, os.path.join(args.runs, "elapsed-overhead.txt")))
+        failed = []
+        for runs, note, start in ((jobs, "commit.txt", lambda: run_all(
+                jobs, args.jobs, os.path.join(args.runs, "elapsed.txt"))), (alone,
+                "commit-overhead.txt", lambda: run_pairs(
+                    pairs, os.path.join(args.runs, "elapsed-overhead.txt")))):
+            if all(finished(j) for j in runs):
+                continue  # their notes stay those of the runs made
+            with open(os.path.join(args.runs, note), "w") as f:
+                f.write(commit_text() + "\n")
+            failed += start()
     write_doc(load_metrics(jobs + alone), args.seeds, args, jobs, args.doc)
     return 1 if failed else 0
 
