@@ -14,12 +14,12 @@ Every run is one independent command line:
                                                (GNU parallel, a Slurm job array), then run
     reproduce.py DATA_DIR --report-only        to write the doc from the runs' metrics.json
 
-The controller overhead is timed apart, after the tables' runs: on Ingolstadt21, per seed, a
-static run and a bayes run side by side (the only two runs on the machine, one per core), then a
-static run beside bayes with coordination. Each ratio is between two runs made at the same time,
-then its median over the seeds: this VM's speed drifts by up to 2 x within an hour, so runs made
-minutes apart do not compare. With --emit-jobs these pairs go to FILE.pairs, one line each
-(`A & B & wait`), to be run one line at a time.
+The controller overhead is timed apart, after the tables' runs: on Ingolstadt21 (seed 1) static,
+bayes and bayes with coordination, one run at a time, three rounds in turn; each mode's fastest
+run against static's fastest. On this VM the same run took 8 to 24 s within an hour, also two
+runs side by side (one per core) differed by 2 x either way; the fastest of a few runs is what
+the work costs. With --emit-jobs these runs go to FILE.serial, in order, to be run one at a
+time on an otherwise idle machine.
 
 A run whose DIR/metrics.json exists (complete) is not run again unless --force.
 DATA_DIR is ../shared/data (the nets' folders as its README lists them).
@@ -59,7 +59,8 @@ NETWORKS = [
 TABLE3_MODES = [("static", []), ("sumo-rerouting", []), ("argmin", []), ("rules", []),
                 ("bayes", []), ("bayes+coord", ["--coordination", "on"])]
 OVERHEAD_NET = "Ingolstadt21"
-OVERHEAD_MODES = [("bayes", []), ("bayes+coord", ["--coordination", "on"])]  # each beside static
+OVERHEAD_MODES = [("static", []), ("bayes", []), ("bayes+coord", ["--coordination", "on"])]
+OVERHEAD_ROUNDS = 3
 TABLE5_MODES = [("static", []), ("sumo-rerouting", []), ("bayes", ["--coordination", "off"]),
                 ("bayes+coord", ["--coordination", "on"])]
 SHARES = [0.01, 0.05, 0.10, 0.15]
@@ -95,34 +96,20 @@ def plan(data_dir, runs_dir, sim, seeds):
     return jobs
 
 
-def plan_overhead(data_dir, runs_dir, sim, seeds):
-    """The overhead runs as (static, mode) pairs, each pair to run side by side, pairs one after
-    another. A static run's key names the mode it stands beside."""
+def plan_overhead(data_dir, runs_dir, sim, seed):
+    """The overhead runs in the order they must run, one at a time: rounds of every mode."""
     net = next(n for n in NETWORKS if n["name"] == OVERHEAD_NET)
     base = [sim, "--sumocfg", os.path.join(data_dir, net["cfg"]), *net["extra"]]
-    where = os.path.join(runs_dir, "overhead", slug(net["name"]))
-
-    def job(policy, options, seed, key_mode, name):
-        out = os.path.join(where, f"{name}-s{seed}")
-        return {"key": ("overhead", net["name"], key_mode, seed, None), "out": out,
-                "argv": [*base, "--policy", policy, *options, "--penetration", str(PENETRATION),
-                         "--seed", str(seed), "--out", out]}
-
-    return [(job("static", [], seed, f"static beside {mode}", f"static-beside-{slug(mode)}"),
-             job(mode.split("+")[0], options, seed, mode, slug(mode)))
-            for seed in seeds for mode, options in OVERHEAD_MODES]
-
-
-def run_pairs(pairs, note):
-    """Runs each pair's two runs at once, the pairs one after another."""
-    failed = []
-    started = time.monotonic()
-    for pair in pairs:
-        failed += run_all(list(pair), 2, None)
-    with open(note, "w") as f:
-        f.write(f"{(time.monotonic() - started) / 60:.1f} min for {len(pairs)} pairs, each pair "
-                f"side by side\n")
-    return failed
+    jobs = []
+    for round_ in range(1, OVERHEAD_ROUNDS + 1):
+        for mode, options in OVERHEAD_MODES:
+            out = os.path.join(runs_dir, "overhead", slug(net["name"]),
+                               f"{slug(mode)}-s{seed}-r{round_}")
+            jobs.append({"key": ("overhead", net["name"], mode, seed, round_), "out": out,
+                         "argv": [*base, "--policy", mode.split("+")[0], *options,
+                                  "--penetration", str(PENETRATION), "--seed", str(seed),
+                                  "--out", out]})
+    return jobs
 
 
 def finished(job):
@@ -263,31 +250,23 @@ def summary3(metrics, seeds):
     return lines
 
 
-def median(values):
-    values = sorted(values)
-    if not values:
-        return float("nan")
-    middle = len(values) // 2
-    return values[middle] if len(values) % 2 else (values[middle - 1] + values[middle]) / 2
-
-
-def overhead_lines(metrics, seeds):
-    """Per mode and seed, the wall time of the mode's run and of the static run beside it, their
-    ratio, and the ratio's median over the seeds."""
-    wall = lambda mode, s: metrics[("overhead", OVERHEAD_NET, mode, s, None)]["timing"]["wall_s"]
-    lines = ["| mode | wall s per seed: mode / static beside it | ratio per seed | median ratio "
-             "| target (<= 1.25 x) |", "|---" * 5 + "|"]
+def overhead_lines(metrics, seed):
+    """Per mode, the wall time of each round's run, the fastest, and its ratio to static's."""
+    walls = {mode: [metrics[key]["timing"]["wall_s"] for r in range(1, OVERHEAD_ROUNDS + 1)
+                    if (key := ("overhead", OVERHEAD_NET, mode, seed, r)) in metrics]
+             for mode, _ in OVERHEAD_MODES}
+    if not walls["static"]:
+        return []
+    lines = ["| mode | wall s per round | fastest s | fastest / static's fastest | target "
+             "(<= 1.25 x) |", "|---" * 5 + "|"]
     for mode, _ in OVERHEAD_MODES:
-        static = f"static beside {mode}"
-        done = [s for s in seeds if ("overhead", OVERHEAD_NET, mode, s, None) in metrics and
-                ("overhead", OVERHEAD_NET, static, s, None) in metrics]
-        if not done:
+        if not walls[mode]:
             continue
-        ratios = [wall(mode, s) / wall(static, s) for s in done]
-        walls = ", ".join(f"{wall(mode, s):.1f} / {wall(static, s):.1f}" for s in done)
-        lines.append(f"| {mode} | {walls} | {', '.join(f'{r:.2f}' for r in ratios)} | "
-                     f"{median(ratios):.2f} x | {'met' if median(ratios) <= 1.25 else 'missed'} |")
-    return lines if len(lines) > 2 else []
+        ratio = min(walls[mode]) / min(walls["static"])
+        verdict = "" if mode == "static" else ("met" if ratio <= 1.25 else "missed")
+        lines.append(f"| {mode} | {', '.join(f'{w:.1f}' for w in walls[mode])} | "
+                     f"{min(walls[mode]):.1f} | {ratio:.2f} x | {verdict} |")
+    return lines
 
 
 def table5_rows(metrics, net, seeds):
@@ -405,11 +384,12 @@ def write_doc(metrics, seeds, args, jobs, path):
     if has_chart:
         out += [f"![results]({os.path.basename(png)})", ""]
     out += ["## Targets at penetration 0.3 (Table 3)", ""] + summary3(metrics, seeds) + [""]
-    overhead = overhead_lines(metrics, seeds)
+    overhead = overhead_lines(metrics, seeds[0])
     if overhead:
         out += ["## Controller overhead (Ingolstadt21, 30 % controlled)", "",
-                "Per seed, each mode's run side by side with a static run, the only two runs on "
-                "the machine (one per core): the ratio compares two runs made at the same time.",
+                f"Seed {seeds[0]}: static, bayes and bayes+coord one run at a time, "
+                f"{OVERHEAD_ROUNDS} rounds in turn, after the tables' runs; each mode's fastest run "
+                "against static's fastest (this VM's speed drifts, see the script's docstring).",
                 ""] + overhead + [""]
     out += ["## Request experiment at 15 % (Table 5)", ""] + verdict5(metrics, seeds) + [""]
     out += ["What the figures mean, where a target is missed and what we learnt: "
@@ -468,17 +448,14 @@ def main():
         if not os.path.exists(cfg):
             sys.exit(f"reproduce: {cfg} is missing (DATA_DIR is ../shared/data)")
     jobs = plan(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim, args.seeds)
-    pairs = plan_overhead(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim,
-                          args.seeds)
-    alone = [job for pair in pairs for job in pair]
+    alone = plan_overhead(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim,
+                          args.seeds[0])
     if args.emit_jobs:
-        with open(args.emit_jobs, "w") as f:
-            f.writelines(shlex.join(j["argv"]) + "\n" for j in jobs)
-        with open(args.emit_jobs + ".pairs", "w") as f:
-            f.writelines(f"{shlex.join(a['argv'])} & {shlex.join(b['argv'])} & wait\n"
-                         for a, b in pairs)
-        print(f"reproduce: {len(jobs)} command lines in {args.emit_jobs}, {len(pairs)} pairs to "
-              f"run one line at a time on an otherwise idle machine in {args.emit_jobs}.pairs",
+        for path, lines in ((args.emit_jobs, jobs), (args.emit_jobs + ".serial", alone)):
+            with open(path, "w") as f:
+                f.writelines(shlex.join(j["argv"]) + "\n" for j in lines)
+        print(f"reproduce: {len(jobs)} command lines in {args.emit_jobs}, {len(alone)} to run in "
+              f"order, one at a time, on an otherwise idle machine in {args.emit_jobs}.serial",
               file=sys.stderr)
         return 0
     failed = []
@@ -493,8 +470,8 @@ def main():
         failed = []
         for runs, note, start in ((jobs, "commit.txt", lambda: run_all(
                 jobs, args.jobs, os.path.join(args.runs, "elapsed.txt"))), (alone,
-                "commit-overhead.txt", lambda: run_pairs(
-                    pairs, os.path.join(args.runs, "elapsed-overhead.txt")))):
+                "commit-overhead.txt", lambda: run_all(
+                    alone, 1, os.path.join(args.runs, "elapsed-overhead.txt")))):
             if all(finished(j) for j in runs):
                 continue  # their notes stay those of the runs made
             with open(os.path.join(args.runs, note), "w") as f:
