@@ -356,7 +356,9 @@ TEST_CASE("the simulator's reports: a clock that goes back, unknown edges, bad p
   const Diamond d;
   ScriptedSimulator sim;
   decision::RuleBasedPolicy policy;
-  navigate::Navigator nav(d.net, d.tg, sim, policy);
+  navigate::NavigatorOptions every_position;  // the script moves vehicles faster than any bound
+  every_position.max_speed_factor = 0;
+  navigate::Navigator nav(d.net, d.tg, sim, policy, every_position);
   sim.where["v"] = d.on_e0(90);
   sim.departed_now = {"v"};
   nav.control("v");
@@ -389,7 +391,9 @@ TEST_CASE("a policy that throws something other than PolicyFailure: it reaches t
   const Diamond d;
   ScriptedSimulator sim;
   ThrowsLogicErrorOnce policy;
-  navigate::Navigator nav(d.net, d.tg, sim, policy);
+  navigate::NavigatorOptions every_position;  // the script moves vehicles faster than any bound
+  every_position.max_speed_factor = 0;
+  navigate::Navigator nav(d.net, d.tg, sim, policy, every_position);
   sim.where["v"] = d.on_e0(90);
   sim.departed_now = {"v"};
   nav.control("v");

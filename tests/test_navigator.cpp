@@ -316,6 +316,7 @@ namespace {
 // decision's observation interval and target.
 struct JunctionCounts {
   std::size_t on_one_way = 0, repeats = 0, positions_read = 0;
+  std::size_t before_short_edge = 0;  // decisions at one way on into a short edge (the exception)
   navigate::NavigatorStats stats;
   std::vector<std::string> log;  // vehicle, time and choice of every decision
 };
@@ -347,11 +348,12 @@ JunctionCounts ingolstadt_decisions(bool redecide_unchanged, double max_speed_fa
   navigate::Navigator nav(net, tg, queue, bayes, options, [&](const navigate::DecisionRecord& r) {
     const NodeId edge = tg.node_of(net, r.context.current_edge);
     // One way on, into an edge long enough to be decided on: the navigator must wait for it.
-    const bool one_way =
-        tg.graph.out_degree(edge) == 1 &&
-        net.edge_length(tg.edge[tg.graph.head(*tg.graph.out_arcs(edge).begin())]) >=
-            options.decision_distance;
-    counts.on_one_way += one_way ? 1 : 0;
+    const bool single = tg.graph.out_degree(edge) == 1;
+    const bool long_next =
+        single && net.edge_length(tg.edge[tg.graph.head(*tg.graph.out_arcs(edge).begin())]) >=
+                      options.decision_distance;
+    counts.on_one_way += single && long_next ? 1 : 0;
+    counts.before_short_edge += single && !long_next ? 1 : 0;
     const long interval = static_cast<long>(std::floor((r.time - start) / options.interval));
     const auto [it, first] = last.try_emplace(r.vehicle, interval, r.context.target_edge);
     if (!first && it->second == std::pair(interval, r.context.target_edge)) ++counts.repeats;
@@ -380,6 +382,7 @@ TEST_CASE("no decision where one way leads on, nor where nothing changed: Ingols
                        << " redeciding unchanged), passed with one way on " << lean.stats.one_way_on
                        << ", unchanged " << lean.stats.unchanged);
   CHECK(lean.on_one_way == 0);
+  CHECK(lean.before_short_edge > 0);  // one way on into a short edge is still decided
   CHECK(lean.repeats == 0);
   CHECK(lean.stats.decisions > 100);
   CHECK(lean.stats.one_way_on > 100);  // the net has them, and they were passed undecided
@@ -401,4 +404,16 @@ TEST_CASE("positions read only when a vehicle could have reached something: the 
   CHECK(static_cast<double>(lean.positions_read) <
         0.95 * static_cast<double>(every_step.positions_read));
   CHECK(lean.stats.arrived == every_step.stats.arrived);
+}
+
+TEST_CASE("max_speed_factor must be finite and >= 0") {
+  const Grid g;
+  queue_sim::QueueSimulator queue(g.net, g.tg, {});
+  decision::BayesianPolicy bayes;
+  for (const double bad : {-1.0, std::nan(""), static_cast<double>(INFINITY)}) {
+    navigate::NavigatorOptions options;
+    options.max_speed_factor = bad;
+    CHECK_THROWS_WITH_AS(navigate::Navigator(g.net, g.tg, queue, bayes, options),
+                         doctest::Contains("max_speed_factor"), InvalidArgument);
+  }
 }

@@ -19,10 +19,11 @@
 //        and that edge is at least decision_distance long: there is nothing to choose there,
 //        and the next edge's junction decides (counted, one_way_on). A shorter next edge could
 //        be crossed between two updates, its junction undecided, so the vehicle decides now.
-//        Nor is it due if it decided already since the latest observation, for the same target
-//        (unless options.redecide_unchanged): the travel times and predictions it would decide
-//        on are the ones it decided on (counted, unchanged). With coordination, loads booked
-//        since then wait for the next observation.
+//        Nor is it due if it made a choice already since the latest observation, for the same
+//        target (unless options.redecide_unchanged): the observed travel times are the ones it
+//        chose on; only the clock, and with it the signal phases it would meet, has moved on
+//        (counted, unchanged). With coordination, loads booked since then wait for the next
+//        observation. A junction that offered no choice (a single route) marks nothing.
 //        Its target is the next critical segment (the next mandatory edge it has not driven yet,
 //        else the destination), or, if that lies further along its plan than options.horizon
 //        seconds of free-flow driving, the first plan edge that far ahead (0: no horizon): the
@@ -64,7 +65,9 @@
 //   The core writes no files.
 //   Polling: a vehicle's position is read at an update only once, driving at
 //   options.max_speed_factor times its edge's speed limit, it could have reached its decision
-//   zone or the end of its edge since it was last read (0: at every update).
+//   zone or the end of its edge since it was last read (0: at every update). A simulator whose
+//   vehicles go faster than that can see junctions passed undecided; one that forgets a
+//   vehicle without listing it in vanished() has it dropped at its next read.
 //   Checked (InvalidArgument): options (k >= 2, decision_distance >= 0, interval > 0,
 //   threads >= 1, horizon >= 0, 0 <= max_speed_factor < infinity, the coordination options);
 //   control() of a vehicle twice; what the simulator reports: a clock that goes back (or is NaN)
@@ -569,6 +572,7 @@ auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::option
   if (!at->edge.valid() || at->distance_left > o_.decision_distance) return std::nullopt;
   if (c.decided == at->edge || at->route_index + 1 >= at->route.size()) return std::nullopt;
   c.decided = at->edge;
+  schedule_poll(c, *at);  // decided now: only the edge's end matters
   if (!decides_at_end_of(at->edge, c)) {
     ++stats_.one_way_on;
     return std::nullopt;
@@ -578,8 +582,6 @@ auto Navigator<S, P>::due(const std::string& name, Controlled& c) -> std::option
     ++stats_.unchanged;
     return std::nullopt;
   }
-  c.decided_in = observations_;
-  c.decided_target = target;
   Due d;
   d.name = &name;
   d.vehicle = &c;
@@ -592,10 +594,12 @@ template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::schedule_poll(Controlled& c, const VehiclePosition& at) const {
   c.poll_at = -INFINITY;
   if (o_.max_speed_factor == 0 || !at.edge.valid()) return;
-  const double zone = c.decided == at.edge ? 0.0 : o_.decision_distance;
+  // Nothing is decided on the last edge, nor again on a decided one: only its end matters.
+  const bool last = at.route_index + 1 >= at.route.size();
+  const double zone = c.decided == at.edge || last ? 0.0 : o_.decision_distance;
   const double gap = at.distance_left - zone;
-  if (gap <= 0) return;
   const double fastest = o_.max_speed_factor * net_->edge_speed(tg_->edge[at.edge], tg_->classes);
+  if (gap <= 0 || !(fastest > 0)) return;
   c.poll_at = sim_->time() + gap / fastest - sim_->step_length();
 }
 
@@ -609,7 +613,8 @@ bool Navigator<S, P>::decides_at_end_of(NodeId edge, const Controlled& c) const 
     ++ways;
     next = tg_->graph.head(turn);
   }
-  return ways > 1 || (ways == 1 && net_->edge_length(tg_->edge[next]) < o_.decision_distance);
+  // No way on at all is left to the search, which reports it.
+  return ways != 1 || net_->edge_length(tg_->edge[next]) < o_.decision_distance;
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
@@ -754,6 +759,8 @@ void Navigator<S, P>::conclude(Due& d) {
     throw;
   }
   ++stats_.decisions;
+  c.decided_in = observations_;  // a choice was offered and made: the unchanged rule's mark
+  c.decided_target = d.target;
   const auto& chosen = d.context.candidates[choice.chosen];
   if (route_time(chosen.nodes) > d.plan_time + 1e-9) {
     ++c.detours;
