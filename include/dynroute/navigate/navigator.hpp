@@ -122,8 +122,8 @@ struct NavigatorOptions {
   double signal_lookahead = 90;
   std::size_t threads = 1;  // for the candidates of a batch (results do not depend on it)
   // Decide again although neither the observations nor the target changed since the vehicle's
-  // last decision. Off: on Ingolstadt21 (0.3, bayes, 3 seeds) 56 % fewer decisions, the
-  // controlled vehicles' time loss 118.6 -> 118.2 s, the others' 143.6 -> 144.5 s.
+  // last decision. Off: on Ingolstadt21 (0.3, bayes, 3 seeds, at 783867f) 56 % fewer decisions,
+  // the controlled vehicles' time loss 118.6 -> 118.2 s, the others' 143.6 -> 144.5 s.
   bool redecide_unchanged = false;
   // The fastest a vehicle drives, as a multiple of its edge's speed limit (SUMO's default speed
   // factor is capped at 2). A vehicle's position is read again only when, that fast, it could
