@@ -152,7 +152,7 @@ def run_all(jobs, workers, note):
             print(f"reproduce: [{done}/{len(todo)}] {os.path.relpath(job['out'])} "
                   f"{'ok' if code == 0 else f'FAILED (exit {code})'} in {seconds:.0f} s, "
                   f"ETA {eta / 60:.0f} min", file=sys.stderr)
-    if not todo or note is None:
+    if not todo:
         return failed
     with open(note, "w") as f:
         f.write(f"{(time.monotonic() - started) / 60:.1f} min for {len(todo)} runs, "
