@@ -165,6 +165,28 @@ TEST_CASE("make_candidate rejects an empty route and edges without a turn betwee
                        "make_candidate: no turn from edge 'A3A2' to edge 'B1B2'", InvalidArgument);
 }
 
+TEST_CASE("make_candidate counts every turn's queue, the first turn's too") {
+  Grid g;
+  std::vector<NodeId> nodes;
+  for (const auto& e : appendix_paths[0]) nodes.push_back(g.tg.node_of(g.net, e));
+  const double before = make_candidate(g.net, g.tg, g.model, nullptr, nodes, {}).expected_time;
+  const ArcId first = g.tg.turn(nodes[0], nodes[1]), second = g.tg.turn(nodes[1], nodes[2]);
+  g.model.observe_turn(first, 30.0);
+  g.model.observe_turn(second, 50.0);
+  // The queue on A3A2 for A2B2, the vehicle's own edge (measured: counting it there halved
+  // Hangzhou's time loss), and the one on A2B2 for B2C2.
+  CHECK(make_candidate(g.net, g.tg, g.model, nullptr, nodes, {}).expected_time ==
+        doctest::Approx(before + 30.0 + 50.0));
+  // Through the Markov path too: the queue is a delay before the edge it leads into.
+  const RealTime live(g);
+  traffic::TravelTimeModel queued = live.model;
+  queued.observe_turn(second, 50.0);
+  const double markov_before =
+      make_candidate(g.net, g.tg, live.model, &live.markov, nodes, {}).expected_time;
+  CHECK(make_candidate(g.net, g.tg, queued, &live.markov, nodes, {}).expected_time >
+        markov_before + 49.0);
+}
+
 TEST_CASE("the appendix cases through the real-time path still choose paths 1, 2 and 3") {
   const Grid g;
   const RealTime live(g);
@@ -272,6 +294,30 @@ TEST_CASE("turn travel times: free flow, smoothing as SUMO's rerouting, signal w
   CHECK(model.signal_wait(turn) == 3.5);
   model.set_live_signal_wait(turn, -1);
   CHECK(model.signal_wait(turn) == doctest::Approx(red * red / (2 * tl.cycle)));
+  // A turn queue: the first observation replaces 0, later ones are smoothed; a negative excess
+  // (the turn's lanes faster than the edge) and an unknown one count as 0; the metric adds it.
+  const double before = model(turn);
+  CHECK(model.turn_queue(turn) == 0.0);
+  model.observe_turn(turn, 40.0);
+  CHECK(model.turn_queue(turn) == doctest::Approx(40.0));
+  CHECK(model(turn) == doctest::Approx(before + 40.0));
+  model.observe_turn(turn, -10.0);
+  CHECK(model.turn_queue(turn) == doctest::Approx(0.25 * 40.0));
+  model.observe_turn(turn, std::nullopt);
+  CHECK(model.turn_queue(turn) == doctest::Approx(0.25 * 0.25 * 40.0));
+  const ArcId other = *tg.graph.out_arcs(a2b2).begin();
+  CHECK(model.turn_queue(other) == 0.0);
+  CHECK_THROWS_WITH_AS(model.observe_turn(turn, std::nan("")),
+                       ("TravelTimeModel::observe_turn: arc " + std::to_string(turn.value()) +
+                        ": excess nan is not finite")
+                           .c_str(),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(
+      model.observe_turn(ArcId(99999), 1.0),
+      "TravelTimeModel::observe_turn: arc 99999 is out of range: the turn graph has 192 arcs",
+      InvalidArgument);
+  model.reset();
+  CHECK(model.turn_queue(turn) == 0.0);
   CHECK_THROWS_WITH_AS(
       model.observe(NodeId(9999), {}),
       "TravelTimeModel::observe: node 9999 is out of range: the turn graph has 80 nodes",

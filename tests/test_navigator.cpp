@@ -417,3 +417,84 @@ TEST_CASE("max_speed_factor must be finite and >= 0") {
                          doctest::Contains("max_speed_factor"), InvalidArgument);
   }
 }
+
+namespace {
+
+// The queue simulator, reporting a turn queue of `excess` seconds on one turn (none elsewhere).
+struct TurnQueueSimulator : queue_sim::QueueSimulator {
+  using QueueSimulator::QueueSimulator;
+  std::optional<double> observe_turn(ArcId turn) const {
+    if (turn == queued) return excess;
+    return std::nullopt;
+  }
+  ArcId queued = ArcId::invalid();
+  double excess = 0;
+};
+static_assert(navigate::TurnObservingSimulator<TurnQueueSimulator>);
+static_assert(!navigate::TurnObservingSimulator<queue_sim::QueueSimulator>);
+
+bool uses_turn(const decision::Candidate& c, const road::TurnGraph& tg, ArcId turn) {
+  for (std::size_t i = 0; i + 1 < c.nodes.size(); ++i) {
+    if (tg.graph.tail(turn) == c.nodes[i] && tg.graph.head(turn) == c.nodes[i + 1]) return true;
+  }
+  return false;
+}
+
+// Contested choices of a Grid 4x4 run (every third vehicle controlled): decisions offering one
+// candidate through a turn and one avoiding it, by turn, and how often the choice took it.
+struct ContestedTurns {
+  std::map<ArcId, std::size_t> offered, taken;
+};
+
+ContestedTurns contested_turns(const Grid& g, ArcId queued, double excess) {
+  TurnQueueSimulator queue(g.net, g.tg, g.demand);
+  queue.queued = queued;
+  queue.excess = excess;
+  decision::BayesianPolicy bayes;
+  ContestedTurns out;
+  navigate::Navigator nav(g.net, g.tg, queue, bayes, {}, [&](const navigate::DecisionRecord& r) {
+    const auto& candidates = r.context.candidates;
+    for (std::uint32_t i = 0; i < g.tg.graph.num_arcs(); ++i) {
+      const ArcId a(i);
+      std::size_t through = 0;
+      for (const auto& c : candidates) through += uses_turn(c, g.tg, a) ? 1 : 0;
+      if (through == 0 || through == candidates.size()) continue;
+      ++out.offered[a];
+      if (uses_turn(candidates[r.decision.chosen], g.tg, a)) ++out.taken[a];
+    }
+  });
+  std::size_t i = 0;
+  while (!queue.finished() && queue.time() < 20000) {
+    queue.step();
+    for (const std::string& name : queue.departed()) {
+      if (i++ % 3 == 0) nav.control(name);
+    }
+    nav.update();
+  }
+  REQUIRE(queue.finished());
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a turn queue the simulator reports keeps contested choices off that turn") {
+  const Grid g;
+  // Without a queue: the turn most often taken where another candidate avoided it.
+  const ContestedTurns free = contested_turns(g, ArcId::invalid(), 0);
+  ArcId busiest = ArcId::invalid();
+  for (const auto& [turn, taken] : free.taken) {
+    if (!busiest.valid() || taken > free.taken.at(busiest)) busiest = turn;
+  }
+  REQUIRE(busiest.valid());
+  MESSAGE("turn " << g.tg.sumo_id(g.net, g.tg.graph.tail(busiest)) << " -> "
+                  << g.tg.sumo_id(g.net, g.tg.graph.head(busiest)) << ": taken "
+                  << free.taken.at(busiest) << " of " << free.offered.at(busiest)
+                  << " contested choices without a queue");
+  CHECK(free.taken.at(busiest) >= 5);
+  // Ten minutes of queue on it: no contested choice takes it any more.
+  const ContestedTurns queued = contested_turns(g, busiest, 600);
+  const auto offered = queued.offered.find(busiest);
+  REQUIRE(offered != queued.offered.end());
+  CHECK(offered->second >= 5);
+  CHECK(queued.taken.count(busiest) == 0);
+}

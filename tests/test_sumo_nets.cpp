@@ -120,6 +120,33 @@ void compare_counts(const NetCase& c) {
                << " car turns, " << l.net.traffic_lights.size() << " traffic lights");
 }
 
+// Each turn's lanes against the Python script's: every car turn has the same lane set, and on
+// Grid 4x4 the approach top2C3 has one lane per turn (right 0, straight 1, left 2).
+void compare_turn_lanes(const NetCase& c) {
+  const std::string name(c.name);
+  CAPTURE(name);
+  const Loaded l = load(c);
+  const auto r =
+      run_command("python3 " + quoted(fs::path(DYNROUTE_TEST_SCRIPTS) / "sumo_counts.py") +
+                  " --turn-lanes " + quoted(dynroute::testing::shared_path(std::string(c.path))));
+  REQUIRE_MESSAGE(r.status == 0, r.output);
+  std::map<std::pair<std::string, std::string>, std::uint64_t> want;
+  std::istringstream in(r.output);
+  std::string from, to;
+  std::uint64_t mask = 0;
+  while (in >> from >> to >> mask) want[{from, to}] = mask;
+  const ArcArray<std::uint64_t> lanes = turn_lanes(l.net, l.tg);
+  REQUIRE(want.size() == l.tg.graph.num_arcs());
+  std::size_t differ = 0;
+  for (std::uint32_t i = 0; i < l.tg.graph.num_arcs(); ++i) {
+    const ArcId a(i);
+    const auto key = std::make_pair(l.tg.sumo_id(l.net, l.tg.graph.tail(a)),
+                                    l.tg.sumo_id(l.net, l.tg.graph.head(a)));
+    differ += want.at(key) != lanes[a] ? 1 : 0;
+  }
+  CHECK(differ == 0);
+}
+
 // Far-apart reachable pairs: the pair of greatest straight-line distance, then random long ones.
 std::vector<std::pair<NodeId, NodeId>> far_pairs(const Loaded& l, std::size_t count) {
   const auto& g = l.tg.graph;
@@ -159,6 +186,19 @@ std::vector<std::pair<NodeId, NodeId>> far_pairs(const Loaded& l, std::size_t co
 TEST_CASE("reader counts equal an independent Python count (Manhattan, Grid 4x4 and the others)") {
   for (const NetCase& c : paper_nets) compare_counts(c);
   compare_counts(bad_hersfeld);
+}
+
+TEST_CASE("each turn's lanes equal an independent Python reading (the five paper nets)") {
+  for (const NetCase& c : paper_nets) compare_turn_lanes(c);
+  const Loaded grid = load(paper_nets[1]);
+  const ArcArray<std::uint64_t> lanes = turn_lanes(grid.net, grid.tg);
+  const NodeId approach = grid.tg.node_of(grid.net, "top2C3");
+  const auto lanes_into = [&](const char* to) {
+    return lanes[grid.tg.turn(approach, grid.tg.node_of(grid.net, to))];
+  };
+  CHECK(lanes_into("C3B3") == 1);
+  CHECK(lanes_into("C3C2") == 2);
+  CHECK(lanes_into("C3D3") == 4);
 }
 
 TEST_CASE("Dijkstra, A* and bidirectional Dijkstra agree on the SUMO turn graphs") {

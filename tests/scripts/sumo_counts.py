@@ -1,8 +1,10 @@
-#!/usr/bin/env python3
+#!/ usr / bin / env python3
 """Counts in a SUMO .net.xml(.gz), computed independently of dynroute's C++ reader.
 
 Prints one "key value" line per count. The C++ tests compare these with what dynroute reads.
 Only the standard library is used (xml.etree), so the counts come by a different route.
+With --turn-lanes it prints instead, per car turn, "FROM TO MASK": the lanes of FROM (bit i:
+lane index i) with a car connection into TO.
 """
 import gzip
 import sys
@@ -21,7 +23,7 @@ def admits_passenger(lane):
     return True
 
 
-def main(path):
+def main(path, turn_lanes=False):
     opener = gzip.open if path.endswith(".gz") else open
     with opener(path, "rb") as f:
         root = ET.parse(f).getroot()
@@ -37,6 +39,7 @@ def main(path):
         programs.setdefault(tl.get("id"), tl)
     connections = 0
     car_turns = set()
+    lanes_of_turn = {}
     signalised = 0
     for c in root.iter("connection"):
         a, b = c.get("from"), c.get("to")
@@ -49,6 +52,11 @@ def main(path):
         lb = normal[b][int(c.get("toLane"))]
         if a in car_edges and b in car_edges and admits_passenger(la) and admits_passenger(lb):
             car_turns.add((a, b))
+            lanes_of_turn[(a, b)] = lanes_of_turn.get((a, b), 0) | 1 << int(c.get("fromLane"))
+    if turn_lanes:
+        for (a, b), mask in sorted(lanes_of_turn.items()):
+            print(a, b, mask)
+        return
     cycle_sum = sum(sum(float(p.get("duration")) for p in tl.iter("phase")) for tl in programs.values())
     print("junctions", len(junctions))
     print("edges", len(normal))
@@ -62,4 +70,7 @@ def main(path):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    if sys.argv[1] == "--turn-lanes":
+        main(sys.argv[2], turn_lanes=True)
+    else:
+        main(sys.argv[1])

@@ -6,8 +6,9 @@
 //   leaves its current edge options.start_offset seconds after the end of the latest interval the
 //   Markov model observed.
 //     nodes, edges   the route, as turn-graph nodes and as SUMO edge ids;
-//     expected_time  junction times and signal waits of the turns (the model's expected waits,
-//                    or options.signal_waits where given), plus the Markov prediction of
+//     expected_time  junction times, signal waits (the model's expected waits, or
+//                    options.signal_waits where given) and turn queues (TravelTimeModel::
+//                    turn_queue) of the turns, plus the Markov prediction of
 //                    each later edge at the time the vehicle reaches it (MarkovEdgeStates::
 //                    predict_path, whose arrival clock counts those junction times and waits);
 //                    without a Markov model, the TravelTimeModel's current times;
@@ -76,7 +77,7 @@ inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGr
     const road::Connection& conn = net.connections[tg.connection[turn]];
     const double wait =
         options.signal_waits.empty() ? model.signal_wait(turn) : options.signal_waits[i];
-    delays.push_back(conn.via_time + wait);
+    delays.push_back(conn.via_time + wait + model.turn_queue(turn));
     c.static_cost +=
         conn.via_time + model.free_flow_edge_time(nodes[i + 1]) + model.static_signal_wait(turn);
     c.length += conn.via_length + model.length(nodes[i + 1]);

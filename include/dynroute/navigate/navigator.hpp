@@ -7,7 +7,8 @@
 //   update(), called once after every simulator step:
 //     1. Observation: when the simulator's clock has crossed an observation interval, each edge's
 //        observe() is folded into the TravelTimeModel (SUMO-style smoothing) and the
-//        MarkovEdgeStates.
+//        MarkovEdgeStates, and, from a TurnObservingSimulator, each turn's observe_turn() into
+//        the TravelTimeModel's turn queues (the searches' metric and the candidates' waits).
 //     2. Global plan: a controlled vehicle that departed in the step gets the free-flow shortest
 //        route from its edge to its destination through its mandatory edges, avoiding its
 //        avoided edges. Where none exists the vehicle gets a VehicleError (errors(): its name,
@@ -441,6 +442,11 @@ void Navigator<S, P>::observe_edges() {
     markov_.observe(NodeId(v), obs);
     if (o_.coordination.enabled && obs.entered >= 0) {
       ledger_.set_background(NodeId(v), obs.entered / o_.interval);
+    }
+  }
+  if constexpr (TurnObservingSimulator<S>) {
+    for (std::uint32_t a = 0; a < tg_->graph.num_arcs(); ++a) {
+      model_.observe_turn(ArcId(a), sim_->observe_turn(ArcId(a)));
     }
   }
 }

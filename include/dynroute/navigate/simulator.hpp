@@ -21,6 +21,13 @@
 //     sim.set_route(vehicle, route)     bool: whether the simulator took the route (the vehicle's
 //                                       current edge first, then every edge it will drive).
 //   The simulator's own loop (stepping) stays the caller's.
+//   A TurnObservingSimulator also offers
+//     view.observe_turn(turn)           std::optional<double>: over the same interval, the seconds
+//                                       a vehicle bound for this turn waits on the turn's
+//                                       from-edge beyond what the edge's vehicles wait on average
+//                                       (a queue in the lanes that lead into the turn; negative:
+//                                       less); nothing where its lanes are not turn-specific.
+//   The navigator folds it into TravelTimeModel::turn_queue; without it turn queues stay 0.
 //   Checked: at compile time, by the concept (a type that lacks a member names it in the error).
 #pragma once
 
@@ -66,6 +73,11 @@ concept TrafficSimulator = requires(S& sim, const S& view, const std::string& ve
   { view.observe(edge) } -> std::same_as<traffic::EdgeObservation>;
   { view.signal_wait(turn) } -> std::same_as<std::optional<double>>;
   { sim.set_route(vehicle, route) } -> std::same_as<bool>;
+};
+
+template <class S>
+concept TurnObservingSimulator = TrafficSimulator<S> && requires(const S& view, ArcId turn) {
+  { view.observe_turn(turn) } -> std::same_as<std::optional<double>>;
 };
 
 }  // namespace dynroute::navigate

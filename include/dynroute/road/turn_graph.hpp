@@ -9,9 +9,13 @@
 //   route SUMO accepts for that class. Metrics are separate: free_flow_times() gives, per arc e ->
 //   f, the time through the junction (internal lanes) plus the time along f at its fastest admitted
 //   lane's speed limit; the start edge of a route is never counted (the vehicle is on it already).
-//   turn_lengths() is the same in m. Complexity: O(edges + lanes + connections).
+//   turn_lengths() is the same in m. turn_lanes() gives, per arc e -> f, the set of e's lanes
+//   (bit i: lane index i, lanes 0 to 63) from which a connection admitting the classes leads into
+//   f: where the sets of an edge's turns differ, its lanes are turn-specific and a queue on one
+//   lane delays one turn only. Complexity: O(edges + lanes + connections).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -123,6 +127,22 @@ inline ArcArray<double> turn_lengths(const RoadNetwork& net, const TurnGraph& tg
     len[a] = c.via_length + net.edge_length(c.to);
   }
   return len;
+}
+
+// The lanes of each turn's from-edge that lead into its to-edge (bit i: lane index i). Lanes past
+// index 63 are left out (no SUMO net in use has more than 8 lanes on an edge).
+inline ArcArray<std::uint64_t> turn_lanes(const RoadNetwork& net, const TurnGraph& tg) {
+  ArcArray<std::uint64_t> lanes(tg.graph.num_arcs(), 0);
+  for (const Connection& c : net.connections) {
+    const NodeId u = tg.node[c.from];
+    const NodeId v = tg.node[c.to];
+    if (!u.valid() || !v.valid() || c.from_lane >= 64) continue;
+    if ((net.lane(c.from, c.from_lane).allowed & tg.classes) == 0) continue;
+    if ((net.lane(c.to, c.to_lane).allowed & tg.classes) == 0) continue;
+    const ArcId a = tg.turn(u, v);
+    if (a.valid()) lanes[a] |= std::uint64_t{1} << c.from_lane;
+  }
+  return lanes;
 }
 
 }  // namespace dynroute::road

@@ -1,4 +1,5 @@
-// Real-time turn travel times: t(e -> f) = junction time + l(f) / v_avg(f) + signal_wait(e -> f).
+// Real-time turn travel times: t(e -> f) = junction time + l(f) / v_avg(f) + signal_wait(e -> f)
+// + turn_queue(e -> f).
 //
 // Contract
 //   TravelTimeModel is a metric (ArcWeights) over a turn graph. Per edge it keeps a smoothed
@@ -10,12 +11,19 @@
 //   Signal wait per turn: for a signalised link of cycle C and green g, red r = C - g, a uniformly
 //   arriving vehicle waits r^2 / (2C) on average (the expected red wait). A live value, when the
 //   simulator knows the current phase, replaces it with set_live_signal_wait().
+//   Turn queue per turn e -> f: where e's lanes are turn-specific, the seconds a vehicle bound
+//   for f waits on e beyond e's average (a queue for one turn that the edge's mean hides),
+//   smoothed like the edge times from observe_turn(); a negative excess counts as 0 (a vehicle
+//   cannot count on the faster lane), and so does an unknown one. Where no turn is observed it
+//   stays 0.
 //   Checked (InvalidArgument): adaptation_weight in [0, 1), min_speed > 0, node and arc ids, and
-//   observation values (finite, >= 0, or negative meaning "unknown").
+//   observation values (finite, >= 0, or negative meaning "unknown"; turn excesses finite).
 //   Complexity: O(1) per observation and per metric evaluation.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,12 +68,15 @@ class TravelTimeModel {
 
   // Folds one observation of the edge that is turn-graph node v into its smoothed state.
   void observe(NodeId v, const EdgeObservation& obs);
+  // Folds one interval's excess (s) of the turn's lanes over its from-edge's mean into the turn's
+  // smoothed queue; nothing known (no vehicle in those lanes) counts as no excess.
+  void observe_turn(ArcId a, std::optional<double> excess);
   // Forgets every observation (free flow everywhere again).
   void reset();
 
   // The metric: seconds for the turn a (junction, then the next edge, plus the signal wait).
   double operator()(ArcId a) const noexcept {
-    return junction_time_[a] + edge_time(tg_->graph.head(a)) + signal_wait(a);
+    return junction_time_[a] + edge_time(tg_->graph.head(a)) + signal_wait(a) + turn_queue_[a];
   }
   // Seconds to drive the edge of node v at its current smoothed speed.
   double edge_time(NodeId v) const noexcept { return edge_time_[v]; }
@@ -76,6 +87,8 @@ class TravelTimeModel {
   }
   double static_signal_wait(ArcId a) const noexcept { return static_wait_[a]; }
   bool signalised(ArcId a) const noexcept { return signalised_[a] != 0; }
+  // Seconds a vehicle waits on the turn's from-edge beyond that edge's mean (see the contract).
+  double turn_queue(ArcId a) const noexcept { return turn_queue_[a]; }
   // Replaces the turn's expected red wait by a live value (seconds); a negative value clears it.
   void set_live_signal_wait(ArcId a, double seconds);
   bool observed(NodeId v) const noexcept { return observed_[v] != 0; }
@@ -87,7 +100,8 @@ class TravelTimeModel {
   TravelTimeOptions o_;
   NodeArray<double> length_, speed_limit_, edge_time_;
   NodeArray<std::uint8_t> observed_;
-  ArcArray<double> junction_time_, static_wait_, live_wait_;
+  ArcArray<double> junction_time_, static_wait_, live_wait_, turn_queue_;
+  ArcArray<std::uint8_t> turn_observed_;
   ArcArray<std::uint8_t> signalised_;
 };
 
@@ -128,6 +142,8 @@ inline TravelTimeModel::TravelTimeModel(const road::RoadNetwork& net, const road
 inline void TravelTimeModel::reset() {
   edge_time_.resize(length_.size());
   observed_.assign(length_.size(), 0);
+  turn_queue_.assign(junction_time_.size(), 0.0);
+  turn_observed_.assign(junction_time_.size(), 0);
   for (std::uint32_t i = 0; i < length_.size(); ++i) {
     edge_time_[NodeId(i)] = free_flow_edge_time(NodeId(i));
   }
@@ -151,6 +167,23 @@ inline void TravelTimeModel::observe(NodeId v, const EdgeObservation& obs) {
   const double w = observed_[v] ? o_.adaptation_weight : 0.0;
   edge_time_[v] = w * edge_time_[v] + (1.0 - w) * now;
   observed_[v] = 1;
+}
+
+inline void TravelTimeModel::observe_turn(ArcId a, std::optional<double> excess) {
+  if (!a.valid() || a.index() >= turn_queue_.size()) {
+    throw InvalidArgument("TravelTimeModel::observe_turn: arc " +
+                          (a.valid() ? std::to_string(a.value()) : std::string("<invalid>")) +
+                          " is out of range: the turn graph has " +
+                          std::to_string(turn_queue_.size()) + " arcs");
+  }
+  if (excess && !std::isfinite(*excess)) {
+    throw InvalidArgument("TravelTimeModel::observe_turn: arc " + std::to_string(a.value()) +
+                          ": excess " + std::to_string(*excess) + " is not finite");
+  }
+  const double now = std::max(0.0, excess.value_or(0.0));
+  const double w = turn_observed_[a] ? o_.adaptation_weight : 0.0;
+  turn_queue_[a] = w * turn_queue_[a] + (1.0 - w) * now;
+  turn_observed_[a] = 1;
 }
 
 inline void TravelTimeModel::set_live_signal_wait(ArcId a, double seconds) {
