@@ -238,7 +238,10 @@ DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const
                   bool terminal) {
   DriveResult result;
   const auto started = std::chrono::steady_clock::now();
-  SumoSimulator<Api> sim(net, tg, o.navigator.interval);
+  // Without a navigator (static, sumo-rerouting) nothing reads the edges: their cost would
+  // inflate the baseline the controller's overhead is measured against.
+  const bool navigated = o.policy != "static" && o.policy != "sumo-rerouting";
+  SumoSimulator<Api> sim(net, tg, o.navigator.interval, navigated);
   try {
     sim.start(o.sumo_command);
   } catch (const std::exception& e) {  // libtraci's socket errors say nothing about SUMO

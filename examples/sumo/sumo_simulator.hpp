@@ -10,7 +10,9 @@
 //   finished() once SUMO expects no more vehicles; close() ends SUMO (also on destruction).
 //   position(v): nothing if SUMO no longer knows v; its edge (invalid on an internal junction edge
 //   or while teleporting), the distance to the lane's end, its route (edge ids mapped to the turn
-//   graph, cached per vehicle until set_route changes it) and route index. observe(edge):
+//   graph, cached per vehicle until set_route changes it) and route index. running(): vehicles
+//   departed and not arrived yet (those in a teleport included). observe(edge), unless
+//   constructed with observing = false (no navigator: nothing is read, observe() stays unknown):
 //   every step the adapter accumulates each edge's vehicle-weighted mean speed; at each
 //   observation_period it closes an interval (mean speed, mean vehicles, travel time = length /
 //   mean speed where there were vehicles, the speed at least kCrawl), and observe() returns the
@@ -59,7 +61,7 @@ template <class Api>
 class SumoSimulator {
  public:
   SumoSimulator(const road::RoadNetwork& net, const road::TurnGraph& tg,
-                double observation_period = 30);
+                double observation_period = 30, bool observing = true);
   ~SumoSimulator() { close(); }
   SumoSimulator(const SumoSimulator&) = delete;
   SumoSimulator& operator=(const SumoSimulator&) = delete;
@@ -88,7 +90,7 @@ class SumoSimulator {
   }
 
   std::size_t refused_routes() const noexcept { return refused_; }
-  std::size_t running() const { return static_cast<std::size_t>(running_); }
+  std::size_t running() const { return running_; }
   std::size_t arrived_total() const noexcept { return arrived_total_; }
 
  private:
@@ -103,9 +105,10 @@ class SumoSimulator {
   const road::RoadNetwork* net_;
   const road::TurnGraph* tg_;
   double period_;
+  bool observing_;
   bool started_ = false;
   double now_ = 0, step_length_ = 1, next_close_ = 0;
-  int running_ = 0;
+  std::size_t running_ = 0;
   std::size_t arrived_total_ = 0, refused_ = 0;
   std::vector<std::string> departed_, arrived_, vanished_;
   std::unordered_map<std::string, NodeId> node_by_edge_;
@@ -134,8 +137,8 @@ class SumoSimulator {
 
 template <class Api>
 SumoSimulator<Api>::SumoSimulator(const road::RoadNetwork& net, const road::TurnGraph& tg,
-                                  double observation_period)
-    : net_(&net), tg_(&tg), period_(observation_period) {
+                                  double observation_period, bool observing)
+    : net_(&net), tg_(&tg), period_(observation_period), observing_(observing) {
   if (!(period_ > 0)) {
     throw InvalidArgument("SumoSimulator: observation period " + std::to_string(period_) +
                           " must be > 0");
@@ -210,7 +213,10 @@ void SumoSimulator<Api>::step() {
   vanished_ = Api::Simulation::getStartingTeleportIDList();
   for (const std::string& v : arrived_) routes_.erase(v);
   arrived_total_ += arrived_.size();
-  running_ = Api::Vehicle::getIDCount();
+  // (Vehicle::getIDCount builds the list of every vehicle's id: 1.6 % of a run, every step.)
+  const std::size_t in_net = running_ + departed_.size();
+  running_ = in_net - std::min(in_net, arrived_.size());
+  if (!observing_) return;
   accumulate_edges();
   if (now_ + 1e-9 >= next_close_) {
     close_interval();
