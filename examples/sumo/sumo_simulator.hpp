@@ -21,13 +21,13 @@
 //   the time to discharge the mean queue standing in a lane (SUMO's halting vehicles, read each
 //   step on such edges while they hold vehicles, times kDischargeHeadway over the green share of
 //   the lane's turns), averaged over the lanes leading into the turn, less the same averaged over
-//   all the edge's lanes; nothing elsewhere. (Lane mean speeds were tried first: a lane whose one
-//   vehicle stood at a red light all interval long read as a 48-minute queue, and Grid 4x4's
-//   controlled vehicles lost 8 % more than under the device instead of 19 % less.)
-//   signal_wait(turn): 0 while the turn's link shows
-//   green, else the seconds to the light's next switch (a lower bound); nothing for an unsignalised
-//   turn. set_route(v, route): SUMO's setRoute; false (nothing changed) when SUMO refuses it
-//   (counted in refused_routes()). Checked: a SUMO error while starting or stepping propagates as
+//   the lanes any turn leaves from (not sidewalks or bus lanes); nothing elsewhere. (Lane mean
+//   speeds were tried first: a lane whose one vehicle stood at a red light all interval long read
+//   as a 48-minute queue, and Grid 4x4's controlled vehicles lost 8 % more than under the device
+//   instead of 19 % less.) signal_wait(turn): 0 while the turn's link shows green, else the seconds
+//   to the light's next switch (a lower bound); nothing for an unsignalised turn. set_route(v,
+//   route): SUMO's setRoute; false (nothing changed) when SUMO refuses it (counted in
+//   refused_routes()). Checked: a SUMO error while starting or stepping propagates as
 //   libsumo::TraCIException or libsumo::FatalTraCIError (the caller reports it); an edge id SUMO
 //   reports that the net does not have throws dynroute::UnknownId.
 #pragma once
@@ -125,6 +125,7 @@ class SumoSimulator {
   // slot's lane id and open-interval sums, each turn's lanes; the closed excess by turn (NaN:
   // none).
   std::vector<std::int32_t> first_lane_slot_;
+  std::vector<std::uint64_t> car_lanes_;  // by node: the lanes some turn leaves from
   std::vector<std::string> lane_ids_;
   std::vector<double> lane_halting_steps_;  // of the open interval
   std::vector<double> lane_discharge_;      // s per halting vehicle: headway / green share
@@ -154,12 +155,14 @@ SumoSimulator<Api>::SumoSimulator(const road::RoadNetwork& net, const road::Turn
   turn_lanes_ = road::turn_lanes(net, tg);
   closed_turn_.assign(tg.graph.num_arcs(), std::nan(""));
   first_lane_slot_.assign(n, -1);
+  car_lanes_.assign(n, 0);
   for (std::uint32_t v = 0; v < n; ++v) {
     std::uint64_t all = 0;
     for (ArcId a : tg.graph.out_arcs(NodeId(v))) all |= turn_lanes_[a];
     bool specific = false;
     for (ArcId a : tg.graph.out_arcs(NodeId(v))) specific = specific || turn_lanes_[a] != all;
     if (!specific) continue;
+    car_lanes_[v] = all;
     const road::EdgeId e = tg.edge[NodeId(v)];
     first_lane_slot_[v] = static_cast<std::int32_t>(lane_ids_.size());
     for (std::uint32_t i = 0; i < net.edges[e].lane_count; ++i) {
@@ -240,8 +243,10 @@ template <class Api>
 void SumoSimulator<Api>::accumulate_lanes(std::size_t edge) {
   const road::EdgeId e = tg_->edge[NodeId(static_cast<std::uint32_t>(edge))];
   const auto first = static_cast<std::size_t>(first_lane_slot_[edge]);
-  for (std::size_t slot = first; slot < first + net_->edges[e].lane_count; ++slot) {
-    lane_halting_steps_[slot] += Api::Lane::getLastStepHaltingNumber(lane_ids_[slot]);
+  for (std::uint32_t lane = 0; lane < net_->edges[e].lane_count && lane < 64; ++lane) {
+    if ((car_lanes_[edge] >> lane & 1u) == 0) continue;
+    lane_halting_steps_[first + lane] +=
+        Api::Lane::getLastStepHaltingNumber(lane_ids_[first + lane]);
   }
 }
 
@@ -255,20 +260,21 @@ void SumoSimulator<Api>::close_turns() {
     const road::EdgeId e = tg_->edge[from];
     const auto first = static_cast<std::size_t>(first_lane_slot_[from.index()]);
     // Seconds to discharge the mean queue standing in a lane, averaged over the turn's lanes,
-    // less the same over all the edge's lanes.
-    const std::uint32_t lanes = net_->edges[e].lane_count;
-    double turn_discharge = 0, turn_lanes = 0, all_discharge = 0;
-    for (std::uint32_t lane = 0; lane < lanes; ++lane) {
+    // less the same over the lanes any turn leaves from (not sidewalks, bus or bicycle lanes).
+    double turn_discharge = 0, turn_lanes = 0, all_discharge = 0, all_lanes = 0;
+    for (std::uint32_t lane = 0; lane < net_->edges[e].lane_count && lane < 64; ++lane) {
+      if ((car_lanes_[from.index()] >> lane & 1u) == 0) continue;
       const std::size_t slot = first + lane;
       const double discharge =
           lane_discharge_[slot] * lane_halting_steps_[slot] / std::max(1.0, interval_steps_);
       all_discharge += discharge;
-      if (lane >= 64 || (turn_lanes_[a] >> lane & 1u) == 0) continue;
+      all_lanes += 1;
+      if ((turn_lanes_[a] >> lane & 1u) == 0) continue;
       turn_discharge += discharge;
       turn_lanes += 1;
     }
     if (turn_lanes == 0) continue;
-    closed_turn_[i] = turn_discharge / turn_lanes - all_discharge / lanes;
+    closed_turn_[i] = turn_discharge / turn_lanes - all_discharge / all_lanes;
   }
   std::fill(lane_halting_steps_.begin(), lane_halting_steps_.end(), 0.0);
 }
