@@ -256,6 +256,8 @@ dynroute_add_test(test_queue_sim_nets SHARED SOURCES test_queue_sim_nets.cpp LIB
 target_include_directories(test_queue_sim_nets PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 dynroute_add_test(test_navigator SHARED SOURCES test_navigator.cpp LIBS dynroute::sumo)
 target_include_directories(test_navigator PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+dynroute_add_test(test_sumo_adapter SOURCES test_sumo_adapter.cpp LIBS dynroute::sumo)
+target_include_directories(test_sumo_adapter PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 dynroute_add_test(test_coordination SOURCES test_coordination.cpp LIBS dynroute::sumo)
 target_include_directories(test_coordination PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_include_directories(test_replay PRIVATE ${PROJECT_SOURCE_DIR}/examples)

@@ -1,0 +1,151 @@
+// The SUMO adapter (examples/sumo/sumo_simulator.hpp) over a scripted stand-in for libsumo: what it
+// reads of SUMO each step and what it makes of it, without SUMO. A net written here: E0 has a
+// sidewalk (lane 0), a straight-on lane (1, into E1) and a left-turn lane (2, into E2); E1 and E2
+// have one lane each and end at dead ends.
+#include <doctest/doctest.h>
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dynroute/io/sumo_net.hpp"
+#include "sumo/sumo_simulator.hpp"
+
+using namespace dynroute;
+
+namespace {
+
+const std::string fork_net = R"(<?xml version="1.0" encoding="UTF-8"?>
+<net version="1.9">
+    <edge id="E0" from="J0" to="J1" priority="1">
+        <lane id="E0_0" index="0" allow="pedestrian" speed="2.00" length="100.00" shape="0,0 100,0"/>
+        <lane id="E0_1" index="1" speed="10.00" length="100.00" shape="0,3 100,3"/>
+        <lane id="E0_2" index="2" speed="10.00" length="100.00" shape="0,6 100,6"/>
+    </edge>
+    <edge id="E1" from="J1" to="J2" priority="1">
+        <lane id="E1_0" index="0" speed="10.00" length="50.00" shape="100,0 150,0"/>
+    </edge>
+    <edge id="E2" from="J1" to="J3" priority="1">
+        <lane id="E2_0" index="0" speed="10.00" length="50.00" shape="100,0 100,50"/>
+    </edge>
+    <junction id="J0" type="dead_end" x="0.00" y="0.00"/>
+    <junction id="J1" type="priority" x="100.00" y="0.00"/>
+    <junction id="J2" type="dead_end" x="150.00" y="0.00"/>
+    <junction id="J3" type="dead_end" x="100.00" y="50.00"/>
+    <connection from="E0" to="E1" fromLane="1" toLane="0" dir="s" state="M"/>
+    <connection from="E0" to="E2" fromLane="2" toLane="0" dir="l" state="m"/>
+</net>
+)";
+
+// What the scripted SUMO shows: per edge and lane, set by the test before each step.
+struct Scripted {
+  double time = 0;
+  std::map<std::string, int> edge_vehicles, lane_halting;
+  std::map<std::string, double> edge_speed;
+  std::vector<std::string> departed, arrived;
+  int edge_reads = 0, lane_reads = 0;
+};
+Scripted scripted;
+
+struct FakeApi {
+  struct Error : std::runtime_error {
+    using std::runtime_error::runtime_error;
+  };
+  struct Simulation {
+    static void start(const std::vector<std::string>&) {}
+    static void close() {}
+    static void step() { scripted.time += 1; }
+    static double getTime() { return scripted.time; }
+    static double getDeltaT() { return 1; }
+    static std::vector<std::string> getDepartedIDList() { return scripted.departed; }
+    static std::vector<std::string> getArrivedIDList() { return scripted.arrived; }
+    static std::vector<std::string> getStartingTeleportIDList() { return {}; }
+  };
+  struct Vehicle {};
+  struct Edge {
+    static int getLastStepVehicleNumber(const std::string& id) {
+      ++scripted.edge_reads;
+      return scripted.edge_vehicles[id];
+    }
+    static double getLastStepMeanSpeed(const std::string& id) { return scripted.edge_speed[id]; }
+  };
+  struct Lane {
+    static int getLastStepHaltingNumber(const std::string& id) {
+      ++scripted.lane_reads;
+      return scripted.lane_halting[id];
+    }
+  };
+  struct TrafficLight {};
+};
+
+struct Fork {
+  road::RoadNetwork net = io::parse_sumo_net(fork_net, "fork.net.xml");
+  road::TurnGraph tg = road::build_turn_graph(net);
+  NodeId edge(const char* id) const { return tg.node_of(net, id); }
+  ArcId turn(const char* from, const char* to) const { return tg.turn(edge(from), edge(to)); }
+};
+
+// Ten steps of one 10 s interval: E0 holds 3 cars, 4 of them halting in the straight-on lane in
+// half the steps, and the sidewalk shows 6 halting pedestrians throughout.
+void run_interval(sumo_driver::SumoSimulator<FakeApi>& sim) {
+  for (int step = 0; step < 10; ++step) {
+    scripted.edge_vehicles = {{"E0", 3}};
+    scripted.edge_speed = {{"E0", 2.0}};
+    scripted.lane_halting = {{"E0_0", 6}, {"E0_1", step % 2 == 0 ? 4 : 0}, {"E0_2", 0}};
+    sim.step();
+  }
+}
+
+}  // namespace
+
+TEST_CASE("turn queues from the halting vehicles of turn-specific lanes, sidewalks left out") {
+  const Fork f;
+  scripted = {};
+  sumo_driver::SumoSimulator<FakeApi> sim(f.net, f.tg, 10);
+  static_assert(navigate::TurnObservingSimulator<sumo_driver::SumoSimulator<FakeApi>>);
+  sim.start({"sumo"});
+  CHECK_FALSE(sim.observe_turn(f.turn("E0", "E1")).has_value());  // no interval closed yet
+  run_interval(sim);
+  // Mean queue: 2 cars on lane 1, none on lane 2; 2 s each (no signal). The car lanes' average
+  // is 2 s: the straight-on turn waits 2 s more, the left turn 2 s less. (Counting the
+  // sidewalk's 6 pedestrians would make the average 6 s.)
+  REQUIRE(sim.observe_turn(f.turn("E0", "E1")).has_value());
+  CHECK(*sim.observe_turn(f.turn("E0", "E1")) == doctest::Approx(2.0));
+  CHECK(*sim.observe_turn(f.turn("E0", "E2")) == doctest::Approx(-2.0));
+  // The edge's own observation: 3 vehicles at 2 m/s, 100 m.
+  const traffic::EdgeObservation e0 = sim.observe(f.edge("E0"));
+  CHECK(e0.mean_speed == doctest::Approx(2.0));
+  CHECK(e0.travel_time == doctest::Approx(50.0));
+  // Only E0's two car lanes were read, and only while E0 held vehicles.
+  CHECK(scripted.lane_reads == 20);
+  // A quiet interval: no queue anywhere, so no excess either way.
+  for (int step = 0; step < 10; ++step) {
+    scripted.edge_vehicles = {};
+    sim.step();
+  }
+  CHECK(*sim.observe_turn(f.turn("E0", "E1")) == doctest::Approx(0.0));
+  CHECK(scripted.lane_reads == 20);
+}
+
+TEST_CASE("without a navigator the adapter reads nothing; running counts departures and arrivals") {
+  const Fork f;
+  scripted = {};
+  sumo_driver::SumoSimulator<FakeApi> sim(f.net, f.tg, 10, false);
+  sim.start({"sumo"});
+  scripted.departed = {"a", "b"};
+  sim.step();
+  CHECK(sim.running() == 2);
+  scripted.departed = {"c"};
+  scripted.arrived = {"a"};
+  sim.step();
+  CHECK(sim.running() == 2);
+  CHECK(sim.arrived_total() == 1);
+  scripted.departed = {};
+  scripted.arrived = {};
+  for (int step = 0; step < 20; ++step) sim.step();
+  CHECK(scripted.edge_reads == 0);
+  CHECK(scripted.lane_reads == 0);
+  CHECK(sim.observe(f.edge("E0")).mean_speed < 0);  // unknown
+  CHECK_FALSE(sim.observe_turn(f.turn("E0", "E1")).has_value());
+}
