@@ -177,14 +177,29 @@ TEST_CASE("make_candidate counts every turn's queue, the first turn's too") {
   // Hangzhou's time loss), and the one on A2B2 for B2C2.
   CHECK(make_candidate(g.net, g.tg, g.model, nullptr, nodes, {}).expected_time ==
         doctest::Approx(before + 30.0 + 50.0));
+  // The same with the signal waits given, as the navigator gives them; the free-flow cost of
+  // the Bayesian prior does not move.
+  const std::vector<double> signal_waits = {4.0, 7.0};
+  CandidateOptions waits;
+  waits.signal_waits = signal_waits;
+  const Candidate given = make_candidate(g.net, g.tg, g.model, nullptr, nodes, {}, waits);
+  const road::Connection& c1 = g.net.connections[g.tg.connection[first]];
+  const road::Connection& c2 = g.net.connections[g.tg.connection[second]];
+  CHECK(given.expected_time ==
+        doctest::Approx(c1.via_time + 4.0 + 30.0 + g.model.edge_time(nodes[1]) + c2.via_time + 7.0 +
+                        50.0 + g.model.edge_time(nodes[2])));
+  CHECK(given.static_cost ==
+        doctest::Approx(
+            make_candidate(g.net, g.tg, traffic::TravelTimeModel(g.net, g.tg), nullptr, nodes, {})
+                .static_cost));
   // Through the Markov path too: the queue is a delay before the edge it leads into.
   const RealTime live(g);
   traffic::TravelTimeModel queued = live.model;
   queued.observe_turn(second, 50.0);
   const double markov_before =
       make_candidate(g.net, g.tg, live.model, &live.markov, nodes, {}).expected_time;
-  CHECK(make_candidate(g.net, g.tg, queued, &live.markov, nodes, {}).expected_time >
-        markov_before + 49.0);
+  CHECK(make_candidate(g.net, g.tg, queued, &live.markov, nodes, {}).expected_time ==
+        doctest::Approx(markov_before + 50.0).epsilon(1e-3));
 }
 
 TEST_CASE("the appendix cases through the real-time path still choose paths 1, 2 and 3") {
@@ -305,8 +320,14 @@ TEST_CASE("turn travel times: free flow, smoothing as SUMO's rerouting, signal w
   CHECK(model.turn_queue(turn) == doctest::Approx(0.25 * 40.0));
   model.observe_turn(turn, std::nullopt);
   CHECK(model.turn_queue(turn) == doctest::Approx(0.25 * 0.25 * 40.0));
-  const ArcId other = *tg.graph.out_arcs(a2b2).begin();
-  CHECK(model.turn_queue(other) == 0.0);
+  // Kept by turn: neither the other turns out of A3A2 nor the other turns into A2B2 have it.
+  for (ArcId a : tg.graph.out_arcs(a3a2)) {
+    if (a != turn) CHECK(model.turn_queue(a) == 0.0);
+  }
+  for (ArcId a : tg.graph.in_arcs(a2b2)) {
+    if (a != turn) CHECK(model.turn_queue(a) == 0.0);
+  }
+  CHECK_THROWS_AS(model.observe_turn(turn, INFINITY), InvalidArgument);
   CHECK_THROWS_WITH_AS(model.observe_turn(turn, std::nan("")),
                        ("TravelTimeModel::observe_turn: arc " + std::to_string(turn.value()) +
                         ": excess nan is not finite")
@@ -318,6 +339,9 @@ TEST_CASE("turn travel times: free flow, smoothing as SUMO's rerouting, signal w
       InvalidArgument);
   model.reset();
   CHECK(model.turn_queue(turn) == 0.0);
+  model.observe_turn(turn, 40.0);  // after reset() the first observation replaces again
+  CHECK(model.turn_queue(turn) == doctest::Approx(40.0));
+  model.reset();
   CHECK_THROWS_WITH_AS(
       model.observe(NodeId(9999), {}),
       "TravelTimeModel::observe: node 9999 is out of range: the turn graph has 80 nodes",

@@ -441,9 +441,12 @@ bool uses_turn(const decision::Candidate& c, const road::TurnGraph& tg, ArcId tu
 }
 
 // Contested choices of a Grid 4x4 run (every third vehicle controlled): decisions offering one
-// candidate through a turn and one avoiding it, by turn, and how often the choice took it.
+// candidate through a turn and one avoiding it, by turn, how often the choice took it and how
+// often the searches ranked a candidate through it first; the turn queue the navigator held for
+// the queued turn at the end.
 struct ContestedTurns {
-  std::map<ArcId, std::size_t> offered, taken;
+  std::map<ArcId, std::size_t> offered, taken, ranked_first;
+  double queue_held = -1;
 };
 
 ContestedTurns contested_turns(const Grid& g, ArcId queued, double excess) {
@@ -461,6 +464,7 @@ ContestedTurns contested_turns(const Grid& g, ArcId queued, double excess) {
       if (through == 0 || through == candidates.size()) continue;
       ++out.offered[a];
       if (uses_turn(candidates[r.decision.chosen], g.tg, a)) ++out.taken[a];
+      if (uses_turn(candidates.front(), g.tg, a)) ++out.ranked_first[a];
     }
   });
   std::size_t i = 0;
@@ -472,6 +476,7 @@ ContestedTurns contested_turns(const Grid& g, ArcId queued, double excess) {
     nav.update();
   }
   REQUIRE(queue.finished());
+  if (queued.valid()) out.queue_held = nav.travel_times().turn_queue(queued);
   return out;
 }
 
@@ -497,4 +502,8 @@ TEST_CASE("a turn queue the simulator reports keeps contested choices off that t
   REQUIRE(offered != queued.offered.end());
   CHECK(offered->second >= 5);
   CHECK(queued.taken.count(busiest) == 0);
+  // The searches see it too (their first path is the fastest on the metric), not only the
+  // candidates' predicted times; and the navigator held the reported queue.
+  CHECK(queued.ranked_first.count(busiest) == 0);
+  CHECK(queued.queue_held == doctest::Approx(600.0));
 }

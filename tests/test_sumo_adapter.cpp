@@ -4,6 +4,7 @@
 // have one lane each and end at dead ends.
 #include <doctest/doctest.h>
 
+#include <cstdint>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -79,8 +80,46 @@ struct FakeApi {
   struct TrafficLight {};
 };
 
+// The fork again, signalised at J1 (a 60 s cycle: link 0, lane 1 into E1, and link 1, lane 2 into
+// E1, green 30 s; link 2, lane 2 into E2, green 15 s), lane 0 a bus lane into E1 and lane 2
+// shared by both turns; E4 feeds E0 with its one lane (a single turn: nothing turn-specific).
+const std::string signal_net = R"(<?xml version="1.0" encoding="UTF-8"?>
+<net version="1.9">
+    <edge id="E4" from="J4" to="J0" priority="1">
+        <lane id="E4_0" index="0" speed="10.00" length="80.00" shape="-80,0 0,0"/>
+    </edge>
+    <edge id="E0" from="J0" to="J1" priority="1">
+        <lane id="E0_0" index="0" allow="bus" speed="10.00" length="100.00" shape="0,0 100,0"/>
+        <lane id="E0_1" index="1" speed="10.00" length="100.00" shape="0,3 100,3"/>
+        <lane id="E0_2" index="2" speed="10.00" length="100.00" shape="0,6 100,6"/>
+    </edge>
+    <edge id="E1" from="J1" to="J2" priority="1">
+        <lane id="E1_0" index="0" speed="10.00" length="50.00" shape="100,0 150,0"/>
+    </edge>
+    <edge id="E2" from="J1" to="J3" priority="1">
+        <lane id="E2_0" index="0" speed="10.00" length="50.00" shape="100,0 100,50"/>
+    </edge>
+    <tlLogic id="J1" type="static" programID="0" offset="0">
+        <phase duration="15" state="GGG"/>
+        <phase duration="15" state="GGr"/>
+        <phase duration="30" state="rrr"/>
+    </tlLogic>
+    <junction id="J4" type="dead_end" x="-80.00" y="0.00"/>
+    <junction id="J0" type="priority" x="0.00" y="0.00"/>
+    <junction id="J1" type="traffic_light" x="100.00" y="0.00"/>
+    <junction id="J2" type="dead_end" x="150.00" y="0.00"/>
+    <junction id="J3" type="dead_end" x="100.00" y="50.00"/>
+    <connection from="E4" to="E0" fromLane="0" toLane="1" dir="s" state="M"/>
+    <connection from="E0" to="E1" fromLane="0" toLane="0" tl="J1" linkIndex="0" dir="s" state="O"/>
+    <connection from="E0" to="E1" fromLane="1" toLane="0" tl="J1" linkIndex="0" dir="s" state="O"/>
+    <connection from="E0" to="E1" fromLane="2" toLane="0" tl="J1" linkIndex="1" dir="s" state="O"/>
+    <connection from="E0" to="E2" fromLane="2" toLane="0" tl="J1" linkIndex="2" dir="l" state="o"/>
+</net>
+)";
+
 struct Fork {
-  road::RoadNetwork net = io::parse_sumo_net(fork_net, "fork.net.xml");
+  explicit Fork(const std::string& xml = fork_net) : net(io::parse_sumo_net(xml, "fork.net.xml")) {}
+  road::RoadNetwork net;
   road::TurnGraph tg = road::build_turn_graph(net);
   NodeId edge(const char* id) const { return tg.node_of(net, id); }
   ArcId turn(const char* from, const char* to) const { return tg.turn(edge(from), edge(to)); }
@@ -111,6 +150,7 @@ TEST_CASE("turn queues from the halting vehicles of turn-specific lanes, sidewal
   // is 2 s: the straight-on turn waits 2 s more, the left turn 2 s less. (Counting the
   // sidewalk's 6 pedestrians would make the average 6 s.)
   REQUIRE(sim.observe_turn(f.turn("E0", "E1")).has_value());
+  REQUIRE(sim.observe_turn(f.turn("E0", "E2")).has_value());
   CHECK(*sim.observe_turn(f.turn("E0", "E1")) == doctest::Approx(2.0));
   CHECK(*sim.observe_turn(f.turn("E0", "E2")) == doctest::Approx(-2.0));
   // The edge's own observation: 3 vehicles at 2 m/s, 100 m.
@@ -124,8 +164,40 @@ TEST_CASE("turn queues from the halting vehicles of turn-specific lanes, sidewal
     scripted.edge_vehicles = {};
     sim.step();
   }
+  REQUIRE(sim.observe_turn(f.turn("E0", "E1")).has_value());
   CHECK(*sim.observe_turn(f.turn("E0", "E1")) == doctest::Approx(0.0));
   CHECK(scripted.lane_reads == 20);
+}
+
+TEST_CASE("turn queues: green shares, a shared lane, a bus lane, steps without vehicles") {
+  const Fork f(signal_net);
+  const ArcArray<std::uint64_t> lanes = road::turn_lanes(f.net, f.tg);
+  CHECK(lanes[f.turn("E0", "E1")] == 0b110);  // the bus lane's connection is not a car turn
+  CHECK(lanes[f.turn("E0", "E2")] == 0b100);
+  scripted = {};
+  sumo_driver::SumoSimulator<FakeApi> sim(f.net, f.tg, 10);
+  sim.start({"sumo"});
+  // E0 holds vehicles in every other step only: then 3 cars halt in lane 1, 6 in lane 2 and 5
+  // buses in the bus lane; E4 holds 2 halting cars throughout.
+  for (int step = 0; step < 10; ++step) {
+    const bool held = step % 2 == 0;
+    scripted.edge_vehicles = {{"E0", held ? 14 : 0}, {"E4", 2}};
+    scripted.edge_speed = {{"E0", 0.0}, {"E4", 0.0}};
+    scripted.lane_halting = {
+        {"E0_0", held ? 5 : 0}, {"E0_1", held ? 3 : 0}, {"E0_2", held ? 6 : 0}, {"E4_0", 2}};
+    sim.step();
+  }
+  // Mean queues over the interval's 10 steps: lane 1 1.5 cars at 2 s / 0.5 green = 6 s; lane 2
+  // 3 cars at 2 s / 0.375 (the mean of its turns' 0.5 and 0.25) = 16 s; the car lanes' average
+  // 11 s. Into E1 (lanes 1 and 2, averaged) no excess; into E2 (lane 2) 5 s.
+  const auto into_e1 = sim.observe_turn(f.turn("E0", "E1"));
+  const auto into_e2 = sim.observe_turn(f.turn("E0", "E2"));
+  REQUIRE(into_e1.has_value());
+  REQUIRE(into_e2.has_value());
+  CHECK(*into_e1 == doctest::Approx(0.0));
+  CHECK(*into_e2 == doctest::Approx(5.0));
+  CHECK_FALSE(sim.observe_turn(f.turn("E4", "E0")).has_value());  // a single turn: not specific
+  CHECK(scripted.lane_reads == 10);  // E0's two car lanes in the 5 steps it held vehicles
 }
 
 TEST_CASE("without a navigator the adapter reads nothing; running counts departures and arrivals") {
@@ -148,4 +220,15 @@ TEST_CASE("without a navigator the adapter reads nothing; running counts departu
   CHECK(scripted.lane_reads == 0);
   CHECK(sim.observe(f.edge("E0")).mean_speed < 0);  // unknown
   CHECK_FALSE(sim.observe_turn(f.turn("E0", "E1")).has_value());
+  // Observing, the count is the same; an arrival never seen departing does not wrap it round.
+  scripted = {};
+  sumo_driver::SumoSimulator<FakeApi> observing(f.net, f.tg, 10);
+  observing.start({"sumo"});
+  scripted.departed = {"a"};
+  observing.step();
+  CHECK(observing.running() == 1);
+  scripted.departed = {};
+  scripted.arrived = {"a", "ghost"};
+  observing.step();
+  CHECK(observing.running() == 0);
 }

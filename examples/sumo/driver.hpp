@@ -240,7 +240,8 @@ DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const
   const auto started = std::chrono::steady_clock::now();
   // Without a navigator (static, sumo-rerouting) nothing reads the edges: their cost would
   // inflate the baseline the controller's overhead is measured against.
-  const bool navigated = o.policy != "static" && o.policy != "sumo-rerouting";
+  const bool navigated =
+      o.policy == "argmin" || o.policy == "rules" || o.policy == "bayes" || o.policy == "llm";
   SumoSimulator<Api> sim(net, tg, o.navigator.interval, navigated);
   try {
     sim.start(o.sumo_command);

@@ -1,4 +1,4 @@
-#!/ usr / bin / env python3
+#!/usr/bin/env python3
 """Counts in a SUMO .net.xml(.gz), computed independently of dynroute's C++ reader.
 
 Prints one "key value" line per count. The C++ tests compare these with what dynroute reads.

@@ -796,9 +796,10 @@ void Navigator<S, P>::book(Controlled& c, const std::vector<NodeId>& route,
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 auto Navigator<S, P>::timeline(std::span<const NodeId> route, double start) const -> Timeline {
-  // Leaving route[0] at `start`, then the turns' and edges' current travel times; a signal
-  // reached within signal_lookahead seconds waits as its plan says at that moment, later ones
-  // the expected red wait.
+  // Leaving route[0] at `start`, then the turns' and edges' current travel times (a turn's
+  // queue counted with its junction time, as make_candidate counts it with the turn's delay); a
+  // signal reached within signal_lookahead seconds waits as its plan says at that moment, later
+  // ones the expected red wait.
   Timeline t;
   t.waits.reserve(route.size() - 1);
   t.entries.reserve(route.size() - 1);
