@@ -68,13 +68,14 @@ class TravelTimeModel {
 
   // Folds one observation of the edge that is turn-graph node v into its smoothed state.
   void observe(NodeId v, const EdgeObservation& obs);
-  // Folds one interval's excess (s) of the turn's lanes over its from-edge's mean into the turn's
-  // smoothed queue; nothing known (no vehicle in those lanes) counts as no excess.
+  // Folds one interval's excess (s) of the turn's lanes over its from-edge's average into the
+  // turn's smoothed queue; nothing known counts as no excess.
   void observe_turn(ArcId a, std::optional<double> excess);
   // Forgets every observation (free flow everywhere again).
   void reset();
 
-  // The metric: seconds for the turn a (junction, then the next edge, plus the signal wait).
+  // The metric: seconds for the turn a (junction, then the next edge, plus the signal wait and
+  // the turn's queue).
   double operator()(ArcId a) const noexcept {
     return junction_time_[a] + edge_time(tg_->graph.head(a)) + signal_wait(a) + turn_queue_[a];
   }
