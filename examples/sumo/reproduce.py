@@ -33,6 +33,7 @@ import shlex
 import subprocess
 import sys
 import time
+import xml.etree.ElementTree as ET
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -65,6 +66,9 @@ TABLE5_MODES = [("static", []), ("sumo-rerouting", []), ("bayes", ["--coordinati
                 ("bayes+coord", ["--coordination", "on"])]
 SHARES = [0.01, 0.05, 0.10, 0.15]
 PENETRATION = 0.3
+# A decision offers a close alternative when its second-best candidate's expected time is at most
+# this many times the best's (the room-for-routing table).
+CLOSE_ALTERNATIVE = 1.25
 
 
 def slug(text):
@@ -250,6 +254,66 @@ def summary3(metrics, seeds):
     return lines
 
 
+def time_losses(tripinfo_path):
+    """SUMO's timeLoss by vehicle id, s."""
+    return {trip.get("id"): float(trip.get("timeLoss"))
+            for _, trip in ET.iterparse(tripinfo_path) if trip.tag == "tripinfo"}
+
+
+def close_alternative_vehicles(decisions_path):
+    """Vehicles with at least one decision offering a close alternative (CLOSE_ALTERNATIVE)."""
+    vehicles = set()
+    with open(decisions_path) as f:
+        for line in f:
+            decision = json.loads(line)
+            times = sorted(c["expected_time"] for c in decision["candidates"])
+            if len(times) >= 2 and times[1] <= CLOSE_ALTERNATIVE * times[0]:
+                vehicles.add(decision["vehicle"])
+    return vehicles
+
+
+def headroom_row(net, seeds, out_dir):
+    """Over the seeds' bayes runs: (controlled, with a close alternative, their share of the
+    device's controlled time loss, the cut on them that -15 % of the total needs, ours on them
+    against the device), or None where a run is missing."""
+    controlled = close = 0
+    device_total = device_close = ours_close = 0.0
+    for seed in seeds:
+        ours_dir, device_dir = out_dir(net, "bayes", seed), out_dir(net, "sumo-rerouting", seed)
+        try:
+            vehicles = close_alternative_vehicles(os.path.join(ours_dir, "decisions.jsonl"))
+            device = time_losses(os.path.join(device_dir, "tripinfo.xml"))
+            ours = time_losses(os.path.join(ours_dir, "tripinfo.xml"))
+            with open(os.path.join(device_dir, "metrics.json")) as f:
+                group = json.load(f)["groups"]["controlled"]
+        except (OSError, ValueError, ET.ParseError):
+            return None
+        controlled += group["count"]
+        close += len(vehicles)
+        device_total += group["time_loss"] * group["arrived"]
+        both = [v for v in vehicles if v in device and v in ours]
+        device_close += sum(device[v] for v in both)
+        ours_close += sum(ours[v] for v in both)
+    if not device_close:
+        return None
+    return (controlled, close, 100 * device_close / device_total,
+            100 * 0.15 * device_total / device_close, change(ours_close, device_close))
+
+
+def headroom_lines(jobs, seeds):
+    dirs = {job["key"]: job["out"] for job in jobs}
+    out_dir = lambda net, mode, seed: dirs.get(("3", net, mode, seed, None), "")
+    lines = ["| network | controlled | with a close alternative | their share of the device's "
+             "time loss | cut on them that -15 % needs | bayes on them vs sumo-rerouting |",
+             "|---" * 6 + "|"]
+    for net in NETWORKS:
+        row = headroom_row(net["name"], seeds, out_dir)
+        if row:
+            lines.append(f"| {net['name']} | {row[0]} | {row[1]} ({100 * row[1] / row[0]:.0f} %) "
+                         f"| {row[2]:.0f} % | {row[3]:.0f} % | {row[4]:+.0f} % |")
+    return lines if len(lines) > 2 else []
+
+
 def overhead_lines(metrics, seed):
     """Per mode, the wall time of each round's run, the fastest, and its ratio to static's."""
     walls = {mode: [metrics[key]["timing"]["wall_s"] for r in range(1, OVERHEAD_ROUNDS + 1)
@@ -384,6 +448,15 @@ def write_doc(metrics, seeds, args, jobs, path):
     if has_chart:
         out += [f"![results]({os.path.basename(png)})", ""]
     out += ["## Targets at penetration 0.3 (Table 3)", ""] + summary3(metrics, seeds) + [""]
+    headroom = headroom_lines(jobs, seeds)
+    if headroom:
+        out += ["### Room for routing", "",
+                "Route choice can only help a vehicle that has a choice. Controlled vehicles of the "
+                "bayes runs (all seeds) with at least one decision whose second-best candidate was "
+                f"predicted at most {CLOSE_ALTERNATIVE:g} x the best's time; the share of the "
+                "device's controlled time loss that those same vehicles lost under it; the cut in "
+                "their time loss that would bring the controlled total 15 % below the device's "
+                "with nothing gained elsewhere; and what bayes did for them.", ""] + headroom + [""]
     overhead = overhead_lines(metrics, seeds[0])
     if overhead:
         out += ["## Controller overhead (Ingolstadt21, 30 % controlled)", "",
