@@ -174,10 +174,16 @@ if(TARGET dynroute-queue-sim)
            STDERR "not a SUMO route file")
 endif()
 
-# dynroute-sumo in SUMO (libsumo and libtraci): tests/scripts/sumo_driver.py says what it checks.
-if(TARGET dynroute-sumo)
-  find_package(Python3 COMPONENTS Interpreter QUIET)
+# examples/sumo/reproduce.py's room-for-routing table on hand-made runs (Python alone, no SUMO).
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME reproduce_report
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_report.py
+                   ${PROJECT_SOURCE_DIR}/examples/sumo/reproduce.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/reproduce_report)
 endif()
+
+# dynroute-sumo in SUMO (libsumo and libtraci): tests/scripts/sumo_driver.py says what it checks.
 if(TARGET dynroute-sumo AND NOT Python3_Interpreter_FOUND)
   message(STATUS "dynroute: the SUMO driver's tests skipped: they need python3")
 elseif(TARGET dynroute-sumo)
