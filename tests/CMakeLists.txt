@@ -203,9 +203,11 @@ elseif(TARGET dynroute-sumo)
                    $<TARGET_FILE:dynroute-sumo> ${CMAKE_CURRENT_BINARY_DIR}/sumo_driver
                    ${DYNROUTE_SHARED_DIR})
   # SUMO's own library leaks at exit; that is not ours to fix, and not hidden for our code.
+  # Without ../shared the Grid 4x4 part prints SKIPPED (the Manhattan part still runs): ctest
+  # then lists the test as skipped, not passed.
   set_tests_properties(sumo_driver PROPERTIES
     ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
-    TIMEOUT 600)
+    SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 600)
   # The LLM policy against a real local model (examples/llm/serve): tests/scripts/llm_server.py.
   # Not in the sanitizer pass: its C++ side (policy, HTTP backend, faults) runs there in test_llm
   # and test_llm_http, and the model's few minutes of answers would only be repeated.

@@ -255,9 +255,11 @@ def summary3(metrics, seeds):
 
 
 def time_losses(tripinfo_path):
-    """SUMO's timeLoss by vehicle id, s."""
+    """SUMO's timeLoss by id of the vehicles that arrived, s (with --tripinfo-output.write-unfinished
+    the others are listed too, with arrival -1, and metrics.json's means leave them out)."""
     return {trip.get("id"): float(trip.get("timeLoss"))
-            for _, trip in ET.iterparse(tripinfo_path) if trip.tag == "tripinfo"}
+            for _, trip in ET.iterparse(tripinfo_path)
+            if trip.tag == "tripinfo" and float(trip.get("arrival", "0")) >= 0}
 
 
 def close_alternative_vehicles(decisions_path):
@@ -275,7 +277,8 @@ def close_alternative_vehicles(decisions_path):
 def headroom_row(net, seeds, out_dir):
     """Over the seeds' bayes runs: (controlled, with a close alternative, their share of the
     device's controlled time loss, the cut on them that -15 % of the total needs, ours on them
-    against the device), or None where a run is missing."""
+    against the device; the last two None if they lost nothing under it), or None where a run is
+    missing."""
     controlled = close = 0
     device_total = device_close = ours_close = 0.0
     for seed in seeds:
@@ -294,13 +297,14 @@ def headroom_row(net, seeds, out_dir):
         both = [v for v in vehicles if v in device and v in ours]
         device_close += sum(device[v] for v in both)
         ours_close += sum(ours[v] for v in both)
-    if not device_close:
-        return None
+    if not device_close:  # those with a choice lost nothing under the device (or there are none)
+        return (controlled, close, 0.0, None, None)
     return (controlled, close, 100 * device_close / device_total,
             100 * 0.15 * device_total / device_close, change(ours_close, device_close))
 
 
 def headroom_lines(jobs, seeds):
+    """The room-for-routing table: a row per network whose runs are all there; none: no table."""
     dirs = {job["key"]: job["out"] for job in jobs}
     out_dir = lambda net, mode, seed: dirs.get(("3", net, mode, seed, None), "")
     lines = ["| network | controlled | with a close alternative | their share of the device's "
@@ -309,8 +313,11 @@ def headroom_lines(jobs, seeds):
     for net in NETWORKS:
         row = headroom_row(net["name"], seeds, out_dir)
         if row:
-            lines.append(f"| {net['name']} | {row[0]} | {row[1]} ({100 * row[1] / row[0]:.0f} %) "
-                         f"| {row[2]:.0f} % | {row[3]:.0f} % | {row[4]:+.0f} % |")
+            cut = "-" if row[3] is None else f"{row[3]:.0f} %"
+            ours = "-" if row[4] is None else f"{row[4]:+.0f} %"
+            share = 100 * row[1] / max(1, row[0])
+            lines.append(f"| {net['name']} | {row[0]} | {row[1]} ({share:.0f} %) | "
+                         f"{row[2]:.0f} % | {cut} | {ours} |")
     return lines if len(lines) > 2 else []
 
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """examples/sumo/reproduce.py's room-for-routing table on hand-made runs (no SUMO): which vehicles
 count as offered a close alternative, their share of the device's time loss, the cut -15 % needs
-and bayes on them, each against figures worked out by hand; a missing run leaves the table out.
+and bayes on them, each against figures worked out by hand; a network whose runs lack a file loses
+its row, and with no row left the table is left out.
 
     reproduce_report.py REPRODUCE_PY WORK_DIR
 """
@@ -11,20 +12,24 @@ import os
 import shutil
 import sys
 
+SEEDS = [1, 2]
+
 
 def check(condition, message):
     if not condition:
         sys.exit("FAILED: " + message)
 
 
-def write_run(path, losses, controlled=None, decisions=None):
-    """A run directory: tripinfo.xml with these time losses, metrics.json's controlled group (count,
-    arrived, mean time loss) and decisions.jsonl (vehicle, candidates' expected times)."""
+def write_run(path, trips, controlled=None, decisions=None):
+    """A run directory: tripinfo.xml with these (time loss, arrived) trips, metrics.json's
+    controlled group (count, arrived, total time loss of those arrived) and decisions.jsonl
+    (vehicle, candidates' expected times in the order given)."""
     os.makedirs(path, exist_ok=True)
     with open(os.path.join(path, "tripinfo.xml"), "w") as f:
         f.write("<tripinfos>\n")
-        for vehicle, loss in losses.items():
-            f.write(f'  <tripinfo id="{vehicle}" timeLoss="{loss}" duration="1"/>\n')
+        for vehicle, (loss, arrived) in trips.items():
+            arrival = "100.00" if arrived else "-1.00"  # unfinished: as write-unfinished lists it
+            f.write(f'  <tripinfo id="{vehicle}" arrival="{arrival}" timeLoss="{loss}"/>\n')
         f.write("</tripinfos>\n")
     if controlled:
         count, arrived, total = controlled
@@ -37,39 +42,79 @@ def write_run(path, losses, controlled=None, decisions=None):
             f.write(json.dumps({"vehicle": vehicle, "candidates": candidates}) + "\n")
 
 
+def arrived(**losses):
+    return {vehicle: (loss, True) for vehicle, loss in losses.items()}
+
+
+def cologne3(root):
+    """Two seeds, worked out by hand.
+    Seed 1, bayes's decisions: a is close in its first decision only ([10, 12]: 12 <= 1.25 x 10);
+    h's candidates come unsorted ([13, 10]: not close); i's second best is 12 with a worse third
+    (close); j has two close decisions (counts once); b (13) and k (12.6) are just above 12.5; c had
+    one candidate; e is close but never arrived under the device; m is close but missing from
+    bayes's tripinfo; n is controlled and never decided; d is uncontrolled.
+    Device: controlled a b c e h i j k m n (10), e unfinished; arrived time loss 300 s.
+    Seed 2: a again (the same id in another seed counts again), close at exactly 1.25 x; g is not.
+    Close: a e i j m + a = 6 of 12 controlled. Summed (arrived under the device and in bayes's
+    tripinfo): a i j and a: device 20 + 30 + 40 + 40 = 130 s of 300 + 60 = 360 s (36 %); -15 % of
+    360 s is 54 s, 42 % of 130 s; bayes gave them 15 + 20 + 35 + 44 = 114 s, -12 %."""
+    decisions = [("a", [10, 12]), ("a", [20, 40]), ("h", [13, 10]), ("i", [10, 30, 12]),
+                 ("j", [10, 11]), ("j", [10, 12]), ("b", [10, 13]), ("k", [10, 12.6]),
+                 ("c", [10]), ("e", [10, 11]), ("m", [11, 10])]
+    write_run(os.path.join(root, "bayes-s1"),
+              arrived(a=15, b=30, c=50, e=7, h=10, i=20, j=35, k=5, n=100, d=90),
+              controlled=(10, 10, 262), decisions=decisions)  # bayes's own: not the measure
+    device = arrived(a=20, b=30, c=50, h=10, i=30, j=40, k=5, m=15, n=100, d=100)
+    device["e"] = (999, False)
+    write_run(os.path.join(root, "sumo-rerouting-s1"), device, controlled=(10, 9, 300))
+    write_run(os.path.join(root, "bayes-s2"), arrived(a=44, g=10), controlled=(2, 2, 54),
+              decisions=[("a", [12.5, 10]), ("g", [1, 2])])
+    write_run(os.path.join(root, "sumo-rerouting-s2"), arrived(a=40, g=20),
+              controlled=(2, 2, 60))
+    return "| Cologne3 | 12 | 6 (50 %) | 36 % | 42 % | -12 % |"
+
+
+def grid4x4(root):
+    """Nobody offered a close alternative: the row says so, with no cut and no comparison."""
+    for seed in SEEDS:
+        write_run(os.path.join(root, f"bayes-s{seed}"), arrived(x=5),
+                  decisions=[("x", [10, 20])])
+        write_run(os.path.join(root, f"sumo-rerouting-s{seed}"), arrived(x=5),
+                  controlled=(1, 1, 5))
+    return "| Grid 4x4 | 2 | 0 (0 %) | 0 % | - | - |"
+
+
 def main():
     spec = importlib.util.spec_from_file_location("reproduce", sys.argv[1])
     reproduce = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(reproduce)
     work = sys.argv[2]
     shutil.rmtree(work, ignore_errors=True)
-    jobs = []
-    for mode in ("bayes", "sumo-rerouting"):
-        for seed in (1, 2):
-            jobs.append({"key": ("3", "Cologne3", mode, seed, None),
-                         "out": os.path.join(work, f"{mode}-s{seed}")})
-    # Seed 1: a has a close alternative (12 <= 1.25 x 10) in one of its two decisions; b's second
-    # best is 13 > 12.5; c had one candidate; d is uncontrolled. e decided but never arrived
-    # under the device: it counts as offered, but not in the sums.
-    write_run(jobs[0]["out"], {"a": 15, "b": 30, "c": 50, "e": 5},
-              decisions=[("a", [20, 40]), ("a", [10, 12]), ("b", [10, 13]), ("c", [10]),
-                         ("e", [10, 11])])
-    write_run(jobs[2]["out"], {"a": 20, "b": 30, "c": 50, "d": 100}, controlled=(4, 3, 100))
-    # Seed 2: f ties (12.5 = 1.25 x 10, close), g is not offered one.
-    write_run(jobs[1]["out"], {"f": 44, "g": 10}, decisions=[("f", [12.5, 10]), ("g", [1, 2])])
-    write_run(jobs[3]["out"], {"f": 40, "g": 20}, controlled=(2, 2, 60))
-    lines = reproduce.headroom_lines(jobs, [1, 2])
-    # Controlled 4 + 2; offered a, e, f; device time loss 100 + 60 = 160, of it a's 20 and f's 40
-    # (37.5 %); -15 % of 160 is 24 s, 40 % of their 60 s; bayes gave them 15 + 44 = 59 s (-1.7 %).
-    want = "| Cologne3 | 6 | 3 (50 %) | 38 % | 40 % | -2 % |"
-    check(len(lines) == 3 and lines[2] == want, "table:\n" + "\n".join(lines) + "\nwant " + want)
-    row = reproduce.headroom_row("Cologne3", [1, 2], lambda net, mode, seed: os.path.join(
-        work, f"{mode}-s{seed}"))
-    check(row[:2] == (6, 3), f"counts {row[:2]}")
-    check(abs(row[2] - 37.5) < 1e-9 and abs(row[3] - 40.0) < 1e-9, f"shares {row[2:4]}")
-    check(abs(row[4] - 100 * (59 - 60) / 60) < 1e-9, f"bayes on them {row[4]}")
-    os.remove(os.path.join(jobs[3]["out"], "tripinfo.xml"))
-    check(reproduce.headroom_lines(jobs, [1, 2]) == [], "a missing run must leave the table out")
+    nets = {"Cologne3": cologne3, "Grid 4x4": grid4x4}
+    jobs, want = [], {}
+    for name, make in nets.items():
+        root = os.path.join(work, name.replace(" ", ""))
+        want[name] = make(root)
+        for mode in ("bayes", "sumo-rerouting"):
+            for seed in SEEDS:
+                jobs.append({"key": ("3", name, mode, seed, None),
+                             "out": os.path.join(root, f"{mode}-s{seed}")})
+    rows = lambda: reproduce.headroom_lines(jobs, SEEDS)[2:]
+    got = rows()
+    # NETWORKS' order: Grid 4x4 before Cologne3.
+    check(got == [want["Grid 4x4"], want["Cologne3"]],
+          "table rows:\n" + "\n".join(got) + "\nwant\n" + want["Grid 4x4"] + "\n" + want["Cologne3"])
+    # Any file of any run missing: that network's row goes, the other stays.
+    for run, name in (("bayes-s1", "decisions.jsonl"), ("bayes-s2", "tripinfo.xml"),
+                      ("sumo-rerouting-s2", "metrics.json"), ("sumo-rerouting-s1", "tripinfo.xml")):
+        path = os.path.join(work, "Cologne3", run, name)
+        os.rename(path, path + ".away")
+        check(rows() == [want["Grid 4x4"]], f"without {run}/{name}: rows {rows()}")
+        os.rename(path + ".away", path)
+    for seed in SEEDS:
+        os.remove(os.path.join(work, "Grid4x4", f"bayes-s{seed}", "decisions.jsonl"))
+        os.remove(os.path.join(work, "Cologne3", f"bayes-s{seed}", "decisions.jsonl"))
+    check(reproduce.headroom_lines(jobs, SEEDS) == [], "no rows left: the table must go")
     print("reproduce_report: ok")
 
 

@@ -6,7 +6,8 @@ libtraci gives what libsumo gives, the sumo-rerouting mode equips exactly the co
 and `compare` prints the modes and writes a PNG; --request rewrites the drawn share of the demand;
 SUMO killed mid-run (libtraci) ends the run with exit 3, a message saying so and the metrics
 gathered so far, marked "complete": false. On Grid 4x4 (../shared; skipped without it, failed
-under CI=true): all controlled vehicles arrive and no route is refused.
+under CI=true): all controlled vehicles arrive, every decision's route was applied and none
+refused, and a second run and a libtraci run give the same metrics.json and decisions.jsonl.
 
     sumo_driver.py SIM OUT_DIR SHARED_DIR
 """
@@ -50,8 +51,13 @@ def check_navigated(metrics, decisions, where):
     check(metrics["decisions"]["count"] > 0, f"{where}: no decisions")
     check(metrics["decisions"]["rejected_routes"] == 0,
           f"{where}: SUMO refused {metrics['decisions']['rejected_routes']} routes")
+    # Every decision's route reached SUMO and was taken (none held back as unroutable).
+    check(metrics["decisions"]["applied"] == metrics["decisions"]["count"],
+          f"{where}: {metrics['decisions']['applied']} of {metrics['decisions']['count']} "
+          "decisions applied")
     lines = [json.loads(line) for line in decisions.splitlines()]
     check(len(lines) == metrics["decisions"]["count"], f"{where}: decisions.jsonl has {len(lines)} lines")
+    check(all(d["applied"] for d in lines), f"{where}: a decision in decisions.jsonl not applied")
     for d in lines:
         names = all(f"path{i + 1}" in d["rationale"] for i in range(len(d["candidates"])))
         check(len(d["candidates"]) >= 2 and names,
@@ -143,11 +149,21 @@ def grid(sim, out, shared):
             sys.exit(f"FAILED: CI=true but the shared data is missing: {cfg}")
         print(f"SKIPPED: Grid 4x4 needs the shared data sets ({cfg})")
         return
-    target = os.path.join(out, "grid4x4")
-    run(sim, "--sumocfg", cfg, "--policy", "bayes", "--out", target)
-    metrics, decisions, _ = load(target)
+    first, again, traci = (os.path.join(out, name) for name in ("grid4x4", "grid4x4-again",
+                                                                  "grid4x4-traci"))
+    common = ["--sumocfg", cfg, "--policy", "bayes"]
+    run(sim, *common, "--out", first)
+    run(sim, *common, "--out", again)
+    run(sim, *common, "--traci", "--out", traci)
+    metrics, decisions, _ = load(first)
+    m2, d2, _ = load(again)
+    m3, d3, t3 = load(traci)
     check_navigated(metrics, decisions, "grid4x4")
-    print(f"grid4x4: {metrics['decisions']['count']} decisions, all controlled vehicles arrived")
+    check(metrics == m2 and decisions == d2, "grid4x4: two runs with the same seed differ")
+    check(metrics == m3 and decisions == d3, "grid4x4: libtraci and libsumo differ")
+    check(t3["backend"] == "libtraci", "grid4x4: --traci did not use libtraci")
+    print(f"grid4x4: {metrics['decisions']['count']} decisions, all controlled vehicles arrived, "
+          "the same with a second run and with libtraci")
 
 
 def sumo_server(target):
