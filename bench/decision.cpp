@@ -8,6 +8,7 @@
 
 #include "dynroute/decision/features.hpp"
 #include "dynroute/decision/policy.hpp"
+#include "dynroute/road/edge_attributes.hpp"
 #include "support/ksp_instances.hpp"
 
 namespace {
@@ -29,11 +30,11 @@ const Setup* setup() {
     if (out->inst == nullptr) return std::unique_ptr<Setup>();
     const auto& tg = out->inst->tg;
     out->model = std::make_unique<traffic::TravelTimeModel>(out->inst->net, tg);
-    const std::vector<double> free = traffic::free_flow_times(out->inst->net, tg);
+    const std::vector<double> free = road::edge_free_flow_times(out->inst->net, tg);
     traffic::MarkovOptions o;
     o.interval = 30.0;
     out->markov = std::make_unique<traffic::MarkovEdgeStates>(
-        free, traffic::edge_classes(out->inst->net, tg), o);
+        free, road::edge_classes(out->inst->net, tg), o);
     // Ten minutes of synthetic congestion so every edge has counts and state moments.
     std::mt19937_64 rng(1);
     std::uniform_real_distribution<double> ratio(0.05, 1.0);

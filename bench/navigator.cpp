@@ -24,6 +24,7 @@
 
 #include "dynroute/decision/policy.hpp"
 #include "dynroute/navigate/navigator.hpp"
+#include "dynroute/road/edge_attributes.hpp"
 #include "dynroute/search/random_pairs.hpp"
 #include "support/ksp_instances.hpp"
 
@@ -44,7 +45,7 @@ class StagedSimulator {
       }
     }
     for (std::size_t i = 0; i < vehicles; ++i) depart(i);
-    free_ = traffic::free_flow_times(inst.net, inst.tg);
+    free_ = road::edge_free_flow_times(inst.net, inst.tg);
     observations_.resize(free_.size());
     next_observations();
   }

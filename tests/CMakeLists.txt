@@ -226,6 +226,19 @@ elseif(TARGET dynroute-sumo)
            STDERR "--sumocfg or --scenario")
 endif()
 
+# The house's size limits (tests/scripts/check_sizes.py): headers, the navigator loop, functions.
+find_program(DYNROUTE_CTAGS NAMES ctags-universal universal-ctags ctags)
+if(DYNROUTE_CTAGS AND Python3_Interpreter_FOUND)
+  add_test(NAME size_limits
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_sizes.py
+                   ${PROJECT_SOURCE_DIR} ${DYNROUTE_CTAGS})
+elseif("$ENV{CI}" STREQUAL "true")
+  message(FATAL_ERROR "dynroute: CI=true but the size_limits test cannot be registered: it needs "
+                      "python3 and universal-ctags (apt-get install universal-ctags)")
+else()
+  message(STATUS "dynroute: size_limits test skipped: it needs python3 and universal-ctags")
+endif()
+
 # The house format (.clang-format) is enforced, not just shipped.
 find_program(DYNROUTE_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(DYNROUTE_CLANG_FORMAT)

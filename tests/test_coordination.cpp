@@ -16,6 +16,7 @@
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/navigate/coordination.hpp"
 #include "dynroute/navigate/navigator.hpp"
+#include "dynroute/road/edge_attributes.hpp"
 #include "queue_sim/queue_sim.hpp"
 
 using namespace dynroute;
@@ -136,7 +137,7 @@ std::size_t branches(const HerdRun& r) {
 }
 
 navigate::OccupancyLedger ledger_of(const Diamond& g, navigate::CoordinationOptions o = {}) {
-  return navigate::OccupancyLedger(NodeArray<double>(traffic::free_flow_times(g.net, g.tg)),
+  return navigate::OccupancyLedger(NodeArray<double>(road::edge_free_flow_times(g.net, g.tg)),
                                    navigate::lane_capacities(g.net, g.tg, o), o);
 }
 

@@ -48,7 +48,7 @@ struct RealTime {
   // `jammed`, if valid, runs at ten times its free-flow time throughout.
   explicit RealTime(const Grid& g, NodeId jammed = NodeId::invalid())
       : model(g.net, g.tg),
-        markov(traffic::free_flow_times(g.net, g.tg), traffic::edge_classes(g.net, g.tg)) {
+        markov(road::edge_free_flow_times(g.net, g.tg), road::edge_classes(g.net, g.tg)) {
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> ratio(1.0, 1.15);
     for (int interval = 0; interval < 40; ++interval) {
@@ -68,7 +68,7 @@ DecisionContext appendix_context(const Grid& g, const Preferences& prefs,
   ctx.vehicle = "veh_42";
   ctx.current_edge = "A3A2";
   const road::Junction& a2 = g.net.junctions[g.net.junction("A2")];
-  ctx.next_junction = {a2.id, a2.type, a2.type.rfind("traffic_light", 0) == 0};
+  ctx.next_junction = {a2.id, a2.type, road::is_signalised(a2)};
   ctx.target_edge = "B2C2";
   ctx.preferences = prefs;
   for (const auto& edges : appendix_paths) {

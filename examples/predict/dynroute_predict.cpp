@@ -104,12 +104,7 @@ void print_table(const std::vector<dynroute_predict::HorizonScores>& scores) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"dynroute-predict: Markov travel-time predictions against naive baselines"};
-  Options o;
-  bool one_class = false;
+void add_options(CLI::App& app, Options& o, bool& one_class) {
   app.add_option("--net", o.net, "the SUMO network (.net.xml, .net.xml.gz)")->required();
   app.add_option("--edgedata", o.edgedata, "an edgeData file recorded on it, one period")
       ->required();
@@ -134,6 +129,41 @@ int main(int argc, char** argv) {
   app.add_option("--samples", o.calibration_options.samples,
                  "calibration: time draws per candidate, 0: normal laws (default 128)");
   app.add_flag("--json", o.json, "print one JSON object");
+}
+
+// Reads the net and the series, replays it (and calibrates) and prints the scores.
+void run(const Options& options) {
+  Options o = options;
+  const dynroute::road::RoadNetwork net = dynroute::io::read_sumo_net(o.net);
+  const dynroute::road::TurnGraph tg = dynroute::road::build_turn_graph(net);
+  const dynroute::io::EdgeDataSeries series = dynroute::io::read_sumo_edgedata(o.edgedata, net);
+  const auto scores = dynroute_predict::replay(net, tg, series, o.replay);
+  o.calibration_options.markov = o.replay.markov;
+  const auto calibration =
+      o.calibration
+          ? std::optional(dynroute_predict::calibrate(net, tg, series, o.calibration_options))
+          : std::nullopt;
+  if (o.json) {
+    nlohmann::json out = {{"net", o.net},
+                          {"edgedata", o.edgedata},
+                          {"period", dynroute_predict::series_period(series)},
+                          {"intervals", series.intervals.size()},
+                          {"horizons", scores_json(scores)}};
+    if (calibration) out["calibration"] = calibration_json(*calibration);
+    std::cout << out.dump() << "\n";
+  } else {
+    print_table(scores);
+    if (calibration) print_calibration(*calibration);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dynroute-predict: Markov travel-time predictions against naive baselines"};
+  Options o;
+  bool one_class = false;
+  add_options(app, o, one_class);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -142,27 +172,7 @@ int main(int argc, char** argv) {
   }
   o.replay.edge_classes = !one_class;
   try {
-    const dynroute::road::RoadNetwork net = dynroute::io::read_sumo_net(o.net);
-    const dynroute::road::TurnGraph tg = dynroute::road::build_turn_graph(net);
-    const dynroute::io::EdgeDataSeries series = dynroute::io::read_sumo_edgedata(o.edgedata, net);
-    const auto scores = dynroute_predict::replay(net, tg, series, o.replay);
-    o.calibration_options.markov = o.replay.markov;
-    const auto calibration =
-        o.calibration
-            ? std::optional(dynroute_predict::calibrate(net, tg, series, o.calibration_options))
-            : std::nullopt;
-    if (o.json) {
-      nlohmann::json out = {{"net", o.net},
-                            {"edgedata", o.edgedata},
-                            {"period", dynroute_predict::series_period(series)},
-                            {"intervals", series.intervals.size()},
-                            {"horizons", scores_json(scores)}};
-      if (calibration) out["calibration"] = calibration_json(*calibration);
-      std::cout << out.dump() << "\n";
-    } else {
-      print_table(scores);
-      if (calibration) print_calibration(*calibration);
-    }
+    run(o);
   } catch (const std::exception& e) {
     std::cerr << "dynroute-predict: " << e.what() << "\n";
     return 2;

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "dynroute/io/sumo_edgedata.hpp"
+#include "dynroute/road/edge_attributes.hpp"
 #include "dynroute/road/turn_graph.hpp"
 #include "dynroute/traffic/markov.hpp"
 #include "dynroute/traffic/travel_time.hpp"
@@ -135,9 +136,9 @@ inline traffic::MarkovEdgeStates replay_predictor(const road::RoadNetwork& net,
                                                   traffic::MarkovOptions options,
                                                   bool by_class = true) {
   options.interval = series_period(series);
-  auto classes = by_class ? traffic::edge_classes(net, tg)
-                          : std::vector<std::uint32_t>(tg.graph.num_nodes(), 0);
-  return traffic::MarkovEdgeStates(traffic::free_flow_times(net, tg), std::move(classes),
+  auto classes =
+      by_class ? road::edge_classes(net, tg) : std::vector<std::uint32_t>(tg.graph.num_nodes(), 0);
+  return traffic::MarkovEdgeStates(road::edge_free_flow_times(net, tg), std::move(classes),
                                    std::move(options));
 }
 
@@ -148,7 +149,7 @@ class Baselines {
  public:
   Baselines(const road::RoadNetwork& net, const road::TurnGraph& tg)
       : ewma_(net, tg, {0.5, 0.1}),
-        free_(traffic::free_flow_times(net, tg)),
+        free_(road::edge_free_flow_times(net, tg)),
         last_(free_),
         history_sum_(free_.size(), 0.0),
         history_count_(free_.size(), 0.0) {}

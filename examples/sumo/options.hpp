@@ -37,7 +37,8 @@ struct Options {
   double max_speed_factor = dynroute::navigate::NavigatorOptions{}.max_speed_factor;
 };
 
-inline void add_run_options(CLI::App& app, Options& o) {
+// The scenario and the policy.
+inline void add_scenario_options(CLI::App& app, Options& o) {
   auto* cfg = app.add_option("--sumocfg", o.sumocfg, "the SUMO configuration to run");
   auto* scenario = app.add_option("--scenario", o.scenario, "a built-in scenario: manhattan")
                        ->check(CLI::IsMember({"manhattan"}));
@@ -45,6 +46,10 @@ inline void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--policy", o.policy,
                  "static, sumo-rerouting, argmin, rules, bayes (default) or llm")
       ->check(CLI::IsMember({"static", "sumo-rerouting", "argmin", "rules", "bayes", "llm"}));
+}
+
+// The language model's server and the fine-tuning export.
+inline void add_llm_options(CLI::App& app, Options& o) {
   app.add_option("--llm-url", o.llm_url,
                  "the OpenAI-compatible server of --policy llm (default http://127.0.0.1:8080/v1; "
                  "key from $DYNROUTE_LLM_API_KEY)");
@@ -59,6 +64,10 @@ inline void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--export-sft", o.export_sft,
                  "write the decisions as fine-tuning data: FILE.json -> FILE.alpaca.json, "
                  "FILE.sharegpt.json and dataset_info.json beside them");
+}
+
+// Who is controlled, for how long, and how the navigator decides.
+inline void add_control_options(CLI::App& app, Options& o) {
   app.add_option("--rerouting-period", o.rerouting_period,
                  "s between reroutes of SUMO's device (sumo-rerouting; default 60)")
       ->check(CLI::PositiveNumber);
@@ -74,6 +83,9 @@ inline void add_run_options(CLI::App& app, Options& o) {
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
+}
+
+inline void add_navigator_options(CLI::App& app, Options& o) {
   app.add_option("--signal-lookahead", o.signal_lookahead,
                  "s ahead within which candidates wait as the signal plans say (default 90)")
       ->check(CLI::NonNegativeNumber);
@@ -87,6 +99,16 @@ inline void add_run_options(CLI::App& app, Options& o) {
   app.add_flag("--redecide-unchanged", o.redecide_unchanged,
                "decide at every junction with a choice, also when nothing changed since the "
                "vehicle's last decision (same observations, same target)");
+  app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
+      ->check(CLI::Range(std::size_t{2}, std::size_t{16}));
+  app.add_option(
+         "--horizon", o.horizon,
+         "s of free-flow driving along the plan that candidates cover, 0: all (default 300)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+// The demand, SUMO's own arguments and the outputs.
+inline void add_demand_and_output_options(CLI::App& app, Options& o) {
   app.add_option("--request", o.request,
                  "FROM_EDGE:TO_EDGE:SHARE: that share of the vehicles (drawn with the seed, "
                  "always controlled) keep their departure time and travel FROM to TO");
@@ -97,18 +119,20 @@ inline void add_run_options(CLI::App& app, Options& o) {
   app.add_option("--sumo-arg", o.sumo_args,
                  "pass this on to SUMO (repeat it: --sumo-arg=--vehroute-output --sumo-arg=r.xml)")
       ->allow_extra_args(false);
-  app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
-      ->check(CLI::Range(std::size_t{2}, std::size_t{16}));
-  app.add_option(
-         "--horizon", o.horizon,
-         "s of free-flow driving along the plan that candidates cover, 0: all (default 300)")
-      ->check(CLI::NonNegativeNumber);
   app.add_option("--sample-period", o.sample_period,
                  "s of simulated time between samples of memory and decision latency in "
                  "metrics.json's timing.samples (default 900)")
       ->check(CLI::PositiveNumber);
   app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
   app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");
+}
+
+inline void add_run_options(CLI::App& app, Options& o) {
+  add_scenario_options(app, o);
+  add_llm_options(app, o);
+  add_control_options(app, o);
+  add_navigator_options(app, o);
+  add_demand_and_output_options(app, o);
 }
 
 // After parsing a run's command line: a run needs a scenario (CLI::RequiredError otherwise).

@@ -21,10 +21,8 @@
 //   the time to discharge the mean queue standing in a lane (SUMO's halting vehicles, read each
 //   step on such edges while they hold vehicles, times kDischargeHeadway over the green share of
 //   the lane's turns), averaged over the lanes leading into the turn, less the same averaged over
-//   the lanes any turn leaves from (not sidewalks or bus lanes); nothing elsewhere. (Lane mean
-//   speeds were tried first: a lane whose one vehicle stood at a red light all interval long read
-//   as a 48-minute queue, and Grid 4x4's controlled vehicles lost 8 % more than under the device
-//   instead of 19 % less.) signal_wait(turn): 0 while the turn's link shows green, else the seconds
+//   the lanes any turn leaves from (not sidewalks or bus lanes); nothing elsewhere.
+//   signal_wait(turn): 0 while the turn's link shows green, else the seconds
 //   to the light's next switch (a lower bound); nothing for an unsignalised turn. set_route(v,
 //   route): SUMO's setRoute; false (nothing changed) when SUMO refuses it (counted in
 //   refused_routes()). Checked: a SUMO error while starting or stepping propagates as

@@ -7,12 +7,15 @@
 #include "dynroute/version.hpp"
 
 #include "dynroute/core/error.hpp"
+#include "dynroute/core/format.hpp"
 #include "dynroute/core/ids.hpp"
+#include "dynroute/core/random.hpp"
 
 #include "dynroute/decision/bayes.hpp"
 #include "dynroute/decision/context.hpp"
 #include "dynroute/decision/features.hpp"
 #include "dynroute/decision/policy.hpp"
+#include "dynroute/decision/rationale.hpp"
 
 #include "dynroute/graph/concepts.hpp"
 #include "dynroute/graph/reverse_view.hpp"
@@ -30,6 +33,7 @@
 
 #include "dynroute/navigate/simulator.hpp"
 
+#include "dynroute/road/edge_attributes.hpp"
 #include "dynroute/road/heuristics.hpp"
 #include "dynroute/road/road_network.hpp"
 #include "dynroute/road/turn_graph.hpp"
@@ -42,6 +46,7 @@
 #include "dynroute/search/reverse_tree.hpp"
 #include "dynroute/search/segment_graph.hpp"
 
+#include "dynroute/traffic/edge_law.hpp"
 #include "dynroute/traffic/markov.hpp"
 #include "dynroute/traffic/observation.hpp"
 #include "dynroute/traffic/travel_time.hpp"

@@ -37,9 +37,7 @@
 
 namespace dynroute::decision {
 
-// Draws per candidate: on Grid 4x4, Cologne3 and Ingolstadt21 (docs/prediction.md) 64, 128 and 256
-// give Brier scores within 0.005 of one another; a decision's time grows with the count (on
-// Ingolstadt21, bench_navigator: the draws were half of a decision point's time at 128).
+// Draws per candidate (docs/design-notes.md says how the count was chosen).
 inline constexpr std::size_t default_time_samples = 64;
 
 struct CandidateOptions {

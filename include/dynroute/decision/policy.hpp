@@ -36,6 +36,7 @@
 #include "dynroute/core/error.hpp"
 #include "dynroute/decision/bayes.hpp"
 #include "dynroute/decision/context.hpp"
+#include "dynroute/decision/rationale.hpp"
 
 namespace dynroute::decision {
 
@@ -159,40 +160,6 @@ inline void require_candidates(const DecisionContext& ctx) {
   }
 }
 
-inline std::string path_name(std::size_t i) {
-  std::string s = "path";
-  s += std::to_string(i + 1);
-  return s;
-}
-
-inline std::string number(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", x);
-  return buf;
-}
-
-// "path1 < path2 = path3" for values by candidate (smaller first).
-inline std::string order_text(const CriterionRanking& r) {
-  std::string s;
-  for (std::size_t k = 0; k < r.order.size(); ++k) {
-    if (k > 0) {
-      const double a = r.values[r.order[k - 1]], b = r.values[r.order[k]];
-      s += std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(a)) ? " = " : " < ";
-    }
-    s += path_name(r.order[k]);
-  }
-  return s;
-}
-
-inline CriterionRanking rank(std::string criterion, std::vector<double> values) {
-  CriterionRanking r{std::move(criterion), std::vector<std::size_t>(values.size()),
-                     std::move(values)};
-  std::iota(r.order.begin(), r.order.end(), std::size_t{0});
-  std::stable_sort(r.order.begin(), r.order.end(),
-                   [&](std::size_t a, std::size_t b) { return r.values[a] < r.values[b]; });
-  return r;
-}
-
 }  // namespace detail
 
 inline std::vector<std::size_t> admissible(const DecisionContext& ctx) {
@@ -211,86 +178,6 @@ inline std::vector<std::size_t> admissible(const DecisionContext& ctx) {
     if (ctx.candidates[i].mandatory_covered.size() == most) out.push_back(i);
   }
   return out;
-}
-
-inline Rationale explain(const DecisionContext& ctx, std::size_t chosen, std::string policy,
-                         const std::string& deciding_reason, const std::vector<double>* posterior) {
-  Rationale r;
-  r.policy = std::move(policy);
-  const auto& cs = ctx.candidates;
-  std::vector<double> time, lights, post;
-  bool have_posterior = false;
-  for (std::size_t i = 0; i < cs.size(); ++i) {
-    const double p = posterior ? (*posterior)[i] : cs[i].posterior;
-    time.push_back(cs[i].expected_time);
-    lights.push_back(cs[i].traffic_lights);
-    post.push_back(-p);
-    have_posterior = have_posterior || p > 0;
-  }
-  r.rankings.push_back(detail::rank("expected time", time));
-  r.rankings.push_back(detail::rank("traffic lights", lights));
-  if (have_posterior) r.rankings.push_back(detail::rank("posterior", post));
-  for (std::size_t i = 0; i < cs.size(); ++i) {
-    for (const auto& e : cs[i].forbidden_hit) r.violations.push_back({i, "forbidden edge", e});
-    for (const auto& m : ctx.preferences.mandatory) {
-      if (std::find(cs[i].mandatory_covered.begin(), cs[i].mandatory_covered.end(), m) ==
-          cs[i].mandatory_covered.end()) {
-        r.violations.push_back({i, "mandatory edge missing", m});
-      }
-    }
-  }
-  const Candidate& best = cs[chosen];
-  for (std::size_t i = 0; i < cs.size(); ++i) {
-    if (i == chosen) continue;
-    Counterfactual cf{i, cs[i].expected_time - best.expected_time,
-                      cs[i].traffic_lights - best.traffic_lights, post[i] - post[chosen], ""};
-    if (!cs[i].forbidden_hit.empty() && best.forbidden_hit.empty()) {
-      cf.reason = "uses forbidden edge " + cs[i].forbidden_hit.front();
-    } else if (cs[i].mandatory_covered.size() < best.mandatory_covered.size()) {
-      cf.reason = "misses mandatory edges";
-    } else if (cf.extra_time > 0) {
-      cf.reason = detail::number(cf.extra_time) + " s slower";
-    } else if (cf.extra_lights > 0) {
-      cf.reason = std::to_string(cf.extra_lights) + " more traffic lights";
-    } else if (cf.posterior_gap > 0) {
-      cf.reason = "lower posterior";
-    } else {
-      cf.reason = "tie, broken by order";
-    }
-    r.rejected.push_back(std::move(cf));
-  }
-  // The paragraph, in the shape of the paper's appendix.
-  std::string t = "Vehicle " + ctx.vehicle + " is approaching junction " + ctx.next_junction.id;
-  if (!ctx.next_junction.type.empty()) t += " (" + ctx.next_junction.type + ")";
-  t += " with target edge " + ctx.target_edge +
-       ". Total time: " + detail::order_text(r.rankings[0]) +
-       ". Traffic light count: " + detail::order_text(r.rankings[1]) + ". Error edges: ";
-  std::vector<std::string> errors;
-  for (const auto& c : cs) {
-    for (const auto& e : c.forbidden_hit) {
-      if (std::find(errors.begin(), errors.end(), e) == errors.end()) errors.push_back(e);
-    }
-  }
-  if (errors.empty()) {
-    t += "none";
-  } else {
-    for (std::size_t i = 0; i < errors.size(); ++i) t += (i ? ", " : "") + errors[i];
-  }
-  t += ".";
-  if (!ctx.preferences.mandatory.empty()) {
-    t += " Mandatory path: ";
-    for (std::size_t i = 0; i < ctx.preferences.mandatory.size(); ++i) {
-      t += (i ? ", " : "") + ctx.preferences.mandatory[i];
-    }
-    t += ".";
-  }
-  if (have_posterior) t += " Posterior: " + detail::order_text(r.rankings[2]) + ".";
-  t += " Taking all factors into consideration, " + detail::path_name(chosen) + " is selected (" +
-       deciding_reason + ", expected " + detail::number(best.expected_time) + " s)";
-  for (const auto& cf : r.rejected) t += "; " + detail::path_name(cf.candidate) + " " + cf.reason;
-  t += ".";
-  r.text = std::move(t);
-  return r;
 }
 
 inline Decision ArgminPolicy::decide(const DecisionContext& ctx) const {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dynroute/core/error.hpp"
+#include "dynroute/core/random.hpp"
 #include "dynroute/graph/weighted_graph.hpp"
 
 namespace dynroute {
@@ -22,12 +23,7 @@ namespace dynroute {
 constexpr std::uint32_t splitmix_weight(std::uint64_t u, std::uint64_t v) noexcept {
   const std::uint64_t a = std::min(u, v);
   const std::uint64_t b = std::max(u, v);
-  std::uint64_t x = a * 0x9E3779B97F4A7C15ULL + b;
-  x ^= x >> 30;
-  x *= 0xBF58476D1CE4E5B9ULL;
-  x ^= x >> 27;
-  x *= 0x94D049BB133111EBULL;
-  x ^= x >> 31;
+  const std::uint64_t x = detail::splitmix64_finalizer(a * detail::splitmix64_gamma + b);
   return static_cast<std::uint32_t>(1 + x % 1000);
 }
 

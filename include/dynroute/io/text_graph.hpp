@@ -109,6 +109,50 @@ inline bool parse_problem_line(const std::vector<std::string_view>& tok, std::st
          n >= 0 && m >= 0 && n < 0xFFFFFFF0LL && m < 0x7FFFFFF0LL;
 }
 
+// Checks a problem line ("p <kind> n m", the first of the file) and reads n and m.
+inline void read_problem_line(const std::vector<std::string_view>& tok, std::string_view kind,
+                              std::size_t text_size, const TextGraphLimits& limits,
+                              const std::string& source, std::size_t line, std::int64_t& n,
+                              std::int64_t& m) {
+  if (!parse_problem_line(tok, kind, n, m)) {
+    throw ParseError(
+        source, line,
+        "malformed problem line; expected 'p " + std::string(kind) + " <nodes> <edges>'");
+  }
+  if (n == 0) throw ParseError(source, line, "empty graph: the problem line announces 0 nodes");
+  if (static_cast<std::size_t>(n) > limits.max_nodes) {
+    throw ParseError(source, line,
+                     "the problem line announces " + std::to_string(n) + " nodes; the limit is " +
+                         std::to_string(limits.max_nodes) + " (TextGraphLimits::max_nodes)");
+  }
+  const std::size_t nameable = 2 * (text_size / 4 + 1);
+  if (static_cast<std::size_t>(n) > nameable + limits.max_unnamed_nodes) {
+    throw ParseError(source, line,
+                     "the problem line announces " + std::to_string(n) + " nodes, but " +
+                         std::to_string(text_size) + " bytes can name at most " +
+                         std::to_string(nameable) + " of them (plus " +
+                         std::to_string(limits.max_unnamed_nodes) +
+                         " unnamed: TextGraphLimits::max_unnamed_nodes)");
+  }
+}
+
+// A node id token of a line: an integer in [1, n].
+inline std::uint32_t read_node_id(std::string_view token, std::int64_t n, std::string_view usage,
+                                  const std::string& source, std::size_t line) {
+  std::int64_t id = 0;
+  if (!parse_int(token, id)) {
+    throw ParseError(
+        source, line,
+        "node id '" + std::string(token) + "' is not an integer; expected " + std::string(usage));
+  }
+  if (id < 1 || id > n) {
+    throw ParseError(
+        source, line,
+        "node id " + std::to_string(id) + " is out of range [1, " + std::to_string(n) + "]");
+  }
+  return static_cast<std::uint32_t>(id);
+}
+
 template <class LineHandler>
 TextGraph parse_text_graph(std::string_view text, const std::string& source, std::string_view kind,
                            std::string_view usage, const TextGraphLimits& limits,
@@ -128,28 +172,7 @@ TextGraph parse_text_graph(std::string_view text, const std::string& source, std
             source, lines.line_no(),
             "second problem line (the first is on line " + std::to_string(problem_line) + ")");
       }
-      if (!parse_problem_line(tok, kind, n, m)) {
-        throw ParseError(source, lines.line_no(),
-                         "malformed problem line; expected " + problem_shape);
-      }
-      if (n == 0)
-        throw ParseError(source, lines.line_no(),
-                         "empty graph: the problem line announces 0 nodes");
-      if (static_cast<std::size_t>(n) > limits.max_nodes) {
-        throw ParseError(source, lines.line_no(),
-                         "the problem line announces " + std::to_string(n) +
-                             " nodes; the limit is " + std::to_string(limits.max_nodes) +
-                             " (TextGraphLimits::max_nodes)");
-      }
-      const std::size_t nameable = 2 * (text.size() / 4 + 1);
-      if (static_cast<std::size_t>(n) > nameable + limits.max_unnamed_nodes) {
-        throw ParseError(source, lines.line_no(),
-                         "the problem line announces " + std::to_string(n) + " nodes, but " +
-                             std::to_string(text.size()) + " bytes can name at most " +
-                             std::to_string(nameable) + " of them (plus " +
-                             std::to_string(limits.max_unnamed_nodes) +
-                             " unnamed: TextGraphLimits::max_unnamed_nodes)");
-      }
+      read_problem_line(tok, kind, text.size(), limits, source, lines.line_no(), n, m);
       problem_line = lines.line_no();
       // Every arc or edge line takes at least 4 bytes ("1 2\n"), and an edge gives two arcs.
       const auto room = std::min<std::size_t>(static_cast<std::size_t>(m), text.size() / 4 + 1);
@@ -162,19 +185,8 @@ TextGraph parse_text_graph(std::string_view text, const std::string& source, std
           source, lines.line_no(),
           "'" + std::string(tok[0]) + "' line before the problem line " + problem_shape);
     }
-    auto node = [&](std::string_view token) {
-      std::int64_t id = 0;
-      if (!parse_int(token, id)) {
-        throw ParseError(source, lines.line_no(),
-                         "node id '" + std::string(token) + "' is not an integer; expected " +
-                             std::string(usage));
-      }
-      if (id < 1 || id > n) {
-        throw ParseError(
-            source, lines.line_no(),
-            "node id " + std::to_string(id) + " is out of range [1, " + std::to_string(n) + "]");
-      }
-      return static_cast<std::uint32_t>(id);
+    const auto node = [&](std::string_view token) {
+      return read_node_id(token, n, usage, source, lines.line_no());
     };
     handle_line(tok, lines.line_no(), node, arcs, weights);
     ++seen;

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <optional>
 #include <set>
 #include <vector>
@@ -29,6 +30,41 @@ template <class Dist>
 struct YenResult : KShortestPaths<Dist> {
   bool timed_out = false;
 };
+
+namespace detail {
+
+// The candidate that deviates from `prev` at its i-th node (the spur node): prev's first i arcs,
+// then the shortest spur path that avoids the root's nodes and every arc an accepted path with
+// the same root takes at the spur node.
+template <class G, class W, class Dist>
+std::optional<Path<Dist>> yen_spur_candidate(Dijkstra<G, Dist>& search, const W& w, NodeId t,
+                                             const std::vector<Path<Dist>>& accepted, std::size_t i,
+                                             Dist root_cost, std::vector<bool>& blocked_node) {
+  const Path<Dist>& prev = accepted.back();
+  std::vector<ArcId> blocked_arcs;
+  for (const Path<Dist>& p : accepted) {
+    if (p.arcs.size() > i && std::equal(p.arcs.begin(), p.arcs.begin() + i, prev.arcs.begin())) {
+      blocked_arcs.push_back(p.arcs[i]);
+    }
+  }
+  for (std::size_t j = 0; j < i; ++j) blocked_node[prev.nodes[j].index()] = true;
+  const auto arc_ok = [&](ArcId a) {
+    return std::find(blocked_arcs.begin(), blocked_arcs.end(), a) == blocked_arcs.end();
+  };
+  const auto node_ok = [&](NodeId v) { return !blocked_node[v.index()]; };
+  auto spur_path = search.shortest_path(w, prev.nodes[i], t, arc_ok, node_ok);
+  for (std::size_t j = 0; j < i; ++j) blocked_node[prev.nodes[j].index()] = false;
+  if (!spur_path) return std::nullopt;
+  Path<Dist> cand;
+  cand.nodes.assign(prev.nodes.begin(), prev.nodes.begin() + static_cast<std::ptrdiff_t>(i));
+  cand.arcs.assign(prev.arcs.begin(), prev.arcs.begin() + static_cast<std::ptrdiff_t>(i));
+  cand.nodes.insert(cand.nodes.end(), spur_path->nodes.begin(), spur_path->nodes.end());
+  cand.arcs.insert(cand.arcs.end(), spur_path->arcs.begin(), spur_path->arcs.end());
+  cand.cost = root_cost + spur_path->cost;
+  return cand;
+}
+
+}  // namespace detail
 
 template <Digraph G, ArcWeights W>
 YenResult<distance_for_t<W>> yen_k_shortest_paths(
@@ -45,7 +81,7 @@ YenResult<distance_for_t<W>> yen_k_shortest_paths(
     out.costs.push_back(first->cost);
     return out;
   }
-  auto later = [](const Path<Dist>& a, const Path<Dist>& b) {
+  const auto later = [](const Path<Dist>& a, const Path<Dist>& b) {
     if (a.cost != b.cost) return a.cost > b.cost;
     if (a.nodes != b.nodes) return b.nodes < a.nodes;
     return b.arcs < a.arcs;
@@ -53,43 +89,20 @@ YenResult<distance_for_t<W>> yen_k_shortest_paths(
   std::vector<Path<Dist>> heap;
   std::set<std::vector<ArcId>> seen{first->arcs};
   std::vector<bool> blocked_node(g.num_nodes(), false);
-  std::vector<ArcId> blocked_arcs;
   out.paths.push_back(std::move(*first));
   while (out.paths.size() < k) {
-    const Path<Dist>& prev = out.paths.back();
     Dist root_cost = Dist(0);
-    for (std::size_t i = 0; i + 1 < prev.nodes.size(); ++i) {
+    for (std::size_t i = 0; i + 1 < out.paths.back().nodes.size(); ++i) {
       if (deadline && std::chrono::steady_clock::now() > *deadline) {
         out.timed_out = true;
         break;
       }
-      const NodeId spur = prev.nodes[i];
-      blocked_arcs.clear();
-      for (const Path<Dist>& p : out.paths) {
-        if (p.arcs.size() > i &&
-            std::equal(p.arcs.begin(), p.arcs.begin() + i, prev.arcs.begin())) {
-          blocked_arcs.push_back(p.arcs[i]);
-        }
+      auto cand = detail::yen_spur_candidate(search, w, t, out.paths, i, root_cost, blocked_node);
+      if (cand && seen.insert(cand->arcs).second) {
+        heap.push_back(std::move(*cand));
+        std::push_heap(heap.begin(), heap.end(), later);
       }
-      for (std::size_t j = 0; j < i; ++j) blocked_node[prev.nodes[j].index()] = true;
-      auto arc_ok = [&](ArcId a) {
-        return std::find(blocked_arcs.begin(), blocked_arcs.end(), a) == blocked_arcs.end();
-      };
-      auto node_ok = [&](NodeId v) { return !blocked_node[v.index()]; };
-      if (auto spur_path = search.shortest_path(w, spur, t, arc_ok, node_ok)) {
-        Path<Dist> cand;
-        cand.nodes.assign(prev.nodes.begin(), prev.nodes.begin() + i);
-        cand.arcs.assign(prev.arcs.begin(), prev.arcs.begin() + i);
-        cand.nodes.insert(cand.nodes.end(), spur_path->nodes.begin(), spur_path->nodes.end());
-        cand.arcs.insert(cand.arcs.end(), spur_path->arcs.begin(), spur_path->arcs.end());
-        cand.cost = root_cost + spur_path->cost;
-        if (seen.insert(cand.arcs).second) {
-          heap.push_back(std::move(cand));
-          std::push_heap(heap.begin(), heap.end(), later);
-        }
-      }
-      for (std::size_t j = 0; j < i; ++j) blocked_node[prev.nodes[j].index()] = false;
-      root_cost += static_cast<Dist>(w(prev.arcs[i]));
+      root_cost += static_cast<Dist>(w(out.paths.back().arcs[i]));
     }
     if (out.timed_out || heap.empty()) break;
     std::pop_heap(heap.begin(), heap.end(), later);

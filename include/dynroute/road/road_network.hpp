@@ -73,6 +73,10 @@ struct Junction {
   double y = 0;
 };
 
+// Whether SUMO runs a traffic light at the junction (traffic_light, traffic_light_right_on_red,
+// traffic_light_unregulated).
+inline bool is_signalised(const Junction& j) { return j.type.rfind("traffic_light", 0) == 0; }
+
 struct Lane {
   std::string id;
   EdgeId edge;

@@ -62,14 +62,14 @@
 
 #include "dynroute/core/error.hpp"
 #include "dynroute/core/ids.hpp"
-#include "dynroute/road/road_network.hpp"
-#include "dynroute/road/turn_graph.hpp"
+#include "dynroute/core/random.hpp"
+#include "dynroute/traffic/edge_law.hpp"
 #include "dynroute/traffic/observation.hpp"
 
 namespace dynroute::traffic {
 
-// K x K matrices and K-vectors with K <= 8 live on the stack (no allocation per prediction).
-inline constexpr int max_markov_states = 8;
+// K x K matrices and K-vectors with K <= 8 (max_markov_states) live on the stack (no allocation
+// per prediction).
 using StateMatrix =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_markov_states, max_markov_states>;
 using StateVector = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, max_markov_states>;
@@ -96,27 +96,6 @@ struct EdgeForecast {
   double median = 0;  // s
   double lower = 0;   // s, 10 % quantile
   double upper = 0;   // s, 90 % quantile
-};
-
-// The predictive law of one edge's travel time h intervals ahead: a mixture over the K states of
-// Laplace laws on r = ln(time / free-flow time). A value type: no reference to the estimator.
-// MarkovEdgeStates::edge_law fills it; one built by hand needs states >= 1, weights summing to 1
-// and spreads > 0.
-struct EdgeLaw {
-  int states = 0;
-  double free_time = 1;  // s
-  double weight[max_markov_states] = {};
-  double location[max_markov_states] = {};  // of r
-  double spread[max_markov_states] = {};    // of r (the Laplace scale)
-
-  double cdf_log_ratio(double log_ratio) const;
-  double quantile(double p) const;  // s
-  // The centre (s) of the window [r - half_width, r + half_width] holding the most probability,
-  // among r = ln(median / free_time) and the states' locations; `median` is quantile(0.5).
-  double densest(double half_width, double median) const;
-  // A draw from 64 random bits, s: the high 32 pick the state, the low 12 the quantile of its
-  // Laplace law (a 4096-level table: the law is cut at +- 8.3 spreads, 0.03 % of its mass).
-  double sample(std::uint64_t bits) const;
 };
 
 class MarkovEdgeStates {
@@ -215,13 +194,6 @@ class MarkovEdgeStates {
   std::vector<StateMoments> class_moments_;  // classes x K, ratios to free flow
   double log_widening_ = 0;                  // of every spread, learnt by calibrate_spread
 };
-
-// Class ids grouping edges by speed limit (to 1 m/s), lane count (1, 2, 3+) and whether the edge
-// ends at a traffic light: a prior for edges seen rarely.
-std::vector<std::uint32_t> edge_classes(const road::RoadNetwork& net, const road::TurnGraph& tg);
-
-// Free-flow time of every edge of the turn graph (length / speed limit, at least 0.01 s), by node.
-std::vector<double> free_flow_times(const road::RoadNetwork& net, const road::TurnGraph& tg);
 
 // ---------------------------------------------------------------------------------------------
 // Implementation
@@ -448,60 +420,6 @@ inline EdgePrediction MarkovEdgeStates::expected_time(NodeId v, int h) const {
   return moments(v.index(), predict(v, h));
 }
 
-inline double EdgeLaw::cdf_log_ratio(double log_ratio) const {
-  double total = 0;
-  for (int i = 0; i < states; ++i) {
-    const double z = (log_ratio - location[i]) / spread[i];
-    total += weight[i] * (z < 0 ? 0.5 * std::exp(z) : 1.0 - 0.5 * std::exp(-z));
-  }
-  return total;
-}
-
-inline double EdgeLaw::quantile(double p) const {
-  double low = INFINITY, high = -INFINITY;
-  for (int i = 0; i < states; ++i) {
-    if (weight[i] <= 0) continue;
-    low = std::min(low, location[i] - 20 * spread[i]);
-    high = std::max(high, location[i] + 20 * spread[i]);
-  }
-  for (int step = 0; step < 48; ++step) {
-    const double mid = 0.5 * (low + high);
-    (cdf_log_ratio(mid) < p ? low : high) = mid;
-  }
-  return free_time * std::exp(0.5 * (low + high));
-}
-
-namespace detail {
-
-inline constexpr int laplace_levels = 4096;
-
-// Quantiles of the standard Laplace law at (k + 1/2) / 4096, k = 0 ... 4095.
-inline const std::array<float, laplace_levels>& standard_laplace_quantiles() {
-  static const std::array<float, laplace_levels> table = [] {
-    std::array<float, laplace_levels> q{};
-    for (int k = 0; k < laplace_levels; ++k) {
-      const double centred = (k + 0.5) / laplace_levels - 0.5;
-      q[static_cast<std::size_t>(k)] =
-          static_cast<float>(-std::copysign(1.0, centred) * std::log1p(-2.0 * std::abs(centred)));
-    }
-    return q;
-  }();
-  return table;
-}
-
-}  // namespace detail
-
-inline double EdgeLaw::sample(std::uint64_t bits) const {
-  constexpr double scale = 1.0 / 4294967296.0;
-  const double pick_state = (static_cast<double>(bits >> 32) + 0.5) * scale;
-  int i = 0;
-  for (double cumulative = weight[0]; i + 1 < states && pick_state >= cumulative;) {
-    cumulative += weight[++i];
-  }
-  const float q = detail::standard_laplace_quantiles()[bits & (detail::laplace_levels - 1)];
-  return free_time * std::exp(static_cast<float>(location[i] + spread[i] * q));
-}
-
 inline EdgeLaw MarkovEdgeStates::law_of(std::size_t e, const StateVector& pi) const {
   EdgeLaw out;
   out.states = k_;
@@ -528,39 +446,12 @@ inline void MarkovEdgeStates::calibrate_spread(NodeId v, double log_ratio) {
   log_widening_ = std::clamp(log_widening_ + o_.calibration_rate * (outside - 0.2), -1.0, 2.0);
 }
 
-inline double EdgeLaw::densest(double half_width, double median) const {
-  double best_centre = std::log(median / free_time);
-  double best_mass =
-      cdf_log_ratio(best_centre + half_width) - cdf_log_ratio(best_centre - half_width);
-  for (int i = 0; i < states; ++i) {
-    if (weight[i] <= 0) continue;
-    const double mass =
-        cdf_log_ratio(location[i] + half_width) - cdf_log_ratio(location[i] - half_width);
-    if (mass > best_mass) {
-      best_mass = mass;
-      best_centre = location[i];
-    }
-  }
-  return free_time * std::exp(best_centre);
-}
-
 inline EdgeForecast MarkovEdgeStates::forecast(NodeId v, int h) const {
   const EdgeLaw l = edge_law(v, h);
   const double median = l.quantile(0.5);
   return {o_.point_window > 0 ? l.densest(o_.point_window, median) : median, median,
           l.quantile(0.1), l.quantile(0.9)};
 }
-
-namespace detail {
-
-inline std::uint64_t mix64(std::uint64_t x) {  // SplitMix64's finaliser
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
-}  // namespace detail
 
 inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edges,
                                                      std::span<const double> delays,
@@ -596,38 +487,13 @@ inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edg
     elapsed += edge.mean;
     if (draws.empty()) continue;
     const EdgeLaw law = law_of(e, pi);
-    const std::uint64_t key = detail::mix64(seed ^ detail::mix64(edges[i].value()));
+    const std::uint64_t key =
+        dynroute::detail::splitmix64(seed ^ dynroute::detail::splitmix64(edges[i].value()));
     for (std::size_t s = 0; s < draws.size(); ++s) {
-      draws[s] += delay + law.sample(detail::mix64(key + s));
+      draws[s] += delay + law.sample(dynroute::detail::splitmix64(key + s));
     }
   }
   return total;
-}
-
-inline std::vector<std::uint32_t> edge_classes(const road::RoadNetwork& net,
-                                               const road::TurnGraph& tg) {
-  std::map<std::tuple<long, std::uint32_t, bool>, std::uint32_t> ids;
-  std::vector<std::uint32_t> out(tg.graph.num_nodes());
-  for (std::uint32_t v = 0; v < tg.graph.num_nodes(); ++v) {
-    const road::EdgeId e = tg.edge[NodeId(v)];
-    const road::Edge& edge = net.edges[e];
-    const bool signal = net.junctions[edge.to].type.rfind("traffic_light", 0) == 0;
-    const auto key = std::make_tuple(std::lround(net.edge_speed(e, tg.classes)),
-                                     std::min<std::uint32_t>(edge.lane_count, 3), signal);
-    out[v] = ids.try_emplace(key, static_cast<std::uint32_t>(ids.size())).first->second;
-  }
-  return out;
-}
-
-inline std::vector<double> free_flow_times(const road::RoadNetwork& net,
-                                           const road::TurnGraph& tg) {
-  std::vector<double> out(tg.graph.num_nodes());
-  for (std::uint32_t v = 0; v < tg.graph.num_nodes(); ++v) {
-    const road::EdgeId e = tg.edge[NodeId(v)];
-    constexpr double shortest = 0.01;  // s: SUMO nets may hold edges of length 0
-    out[v] = std::max(shortest, net.edge_length(e) / net.edge_speed(e, tg.classes));
-  }
-  return out;
 }
 
 }  // namespace dynroute::traffic

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dynroute/core/error.hpp"
+#include "dynroute/core/format.hpp"
 #include "dynroute/core/ids.hpp"
 #include "dynroute/search/path.hpp"
 
@@ -25,14 +26,6 @@ constexpr Dist infinity() noexcept {
   } else {
     return std::numeric_limits<Dist>::max();
   }
-}
-
-template <class T>
-std::string number_to_string(T value) {
-  if constexpr (std::is_floating_point_v<T>) {
-    if (std::isnan(value)) return "NaN";
-  }
-  return std::to_string(value);
 }
 
 // Throws unless w is a usable arc weight (>= 0; NaN and negatives are rejected).

@@ -1,0 +1,210 @@
+// CandidateBuilder: phase a of a decision, the candidates a vehicle is offered at its junction.
+//
+// Contract
+//   build(d, query, search_delay) fills d (a DueDecision whose vehicle, position, clock, seed and
+//   target are set):
+//     - up to k alternatives (ESX, theta) from the vehicle's edge to its target, avoiding its
+//       avoided edges, on the current travel times plus search_delay[head] per turn (the
+//       coordinator's snapshot; zeros without coordination); none: d.paths == 0;
+//     - each alternative becomes a Candidate (make_candidate: Markov prediction from the end of
+//       the latest observed interval, arrival-time aware, draws seeded by d.seed), its signal
+//       waits and edge entry times from one timeline (RouteTiming) starting when the vehicle
+//       leaves its edge; the entry times go to d.entry_times, one row per candidate;
+//     - d.plan_time: the current travel time of the plan's own way to the target (infinite if the
+//       vehicle is off its plan); once the vehicle's detours are spent (max_detours), that way is
+//       a candidate too, and candidates slower than it are left out;
+//     - d.paths: the candidates before that cut (fewer than 2: nothing to decide).
+//   The context carries SUMO ids (vehicle, edges, next junction, mandatory edges still ahead,
+//   avoided edges).
+//   build_batch(batch, coordinator, now): the coordinator's snapshot at `now`, then build() of
+//   every due decision on options.threads threads (an exception is kept in its d.error).
+//   build() reads only the travel times, the Markov chain and d: it is safe on several threads at
+//   once, each with its own query, while nothing observes.
+//   Complexity: one alternatives query, then O(k * route) plus make_candidate's draws.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dynroute/core/threads.hpp"
+#include "dynroute/decision/context.hpp"
+#include "dynroute/decision/features.hpp"
+#include "dynroute/ksp/alternatives.hpp"
+#include "dynroute/navigate/coordinator.hpp"
+#include "dynroute/navigate/options.hpp"
+#include "dynroute/navigate/route_timing.hpp"
+#include "dynroute/navigate/traffic_state.hpp"
+#include "dynroute/navigate/vehicle_tracker.hpp"
+
+namespace dynroute::navigate {
+
+// One due decision of a batch: phase a (CandidateBuilder) fills the context and entry times,
+// phase b (the navigator) chooses.
+struct DueDecision {
+  DueDecision(const std::string& vehicle_name, TrackedVehicle& v, VehiclePosition position,
+              NodeId decision_target)
+      : name(&vehicle_name), vehicle(&v), at(std::move(position)), target(decision_target) {}
+
+  const std::string* name = nullptr;
+  TrackedVehicle* vehicle = nullptr;
+  VehiclePosition at;
+  double now = 0;  // the simulator's clock (phase a calls no simulator member)
+  std::uint64_t seed = 0;
+  NodeId target;
+  std::size_t paths = 0;
+  double plan_time = INFINITY;  // of the plan's own way to the target (infinite: off its plan)
+  decision::DecisionContext context;
+  std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
+  std::exception_ptr error;
+};
+
+namespace detail {
+
+// The metric of the alternatives searches: current travel times plus each edge's load delay.
+struct LoadedTimes {
+  const traffic::TravelTimeModel* model;
+  const NodeArray<double>* delay;
+  double operator()(ArcId a) const noexcept {
+    return (*model)(a) + (*delay)[model->turn_graph().graph.head(a)];
+  }
+};
+
+}  // namespace detail
+
+class CandidateBuilder {
+ public:
+  using Query = AlternativesQuery<StaticDigraph, double>;
+
+  CandidateBuilder(const road::RoadNetwork& net, const road::TurnGraph& tg,
+                   const TrafficState& traffic, const RouteTiming& timing,
+                   const NavigatorOptions& options)
+      : net_(&net),
+        tg_(&tg),
+        traffic_(&traffic),
+        timing_(&timing),
+        o_(&options),
+        search_delay_(tg.graph.num_nodes(), 0.0) {
+    for (std::size_t w = 0; w < options.threads; ++w) queries_.push_back(Query(tg.graph));
+  }
+
+  void build(DueDecision& d, Query& query, const NodeArray<double>& search_delay) const;
+  void build_batch(std::vector<DueDecision>& batch, const Coordinator& coordinator, double now);
+
+ private:
+  decision::DecisionContext context(const DueDecision& d) const;
+  void add(DueDecision& d, const std::vector<NodeId>& nodes) const;
+  void add_plan_candidate(DueDecision& d) const;
+  void limit_detours(DueDecision& d) const;
+
+  const road::RoadNetwork* net_;
+  const road::TurnGraph* tg_;
+  const TrafficState* traffic_;
+  const RouteTiming* timing_;
+  const NavigatorOptions* o_;
+  NodeArray<double> search_delay_;  // the batch's snapshot of each edge's peak load delay
+  std::vector<Query> queries_;      // one per thread
+};
+
+// ---------------------------------------------------------------------------------------------
+// Implementation
+
+inline void CandidateBuilder::build(DueDecision& d, Query& query,
+                                    const NodeArray<double>& search_delay) const {
+  AlternativesOptions alt;
+  alt.k = o_->k;
+  alt.theta = o_->theta;
+  const traffic::TravelTimeModel& times = traffic_->current();
+  const detail::LoadedTimes loaded{&times, &search_delay};
+  const AlternativesView<double> paths =
+      query.run(loaded, times, d.at.edge, d.target, alt, AllowAll{}, allowed_by(*d.vehicle));
+  if (paths.size() == 0) return;  // d.paths == 0: the target is cut off
+  d.context = context(d);
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    add(d, std::vector<NodeId>(paths[i].nodes.begin(), paths[i].nodes.end()));
+  }
+  add_plan_candidate(d);
+  d.paths = d.context.candidates.size();
+  if (d.paths < 2) return;
+  limit_detours(d);  // (the vehicle's detours change only with its own decision, in phase b)
+}
+
+inline void CandidateBuilder::build_batch(std::vector<DueDecision>& batch,
+                                          const Coordinator& coordinator, double now) {
+  coordinator.snapshot(now, search_delay_);
+  dynroute::detail::for_each_on_threads(batch.size(), queries_.size(),
+                                        [&](std::size_t i, std::size_t w) {
+                                          try {
+                                            build(batch[i], queries_[w], search_delay_);
+                                          } catch (...) {
+                                            batch[i].error = std::current_exception();
+                                          }
+                                        });
+}
+
+inline decision::DecisionContext CandidateBuilder::context(const DueDecision& d) const {
+  const TrackedVehicle& v = *d.vehicle;
+  decision::DecisionContext ctx;
+  ctx.vehicle = *d.name;
+  ctx.time = d.now;
+  ctx.current_edge = tg_->sumo_id(*net_, d.at.edge);
+  ctx.target_edge = tg_->sumo_id(*net_, d.target);
+  const road::Junction& j = net_->junctions[net_->edges[tg_->edge[d.at.edge]].to];
+  ctx.next_junction = {j.id, j.type, road::is_signalised(j)};
+  // Mandatory edges driven already are met; the policies see the ones still ahead.
+  const auto& mandatory = v.preferences.mandatory;
+  for (std::size_t m = v.passed; m < mandatory.size(); ++m) {
+    ctx.preferences.mandatory.push_back(tg_->sumo_id(*net_, mandatory[m]));
+  }
+  for (NodeId a : v.preferences.avoid) ctx.preferences.avoid.push_back(tg_->sumo_id(*net_, a));
+  return ctx;
+}
+
+inline void CandidateBuilder::add(DueDecision& d, const std::vector<NodeId>& nodes) const {
+  const double to_edge_end = timing_->seconds_to_edge_end(d.at);
+  Timeline times = timing_->timeline(nodes, d.now + to_edge_end);
+  decision::CandidateOptions options{traffic_->since_observation(d.now) + to_edge_end, o_->samples,
+                                     d.seed};
+  options.signal_waits = times.waits;
+  d.context.candidates.push_back(decision::make_candidate(*net_, *tg_, traffic_->current(),
+                                                          &traffic_->markov(), nodes,
+                                                          d.context.preferences, options));
+  d.entry_times.push_back(std::move(times.entries));
+}
+
+inline void CandidateBuilder::add_plan_candidate(DueDecision& d) const {
+  const std::vector<NodeId>& plan = d.vehicle->plan;
+  const auto here = std::find(plan.begin(), plan.end(), d.at.edge);
+  const auto to = std::find(here, plan.end(), d.target);
+  if (to == plan.end()) return;
+  const std::vector<NodeId> own(here, to + 1);
+  d.plan_time = timing_->route_time(own);
+  if (d.vehicle->detours < o_->max_detours) return;
+  auto& candidates = d.context.candidates;
+  const bool listed = std::any_of(candidates.begin(), candidates.end(),
+                                  [&](const decision::Candidate& c) { return c.nodes == own; });
+  if (!listed) add(d, own);
+}
+
+inline void CandidateBuilder::limit_detours(DueDecision& d) const {
+  if (!std::isfinite(d.plan_time) || d.vehicle->detours < o_->max_detours) return;
+  auto& candidates = d.context.candidates;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (timing_->route_time(candidates[i].nodes) > d.plan_time + 1e-9) continue;
+    if (kept != i) {  // (a vector moved onto itself would be left empty)
+      d.entry_times[kept] = std::move(d.entry_times[i]);
+      candidates[kept] = std::move(candidates[i]);
+    }
+    ++kept;
+  }
+  candidates.resize(kept);
+  d.entry_times.resize(kept);
+}
+
+}  // namespace dynroute::navigate

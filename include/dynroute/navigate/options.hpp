@@ -1,0 +1,87 @@
+// What the navigator is told and what it reports: its options, a vehicle's preferences, the
+// record handed to the decision sink, a vehicle it released, and its counters.
+//
+// Contract
+//   check(options) throws InvalidArgument unless k >= 2, decision_distance >= 0, interval > 0,
+//   threads >= 1, horizon >= 0 and max_speed_factor is finite and >= 0 (the coordination options
+//   are checked by the OccupancyLedger). Nothing else here computes.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "dynroute/core/error.hpp"
+#include "dynroute/core/format.hpp"
+#include "dynroute/core/ids.hpp"
+#include "dynroute/decision/context.hpp"
+#include "dynroute/decision/features.hpp"
+#include "dynroute/navigate/coordination.hpp"
+
+namespace dynroute::navigate {
+
+struct NavigatorOptions {
+  double decision_distance = 60;  // m before the end of the edge
+  std::size_t k = 3;              // alternatives per decision
+  double theta = 0.5;             // their largest similarity
+  double interval = 30;           // s between observations (the simulator's observation period)
+  std::size_t samples = decision::default_time_samples;  // draws per candidate
+  double horizon = 300;  // s of free-flow driving along the plan that candidates cover (0: all)
+  // Choices predicted slower than the plan a vehicle may make (a Bayesian or language-model
+  // policy may have reasons); after them it is offered only candidates no slower than its plan.
+  std::size_t max_detours = 3;
+  // s ahead within which a signal's wait is the one its own plan gives at the predicted arrival
+  // (exact for fixed-time programs); beyond, and with 0, the expected red wait.
+  double signal_lookahead = 90;
+  std::size_t threads = 1;  // for the candidates of a batch (results do not depend on it)
+  // Decide again although neither the observations nor the target changed since the vehicle's
+  // last decision (off: such a junction is passed undecided, counted as unchanged).
+  bool redecide_unchanged = false;
+  // The fastest a vehicle drives, as a multiple of its edge's speed limit (SUMO's default speed
+  // factor is capped at 2). A vehicle's position is read again only when, that fast, it could
+  // have reached its decision zone or its edge's end; 0 reads every position at every update.
+  double max_speed_factor = 2;
+  CoordinationOptions coordination;
+};
+
+struct VehiclePreferences {
+  std::vector<NodeId> mandatory;  // in order
+  std::vector<NodeId> avoid;
+};
+
+// What the sink receives for every decision.
+struct DecisionRecord {
+  const std::string& vehicle;
+  double time;
+  const decision::DecisionContext& context;
+  const decision::Decision& decision;
+  bool applied;  // the simulator took the route
+};
+
+// A vehicle the navigator could not serve, and why (it was released from control).
+struct VehicleError {
+  std::string vehicle;
+  double time = 0;
+  std::string message;
+};
+
+struct NavigatorStats {
+  std::size_t controlled = 0, planned = 0, unroutable = 0, decisions = 0, applied = 0, refused = 0,
+              single_route = 0, vanished = 0, arrived = 0, batches = 0, detours = 0;
+  std::size_t one_way_on = 0;  // junctions passed undecided: one way on
+  std::size_t unchanged = 0;   // junctions passed undecided: no new observation, same target
+};
+
+inline void check(const NavigatorOptions& o) {
+  if (o.k < 2 || !(o.decision_distance >= 0) || !(o.interval > 0) || o.threads < 1 ||
+      !(o.horizon >= 0) || !(o.max_speed_factor >= 0) || std::isinf(o.max_speed_factor)) {
+    throw InvalidArgument("Navigator: need k >= 2 (got " + std::to_string(o.k) +
+                          "), threads >= 1 (got " + std::to_string(o.threads) +
+                          "), decision_distance >= 0, interval > 0, horizon >= 0 and a finite "
+                          "max_speed_factor >= 0 (got " +
+                          dynroute::detail::number_to_string(o.max_speed_factor) + ")");
+  }
+}
+
+}  // namespace dynroute::navigate

@@ -1,0 +1,95 @@
+// RouteTiming: when a vehicle following a route reaches each of its turns, at the current
+// travel times, and what each signal on the way makes it wait.
+//
+// Contract
+//   RouteTiming(net, tg, travel_times, signal_lookahead) reads the travel times as they are at
+//   each call (it holds a reference).
+//   timeline(route, start): leaving route[0] at `start`, per turn route[i] -> route[i + 1]: the
+//   signal wait and the time the vehicle enters route[i + 1]. Each turn costs its junction time
+//   (a turn's queue counted with it), then its wait, then the next edge's time. A signal reached
+//   within signal_lookahead seconds of `start` waits what its own plan gives at that moment
+//   (planned_wait), later ones, turns without a plan and phases that never turn green the
+//   expected red wait.
+//   seconds_to_edge_end(at): the time to drive at's distance_left at the edge's current speed
+//   (at least 0.1 m/s).
+//   route_time(route): the sum of its turns' current travel times.
+//   Checked (InvalidArgument): consecutive route edges without a turn between them (timeline).
+//   Complexity: O(route) per call.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+#include <vector>
+
+#include "dynroute/core/error.hpp"
+#include "dynroute/navigate/simulator.hpp"
+#include "dynroute/road/road_network.hpp"
+#include "dynroute/road/turn_graph.hpp"
+#include "dynroute/traffic/travel_time.hpp"
+
+namespace dynroute::navigate {
+
+// Per turn of a route: the signal wait, and the time the vehicle enters the next edge.
+struct Timeline {
+  std::vector<double> waits, entries;
+};
+
+class RouteTiming {
+ public:
+  RouteTiming(const road::RoadNetwork& net, const road::TurnGraph& tg,
+              const traffic::TravelTimeModel& times, double signal_lookahead)
+      : net_(&net), tg_(&tg), times_(&times), lookahead_(signal_lookahead) {}
+
+  Timeline timeline(std::span<const NodeId> route, double start) const;
+  double planned_wait(ArcId turn, double arrival) const;
+  double seconds_to_edge_end(const VehiclePosition& at) const {
+    const double speed = times_->length(at.edge) / times_->edge_time(at.edge);
+    return at.distance_left / std::max(speed, 0.1);
+  }
+  double route_time(std::span<const NodeId> route) const {
+    double seconds = 0;
+    for (std::size_t i = 0; i + 1 < route.size(); ++i)
+      seconds += (*times_)(tg_->turn(route[i], route[i + 1]));
+    return seconds;
+  }
+
+ private:
+  const road::RoadNetwork* net_;
+  const road::TurnGraph* tg_;
+  const traffic::TravelTimeModel* times_;
+  double lookahead_;
+};
+
+inline Timeline RouteTiming::timeline(std::span<const NodeId> route, double start) const {
+  Timeline t;
+  t.waits.reserve(route.size() - 1);
+  t.entries.reserve(route.size() - 1);
+  double clock = start;
+  for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+    const ArcId turn = tg_->turn(route[i], route[i + 1]);
+    if (!turn.valid()) {
+      throw InvalidArgument("Navigator: no turn from edge '" + tg_->sumo_id(*net_, route[i]) +
+                            "' to edge '" + tg_->sumo_id(*net_, route[i + 1]) + "'");
+    }
+    const double edge = times_->edge_time(route[i + 1]);
+    const double turn_time = (*times_)(turn);
+    const double junction = turn_time - edge - times_->signal_wait(turn);
+    t.waits.push_back(clock - start <= lookahead_ ? planned_wait(turn, clock)
+                                                  : times_->signal_wait(turn));
+    t.entries.push_back(clock + junction + t.waits.back());
+    clock = t.entries.back() + edge;
+  }
+  return t;
+}
+
+inline double RouteTiming::planned_wait(ArcId turn, double arrival) const {
+  const road::Connection& c = net_->connections[tg_->connection[turn]];
+  if (!c.traffic_light.valid()) return times_->signal_wait(turn);
+  const road::TrafficLight& light = net_->traffic_lights[c.traffic_light];
+  if (light.phases.empty()) return times_->signal_wait(turn);
+  const double wait = light.wait_for_green(static_cast<std::size_t>(c.link_index), arrival);
+  return std::isfinite(wait) ? wait : times_->signal_wait(turn);
+}
+
+}  // namespace dynroute::navigate
