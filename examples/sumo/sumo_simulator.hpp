@@ -16,12 +16,10 @@
 //   every step the adapter accumulates each edge's vehicle-weighted mean speed; at each
 //   observation_period it closes an interval (mean speed, mean vehicles, travel time = length /
 //   mean speed where there were vehicles, the speed at least kCrawl), and observe() returns the
-//   latest closed interval (negative: unknown). observe_turn(turn), on edges whose lanes are
-//   turn-specific (road::turn_lanes differs between the edge's turns): over the same interval,
-//   the time to discharge the mean queue standing in a lane (SUMO's halting vehicles, read each
-//   step on such edges while they hold vehicles, times kDischargeHeadway over the green share of
-//   the lane's turns), averaged over the lanes leading into the turn, less the same averaged over
-//   the lanes any turn leaves from (not sidewalks or bus lanes); nothing elsewhere.
+//   latest closed interval (negative: unknown). observe_turn(turn): the library's
+//   traffic::TurnQueueEstimator (traffic/turn_queues.hpp), fed every step with SUMO's halting
+//   vehicles in the car lanes of the edges it observes (those holding vehicles), closed with the
+//   same interval.
 //   signal_wait(turn): 0 while the turn's link shows green, else the seconds
 //   to the light's next switch (a lower bound); nothing for an unsignalised turn. set_route(v,
 //   route): SUMO's setRoute; false (nothing changed) when SUMO refuses it (counted in
@@ -42,6 +40,7 @@
 #include "dynroute/navigate/simulator.hpp"
 #include "dynroute/road/road_network.hpp"
 #include "dynroute/road/turn_graph.hpp"
+#include "dynroute/traffic/turn_queues.hpp"
 
 namespace sumo_driver {
 
@@ -50,10 +49,6 @@ using namespace dynroute;
 // m/s: the slowest mean speed an interval's travel time assumes where vehicles stood (SUMO
 // reports 0 for a queue at a stop line; its length / 0 would be infinite).
 inline constexpr double kCrawl = 0.1;
-// A queue discharges one vehicle per lane every kDischargeHeadway seconds of green (1,800 vehicles
-// an hour, the usual saturation flow); a lane's green share is taken as at least kMinGreenShare.
-inline constexpr double kDischargeHeadway = 2.0;
-inline constexpr double kMinGreenShare = 0.1;
 
 template <class Api>
 class SumoSimulator {
@@ -76,10 +71,7 @@ class SumoSimulator {
   const std::vector<std::string>& vanished() const { return vanished_; }
   std::optional<navigate::VehiclePosition> position(const std::string& vehicle) const;
   traffic::EdgeObservation observe(NodeId edge) const { return closed_[edge.index()]; }
-  std::optional<double> observe_turn(ArcId turn) const {
-    const double excess = closed_turn_[turn.index()];
-    return std::isnan(excess) ? std::nullopt : std::optional<double>(excess);
-  }
+  std::optional<double> observe_turn(ArcId turn) const { return queues_.excess(turn); }
   std::optional<double> signal_wait(ArcId turn) const;
   bool set_route(const std::string& vehicle, std::span<const NodeId> route);
   // SUMO's Vehicle::setParameter (e.g. "device.rerouting.period" for one vehicle).
@@ -97,8 +89,6 @@ class SumoSimulator {
   void accumulate_edges();
   void accumulate_lanes(std::size_t edge);
   void close_interval();
-  void close_turns();
-  double lane_green_share(NodeId edge, std::uint32_t lane) const;
 
   const road::RoadNetwork* net_;
   const road::TurnGraph* tg_;
@@ -119,16 +109,8 @@ class SumoSimulator {
   std::vector<double> speed_time_, vehicle_steps_;  // of the open interval, by node
   double interval_steps_ = 0;
   std::vector<traffic::EdgeObservation> closed_;
-  // Turn-specific lanes: each such edge's first slot (-1: its lanes are not turn-specific), each
-  // slot's lane id and open-interval sums, each turn's lanes; the closed excess by turn (NaN:
-  // none).
-  std::vector<std::int32_t> first_lane_slot_;
-  std::vector<std::uint64_t> car_lanes_;  // by node: the lanes some turn leaves from
-  std::vector<std::string> lane_ids_;
-  std::vector<double> lane_halting_steps_;  // of the open interval
-  std::vector<double> lane_discharge_;      // s per halting vehicle: headway / green share
-  ArcArray<std::uint64_t> turn_lanes_;
-  std::vector<double> closed_turn_;
+  traffic::TurnQueueEstimator queues_;  // fed with the halting vehicles of turn-specific lanes
+  std::vector<std::vector<std::string>> lane_ids_;  // by node: of the edges queues_ observes
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -137,7 +119,7 @@ class SumoSimulator {
 template <class Api>
 SumoSimulator<Api>::SumoSimulator(const road::RoadNetwork& net, const road::TurnGraph& tg,
                                   double observation_period, bool observing)
-    : net_(&net), tg_(&tg), period_(observation_period), observing_(observing) {
+    : net_(&net), tg_(&tg), period_(observation_period), observing_(observing), queues_(net, tg) {
   if (!(period_ > 0)) {
     throw InvalidArgument("SumoSimulator: observation period " + std::to_string(period_) +
                           " must be > 0");
@@ -150,43 +132,14 @@ SumoSimulator<Api>::SumoSimulator(const road::RoadNetwork& net, const road::Turn
   speed_time_.assign(n, 0.0);
   vehicle_steps_.assign(n, 0.0);
   closed_.assign(n, traffic::EdgeObservation{-1, -1, -1, -1});
-  turn_lanes_ = road::turn_lanes(net, tg);
-  closed_turn_.assign(tg.graph.num_arcs(), std::nan(""));
-  first_lane_slot_.assign(n, -1);
-  car_lanes_.assign(n, 0);
+  lane_ids_.resize(n);
   for (std::uint32_t v = 0; v < n; ++v) {
-    std::uint64_t all = 0;
-    for (ArcId a : tg.graph.out_arcs(NodeId(v))) all |= turn_lanes_[a];
-    bool specific = false;
-    for (ArcId a : tg.graph.out_arcs(NodeId(v))) specific = specific || turn_lanes_[a] != all;
-    if (!specific) continue;
-    car_lanes_[v] = all;
+    if (!queues_.observed(NodeId(v))) continue;
     const road::EdgeId e = tg.edge[NodeId(v)];
-    first_lane_slot_[v] = static_cast<std::int32_t>(lane_ids_.size());
     for (std::uint32_t i = 0; i < net.edges[e].lane_count; ++i) {
-      lane_ids_.push_back(net.lane(e, i).id);
-      lane_discharge_.push_back(kDischargeHeadway / lane_green_share(NodeId(v), i));
+      lane_ids_[v].push_back(net.lane(e, i).id);
     }
   }
-  lane_halting_steps_.assign(lane_ids_.size(), 0.0);
-}
-
-template <class Api>
-double SumoSimulator<Api>::lane_green_share(NodeId edge, std::uint32_t lane) const {
-  double share = 0, turns = 0;
-  for (ArcId a : tg_->graph.out_arcs(edge)) {
-    if (lane >= 64 || (turn_lanes_[a] >> lane & 1u) == 0) continue;
-    const road::Connection& c = net_->connections[tg_->connection[a]];
-    double green = 1;
-    if (c.traffic_light.valid()) {
-      const road::TrafficLight& light = net_->traffic_lights[c.traffic_light];
-      const auto link = static_cast<std::size_t>(c.link_index);
-      if (light.cycle > 0 && link < light.green.size()) green = light.green[link] / light.cycle;
-    }
-    share += green;
-    turns += 1;
-  }
-  return turns > 0 ? std::max(share / turns, kMinGreenShare) : 1.0;
 }
 
 template <class Api>
@@ -232,49 +185,20 @@ void SumoSimulator<Api>::accumulate_edges() {
     if (vehicles <= 0) continue;
     speed_time_[v] += vehicles * Api::Edge::getLastStepMeanSpeed(edge_ids_[v]);
     vehicle_steps_[v] += vehicles;
-    if (first_lane_slot_[v] >= 0) accumulate_lanes(v);
+    if (queues_.observed(NodeId(static_cast<std::uint32_t>(v)))) accumulate_lanes(v);
   }
   interval_steps_ += 1;
+  queues_.end_step();
 }
 
 template <class Api>
 void SumoSimulator<Api>::accumulate_lanes(std::size_t edge) {
-  const road::EdgeId e = tg_->edge[NodeId(static_cast<std::uint32_t>(edge))];
-  const auto first = static_cast<std::size_t>(first_lane_slot_[edge]);
-  for (std::uint32_t lane = 0; lane < net_->edges[e].lane_count && lane < 64; ++lane) {
-    if ((car_lanes_[edge] >> lane & 1u) == 0) continue;
-    lane_halting_steps_[first + lane] +=
-        Api::Lane::getLastStepHaltingNumber(lane_ids_[first + lane]);
+  const NodeId v(static_cast<std::uint32_t>(edge));
+  const std::vector<std::string>& lanes = lane_ids_[edge];
+  for (std::uint32_t lane = 0; lane < lanes.size() && lane < 64; ++lane) {
+    if ((queues_.car_lanes(v) >> lane & 1u) == 0) continue;
+    queues_.add_halting(v, lane, Api::Lane::getLastStepHaltingNumber(lanes[lane]));
   }
-}
-
-template <class Api>
-void SumoSimulator<Api>::close_turns() {
-  for (std::uint32_t i = 0; i < tg_->graph.num_arcs(); ++i) {
-    const ArcId a(i);
-    closed_turn_[i] = std::nan("");
-    const NodeId from = tg_->graph.tail(a);
-    if (first_lane_slot_[from.index()] < 0) continue;
-    const road::EdgeId e = tg_->edge[from];
-    const auto first = static_cast<std::size_t>(first_lane_slot_[from.index()]);
-    // Seconds to discharge the mean queue standing in a lane, averaged over the turn's lanes,
-    // less the same over the lanes any turn leaves from (not sidewalks, bus or bicycle lanes).
-    double turn_discharge = 0, turn_lanes = 0, all_discharge = 0, all_lanes = 0;
-    for (std::uint32_t lane = 0; lane < net_->edges[e].lane_count && lane < 64; ++lane) {
-      if ((car_lanes_[from.index()] >> lane & 1u) == 0) continue;
-      const std::size_t slot = first + lane;
-      const double discharge =
-          lane_discharge_[slot] * lane_halting_steps_[slot] / std::max(1.0, interval_steps_);
-      all_discharge += discharge;
-      all_lanes += 1;
-      if ((turn_lanes_[a] >> lane & 1u) == 0) continue;
-      turn_discharge += discharge;
-      turn_lanes += 1;
-    }
-    if (turn_lanes == 0) continue;
-    closed_turn_[i] = turn_discharge / turn_lanes - all_discharge / all_lanes;
-  }
-  std::fill(lane_halting_steps_.begin(), lane_halting_steps_.end(), 0.0);
 }
 
 template <class Api>
@@ -292,7 +216,7 @@ void SumoSimulator<Api>::close_interval() {
     speed_time_[v] = 0;
     vehicle_steps_[v] = 0;
   }
-  close_turns();
+  queues_.close_interval();
   interval_steps_ = 0;
 }
 
