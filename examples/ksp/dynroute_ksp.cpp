@@ -18,29 +18,22 @@
 
 #include <iostream>
 
+#include "common/cli_main.hpp"
 #include "ksp/ksp_tool.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"dynroute-ksp: k shortest paths and alternatives on road graphs"};
   ksp_tool::Options o;
   ksp_tool::add_options(app, o);
-  try {
-    app.parse(argc, argv);
-    ksp_tool::check_options(o);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-  try {
-    const nlohmann::json result = ksp_tool::run(o);
-    if (o.json) {
-      std::cout << result.dump() << "\n";
-    } else {
-      ksp_tool::print_text(result);
-    }
-  } catch (const std::exception& e) {
-    std::cerr << "dynroute-ksp: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  return driver_kit::cli_main(
+      app, argc, argv, "dynroute-ksp", [&] { ksp_tool::check_options(o); },
+      [&] {
+        const nlohmann::json result = ksp_tool::run(o);
+        if (o.json) {
+          std::cout << result.dump() << "\n";
+        } else {
+          ksp_tool::print_text(result);
+        }
+        return 0;
+      });
 }

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "common/cli_main.hpp"
 #include "dynroute/io/sumo_edgedata.hpp"
 #include "dynroute/io/sumo_net.hpp"
 #include "predict/calibration.hpp"
@@ -109,7 +110,7 @@ void add_options(CLI::App& app, Options& o, bool& one_class) {
   app.add_option("--edgedata", o.edgedata, "an edgeData file recorded on it, one period")
       ->required();
   app.add_option("--horizons", o.replay.horizons, "horizons in intervals (default 1 2 4 10)")
-      ->check(CLI::PositiveNumber);
+      ->check(driver_kit::positive());
   app.add_option("--thresholds", o.replay.markov.thresholds,
                  "state thresholds on ln(travel time / free flow) (default 0.2 0.7 1.6)");
   app.add_flag("--one-class", one_class, "every edge in one class (default: edge_classes)");
@@ -164,18 +165,10 @@ int main(int argc, char** argv) {
   Options o;
   bool one_class = false;
   add_options(app, o, one_class);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-  o.replay.edge_classes = !one_class;
-  try {
-    run(o);
-  } catch (const std::exception& e) {
-    std::cerr << "dynroute-predict: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  return driver_kit::cli_main(
+      app, argc, argv, "dynroute-predict", [&] { o.replay.edge_classes = !one_class; },
+      [&] {
+        run(o);
+        return 0;
+      });
 }

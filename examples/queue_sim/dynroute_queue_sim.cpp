@@ -25,7 +25,9 @@
 
 #include <unordered_set>
 
+#include "common/cli_main.hpp"
 #include "common/navigation_report.hpp"
+#include "common/policies.hpp"
 #include "dynroute/decision/policy.hpp"
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
@@ -172,16 +174,10 @@ int run(const Options& o) {
   const double end = r.sim.time() + o.duration;
   const auto options = navigator_options(o);
   const auto started = std::chrono::steady_clock::now();
-  dynroute::decision::ArgminPolicy argmin;
-  dynroute::decision::RuleBasedPolicy rules;
-  dynroute::decision::BayesianPolicy bayes;
-  if (o.policy == "argmin") {
-    drive(net, tg, r, controlled, &argmin, options, end);
-  } else if (o.policy == "rules") {
-    drive(net, tg, r, controlled, &rules, options, end);
-  } else if (o.policy == "bayes") {
-    drive(net, tg, r, controlled, &bayes, options, end);
-  } else {
+  const auto drive_with = [&](auto& policy) {
+    drive(net, tg, r, controlled, &policy, options, end);
+  };
+  if (!driver_kit::with_library_policy(o.policy, drive_with)) {
     drive<dynroute::decision::ArgminPolicy>(net, tg, r, controlled, nullptr, options, end);
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -224,9 +220,12 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--duration", o.duration,
                  "stop this long after the first departure, s (default 14400)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--policy", o.policy, "none, argmin, rules or bayes (default bayes)")
-      ->check(CLI::IsMember({"none", "argmin", "rules", "bayes"}));
+      ->check(driver_kit::positive());
+  std::vector<std::string> policies = {"none"};
+  for (std::string_view p : driver_kit::library_policies) policies.emplace_back(p);
+  app.add_option("--policy", o.policy,
+                 driver_kit::policy_list("none", "bayes") + " (default bayes)")
+      ->check(CLI::IsMember(policies));
   app.add_option("--penetration", o.penetration, "share of controlled vehicles (default 0.3)")
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", o.seed, "seed of the controlled vehicles (default 1)");
@@ -236,16 +235,6 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
   app.add_option("--out", o.out, "write DIR/metrics.json and DIR/decisions.jsonl");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-  try {
-    return run(o);
-  } catch (const std::exception& e) {
-    std::cerr << "dynroute-queue-sim: " << e.what() << "\n";
-    return 2;
-  }
+  return driver_kit::cli_main(
+      app, argc, argv, "dynroute-queue-sim", [] {}, [&] { return run(o); });
 }

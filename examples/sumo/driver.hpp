@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/navigation_report.hpp"
+#include "common/policies.hpp"
 #include "common/sft_export.hpp"
 #include "dynroute/decision/policy.hpp"
 #if defined(DYNROUTE_SUMO_LLM)
@@ -21,6 +22,7 @@
 #include "dynroute/llm/policy.hpp"
 #endif
 #include "dynroute/navigate/navigator.hpp"
+#include "sumo/modes.hpp"
 #include "sumo/sumo_simulator.hpp"
 
 namespace sumo_driver {
@@ -231,6 +233,28 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
   record();
 }
 
+#if defined(DYNROUTE_SUMO_LLM)
+// The navigator with a language model's policy; its counts are kept also when SUMO fails mid-run.
+template <class Api>
+void llm_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
+             const DriveOptions& o, DriveResult& result, bool terminal) {
+  llm::OpenAiBackend backend(o.llm_server);
+  llm::LlmPolicy<llm::OpenAiBackend> model(backend, decision::RuleBasedPolicy{}, o.llm);
+  const auto record = [&] {
+    const llm::LlmStats stats = model.stats();
+    result.llm = llm_json(stats, o.llm_server);
+    result.llm_latency_ms = stats.latency_ms;
+  };
+  try {
+    navigate_run(net, tg, sim, &model, o, result, terminal);
+  } catch (...) {
+    record();
+    throw;
+  }
+  record();
+}
+#endif
+
 // Runs SUMO to the end (or o.end) with the navigator for the controlled vehicles. A SUMO error
 // mid-run ends the run with complete = false and the reason; what was gathered stays.
 template <class Api>
@@ -240,40 +264,20 @@ DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const
   const auto started = std::chrono::steady_clock::now();
   // Without a navigator (static, sumo-rerouting) nothing reads the edges: their cost would
   // inflate the baseline the controller's overhead is measured against.
-  const bool navigated =
-      o.policy == "argmin" || o.policy == "rules" || o.policy == "bayes" || o.policy == "llm";
-  SumoSimulator<Api> sim(net, tg, o.navigator.interval, navigated);
+  SumoSimulator<Api> sim(net, tg, o.navigator.interval, navigated(o.policy));
   try {
     sim.start(o.sumo_command);
   } catch (const std::exception& e) {  // libtraci's socket errors say nothing about SUMO
     throw dynroute::Error(std::string("SUMO did not start: ") + e.what());
   }
-  decision::ArgminPolicy argmin;
-  decision::RuleBasedPolicy rules;
-  decision::BayesianPolicy bayes;
   try {
-    if (o.policy == "argmin") {
-      navigate_run(net, tg, sim, &argmin, o, result, terminal);
-    } else if (o.policy == "rules") {
-      navigate_run(net, tg, sim, &rules, o, result, terminal);
-    } else if (o.policy == "bayes") {
-      navigate_run(net, tg, sim, &bayes, o, result, terminal);
+    const auto run_with = [&](auto& policy) {
+      navigate_run(net, tg, sim, &policy, o, result, terminal);
+    };
+    if (driver_kit::with_library_policy(o.policy, run_with)) {
 #if defined(DYNROUTE_SUMO_LLM)
     } else if (o.policy == "llm") {
-      llm::OpenAiBackend backend(o.llm_server);
-      llm::LlmPolicy<llm::OpenAiBackend> model(backend, decision::RuleBasedPolicy{}, o.llm);
-      const auto record = [&] {  // also when SUMO fails mid-run: what was asked stays
-        const llm::LlmStats stats = model.stats();
-        result.llm = llm_json(stats, o.llm_server);
-        result.llm_latency_ms = stats.latency_ms;
-      };
-      try {
-        navigate_run(net, tg, sim, &model, o, result, terminal);
-      } catch (...) {
-        record();
-        throw;
-      }
-      record();
+      llm_run(net, tg, sim, o, result, terminal);
 #endif
     } else {
       navigate_run<Api, decision::ArgminPolicy>(net, tg, sim, nullptr, o, result, terminal);

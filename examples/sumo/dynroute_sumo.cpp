@@ -227,6 +227,30 @@ DriveOptions drive_options(const Options& o, const Scenario& scenario, const Gro
   return d;
 }
 
+// The model's share of the decisions; a warning when it made none, with the likeliest causes.
+void report_llm(const Options& o, const DriveResult& r) {
+  const auto by_model = r.llm["by_model"].get<std::size_t>();
+  const auto fell_back = r.llm["fallback_total"].get<std::size_t>();
+  std::printf("llm: %zu decisions by the model, %zu fell back, %zu requests, p50 %.0f ms\n",
+              by_model, fell_back, r.llm["requests"].get<std::size_t>(),
+              navigation_report::percentiles(r.llm_latency_ms)["p50"].get<double>());
+  if (by_model > 0 || fell_back == 0) return;
+  std::string causes;
+  for (const auto& [cause, count] : r.llm["fallbacks"].items()) {
+    if (count.get<std::size_t>() > 0)
+      causes += " " + cause + " " + std::to_string(count.get<std::size_t>());
+  }
+  std::fprintf(stderr,
+               "dynroute-sumo: WARNING: the model at %s made none of the %zu decisions: every one "
+               "fell back to the rule-based policy (%s ).\n",
+               o.llm_url.c_str(), fell_back, causes.c_str());
+  const bool versioned = o.llm_url.find("/v1") != std::string::npos;
+  const std::string hint =
+      versioned ? "" : " Such servers answer under /v1: try --llm-url " + o.llm_url + "/v1";
+  std::fprintf(stderr, "dynroute-sumo: is an OpenAI-compatible server running there?%s\n",
+               hint.c_str());
+}
+
 // The table and the lines on the terminal; metrics.json, decisions.jsonl and the SFT files.
 void report(const Options& o, const DriveResult& r,
             const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
@@ -246,12 +270,7 @@ void report(const Options& o, const DriveResult& r,
     std::printf("fine-tuning records: %zu in %s (alpaca, sharegpt, dataset_info.json)\n",
                 r.sft.size(), o.export_sft.c_str());
   }
-  if (!r.llm.is_null()) {
-    std::printf("llm: %zu decisions by the model, %zu fell back, %zu requests, p50 %.0f ms\n",
-                r.llm["by_model"].get<std::size_t>(), r.llm["fallback_total"].get<std::size_t>(),
-                r.llm["requests"].get<std::size_t>(),
-                navigation_report::percentiles(r.llm_latency_ms)["p50"].get<double>());
-  }
+  if (!r.llm.is_null()) report_llm(o, r);
 }
 
 int run(const Options& o) {
@@ -297,18 +316,10 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   compare->add_option("--chart", chart,
                       "write the bar chart here (default DIR1/../comparison.png)");
-  try {
-    app.parse(argc, argv);
-    if (!compare->parsed()) check_run_options(o);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-  try {
-    if (compare->parsed()) return compare_runs(compare_dirs, chart);
-    return run(o);
-  } catch (const std::exception& e) {
-    std::cerr << "dynroute-sumo: " << e.what() << "\n";
-    return 2;
-  }
+  return driver_kit::cli_main(
+      app, argc, argv, "dynroute-sumo",
+      [&] {
+        if (!compare->parsed()) check_run_options(o);
+      },
+      [&] { return compare->parsed() ? compare_runs(compare_dirs, chart) : run(o); });
 }

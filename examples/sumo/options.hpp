@@ -7,9 +7,13 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include "dynroute/navigate/navigator.hpp"
+#include "common/cli_main.hpp"
+#include "common/policies.hpp"
+#include "dynroute/navigate/options.hpp"
+#include "sumo/modes.hpp"
 
 namespace sumo_driver {
 
@@ -44,8 +48,8 @@ inline void add_scenario_options(CLI::App& app, Options& o) {
                        ->check(CLI::IsMember({"manhattan"}));
   cfg->excludes(scenario);
   app.add_option("--policy", o.policy,
-                 "static, sumo-rerouting, argmin, rules, bayes (default) or llm")
-      ->check(CLI::IsMember({"static", "sumo-rerouting", "argmin", "rules", "bayes", "llm"}));
+                 driver_kit::policy_list("static, sumo-rerouting", "llm") + " (default bayes)")
+      ->check(CLI::IsMember(run_policies()));
 }
 
 // The language model's server and the fine-tuning export.
@@ -55,10 +59,10 @@ inline void add_llm_options(CLI::App& app, Options& o) {
                  "key from $DYNROUTE_LLM_API_KEY)");
   app.add_option("--llm-model", o.llm_model, "the model name sent to it (default local)");
   app.add_option("--llm-timeout", o.llm_timeout, "s to wait for one reply (default 30)")
-      ->check(CLI::PositiveNumber);
+      ->check(driver_kit::positive());
   app.add_option("--llm-deadline", o.llm_deadline,
                  "s a batch of decisions waits for its replies; late ones fall back (default 30)")
-      ->check(CLI::PositiveNumber);
+      ->check(driver_kit::positive());
   app.add_option("--llm-concurrency", o.llm_concurrency, "requests in flight (default 4)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{256}));
   app.add_option("--export-sft", o.export_sft,
@@ -70,7 +74,7 @@ inline void add_llm_options(CLI::App& app, Options& o) {
 inline void add_control_options(CLI::App& app, Options& o) {
   app.add_option("--rerouting-period", o.rerouting_period,
                  "s between reroutes of SUMO's device (sumo-rerouting; default 60)")
-      ->check(CLI::PositiveNumber);
+      ->check(driver_kit::positive());
   app.add_option("--penetration", o.penetration, "share of controlled vehicles (default 0.3)")
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", o.seed, "seed of the controlled vehicles and of SUMO (default 1)");
@@ -78,7 +82,7 @@ inline void add_control_options(CLI::App& app, Options& o) {
          "--end", o.end,
          "stop at this simulated time, s (default: the configuration's end + 1800 s, else once "
          "every vehicle arrived, at most a day)")
-      ->check(CLI::PositiveNumber);
+      ->check(driver_kit::positive());
   app.add_option("--coordination", o.coordination, "on or off (default off)")
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
@@ -88,10 +92,10 @@ inline void add_control_options(CLI::App& app, Options& o) {
 inline void add_navigator_options(CLI::App& app, Options& o) {
   app.add_option("--signal-lookahead", o.signal_lookahead,
                  "s ahead within which candidates wait as the signal plans say (default 90)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(driver_kit::non_negative());
   app.add_option("--decision-distance", o.decision_distance,
                  "m before the end of its edge at which a vehicle decides (default 60)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(driver_kit::non_negative());
   app.add_option("--max-speed-factor", o.max_speed_factor,
                  "the fastest a vehicle drives, times its edge's speed limit; positions are read "
                  "only when it could have reached something new (default 2; 0: every step)")
@@ -104,7 +108,7 @@ inline void add_navigator_options(CLI::App& app, Options& o) {
   app.add_option(
          "--horizon", o.horizon,
          "s of free-flow driving along the plan that candidates cover, 0: all (default 300)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(driver_kit::non_negative());
 }
 
 // The demand, SUMO's own arguments and the outputs.
@@ -115,14 +119,14 @@ inline void add_demand_and_output_options(CLI::App& app, Options& o) {
   app.add_option("--demand-until", o.demand_until,
                  "leave out the vehicles departing at or after this time, s (the run goes on "
                  "until the others arrive)")
-      ->check(CLI::PositiveNumber);
+      ->check(driver_kit::positive());
   app.add_option("--sumo-arg", o.sumo_args,
                  "pass this on to SUMO (repeat it: --sumo-arg=--vehroute-output --sumo-arg=r.xml)")
       ->allow_extra_args(false);
   app.add_option("--sample-period", o.sample_period,
                  "s of simulated time between samples of memory and decision latency in "
                  "metrics.json's timing.samples (default 900)")
-      ->check(CLI::PositiveNumber);
+      ->check(driver_kit::positive());
   app.add_option("--out", o.out, "output directory (default dynroute-sumo-out)");
   app.add_flag("--traci", o.traci, "connect through libtraci (TCP) instead of libsumo");
 }

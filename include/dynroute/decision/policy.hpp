@@ -70,10 +70,12 @@ Rationale explain(const DecisionContext& ctx, std::size_t chosen, std::string po
 std::vector<std::size_t> admissible(const DecisionContext& ctx);
 
 struct ArgminPolicy {
+  static constexpr const char* name() noexcept { return "argmin"; }
   Decision decide(const DecisionContext& ctx) const;
 };
 
 struct RuleBasedPolicy {
+  static constexpr const char* name() noexcept { return "rules"; }
   Decision decide(const DecisionContext& ctx) const;
 };
 
@@ -82,6 +84,7 @@ class BayesianPolicy {
   // `history`, if given, is the caller's and must outlive the policy; it shapes the prior.
   explicit BayesianPolicy(BayesOptions options = {}, const RouteHistory* history = nullptr)
       : scorer_(options), history_(history) {}
+  static constexpr const char* name() noexcept { return "bayes"; }
   Decision decide(const DecisionContext& ctx) const;
   const BayesianScorer& scorer() const noexcept { return scorer_; }
 
@@ -190,7 +193,7 @@ inline Decision ArgminPolicy::decide(const DecisionContext& ctx) const {
       best = i;
     }
   }
-  return {best, explain(ctx, best, "argmin", "least expected time")};
+  return {best, explain(ctx, best, name(), "least expected time")};
 }
 
 inline Decision RuleBasedPolicy::decide(const DecisionContext& ctx) const {
@@ -211,7 +214,7 @@ inline Decision RuleBasedPolicy::decide(const DecisionContext& ctx) const {
     why += ", covers " + std::to_string(c.mandatory_covered.size()) + " of " +
            std::to_string(ctx.preferences.mandatory.size()) + " mandatory edges";
   why += ", then least expected time";
-  return {best, explain(ctx, best, "rules", why)};
+  return {best, explain(ctx, best, name(), why)};
 }
 
 inline Decision BayesianPolicy::decide(const DecisionContext& ctx) const {
@@ -241,7 +244,7 @@ inline Decision BayesianPolicy::decide(const DecisionContext& ctx) const {
       best = i;
     }
   }
-  Decision d{best, explain(ctx, best, "bayes",
+  Decision d{best, explain(ctx, best, name(),
                            "largest posterior " + detail::number(100 * posterior[best]) + " %",
                            &posterior)};
   d.rationale.scores.resize(ctx.candidates.size());
