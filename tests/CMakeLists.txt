@@ -218,7 +218,7 @@ elseif(TARGET dynroute-sumo)
                      ${CMAKE_CURRENT_BINARY_DIR}/llm_server ${DYNROUTE_SHARED_DIR})
     set_tests_properties(llm_server PROPERTIES
       ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
-      SKIP_RETURN_CODE 77 TIMEOUT 900)
+      SKIP_RETURN_CODE 77 TIMEOUT 900 COST 1000)  # the longest: ctest -j starts it first
   endif()
   cli_test(sumo_missing_cfg $<TARGET_FILE:dynroute-sumo> 2
            ARGS --sumocfg ${CMAKE_CURRENT_BINARY_DIR}/no-such.sumocfg STDERR "no-such.sumocfg")

@@ -15,28 +15,35 @@ source "$root/examples/llm/node_env.sh"
 dynroute_llm_setup
 
 jobs="$(nproc 2>/dev/null || echo 2)"
+started="$(date +%s)"
+# "== what (minute:second since the start)": where the time goes, in every log.
+phase() { local s=$(($(date +%s) - started)); printf '== dynroute: %s (%d:%02d)\n' "$1" $((s / 60)) $((s % 60)); }
 build_and_test() {
   local dir="$1"
   shift
   cmake -S "$root" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDYNROUTE_WERROR=ON "$@"
+  phase "building $(basename "$dir")"
   cmake --build "$dir" -j "$jobs"
+  phase "testing $(basename "$dir")"
   ctest --test-dir "$dir" --output-on-failure -j "$jobs"
 }
 
-echo "== dynroute: warnings as errors"
+phase "warnings as errors"
 build_and_test "$root/build/werror"
 if [ -f "$root/build/werror/tests/llm_server/summary.txt" ]; then
-  echo "== dynroute: the LLM policy against the local model (tests/scripts/llm_server.py)"
+  phase "the LLM policy against the local model (tests/scripts/llm_server.py)"
   cat "$root/build/werror/tests/llm_server/summary.txt"
 fi
 fuzz_seconds="${DYNROUTE_FUZZ_SECONDS:-30}"
 if [ "$fuzz_seconds" != "0" ]; then
-  echo "== dynroute: fuzzing, ${fuzz_seconds} s per harness (tests/fuzz/run_fuzzers.sh)"
+  phase "fuzzing, ${fuzz_seconds} s per harness (tests/fuzz/run_fuzzers.sh)"
   bash "$root/tests/fuzz/run_fuzzers.sh" "$fuzz_seconds"
 fi
 if [ "${DYNROUTE_SKIP_SANITIZERS:-0}" != "1" ]; then
-  echo "== dynroute: AddressSanitizer + UndefinedBehaviorSanitizer"
+  phase "AddressSanitizer + UndefinedBehaviorSanitizer"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    build_and_test "$root/build/sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDYNROUTE_SANITIZE=ON \
+    build_and_test "$root/build/sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DDYNROUTE_SANITIZE=ON \
     -DDYNROUTE_BUILD_BENCHMARKS=OFF
 fi
+phase "done"

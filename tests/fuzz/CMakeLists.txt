@@ -8,10 +8,14 @@ option(DYNROUTE_BUILD_FUZZERS "Build the libFuzzer harnesses (needs Clang and li
 
 set(_fuzz_net "${PROJECT_SOURCE_DIR}/tests/scripts/tiny.net.xml")
 
+# The replay driver's main, compiled once for every harness.
+add_library(dynroute_fuzz_replay_main OBJECT replay_main.cpp)
+target_link_libraries(dynroute_fuzz_replay_main PRIVATE dynroute_dev_flags)
+
 function(dynroute_add_fuzz_harness name)
   cmake_parse_arguments(F "" "" "LIBS" ${ARGN})
   set(common_includes ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR}/examples)
-  add_executable(fuzz_replay_${name} fuzz_${name}.cpp replay_main.cpp)
+  add_executable(fuzz_replay_${name} fuzz_${name}.cpp $<TARGET_OBJECTS:dynroute_fuzz_replay_main>)
   target_include_directories(fuzz_replay_${name} PRIVATE ${common_includes})
   target_compile_definitions(fuzz_replay_${name} PRIVATE DYNROUTE_FUZZ_NET="${_fuzz_net}")
   target_link_libraries(fuzz_replay_${name} PRIVATE dynroute::dynroute dynroute_dev_flags ${F_LIBS})

@@ -2,7 +2,8 @@
 """The house's size limits, measured so that later work keeps them:
   - no header under include/ longer than 500 lines,
   - include/dynroute/navigate/navigator.hpp under 300 lines (the loop, not its parts),
-  - no function in include/ or examples/ longer than 60 lines, as universal-ctags measures it
+  - no C++ or Python function in include/ or examples/ longer than 60 lines, as universal-ctags
+    measures it
     (from the line of its name to the line of its closing brace).
 Usage: check_sizes.py SOURCE_ROOT [CTAGS]. Prints every breach and exits 1 if there is one."""
 import pathlib
@@ -28,7 +29,9 @@ def header_breaches(root):
 
 def functions(root, ctags):
     fmt = "%{end}\t%{line}\t%{kind}\t%{name}\t%{input}"
-    cmd = [ctags, "--fields=+ne", "-R", "-x", f"--_xformat={fmt}", "include", "examples"]
+    # C++ and Python only; examples/llm's npm packages are not ours.
+    cmd = [ctags, "--fields=+ne", "-R", "-x", f"--_xformat={fmt}", "--languages=C++,Python",
+           "--exclude=node_modules", "include", "examples"]
     listing = subprocess.run(cmd, cwd=root, check=True, capture_output=True, text=True).stdout
     for row in listing.splitlines():
         end, line, kind, name, path = row.split("\t")
