@@ -11,8 +11,8 @@
 //   per mandatory edge it misses; for every candidate but the chosen one, its extra time, lights
 //   and posterior gap against the chosen one, and the first criterion that tells them apart
 //   (forbidden edge, mandatory edges, time, lights, posterior, else the order).
-//   rationale_text names paths path1, path2, ... by candidate index; orders read smaller first
-//   ("path1 < path2 = path3"), except the posterior's, which reads larger first.
+//   rationale_text names paths path1, path2, ... by candidate index; orders read best first:
+//   "path1 < path2 = path3" for time and lights, "path2 > path1" for the posterior.
 //   Checked: nothing (the policies call it with a valid index); strings are SUMO ids.
 #pragma once
 
@@ -56,13 +56,14 @@ inline std::string number(double x) {
   return buf;
 }
 
-// "path1 < path2 = path3" for values by candidate (smaller first).
-inline std::string order_text(const CriterionRanking& r) {
+// "path1 < path2 = path3" for values by candidate, best first; `worse` separates a candidate from
+// the next one down (" < " where smaller is better, " > " for the posterior).
+inline std::string order_text(const CriterionRanking& r, const char* worse = " < ") {
   std::string s;
   for (std::size_t k = 0; k < r.order.size(); ++k) {
     if (k > 0) {
       const double a = r.values[r.order[k - 1]], b = r.values[r.order[k]];
-      s += std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(a)) ? " = " : " < ";
+      s += std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(a)) ? " = " : worse;
     }
     s += path_name(r.order[k]);
   }
@@ -175,7 +176,7 @@ inline std::string rationale_text(const DecisionContext& ctx, const Rationale& r
   if (!ctx.preferences.mandatory.empty()) {
     t += " Mandatory path: " + detail::joined(ctx.preferences.mandatory) + ".";
   }
-  if (r.rankings.size() > 2) t += " Posterior: " + detail::order_text(r.rankings[2]) + ".";
+  if (r.rankings.size() > 2) t += " Posterior: " + detail::order_text(r.rankings[2], " > ") + ".";
   t += " Taking all factors into consideration, " + detail::path_name(chosen) + " is selected (" +
        deciding_reason + ", expected " + detail::number(ctx.candidates[chosen].expected_time) +
        " s)";
