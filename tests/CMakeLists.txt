@@ -1,6 +1,6 @@
 find_package(doctest CONFIG QUIET)
 if(NOT TARGET doctest::doctest OR NOT TARGET dynroute::sumo OR NOT TARGET dynroute::gzip)
-  message(STATUS "dynroute: tests skipped: they need doctest, pugixml and zlib "
+  dynroute_skip("tests skipped: they need doctest, pugixml and zlib "
                  "(apt-get install doctest-dev libpugixml-dev zlib1g-dev)")
   return()
 endif()
@@ -176,7 +176,9 @@ endif()
 
 # examples/sumo/reproduce.py's room-for-routing table on hand-made runs (Python alone, no SUMO).
 find_package(Python3 COMPONENTS Interpreter QUIET)
-if(Python3_Interpreter_FOUND)
+if(NOT Python3_Interpreter_FOUND)
+  dynroute_skip("reproduce_report skipped: it needs python3")
+else()
   add_test(NAME reproduce_report
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_report.py
                    ${PROJECT_SOURCE_DIR}/examples/sumo/reproduce.py
@@ -185,7 +187,7 @@ endif()
 
 # dynroute-sumo in SUMO (libsumo and libtraci): tests/scripts/sumo_driver.py says what it checks.
 if(TARGET dynroute-sumo AND NOT Python3_Interpreter_FOUND)
-  message(STATUS "dynroute: the SUMO driver's tests skipped: they need python3")
+  dynroute_skip("the SUMO driver's tests skipped: they need python3")
 elseif(TARGET dynroute-sumo)
   # The soak run (examples/sumo/soak.py): Ingolstadt21's hour with the controller on, memory not
   # growing (latency is judged where soak.py writes docs/results.md, on an otherwise idle
@@ -232,16 +234,16 @@ if(DYNROUTE_CTAGS AND Python3_Interpreter_FOUND)
   add_test(NAME size_limits
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_sizes.py
                    ${PROJECT_SOURCE_DIR} ${DYNROUTE_CTAGS})
-elseif("$ENV{CI}" STREQUAL "true")
-  message(FATAL_ERROR "dynroute: CI=true but the size_limits test cannot be registered: it needs "
-                      "python3 and universal-ctags (apt-get install universal-ctags)")
 else()
-  message(STATUS "dynroute: size_limits test skipped: it needs python3 and universal-ctags")
+  dynroute_skip("size_limits test skipped: it needs python3 and universal-ctags "
+                "(apt-get install universal-ctags)")
 endif()
 
 # The house format (.clang-format) is enforced, not just shipped.
 find_program(DYNROUTE_CLANG_FORMAT NAMES clang-format clang-format-14)
-if(DYNROUTE_CLANG_FORMAT)
+if(NOT DYNROUTE_CLANG_FORMAT)
+  dynroute_skip("the format test skipped: it needs clang-format (apt-get install clang-format)")
+else()
   add_test(NAME format COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
                                  -DCLANG_FORMAT=${DYNROUTE_CLANG_FORMAT}
                                  -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_format.cmake)
@@ -266,6 +268,9 @@ dynroute_add_test(test_decision SOURCES test_decision.cpp)
 dynroute_add_test(test_llm SOURCES test_llm.cpp)
 if(TARGET dynroute::llm)
   dynroute_add_test(test_llm_http SOURCES test_llm_http.cpp LIBS dynroute::llm)
+else()
+  dynroute_skip("test_llm_http and llm_server skipped: the llm component needs cpp-httplib and "
+                "nlohmann_json (apt-get install libcpp-httplib-dev nlohmann-json3-dev)")
 endif()
 dynroute_add_test(test_decision_nets SHARED SOURCES test_decision_nets.cpp LIBS dynroute::sumo dynroute::gzip)
 dynroute_add_test(test_prediction SHARED SOURCES test_prediction.cpp LIBS dynroute::sumo dynroute::gzip)
@@ -277,6 +282,13 @@ dynroute_add_test(test_queue_sim_nets SHARED SOURCES test_queue_sim_nets.cpp LIB
 target_include_directories(test_queue_sim_nets PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 dynroute_add_test(test_navigator SHARED SOURCES test_navigator.cpp LIBS dynroute::sumo)
 target_include_directories(test_navigator PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+# The navigator's parts and the estimators and rationale they use, one test file each, compiled as
+# one unit (they share their headers; each file keeps to its own namespace).
+dynroute_add_test(test_parts LIBS dynroute::sumo SOURCES
+                  parts/test_turn_queues.cpp parts/test_route_timing.cpp parts/test_traffic_state.cpp
+                  parts/test_vehicle_tracker.cpp parts/test_candidate_builder.cpp
+                  parts/test_coordinator.cpp parts/test_rationale.cpp)
+set_target_properties(test_parts PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 dynroute_add_test(test_sumo_adapter SOURCES test_sumo_adapter.cpp LIBS dynroute::sumo)
 target_include_directories(test_sumo_adapter PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 dynroute_add_test(test_coordination SOURCES test_coordination.cpp LIBS dynroute::sumo)

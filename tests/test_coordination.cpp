@@ -18,44 +18,14 @@
 #include "dynroute/navigate/navigator.hpp"
 #include "dynroute/road/edge_attributes.hpp"
 #include "queue_sim/queue_sim.hpp"
+#include "support/small_nets.hpp"
 
 using namespace dynroute;
 
 namespace {
 
-// "in" (300 m, 2 lanes) reaches J1; from there north n1, n2 (400 m) or south s1, s2 (410 m) to J4,
-// then "out". A spur from J1 ("spur", then "end") is the only way to J7. All at 13.9 m/s, single
-// lanes but "in", priority junctions.
-const std::string diamond_net = R"(<net version="1.9">
-    <edge id="in" from="J0" to="J1"><lane id="in_0" index="0" speed="13.9" length="300"/>
-                                     <lane id="in_1" index="1" speed="13.9" length="300"/></edge>
-    <edge id="n1" from="J1" to="J2"><lane id="n1_0" index="0" speed="13.9" length="200"/></edge>
-    <edge id="n2" from="J2" to="J4"><lane id="n2_0" index="0" speed="13.9" length="200"/></edge>
-    <edge id="s1" from="J1" to="J3"><lane id="s1_0" index="0" speed="13.9" length="210"/></edge>
-    <edge id="s2" from="J3" to="J4"><lane id="s2_0" index="0" speed="13.9" length="200"/></edge>
-    <edge id="out" from="J4" to="J5"><lane id="out_0" index="0" speed="13.9" length="100"/></edge>
-    <edge id="spur" from="J1" to="J6"><lane id="spur_0" index="0" speed="13.9" length="50"/></edge>
-    <edge id="end" from="J6" to="J7"><lane id="end_0" index="0" speed="13.9" length="50"/></edge>
-    <junction id="J0" type="dead_end" x="0" y="0"/>
-    <junction id="J1" type="priority" x="300" y="0"/>
-    <junction id="J2" type="priority" x="450" y="100"/>
-    <junction id="J3" type="priority" x="450" y="-100"/>
-    <junction id="J4" type="priority" x="600" y="0"/>
-    <junction id="J5" type="dead_end" x="700" y="0"/>
-    <junction id="J6" type="priority" x="300" y="50"/>
-    <junction id="J7" type="dead_end" x="300" y="100"/>
-    <connection from="in" to="n1" fromLane="1" toLane="0" dir="l" state="M"/>
-    <connection from="in" to="s1" fromLane="0" toLane="0" dir="r" state="M"/>
-    <connection from="in" to="spur" fromLane="1" toLane="0" dir="l" state="M"/>
-    <connection from="n1" to="n2" fromLane="0" toLane="0" dir="s" state="M"/>
-    <connection from="s1" to="s2" fromLane="0" toLane="0" dir="s" state="M"/>
-    <connection from="n2" to="out" fromLane="0" toLane="0" dir="r" state="M"/>
-    <connection from="s2" to="out" fromLane="0" toLane="0" dir="l" state="M"/>
-    <connection from="spur" to="end" fromLane="0" toLane="0" dir="s" state="M"/>
-</net>)";
-
 struct Diamond {
-  road::RoadNetwork net = io::parse_sumo_net(diamond_net, "diamond.net.xml");
+  road::RoadNetwork net = io::parse_sumo_net(testing::diamond_net, "diamond.net.xml");
   road::TurnGraph tg = road::build_turn_graph(net);
   NodeId node(const char* edge) const { return tg.node_of(net, edge); }
   // `count` trips from "in" to `to`, all departing at 0.

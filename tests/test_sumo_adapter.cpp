@@ -12,32 +12,11 @@
 
 #include "dynroute/io/sumo_net.hpp"
 #include "sumo/sumo_simulator.hpp"
+#include "support/small_nets.hpp"
 
 using namespace dynroute;
 
 namespace {
-
-const std::string fork_net = R"(<?xml version="1.0" encoding="UTF-8"?>
-<net version="1.9">
-    <edge id="E0" from="J0" to="J1" priority="1">
-        <lane id="E0_0" index="0" allow="pedestrian" speed="2.00" length="100.00" shape="0,0 100,0"/>
-        <lane id="E0_1" index="1" speed="10.00" length="100.00" shape="0,3 100,3"/>
-        <lane id="E0_2" index="2" speed="10.00" length="100.00" shape="0,6 100,6"/>
-    </edge>
-    <edge id="E1" from="J1" to="J2" priority="1">
-        <lane id="E1_0" index="0" speed="10.00" length="50.00" shape="100,0 150,0"/>
-    </edge>
-    <edge id="E2" from="J1" to="J3" priority="1">
-        <lane id="E2_0" index="0" speed="10.00" length="50.00" shape="100,0 100,50"/>
-    </edge>
-    <junction id="J0" type="dead_end" x="0.00" y="0.00"/>
-    <junction id="J1" type="priority" x="100.00" y="0.00"/>
-    <junction id="J2" type="dead_end" x="150.00" y="0.00"/>
-    <junction id="J3" type="dead_end" x="100.00" y="50.00"/>
-    <connection from="E0" to="E1" fromLane="1" toLane="0" dir="s" state="M"/>
-    <connection from="E0" to="E2" fromLane="2" toLane="0" dir="l" state="m"/>
-</net>
-)";
 
 // What the scripted SUMO shows: per edge and lane, set by the test before each step.
 struct Scripted {
@@ -80,45 +59,9 @@ struct FakeApi {
   struct TrafficLight {};
 };
 
-// The fork again, signalised at J1 (a 60 s cycle: link 0, lane 1 into E1, and link 1, lane 2 into
-// E1, green 30 s; link 2, lane 2 into E2, green 15 s), lane 0 a bus lane into E1 and lane 2
-// shared by both turns; E4 feeds E0 with its one lane (a single turn: nothing turn-specific).
-const std::string signal_net = R"(<?xml version="1.0" encoding="UTF-8"?>
-<net version="1.9">
-    <edge id="E4" from="J4" to="J0" priority="1">
-        <lane id="E4_0" index="0" speed="10.00" length="80.00" shape="-80,0 0,0"/>
-    </edge>
-    <edge id="E0" from="J0" to="J1" priority="1">
-        <lane id="E0_0" index="0" allow="bus" speed="10.00" length="100.00" shape="0,0 100,0"/>
-        <lane id="E0_1" index="1" speed="10.00" length="100.00" shape="0,3 100,3"/>
-        <lane id="E0_2" index="2" speed="10.00" length="100.00" shape="0,6 100,6"/>
-    </edge>
-    <edge id="E1" from="J1" to="J2" priority="1">
-        <lane id="E1_0" index="0" speed="10.00" length="50.00" shape="100,0 150,0"/>
-    </edge>
-    <edge id="E2" from="J1" to="J3" priority="1">
-        <lane id="E2_0" index="0" speed="10.00" length="50.00" shape="100,0 100,50"/>
-    </edge>
-    <tlLogic id="J1" type="static" programID="0" offset="0">
-        <phase duration="15" state="GGG"/>
-        <phase duration="15" state="GGr"/>
-        <phase duration="30" state="rrr"/>
-    </tlLogic>
-    <junction id="J4" type="dead_end" x="-80.00" y="0.00"/>
-    <junction id="J0" type="priority" x="0.00" y="0.00"/>
-    <junction id="J1" type="traffic_light" x="100.00" y="0.00"/>
-    <junction id="J2" type="dead_end" x="150.00" y="0.00"/>
-    <junction id="J3" type="dead_end" x="100.00" y="50.00"/>
-    <connection from="E4" to="E0" fromLane="0" toLane="1" dir="s" state="M"/>
-    <connection from="E0" to="E1" fromLane="0" toLane="0" tl="J1" linkIndex="0" dir="s" state="O"/>
-    <connection from="E0" to="E1" fromLane="1" toLane="0" tl="J1" linkIndex="0" dir="s" state="O"/>
-    <connection from="E0" to="E1" fromLane="2" toLane="0" tl="J1" linkIndex="1" dir="s" state="O"/>
-    <connection from="E0" to="E2" fromLane="2" toLane="0" tl="J1" linkIndex="2" dir="l" state="o"/>
-</net>
-)";
-
 struct Fork {
-  explicit Fork(const std::string& xml = fork_net) : net(io::parse_sumo_net(xml, "fork.net.xml")) {}
+  explicit Fork(const std::string& xml = testing::fork_net)
+      : net(io::parse_sumo_net(xml, "fork.net.xml")) {}
   road::RoadNetwork net;
   road::TurnGraph tg = road::build_turn_graph(net);
   NodeId edge(const char* id) const { return tg.node_of(net, id); }
@@ -170,7 +113,7 @@ TEST_CASE("turn queues from the halting vehicles of turn-specific lanes, sidewal
 }
 
 TEST_CASE("turn queues: green shares, a shared lane, a bus lane, steps without vehicles") {
-  const Fork f(signal_net);
+  const Fork f(testing::signal_net);
   const ArcArray<std::uint64_t> lanes = road::turn_lanes(f.net, f.tg);
   CHECK(lanes[f.turn("E0", "E1")] == 0b110);  // the bus lane's connection is not a car turn
   CHECK(lanes[f.turn("E0", "E2")] == 0b100);

@@ -1,0 +1,154 @@
+// navigate::CandidateBuilder on the diamond (tests/support/small_nets.hpp): from "in" to "out" the
+// alternatives are north (n1, n2: 400 m) and south (s1, s2: 410 m).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "dynroute/io/sumo_net.hpp"
+#include "dynroute/navigate/candidate_builder.hpp"
+#include "support/small_nets.hpp"
+
+using namespace dynroute;
+
+namespace candidate_builder_test {
+
+struct Diamond {
+  road::RoadNetwork net = io::parse_sumo_net(testing::diamond_net, "diamond.net.xml");
+  road::TurnGraph tg = road::build_turn_graph(net);
+  navigate::NavigatorOptions options;
+  navigate::TrafficState traffic{net, tg, options.interval, 0};
+  navigate::RouteTiming timing{net, tg, traffic.current(), options.signal_lookahead};
+  navigate::Coordinator coordinator{net, tg, options.coordination};
+  navigate::VehicleTracker tracker{net, tg, options, traffic.free_flow(), coordinator};
+  navigate::CandidateBuilder builder{net, tg, traffic, timing, options};
+  NodeArray<double> no_delay = NodeArray<double>(tg.graph.num_nodes(), 0.0);
+  navigate::CandidateBuilder::Query query{tg.graph};
+  std::vector<NodeId> north = route({"in", "n1", "n2", "out"});
+  std::vector<NodeId> south = route({"in", "s1", "s2", "out"});
+
+  NodeId operator[](const char* edge) const { return tg.node_of(net, edge); }
+  std::vector<NodeId> route(std::initializer_list<const char*> edges) const {
+    std::vector<NodeId> out;
+    for (const char* e : edges) out.push_back((*this)[e]);
+    return out;
+  }
+  // A vehicle 50 m before the end of "in" on `plan`, due at 12 s.
+  navigate::DueDecision due(const std::string& name, navigate::TrackedVehicle& v,
+                            std::vector<NodeId> plan) const {
+    v.plan = plan;
+    navigate::VehiclePosition at;
+    at.edge = (*this)["in"];
+    at.distance_left = 50;
+    at.route = std::move(plan);
+    navigate::DueDecision d(name, v, at, (*this)["out"]);
+    d.now = 12;
+    d.seed = 7;
+    return d;
+  }
+};
+
+TEST_CASE("candidate builder: the alternatives, their context and one timeline each") {
+  Diamond g;
+  const std::string name = "v";
+  navigate::TrackedVehicle& v = g.tracker.control(name, {.mandatory = {g["s2"]}, .avoid = {}});
+  navigate::DueDecision d = g.due(name, v, g.north);
+  g.builder.build(d, g.query, g.no_delay);
+  CHECK_FALSE(d.error);
+  REQUIRE(d.paths == 2);
+  REQUIRE(d.context.candidates.size() == 2);
+  CHECK(d.context.candidates[0].nodes == g.north);
+  CHECK(d.context.candidates[1].nodes == g.south);
+  CHECK(d.context.vehicle == "v");
+  CHECK(d.context.current_edge == "in");
+  CHECK(d.context.target_edge == "out");
+  CHECK(d.context.next_junction.id == "J1");
+  CHECK_FALSE(d.context.next_junction.traffic_light);
+  CHECK(d.context.preferences.mandatory == std::vector<std::string>{"s2"});
+  CHECK(d.context.candidates[1].mandatory_covered == std::vector<std::string>{"s2"});
+  // Each candidate's entry times are its timeline from the moment it leaves "in".
+  REQUIRE(d.entry_times.size() == 2);
+  const double leaves = d.now + g.timing.seconds_to_edge_end(d.at);
+  for (std::size_t i = 0; i < 2; ++i) {
+    CHECK(d.entry_times[i] == g.timing.timeline(d.context.candidates[i].nodes, leaves).entries);
+    CHECK(d.context.candidates[i].time_samples.size() == g.options.samples);
+  }
+  CHECK(d.plan_time == doctest::Approx(g.timing.route_time(g.north)));
+  CHECK(d.context.candidates[0].expected_time < d.context.candidates[1].expected_time);
+}
+
+TEST_CASE(
+    "candidate builder: once the detours are spent, only candidates no slower than the plan") {
+  Diamond g;
+  const std::string name = "v";
+  navigate::TrackedVehicle& v = g.tracker.control(name, {});
+  v.detours = g.options.max_detours;
+  navigate::DueDecision d = g.due(name, v, g.north);
+  g.builder.build(d, g.query, g.no_delay);
+  CHECK(d.paths == 2);  // counted before the cut
+  REQUIRE(d.context.candidates.size() == 1);
+  CHECK(d.context.candidates[0].nodes == g.north);
+  CHECK(d.entry_times.size() == 1);
+  // On the slower plan the plan's way stays, and so does the faster one.
+  navigate::TrackedVehicle& w = g.tracker.control("w", {});
+  w.detours = g.options.max_detours;
+  const std::string w_name = "w";
+  navigate::DueDecision e = g.due(w_name, w, g.south);
+  g.builder.build(e, g.query, g.no_delay);
+  CHECK(e.context.candidates.size() == 2);
+}
+
+TEST_CASE("candidate builder: a cut-off target gives no paths; a load delay steers the search") {
+  Diamond g;
+  const std::string name = "v";
+  navigate::TrackedVehicle& v =
+      g.tracker.control(name, {.mandatory = {}, .avoid = {g["n1"], g["s1"]}});
+  navigate::DueDecision d = g.due(name, v, g.north);
+  g.builder.build(d, g.query, g.no_delay);
+  CHECK(d.paths == 0);
+  CHECK(d.context.candidates.empty());
+  // Off its plan (it drives south, the plan went north): no plan time.
+  navigate::TrackedVehicle& w = g.tracker.control("w", {});
+  const std::string w_name = "w";
+  navigate::DueDecision e = g.due(w_name, w, g.route({"in", "spur", "end"}));
+  g.builder.build(e, g.query, g.no_delay);
+  CHECK(std::isinf(e.plan_time));
+  // A large delay on n1 makes south the first alternative.
+  NodeArray<double> delay = g.no_delay;
+  delay[g["n1"]] = 1000;
+  navigate::TrackedVehicle& x = g.tracker.control("x", {});
+  const std::string x_name = "x";
+  navigate::DueDecision f = g.due(x_name, x, g.north);
+  g.builder.build(f, g.query, delay);
+  REQUIRE_FALSE(f.context.candidates.empty());
+  CHECK(f.context.candidates[0].nodes == g.south);
+}
+
+TEST_CASE("candidate builder: a batch on two threads builds what one call builds") {
+  Diamond g;
+  g.options.threads = 2;
+  navigate::CandidateBuilder two(g.net, g.tg, g.traffic, g.timing, g.options);
+  std::vector<std::string> names = {"a", "b", "c"};
+  std::vector<navigate::DueDecision> batch, alone;
+  for (const std::string& n : names) {
+    navigate::TrackedVehicle& v = g.tracker.control(n, {});
+    batch.push_back(g.due(n, v, g.north));
+    alone.push_back(g.due(n, v, g.north));
+  }
+  for (std::size_t i = 0; i < batch.size(); ++i) batch[i].seed = alone[i].seed = 10 + i;
+  two.build_batch(batch, g.coordinator, 12);
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    g.builder.build(alone[i], g.query, g.no_delay);
+    REQUIRE(batch[i].context.candidates.size() == alone[i].context.candidates.size());
+    for (std::size_t c = 0; c < batch[i].context.candidates.size(); ++c) {
+      CHECK(batch[i].context.candidates[c].time_samples ==
+            alone[i].context.candidates[c].time_samples);
+    }
+  }
+  // Different seeds, different draws.
+  CHECK(batch[0].context.candidates[0].time_samples != batch[1].context.candidates[0].time_samples);
+}
+
+}  // namespace candidate_builder_test

@@ -1,0 +1,76 @@
+// navigate::RouteTiming on the signalised fork (tests/support/small_nets.hpp): J1's plan gives E0's
+// straight-on links green from 0 to 30 s of each 60 s cycle, red from 30 to 60 s.
+#include <doctest/doctest.h>
+
+#include <vector>
+
+#include "dynroute/io/sumo_net.hpp"
+#include "dynroute/navigate/route_timing.hpp"
+#include "support/small_nets.hpp"
+
+using namespace dynroute;
+
+namespace route_timing_test {
+
+struct Net {
+  road::RoadNetwork net = io::parse_sumo_net(testing::signal_net, "signal.net.xml");
+  road::TurnGraph tg = road::build_turn_graph(net);
+  traffic::TravelTimeModel times{net, tg};
+  NodeId edge(const char* id) const { return tg.node_of(net, id); }
+  ArcId turn(const char* from, const char* to) const { return tg.turn(edge(from), edge(to)); }
+  // The turn's time without its edge and its signal wait.
+  double junction(const char* from, const char* to) const {
+    const ArcId a = turn(from, to);
+    return times(a) - times.edge_time(edge(to)) - times.signal_wait(a);
+  }
+};
+
+TEST_CASE("route timing: a signal within the lookahead waits as its plan says at the arrival") {
+  const Net n;
+  const navigate::RouteTiming timing(n.net, n.tg, n.times, 90);
+  const std::vector<NodeId> route = {n.edge("E4"), n.edge("E0"), n.edge("E1")};
+  // Leave E4 so as to reach the end of E0 at 35 s, 5 s into the red: 25 s to wait.
+  const double start = 35 - n.times.edge_time(n.edge("E0")) - n.junction("E4", "E0");
+  const navigate::Timeline t = timing.timeline(route, start);
+  REQUIRE(t.waits.size() == 2);
+  REQUIRE(t.entries.size() == 2);
+  CHECK(t.waits[0] == 0);  // E4 -> E0 has no signal
+  CHECK(t.entries[0] == doctest::Approx(start + n.junction("E4", "E0")));
+  CHECK(t.waits[1] == doctest::Approx(25));
+  CHECK(t.entries[1] == doctest::Approx(35 + n.junction("E0", "E1") + 25));
+  // Arriving in the green: no wait.
+  const navigate::Timeline green = timing.timeline(route, start - 20);
+  CHECK(green.waits[1] == doctest::Approx(0));
+}
+
+TEST_CASE("route timing: beyond the lookahead, the expected red wait r^2 / 2C") {
+  const Net n;
+  const navigate::RouteTiming timing(n.net, n.tg, n.times, 0);
+  const std::vector<NodeId> route = {n.edge("E4"), n.edge("E0"), n.edge("E1")};
+  const navigate::Timeline t = timing.timeline(route, 0);
+  CHECK(t.waits[1] == doctest::Approx(30.0 * 30.0 / (2 * 60)));
+  CHECK(n.times.signal_wait(n.turn("E0", "E1")) == doctest::Approx(7.5));
+}
+
+TEST_CASE("route timing: time to the edge's end and along a route") {
+  const Net n;
+  const navigate::RouteTiming timing(n.net, n.tg, n.times, 90);
+  navigate::VehiclePosition at;
+  at.edge = n.edge("E0");
+  at.distance_left = 50;
+  CHECK(timing.seconds_to_edge_end(at) == doctest::Approx(5));  // 10 m/s free flow
+  const std::vector<NodeId> route = {n.edge("E4"), n.edge("E0"), n.edge("E2")};
+  CHECK(timing.route_time(route) ==
+        doctest::Approx(n.times(n.turn("E4", "E0")) + n.times(n.turn("E0", "E2"))));
+  CHECK(timing.route_time(std::vector<NodeId>{n.edge("E0")}) == 0);
+}
+
+TEST_CASE("route timing: a route with a missing turn names both edges") {
+  const Net n;
+  const navigate::RouteTiming timing(n.net, n.tg, n.times, 90);
+  const std::vector<NodeId> bad = {n.edge("E4"), n.edge("E1")};
+  CHECK_THROWS_WITH_AS(timing.timeline(bad, 0),
+                       doctest::Contains("no turn from edge 'E4' to edge 'E1'"), InvalidArgument);
+}
+
+}  // namespace route_timing_test
