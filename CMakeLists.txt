@@ -31,6 +31,15 @@ if(DYNROUTE_IS_TOP_LEVEL)
   include(cmake/dynrouteDeveloper.cmake)
 endif()
 
+# dynroute_skip(text): a part of the build is left out because a package is missing: a message,
+# or, under CI=true (where every test must run), a configure error.
+function(dynroute_skip text)
+  if("$ENV{CI}" STREQUAL "true")
+    message(FATAL_ERROR "dynroute: CI=true, but ${text}")
+  endif()
+  message(STATUS "dynroute: ${text}")
+endfunction()
+
 if(DYNROUTE_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()

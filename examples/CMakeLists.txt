@@ -2,7 +2,7 @@ find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3.10 CONFIG QUIET)
 if(NOT TARGET CLI11::CLI11 OR NOT TARGET nlohmann_json::nlohmann_json OR NOT TARGET dynroute::sumo
    OR NOT TARGET dynroute::gzip)
-  message(STATUS "dynroute: examples skipped: they need CLI11, nlohmann_json, pugixml and zlib "
+  dynroute_skip("examples skipped: they need CLI11, nlohmann_json, pugixml and zlib "
                  "(apt-get install libcli11-dev nlohmann-json3-dev libpugixml-dev zlib1g-dev)")
   return()
 endif()
@@ -43,5 +43,5 @@ if(SUMO_INCLUDE_DIR AND SUMO_LIBSUMO AND SUMO_LIBTRACI)
   endif()
   set(DYNROUTE_HAS_SUMO_DRIVER ON PARENT_SCOPE)
 else()
-  message(STATUS "dynroute-sumo skipped: SUMO's libsumo/libtraci not found (apt-get install sumo)")
+  dynroute_skip("dynroute-sumo skipped: SUMO's libsumo/libtraci not found (apt-get install sumo)")
 endif()

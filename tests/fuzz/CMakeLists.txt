@@ -54,6 +54,6 @@ if(TARGET CLI11::CLI11 AND TARGET nlohmann_json::nlohmann_json)
   dynroute_add_fuzz_harness(cli LIBS dynroute::sumo dynroute::gzip CLI11::CLI11
                             nlohmann_json::nlohmann_json)
 else()
-  message(STATUS "dynroute: the command-line fuzz harness skipped: it needs CLI11 and "
+  dynroute_skip("the command-line fuzz harness skipped: it needs CLI11 and "
                  "nlohmann_json (apt-get install libcli11-dev nlohmann-json3-dev)")
 endif()

@@ -5,7 +5,9 @@
 set(optional benchmark Boost igraph doctest CLI11 nlohmann_json pugixml ZLIB PkgConfig Python3)
 file(REMOVE_RECURSE "${WORK}")
 function(configure dir)
-  execute_process(COMMAND ${CMAKE_COMMAND} -S "${SOURCE}" -B "${dir}" -G "${GENERATOR}" ${ARGN}
+  # Without CI=true: here missing packages are the point, not a CI machine set up wrong.
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=CI
+                          ${CMAKE_COMMAND} -S "${SOURCE}" -B "${dir}" -G "${GENERATOR}" ${ARGN}
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "configure failed with ${ARGN}:\n${out}\n${err}")
