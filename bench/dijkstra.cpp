@@ -108,7 +108,7 @@ void BM_BoostDijkstra(benchmark::State& state) {
 }
 
 void BM_NewYork(benchmark::State& state, int which) {
-  const TextGraph* ny = dynroute::bench::new_york();
+  const io::TextGraph* ny = dynroute::bench::new_york();
   if (ny == nullptr) {
     state.SkipWithError("NY topology not found under ../shared");
     return;

@@ -44,7 +44,7 @@ using namespace dynroute;
 namespace {
 
 struct Fixture {
-  WeightedGraph<std::uint32_t> wg = make_grid(30, 30);
+  WeightedGraph<std::uint32_t> wg = io::make_grid(30, 30);
   std::vector<std::pair<NodeId, NodeId>> pairs;
   // The edge-to-segment form of pair i: s 40 units into its edge, t or its neighbour as target.
   std::vector<std::vector<Endpoint<std::int64_t>>> sources, targets;

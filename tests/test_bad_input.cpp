@@ -111,9 +111,10 @@ WeightedGraph<double> path_graph(std::vector<double> weights) {
 
 TEST_CASE("malformed and truncated files: ParseError naming file and line") {
   const std::string dimacs =
-      message_of<ParseError>([] { parse_dimacs("p sp 3 2\na 1 2 5\na 2\n", "roads.gr"); });
+      message_of<ParseError>([] { io::parse_dimacs("p sp 3 2\na 1 2 5\na 2\n", "roads.gr"); });
   CHECK(says(dimacs, "roads.gr:3:"));
-  const std::string pace = message_of<ParseError>([] { parse_pace("p tw 3 2\n1 2\n", "t.gr"); });
+  const std::string pace =
+      message_of<ParseError>([] { io::parse_pace("p tw 3 2\n1 2\n", "t.gr"); });
   CHECK(says(pace, "t.gr:1: the problem line announces 2 edges, but the file has 1"));
   // A net cut in the middle of an element.
   const std::string cut = diamond_net.substr(0, diamond_net.find("<junction id=\"J3\"") + 20);
@@ -198,7 +199,7 @@ TEST_CASE("NaN, negative and infinite weights") {
              "arc 2 has weight -0.5"));
   // A NaN length (the similarity metric) is refused too: it made every similarity NaN, and with
   // theta 0 exact_filter kept three paths that share arcs (found on review).
-  const auto grid = make_grid(3, 3);
+  const auto grid = io::make_grid(3, 3);
   ArcArray<double> lengths(grid.graph.num_arcs(), 1.0);
   lengths[ArcId(0)] = std::nan("");
   AlternativesOptions o;
@@ -223,7 +224,7 @@ TEST_CASE("empty graphs and ids out of range name the id and the graph's size") 
   CHECK(says(message_of<InvalidArgument>(
                  [&] { (void)k_shortest_paths(g.graph, g.weight, NodeId(0), NodeId(7), 1); }),
              "target node 7 is out of range: the graph has 2 nodes"));
-  CHECK(says(message_of<ParseError>([] { parse_dimacs("p sp 0 0\n", "empty.gr"); }),
+  CHECK(says(message_of<ParseError>([] { io::parse_dimacs("p sp 0 0\n", "empty.gr"); }),
              "empty.gr:1: empty graph: the problem line announces 0 nodes"));
 }
 

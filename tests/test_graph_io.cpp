@@ -63,7 +63,7 @@ TEST_CASE("StaticDigraph keeps every input arc, in input order per tail") {
 }
 
 TEST_CASE("topology plus one float weight fits in 32 bytes per arc") {
-  const auto wg = make_grid(300, 300);
+  const auto wg = io::make_grid(300, 300);
   const std::size_t bytes = wg.graph.memory_bytes() + wg.graph.num_arcs() * sizeof(float);
   const double per_arc = static_cast<double>(bytes) / static_cast<double>(wg.graph.num_arcs());
   MESSAGE("grid 300x300: " << per_arc << " bytes per arc (topology + float weight)");
@@ -79,10 +79,10 @@ TEST_CASE("StaticDigraph rejects endpoints out of range, naming them") {
 
 TEST_CASE("splitmix weights follow the published formula") {
   // Recomputed by hand from the formula for (0, 1): symmetric and in [1, 1000].
-  CHECK(splitmix_weight(0, 1) == splitmix_weight(1, 0));
+  CHECK(io::splitmix_weight(0, 1) == io::splitmix_weight(1, 0));
   for (std::uint64_t u = 0; u < 50; ++u) {
     for (std::uint64_t v = 0; v < 50; ++v) {
-      const auto w = splitmix_weight(u, v);
+      const auto w = io::splitmix_weight(u, v);
       CHECK(w >= 1);
       CHECK(w <= 1000);
     }
@@ -93,11 +93,11 @@ TEST_CASE("splitmix weights follow the published formula") {
   x ^= x >> 27;
   x *= 0x94D049BB133111EBULL;
   x ^= x >> 31;
-  CHECK(splitmix_weight(1, 0) == 1 + x % 1000);
+  CHECK(io::splitmix_weight(1, 0) == 1 + x % 1000);
 }
 
 TEST_CASE("make_grid: ids r*C + c, 4-neighbour, both directions, symmetric weights") {
-  const auto wg = make_grid(3, 4);
+  const auto wg = io::make_grid(3, 4);
   CHECK(wg.graph.num_nodes() == 12);
   CHECK(wg.graph.num_arcs() == 2 * (3 * 3 + 2 * 4));
   for (std::uint32_t a = 0; a < wg.graph.num_arcs(); ++a) {
@@ -106,9 +106,9 @@ TEST_CASE("make_grid: ids r*C + c, 4-neighbour, both directions, symmetric weigh
     const bool horizontal = u / 4 == v / 4 && (u + 1 == v || v + 1 == u);
     const bool vertical = u + 4 == v || v + 4 == u;
     CHECK((horizontal || vertical));
-    CHECK(wg.weight[arc] == splitmix_weight(u, v));
+    CHECK(wg.weight[arc] == io::splitmix_weight(u, v));
   }
-  CHECK_THROWS_WITH_AS(make_grid(0, 5),
+  CHECK_THROWS_WITH_AS(io::make_grid(0, 5),
                        "make_grid: 0x5 has no nodes; rows and columns must be >= 1",
                        InvalidArgument);
 }
@@ -120,7 +120,7 @@ TEST_CASE("DIMACS reader") {
       "a 1 2 7\n"
       "a 2 3 0\n"
       "a 1 3 9\n";
-  const TextGraph tg = parse_dimacs(text, "tiny.gr");
+  const io::TextGraph tg = io::parse_dimacs(text, "tiny.gr");
   CHECK(tg.first_id == 1);
   CHECK(tg.weighted.graph.num_nodes() == 3);
   CHECK(tg.weighted.graph.num_arcs() == 3);
@@ -131,11 +131,12 @@ TEST_CASE("DIMACS reader") {
 
 TEST_CASE("PACE reader: both directions, splitmix weights from the file's ids") {
   const std::string text = "c x\np tw 3 2\n1 2\n2 3\n";
-  const TextGraph tg = parse_pace(text, "tiny.gr");
+  const io::TextGraph tg = io::parse_pace(text, "tiny.gr");
   CHECK(tg.weighted.graph.num_arcs() == 4);
   const auto p = shortest_path(tg.weighted.graph, tg.weighted.weight, NodeId(2), NodeId(0));
   REQUIRE(p);
-  CHECK(p->cost == static_cast<std::int64_t>(splitmix_weight(1, 2)) + splitmix_weight(2, 3));
+  CHECK(p->cost ==
+        static_cast<std::int64_t>(io::splitmix_weight(1, 2)) + io::splitmix_weight(2, 3));
 }
 
 TEST_CASE("bad-input matrix for the text readers: each error names file:line and the value") {
@@ -192,21 +193,22 @@ TEST_CASE("bad-input matrix for the text readers: each error names file:line and
   for (const Case& c : cases) {
     CAPTURE(c.name);
     if (c.pace) {
-      CHECK_THROWS_WITH_AS(parse_pace(c.text, "g.gr"), c.message.c_str(), ParseError);
+      CHECK_THROWS_WITH_AS(io::parse_pace(c.text, "g.gr"), c.message.c_str(), ParseError);
     } else {
-      CHECK_THROWS_WITH_AS(parse_dimacs(c.text, "g.gr"), c.message.c_str(), ParseError);
+      CHECK_THROWS_WITH_AS(io::parse_dimacs(c.text, "g.gr"), c.message.c_str(), ParseError);
     }
   }
   try {
-    parse_dimacs("p sp 2 1\n\na 1 9 1\n", "where.gr");
+    io::parse_dimacs("p sp 2 1\n\na 1 9 1\n", "where.gr");
     FAIL("no exception");
   } catch (const ParseError& e) {
     CHECK(e.source() == "where.gr");
     CHECK(e.line() == 3);
   }
-  CHECK_THROWS_WITH_AS(read_dimacs("/nonexistent/x.gr"), "/nonexistent/x.gr: cannot open file",
+  CHECK_THROWS_WITH_AS(io::read_dimacs("/nonexistent/x.gr"), "/nonexistent/x.gr: cannot open file",
                        ParseError);
   // A caller may raise the node limit; a file then reads as before.
-  CHECK(parse_pace("p tw 40 1\n1 2\n", "g.gr", {.max_nodes = 40}).weighted.graph.num_nodes() == 40);
-  CHECK_THROWS_AS(parse_pace("p tw 41 1\n1 2\n", "g.gr", {.max_nodes = 40}), ParseError);
+  CHECK(io::parse_pace("p tw 40 1\n1 2\n", "g.gr", {.max_nodes = 40}).weighted.graph.num_nodes() ==
+        40);
+  CHECK_THROWS_AS(io::parse_pace("p tw 41 1\n1 2\n", "g.gr", {.max_nodes = 40}), ParseError);
 }

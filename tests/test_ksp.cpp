@@ -154,7 +154,7 @@ TEST_CASE("output is deterministic and ties follow the documented order") {
 }
 
 TEST_CASE("bad input to k-shortest paths throws, naming the value") {
-  const auto wg = make_grid(3, 3);
+  const auto wg = io::make_grid(3, 3);
   CHECK_THROWS_WITH_AS(k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(8), 0),
                        "k_shortest_paths: k is 0; ask for at least one path", InvalidArgument);
   CHECK_THROWS_WITH_AS(k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(9), 3),
@@ -165,14 +165,14 @@ TEST_CASE("bad input to k-shortest paths throws, naming the value") {
 }
 
 TEST_CASE("grid 300x300 k = 10 gives the issue's cost list") {
-  const auto wg = make_grid(300, 300);
+  const auto wg = io::make_grid(300, 300);
   const auto r = k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(89999), 10);
   CHECK(r.costs == std::vector<std::int64_t>{142825, 142825, 142830, 142830, 142833, 142833, 142833,
                                              142833, 142834, 142834});
 }
 
 TEST_CASE("grid 100x100 agrees with textbook Yen for k = 12") {
-  const auto wg = make_grid(100, 100);
+  const auto wg = io::make_grid(100, 100);
   const auto fast = k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(9999), 12);
   const auto yen = yen_k_shortest_paths(wg.graph, wg.weight, NodeId(0), NodeId(9999), 12);
   CHECK(fast.costs == yen.costs);
@@ -264,7 +264,7 @@ TEST_CASE("alternatives: every method returns valid, dissimilar paths with stret
     CAPTURE(to_string(method));
     std::size_t found_three = 0;
     for (int round = 0; round < 40; ++round) {
-      const auto wg = make_grid(12, 12);
+      const auto wg = io::make_grid(12, 12);
       std::uniform_int_distribution<std::uint32_t> pick(0, 143);
       const NodeId s(pick(rng)), t(pick(rng));
       if (s == t) continue;
@@ -302,7 +302,7 @@ TEST_CASE("alternatives: every method returns valid, dissimilar paths with stret
 }
 
 TEST_CASE("alternatives: bad options throw, naming the value") {
-  const auto wg = make_grid(3, 3);
+  const auto wg = io::make_grid(3, 3);
   AlternativesOptions o;
   o.theta = 1.5;
   CHECK_THROWS_WITH_AS(alternatives(wg.graph, wg.weight, NodeId(0), NodeId(8), o),

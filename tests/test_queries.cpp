@@ -268,7 +268,7 @@ TEST_CASE("edge-to-segment ESX and penalty: valid, dissimilar paths, the first a
   std::mt19937_64 rng(7373);
   std::size_t with_three = 0;
   for (int round = 0; round < 300; ++round) {
-    const auto wg = make_grid(6 + round % 5, 6 + round % 4);
+    const auto wg = io::make_grid(6 + round % 5, 6 + round % 4);
     const std::size_t n = wg.graph.num_nodes();
     // Endpoint counts vary from query to query (the view's arc count with them).
     const Ends sources = random_ends(rng, n, 1 + round % 3, 500);
@@ -317,7 +317,7 @@ TEST_CASE("edge-to-segment ESX and penalty: valid, dissimilar paths, the first a
 
 TEST_CASE("a reused query object answers like a fresh one, query after query") {
   std::mt19937_64 rng(777000);
-  const auto wg = make_grid(15, 15);
+  const auto wg = io::make_grid(15, 15);
   const auto& g = wg.graph;
   Dijkstra<StaticDigraph, std::int64_t> dijkstra(g);
   KShortestPathsQuery<StaticDigraph, std::int64_t> ksp(g);
@@ -412,7 +412,7 @@ TEST_CASE("mandatory nodes: exactly the simple paths visiting them in order, aga
 }
 
 TEST_CASE("bad endpoints throw, naming the value") {
-  const auto wg = make_grid(3, 3);
+  const auto wg = io::make_grid(3, 3);
   Dijkstra<StaticDigraph, std::int64_t> d(wg.graph);
   KShortestPathsQuery<StaticDigraph, std::int64_t> q(wg.graph);
   const Ends ok{{NodeId(0), 0}};
@@ -462,7 +462,7 @@ TEST_CASE("random_reachable_pairs: reproducible, s != t, t reachable, checked") 
     }
     if (distinct.size() > 3) CHECK(a != random_reachable_pairs(wg.graph, wg.weight, 50, 4321));
   }
-  const auto one = make_grid(1, 1);
+  const auto one = io::make_grid(1, 1);
   CHECK_THROWS_WITH_AS(random_reachable_pairs(one.graph, one.weight, 5, 1),
                        "random_reachable_pairs: the graph has 1 nodes; need at least two",
                        InvalidArgument);

@@ -31,7 +31,7 @@ fs::path decompress(const std::string& name) {
 
 TEST_CASE("NY: counts as in the data README, and 1 -> 84336 costs 294715") {
   const fs::path file = decompress("NY.gr");
-  const TextGraph ny = read_pace(file.string());
+  const io::TextGraph ny = io::read_pace(file.string());
   fs::remove(file);
   CHECK(ny.weighted.graph.num_nodes() == 264346);
   CHECK(ny.weighted.graph.num_arcs() == 2 * 365050);
@@ -48,7 +48,7 @@ TEST_CASE("NY: counts as in the data README, and 1 -> 84336 costs 294715") {
 
 TEST_CASE("COL: counts as in the data README") {
   const fs::path file = decompress("COL.gr");
-  const TextGraph col = read_pace(file.string());
+  const io::TextGraph col = io::read_pace(file.string());
   fs::remove(file);
   CHECK(col.weighted.graph.num_nodes() == 435666);
   CHECK(col.weighted.graph.num_arcs() == 2 * 521200);
@@ -56,7 +56,7 @@ TEST_CASE("COL: counts as in the data README") {
 
 TEST_CASE("NY: k = 10 from 1 to 84336 gives the issue's cost list") {
   const fs::path file = decompress("NY.gr");
-  const TextGraph ny = read_pace(file.string());
+  const io::TextGraph ny = io::read_pace(file.string());
   fs::remove(file);
   const auto r =
       k_shortest_paths(ny.weighted.graph, ny.weighted.weight, NodeId(0), NodeId(84335), 10);

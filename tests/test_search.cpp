@@ -226,7 +226,7 @@ TEST_CASE("floating-point weights: searches agree on random graphs") {
 }
 
 TEST_CASE("bad input to searches throws, naming the value") {
-  const auto wg = make_grid(2, 2);
+  const auto wg = io::make_grid(2, 2);
   Dijkstra<StaticDigraph, std::int64_t> dij(wg.graph);
   CHECK_THROWS_WITH_AS(dij.shortest_path(wg.weight, NodeId(4), NodeId(0)),
                        "source node 4 is out of range: the graph has 4 nodes", InvalidArgument);
@@ -258,7 +258,7 @@ TEST_CASE("bad input to searches throws, naming the value") {
 }
 
 TEST_CASE("s == t is the empty path of cost 0") {
-  const auto wg = make_grid(3, 3);
+  const auto wg = io::make_grid(3, 3);
   Dijkstra<StaticDigraph, std::int64_t> dij(wg.graph);
   const auto p = dij.shortest_path(wg.weight, NodeId(4), NodeId(4));
   REQUIRE(p);
@@ -270,7 +270,7 @@ TEST_CASE("s == t is the empty path of cost 0") {
 }
 
 TEST_CASE("grid 300x300 from corner to corner costs 142825 with every search") {
-  const auto wg = make_grid(300, 300);
+  const auto wg = io::make_grid(300, 300);
   Dijkstra<StaticDigraph, std::int64_t> dij(wg.graph);
   BidirectionalDijkstra<StaticDigraph, std::int64_t> bd(wg.graph);
   const auto p = dij.shortest_path(wg.weight, NodeId(0), NodeId(89999));

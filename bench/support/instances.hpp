@@ -18,7 +18,7 @@ namespace dynroute::bench {
 inline const WeightedGraph<std::uint32_t>& grid(std::size_t side) {
   static std::map<std::size_t, std::unique_ptr<WeightedGraph<std::uint32_t>>> cache;
   auto& slot = cache[side];
-  if (!slot) slot = std::make_unique<WeightedGraph<std::uint32_t>>(make_grid(side, side));
+  if (!slot) slot = std::make_unique<WeightedGraph<std::uint32_t>>(io::make_grid(side, side));
   return *slot;
 }
 
@@ -47,14 +47,14 @@ inline std::filesystem::path shared_dir() {
 }
 
 // The NY topology (PACE, splitmix weights), decompressed once with xz; nullptr if unavailable.
-inline const TextGraph* new_york() {
-  static std::unique_ptr<TextGraph> ny = [] {
+inline const io::TextGraph* new_york() {
+  static std::unique_ptr<io::TextGraph> ny = [] {
     const auto xz = shared_dir() / "data/roadgraphs/dimacs9_pace16/NY.gr.xz";
-    if (!std::filesystem::exists(xz)) return std::unique_ptr<TextGraph>();
+    if (!std::filesystem::exists(xz)) return std::unique_ptr<io::TextGraph>();
     const auto out = std::filesystem::temp_directory_path() / "dynroute-bench-NY.gr";
     const std::string cmd = "xz -dc '" + xz.string() + "' > '" + out.string() + "'";
-    if (std::system(cmd.c_str()) != 0) return std::unique_ptr<TextGraph>();
-    auto g = std::make_unique<TextGraph>(read_pace(out.string()));
+    if (std::system(cmd.c_str()) != 0) return std::unique_ptr<io::TextGraph>();
+    auto g = std::make_unique<io::TextGraph>(io::read_pace(out.string()));
     std::filesystem::remove(out);
     return g;
   }();

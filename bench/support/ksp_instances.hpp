@@ -78,17 +78,18 @@ inline const SumoInstance* sumo_instance(const std::string& which) {
   return (cache[which] = std::move(inst)).get();
 }
 
-inline const TextGraph* dimacs(const std::string& name) {
+inline const io::TextGraph* dimacs(const std::string& name) {
   if (name == "NY") return new_york();
-  static std::map<std::string, std::unique_ptr<TextGraph>> cache;
+  static std::map<std::string, std::unique_ptr<io::TextGraph>> cache;
   auto it = cache.find(name);
   if (it != cache.end()) return it->second.get();
-  std::unique_ptr<TextGraph> g;
+  std::unique_ptr<io::TextGraph> g;
   const auto xz = shared_dir() / ("data/roadgraphs/dimacs9_pace16/" + name + ".gr.xz");
   if (std::filesystem::exists(xz)) {
     const auto out = std::filesystem::temp_directory_path() / ("dynroute-bench-" + name + ".gr");
     const std::string cmd = "xz -dc '" + xz.string() + "' > '" + out.string() + "'";
-    if (std::system(cmd.c_str()) == 0) g = std::make_unique<TextGraph>(read_pace(out.string()));
+    if (std::system(cmd.c_str()) == 0)
+      g = std::make_unique<io::TextGraph>(io::read_pace(out.string()));
     std::filesystem::remove(out);
   }
   return (cache[name] = std::move(g)).get();
@@ -117,11 +118,11 @@ inline const std::vector<KspInstance>& ksp_instances() {
       i.name = std::string("dimacs_") + name;
       const std::string n(name);
       i.graph = [n]() -> const StaticDigraph* {
-        const TextGraph* g = dimacs(n);
+        const io::TextGraph* g = dimacs(n);
         return g ? &g->weighted.graph : nullptr;
       };
       i.int_weights = [n]() -> const ArcArray<std::uint32_t>* {
-        const TextGraph* g = dimacs(n);
+        const io::TextGraph* g = dimacs(n);
         return g ? &g->weighted.weight : nullptr;
       };
       const std::map<std::string, std::size_t> nodes = {

@@ -246,15 +246,15 @@ inline nlohmann::json run(const Options& o) {
   if (!o.grid.empty()) {
     const auto [rows, cols] = parse_grid(o.grid);
     const auto t0 = Clock::now();
-    const auto wg = dynroute::make_grid(rows, cols);
+    const auto wg = dynroute::io::make_grid(rows, cols);
     load_ms = ms_since(t0);
     out = run_numeric(wg, 0, o);
   } else if (o.format == "sumo") {
     out = run_sumo(o, load_ms);
   } else {
     const auto t0 = Clock::now();
-    const dynroute::TextGraph tgph =
-        o.format == "dimacs" ? dynroute::read_dimacs(o.graph) : dynroute::read_pace(o.graph);
+    const dynroute::io::TextGraph tgph = o.format == "dimacs" ? dynroute::io::read_dimacs(o.graph)
+                                                              : dynroute::io::read_pace(o.graph);
     load_ms = ms_since(t0);
     out = run_numeric(tgph.weighted, tgph.first_id, o);
   }

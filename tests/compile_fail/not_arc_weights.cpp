@@ -5,7 +5,7 @@
 #include "dynroute/search/dijkstra.hpp"
 
 int main() {
-  const auto wg = dynroute::make_grid(2, 2);
+  const auto wg = dynroute::io::make_grid(2, 2);
   dynroute::Dijkstra<dynroute::StaticDigraph> q(wg.graph);
 #ifdef DYNROUTE_CONTROL
   const dynroute::ArcArray<double> w(wg.graph.num_arcs(), 1.0);

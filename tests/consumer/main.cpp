@@ -20,7 +20,7 @@ bool llm_component_works() { return true; }
 #endif
 
 int main() {
-  const auto grid = dynroute::make_grid(30, 30);
+  const auto grid = dynroute::io::make_grid(30, 30);
   dynroute::Dijkstra<dynroute::StaticDigraph, std::int64_t> search(grid.graph);
   const auto path = search.shortest_path(grid.weight, dynroute::NodeId(0), dynroute::NodeId(899));
   if (!path) return 1;

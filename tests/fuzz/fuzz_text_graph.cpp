@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const bool pace = in.byte() % 2 == 1;
   const std::string_view text = in.rest();
   fuzz::accepts([&] {
-    const TextGraph tg = pace ? parse_pace(text, "fuzz.gr") : parse_dimacs(text, "fuzz.gr");
+    const io::TextGraph tg =
+        pace ? io::parse_pace(text, "fuzz.gr") : io::parse_dimacs(text, "fuzz.gr");
     const auto& g = tg.weighted.graph;
     FUZZ_CHECK(g.num_nodes() > 0);
     for (std::uint32_t a = 0; a < g.num_arcs(); ++a) {

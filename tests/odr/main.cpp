@@ -25,6 +25,6 @@ TEST_CASE("read_file with and without zlib in one program") {
                        dynroute::ParseError);
   // The readers' read_* functions call read_file: each unit keeps its own build of them too.
   CHECK(nodes_of_gzip_dimacs(path) == 1);
-  CHECK_THROWS_AS(dynroute::read_dimacs(path), dynroute::ParseError);
+  CHECK_THROWS_AS(dynroute::io::read_dimacs(path), dynroute::ParseError);
   std::filesystem::remove(path);
 }

@@ -14,5 +14,5 @@ std::string write_and_read_gzip(const std::string& path) {
 }
 
 std::size_t nodes_of_gzip_dimacs(const std::string& path) {
-  return dynroute::read_dimacs(path).weighted.graph.num_nodes();
+  return dynroute::io::read_dimacs(path).weighted.graph.num_nodes();
 }

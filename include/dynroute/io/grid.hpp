@@ -16,14 +16,15 @@
 #include "dynroute/core/random.hpp"
 #include "dynroute/graph/weighted_graph.hpp"
 
-namespace dynroute {
+namespace dynroute::io {
 
 // w = 1 + x % 1000 where x is the splitmix64 finalizer of a * 0x9E3779B97F4A7C15 + b, with
 // a = min(u, v), b = max(u, v) as numbered in the input (unsigned 64-bit, wrapping).
 constexpr std::uint32_t splitmix_weight(std::uint64_t u, std::uint64_t v) noexcept {
   const std::uint64_t a = std::min(u, v);
   const std::uint64_t b = std::max(u, v);
-  const std::uint64_t x = detail::splitmix64_finalizer(a * detail::splitmix64_gamma + b);
+  const std::uint64_t x =
+      dynroute::detail::splitmix64_finalizer(a * dynroute::detail::splitmix64_gamma + b);
   return static_cast<std::uint32_t>(1 + x % 1000);
 }
 
@@ -56,4 +57,4 @@ inline WeightedGraph<std::uint32_t> make_grid(std::size_t rows, std::size_t cols
   return make_weighted_graph<std::uint32_t>(rows * cols, arcs, weights);
 }
 
-}  // namespace dynroute
+}  // namespace dynroute::io

@@ -31,7 +31,7 @@
 #include "dynroute/io/file.hpp"
 #include "dynroute/io/grid.hpp"
 
-namespace dynroute {
+namespace dynroute::io {
 
 struct TextGraph {
   WeightedGraph<std::uint32_t> weighted;
@@ -254,4 +254,4 @@ inline TextGraph parse_pace(std::string_view text, const std::string& source,
       });
 }
 
-}  // namespace dynroute
+}  // namespace dynroute::io
