@@ -1,5 +1,6 @@
 // What the simulator drivers (dynroute-queue-sim, dynroute-sumo) share: the seeded choice of the
-// controlled vehicles, one decision as a JSON line, and latency percentiles.
+// controlled vehicles, one decision as a JSON line, the navigator's counters as JSON, the
+// control-then-update step, and latency percentiles.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -11,7 +12,7 @@
 #include <unordered_set>
 #include <vector>
 
-#include "dynroute/navigate/navigator.hpp"
+#include "dynroute/navigate/options.hpp"
 
 namespace navigation_report {
 
@@ -53,6 +54,23 @@ inline nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r)
     out["model_reason"] = r.decision.rationale.model_reason;
   }
   return out;
+}
+
+// The navigator's counters, as metrics.json's "decisions" in every driver.
+inline nlohmann::json decisions_json(const dynroute::navigate::NavigatorStats& s) {
+  return {{"count", s.decisions},       {"applied", s.applied},
+          {"refused", s.refused},       {"single_route", s.single_route},
+          {"one_way_on", s.one_way_on}, {"unchanged", s.unchanged},
+          {"unroutable", s.unroutable}, {"vanished", s.vanished}};
+}
+
+// Puts the vehicles of `controlled` that departed in the step under control, then updates.
+template <class Nav, class Names, class Set>
+void control_and_update(Nav& nav, const Names& departed, const Set& controlled) {
+  for (const std::string& name : departed) {
+    if (controlled.count(name) != 0) nav.control(name);
+  }
+  nav.update();
 }
 
 // {"p50", "p95", "max"} of the samples (0 for none).

@@ -26,6 +26,7 @@
 #include <unordered_set>
 
 #include "common/cli_main.hpp"
+#include "common/group_metrics.hpp"
 #include "common/navigation_report.hpp"
 #include "common/policies.hpp"
 #include "dynroute/decision/policy.hpp"
@@ -46,39 +47,27 @@ struct Options {
   double duration = 4 * 3600;  // s after the first departure: stop then even if vehicles drive
 };
 
-struct GroupMetrics {
-  std::size_t count = 0, arrived = 0;
-  double travel_time = 0, time_loss = 0, route_length = 0;
-  int teleports = 0, reroutes = 0;
-};
+using driver_kit::GroupMetrics;
 
 // The metrics of the trips `in_group` selects.
 template <class In>
 GroupMetrics summarise(const std::vector<queue_sim::TripRecord>& trips, const In& in_group) {
   GroupMetrics g;
+  g.teleports = 0;
   for (const auto& t : trips) {
     if (!in_group(t.id)) continue;
     ++g.count;
-    g.teleports += t.teleports;
+    *g.teleports += t.teleports;
     g.reroutes += t.reroutes;
     if (t.arrived < 0) continue;
     ++g.arrived;
     g.travel_time += t.arrived - t.depart;
+    g.duration += t.arrived - t.inserted;
     g.time_loss += (t.arrived - t.inserted) - t.free_flow_time;
     g.route_length += t.route_length;
   }
-  if (g.arrived > 0) {
-    const double n = static_cast<double>(g.arrived);
-    g.travel_time /= n, g.time_loss /= n, g.route_length /= n;
-  }
+  g.average();
   return g;
-}
-
-nlohmann::json group_json(const GroupMetrics& g) {
-  return {
-      {"count", g.count},         {"arrived", g.arrived},           {"travel_time", g.travel_time},
-      {"time_loss", g.time_loss}, {"route_length", g.route_length}, {"reroutes", g.reroutes},
-      {"teleports", g.teleports}};
 }
 
 struct Run {
@@ -112,12 +101,7 @@ void drive(const dynroute::road::RoadNetwork& net, const dynroute::road::TurnGra
   double next_report = run.sim.time() + 600;
   while (!run.sim.finished() && run.sim.time() < end) {
     run.sim.step();
-    if (nav) {
-      for (const std::string& name : run.sim.departed()) {
-        if (controlled.count(name) != 0) nav->control(name);
-      }
-      nav->update();
-    }
+    if (nav) navigation_report::control_and_update(*nav, run.sim.departed(), controlled);
     if (run.sim.time() >= next_report) {
       std::fprintf(stderr, "dynroute-queue-sim: t = %.0f s, %zu running\n", run.sim.time(),
                    run.sim.running());
@@ -131,8 +115,8 @@ void drive(const dynroute::road::RoadNetwork& net, const dynroute::road::TurnGra
 }
 
 void print_row(const char* name, const GroupMetrics& g) {
-  std::printf("%-13s %7zu %8zu %14.1f %12.1f %9d %10d\n", name, g.count, g.arrived, g.travel_time,
-              g.time_loss, g.reroutes, g.teleports);
+  std::printf("%-13s %7zu %8zu %14.1f %12.1f %9ld %10ld\n", name, g.count, g.arrived, g.travel_time,
+              g.time_loss, g.reroutes, g.teleports.value_or(0));
 }
 
 void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, const GroupMetrics& in,
@@ -148,15 +132,7 @@ void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, cons
                                    {{"all", group_json(all)},
                                     {"controlled", group_json(in)},
                                     {"uncontrolled", group_json(out)}}},
-                                  {"decisions",
-                                   {{"count", r.stats.decisions},
-                                    {"applied", r.stats.applied},
-                                    {"refused", r.stats.refused},
-                                    {"single_route", r.stats.single_route},
-                                    {"one_way_on", r.stats.one_way_on},
-                                    {"unchanged", r.stats.unchanged},
-                                    {"unroutable", r.stats.unroutable},
-                                    {"vanished", r.stats.vanished}}},
+                                  {"decisions", navigation_report::decisions_json(r.stats)},
                                   {"timing", {{"wall_s", r.wall_s}, {"threads", o.threads}}}};
   std::ofstream(std::filesystem::path(o.out) / "metrics.json") << metrics.dump(2) << "\n";
   std::ofstream log(std::filesystem::path(o.out) / "decisions.jsonl");

@@ -163,12 +163,9 @@ void step_once(SumoSimulator<Api>& sim, Nav* nav, const DriveOptions& o, DriveRe
     }
   }
   if (nav != nullptr) {
-    for (const std::string& name : sim.departed()) {
-      if (o.controlled.count(name) != 0) nav->control(name);
-    }
     const std::size_t before = nav->stats().decisions;
     const auto start = std::chrono::steady_clock::now();
-    nav->update();
+    navigation_report::control_and_update(*nav, sim.departed(), o.controlled);
     const double us = 1e6 * seconds_since(start);
     result.navigator_s += us / 1e6;
     const std::size_t made = nav->stats().decisions - before;

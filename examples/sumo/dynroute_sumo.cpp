@@ -116,8 +116,8 @@ void print_table(const Options& o, const std::vector<std::pair<std::string, Grou
               "duration", "waiting", "time loss", "route m", "reroutes");
   for (const auto& [name, g] : rows) {
     std::printf("%-13s %6zu %8zu %9.1f %9.1f %9.1f %10.1f %10.1f %9ld\n", name.c_str(), g.count,
-                g.arrived, g.travel_time, g.duration, g.waiting_time, g.time_loss, g.route_length,
-                g.reroutes);
+                g.arrived, g.travel_time, g.duration, g.waiting_time.value_or(0), g.time_loss,
+                g.route_length, g.reroutes);
   }
 }
 
@@ -134,15 +134,7 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
           {"complete", r.complete},
           {"end", r.end_time},
           {"groups", groups},
-          {"decisions",
-           {{"count", r.stats.decisions},
-            {"applied", r.stats.applied},
-            {"rejected_routes", r.refused_routes},
-            {"single_route", r.stats.single_route},
-            {"one_way_on", r.stats.one_way_on},
-            {"unchanged", r.stats.unchanged},
-            {"unroutable", r.stats.unroutable},
-            {"vanished", r.stats.vanished}}},
+          {"decisions", navigation_report::decisions_json(r.stats)},
           {"llm", r.llm},
           {"sft", o.export_sft.empty()
                       ? nlohmann::json()

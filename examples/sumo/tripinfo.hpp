@@ -9,6 +9,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "common/group_metrics.hpp"
 #include "dynroute/core/error.hpp"
 
 namespace sumo_driver {
@@ -47,17 +48,13 @@ inline std::unordered_map<std::string, Trip> read_tripinfo(const std::string& pa
   return trips;
 }
 
-struct GroupMetrics {
-  std::size_t count = 0, arrived = 0;
-  double travel_time = 0, duration = 0, waiting_time = 0, time_loss = 0, route_length = 0;
-  long reroutes = 0;
-};
+using driver_kit::GroupMetrics;
 
-// Means over the group's arrived vehicles (travel time = duration + depart delay); count is every
-// vehicle of the group in the demand, arrived or not.
+// The group's figures from SUMO's tripinfo (travel time = duration + depart delay).
 template <class Members>
 GroupMetrics summarise(const std::unordered_map<std::string, Trip>& trips, const Members& members) {
   GroupMetrics g;
+  g.waiting_time = 0.0;
   for (const std::string& id : members) {
     ++g.count;
     const auto it = trips.find(id);
@@ -68,27 +65,12 @@ GroupMetrics summarise(const std::unordered_map<std::string, Trip>& trips, const
     ++g.arrived;
     g.travel_time += t.duration + t.depart_delay;
     g.duration += t.duration;
-    g.waiting_time += t.waiting;
+    *g.waiting_time += t.waiting;
     g.time_loss += t.time_loss;
     g.route_length += t.route_length;
   }
-  if (g.arrived > 0) {
-    const double n = static_cast<double>(g.arrived);
-    g.travel_time /= n, g.duration /= n, g.waiting_time /= n, g.time_loss /= n;
-    g.route_length /= n;
-  }
+  g.average();
   return g;
-}
-
-inline nlohmann::json group_json(const GroupMetrics& g) {
-  return {{"count", g.count},
-          {"arrived", g.arrived},
-          {"travel_time", g.travel_time},
-          {"duration", g.duration},
-          {"waiting_time", g.waiting_time},
-          {"time_loss", g.time_loss},
-          {"route_length", g.route_length},
-          {"reroutes", g.reroutes}};
 }
 
 }  // namespace sumo_driver

@@ -49,8 +49,8 @@ def check_navigated(metrics, decisions, where):
           f"{where}: {controlled['arrived']} of {controlled['count']} controlled vehicles arrived")
     check(metrics["complete"], f"{where}: the run did not complete")
     check(metrics["decisions"]["count"] > 0, f"{where}: no decisions")
-    check(metrics["decisions"]["rejected_routes"] == 0,
-          f"{where}: SUMO refused {metrics['decisions']['rejected_routes']} routes")
+    check(metrics["decisions"]["refused"] == 0,
+          f"{where}: SUMO refused {metrics['decisions']['refused']} routes")
     # Every decision's route reached SUMO and was taken (none held back as unroutable).
     check(metrics["decisions"]["applied"] == metrics["decisions"]["count"],
           f"{where}: {metrics['decisions']['applied']} of {metrics['decisions']['count']} "
