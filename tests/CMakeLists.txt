@@ -39,6 +39,10 @@ dynroute_add_test(test_sumo_nets SHARED SOURCES test_sumo_nets.cpp LIBS dynroute
 target_compile_definitions(test_sumo_nets PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 dynroute_add_test(test_roadgraphs SHARED SOURCES test_roadgraphs.cpp)
 
+# Tests whose outcome does not depend on the build's flags (the compiler run on purpose-made files,
+# CMake configures and consumer builds with their own flags, Python on text) run in the first pass;
+# the sanitizer pass runs the rest.
+if(NOT DYNROUTE_SANITIZE)
 # Named concepts reject wrong types with a readable message (and the control compiles).
 foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights not_a_policy:DecisionPolicy
              not_a_simulator:TrafficSimulator)
@@ -77,6 +81,7 @@ foreach(mode find_package add_subdirectory)
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_${mode}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 endforeach()
+endif()
 
 # cli_test(name program exit [ARGS ...] [STDOUT regex] [STDERR regex]): runs a command-line tool
 # and expects its exit code and output (scripts/expect.cmake).
@@ -176,9 +181,19 @@ endif()
 
 # examples/sumo/reproduce.py's room-for-routing table on hand-made runs (Python alone, no SUMO).
 find_package(Python3 COMPONENTS Interpreter QUIET)
-if(NOT Python3_Interpreter_FOUND)
+if(DYNROUTE_SANITIZE)
+  # (the first pass runs these Python checks)
+elseif(NOT Python3_Interpreter_FOUND)
   dynroute_skip("reproduce_report skipped: it needs python3")
 else()
+  # The README's quoted figures are the generated pages' (tests/scripts/check_quotes.py).
+  add_test(NAME readme_quotes
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_quotes.py
+                   ${PROJECT_SOURCE_DIR} README.md)
+  cli_test(readme_quotes_catches_a_changed_figure ${Python3_EXECUTABLE} 1
+           ARGS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_quotes.py ${PROJECT_SOURCE_DIR}
+                tests/scripts/quotes/page.md
+           STDOUT "page.md:7: not in tests/scripts/quotes/source.md: \\| b \\| 2.5 \\|.*4 quoted rows checked, 1 problems")
   add_test(NAME reproduce_report
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_report.py
                    ${PROJECT_SOURCE_DIR}/examples/sumo/reproduce.py
@@ -230,7 +245,9 @@ endif()
 
 # The house's size limits (tests/scripts/check_sizes.py): headers, the navigator loop, functions.
 find_program(DYNROUTE_CTAGS NAMES ctags-universal universal-ctags ctags)
-if(DYNROUTE_CTAGS AND Python3_Interpreter_FOUND)
+if(DYNROUTE_SANITIZE)
+  # (checked in the first pass)
+elseif(DYNROUTE_CTAGS AND Python3_Interpreter_FOUND)
   add_test(NAME size_limits
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_sizes.py
                    ${PROJECT_SOURCE_DIR} ${DYNROUTE_CTAGS})
@@ -241,7 +258,9 @@ endif()
 
 # The house format (.clang-format) is enforced, not just shipped.
 find_program(DYNROUTE_CLANG_FORMAT NAMES clang-format clang-format-14)
-if(NOT DYNROUTE_CLANG_FORMAT)
+if(DYNROUTE_SANITIZE)
+  # (checked in the first pass)
+elseif(NOT DYNROUTE_CLANG_FORMAT)
   dynroute_skip("the format test skipped: it needs clang-format (apt-get install clang-format)")
 else()
   add_test(NAME format COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command of the README. On a fresh Debian bookworm (as root, or with sudo) it installs what
 # the tests need, then builds with -Wall -Wextra -Wpedantic -Werror and runs every test, then does the
-# same again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# same again under AddressSanitizer + UndefinedBehaviorSanitizer (at -Og: a third less to compile
+# than -O1; the tests whose outcome does not depend on the flags run in the first pass only).
 #   bash tests/run_tests.sh            # both passes
 #   DYNROUTE_SKIP_SANITIZERS=1 bash tests/run_tests.sh   # the first pass only
 # Between the two passes each libFuzzer harness runs DYNROUTE_FUZZ_SECONDS (default 30; 0 skips).
@@ -43,7 +44,7 @@ if [ "${DYNROUTE_SKIP_SANITIZERS:-0}" != "1" ]; then
   phase "AddressSanitizer + UndefinedBehaviorSanitizer"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     build_and_test "$root/build/sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DDYNROUTE_SANITIZE=ON \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-Og -g1 -DNDEBUG" -DDYNROUTE_SANITIZE=ON \
     -DDYNROUTE_BUILD_BENCHMARKS=OFF
 fi
 phase "done"

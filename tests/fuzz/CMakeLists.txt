@@ -1,7 +1,6 @@
 # Fuzz harnesses, one per input surface (docs/fuzzing.md). Each is built twice:
-#   fuzz_replay_NAME  with any compiler, in every test build: ctest replays the seed corpus and
-#                     the regression inputs of tests/fuzz/corpus/NAME (under ASan + UBSan in the
-#                     sanitizer pass);
+#   fuzz_replay_NAME  with any compiler, in the first test pass: ctest replays the seed corpus and
+#                     the regression inputs of tests/fuzz/corpus/NAME;
 #   fuzz_NAME         with Clang and -DDYNROUTE_BUILD_FUZZERS=ON: a libFuzzer binary
 #                     (-fsanitize=fuzzer,address,undefined), run by tests/fuzz/run_fuzzers.sh.
 option(DYNROUTE_BUILD_FUZZERS "Build the libFuzzer harnesses (needs Clang and libFuzzer)" OFF)
@@ -9,18 +8,24 @@ option(DYNROUTE_BUILD_FUZZERS "Build the libFuzzer harnesses (needs Clang and li
 set(_fuzz_net "${PROJECT_SOURCE_DIR}/tests/scripts/tiny.net.xml")
 
 # The replay driver's main, compiled once for every harness.
-add_library(dynroute_fuzz_replay_main OBJECT replay_main.cpp)
-target_link_libraries(dynroute_fuzz_replay_main PRIVATE dynroute_dev_flags)
+if(NOT DYNROUTE_SANITIZE)
+  add_library(dynroute_fuzz_replay_main OBJECT replay_main.cpp)
+  target_link_libraries(dynroute_fuzz_replay_main PRIVATE dynroute_dev_flags)
+endif()
 
 function(dynroute_add_fuzz_harness name)
   cmake_parse_arguments(F "" "" "LIBS" ${ARGN})
   set(common_includes ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR}/examples)
-  add_executable(fuzz_replay_${name} fuzz_${name}.cpp $<TARGET_OBJECTS:dynroute_fuzz_replay_main>)
-  target_include_directories(fuzz_replay_${name} PRIVATE ${common_includes})
-  target_compile_definitions(fuzz_replay_${name} PRIVATE DYNROUTE_FUZZ_NET="${_fuzz_net}")
-  target_link_libraries(fuzz_replay_${name} PRIVATE dynroute::dynroute dynroute_dev_flags ${F_LIBS})
-  add_test(NAME fuzz_replay_${name}
-           COMMAND fuzz_replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  # Not in the sanitizer pass: the libFuzzer binaries run every corpus input under ASan + UBSan.
+  if(NOT DYNROUTE_SANITIZE)
+    add_executable(fuzz_replay_${name} fuzz_${name}.cpp $<TARGET_OBJECTS:dynroute_fuzz_replay_main>)
+    target_include_directories(fuzz_replay_${name} PRIVATE ${common_includes})
+    target_compile_definitions(fuzz_replay_${name} PRIVATE DYNROUTE_FUZZ_NET="${_fuzz_net}")
+    target_link_libraries(fuzz_replay_${name} PRIVATE dynroute::dynroute dynroute_dev_flags
+                          ${F_LIBS})
+    add_test(NAME fuzz_replay_${name}
+             COMMAND fuzz_replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  endif()
   if(DYNROUTE_BUILD_FUZZERS)
     add_executable(fuzz_${name} fuzz_${name}.cpp)
     target_include_directories(fuzz_${name} PRIVATE ${common_includes})
