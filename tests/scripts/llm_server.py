@@ -17,10 +17,15 @@
 The model writes children's stories: nothing here judges its choices. Skipped (exit 77) without
 ../shared, failed under CI=true.
 
-    llm_server.py SIM SERVE OUT_DIR SHARED_DIR
+    llm_server.py SIM SERVE OUT_DIR SHARED_DIR [--doc PAGE]
+
+With --doc, what it saw is also written, with the commit, between the llm_server markers of PAGE
+(docs/llm.md): run it by hand so, not from ctest.
 """
+import datetime
 import json
 import os
+import platform
 import shutil
 import signal
 import socket
@@ -108,7 +113,7 @@ def check_arrivals(metrics, where):
     controlled = metrics["groups"]["controlled"]
     check(controlled["count"] > 0 and controlled["arrived"] == controlled["count"],
           f"{where}: {controlled['arrived']} of {controlled['count']} controlled vehicles arrived")
-    check(metrics["decisions"]["rejected_routes"] == 0, f"{where}: SUMO refused routes")
+    check(metrics["decisions"]["refused"] == 0, f"{where}: SUMO refused routes")
 
 
 def llm_run(sim, out, name, url, *options):
@@ -231,8 +236,36 @@ def export_sft(sim, out, shared):
     say(f"sft: {decisions} records from Grid 4x4 (rules), alpaca and sharegpt")
 
 
+def commit_stamp():
+    root = os.path.dirname(os.path.abspath(__file__))
+    git = lambda *args: subprocess.run(["git", "-C", root, *args], capture_output=True, text=True,
+                                       check=True).stdout.strip()
+    dirty = git("status", "--porcelain", "--untracked-files=no")
+    return git("rev-parse", "--short", "HEAD") + (" (with uncommitted changes)" if dirty else "")
+
+
+def write_doc(page):
+    start, end = "<!-- llm_server:", "<!-- /llm_server -->"
+    with open(page) as f:
+        text = f.read()
+    if start not in text or end not in text:
+        sys.exit(f"FAILED: {page} has no llm_server markers")
+    day = datetime.date.today().isoformat()
+    section = [start + " written by tests/scripts/llm_server.py --doc; edit the script, not this"
+               " section -->", "",
+               f"Measured by `tests/scripts/llm_server.py` at commit {commit_stamp()}, {day}, on "
+               f"{platform.machine()} with {os.cpu_count()} cores (the generated Manhattan, seed 1, "
+               "stories260K on one thread):", ""]
+    section += ["- " + line for line in SUMMARY] + ["", end]
+    head, rest = text.split(start, 1)
+    tail = rest.split(end, 1)[1]
+    with open(page, "w") as f:
+        f.write(head + "\n".join(section) + tail)
+
+
 def main():
     sim, serve, out, shared = sys.argv[1:5]
+    doc = sys.argv[6] if len(sys.argv) > 6 and sys.argv[5] == "--doc" else None
     model = os.path.join(shared, "models", "stories260K.gguf")
     shutil.rmtree(out, ignore_errors=True)  # (no summary of an earlier run survives a skip)
     if not os.path.exists(model):
@@ -260,6 +293,8 @@ def main():
     export_sft(sim, out, shared)
     with open(os.path.join(out, "summary.txt"), "w") as f:
         f.write("\n".join(SUMMARY) + "\n")
+    if doc:
+        write_doc(doc)
 
 
 if __name__ == "__main__":
