@@ -278,7 +278,8 @@ def main():
     log_path = os.path.join(out, "server.log")
     server = start_server(serve, model, port, log_path)
     try:
-        say(f"server: started on 127.0.0.1:{port} ({model})")
+        print(f"server: port {port}")
+        say(f"server: started on 127.0.0.1 ({model})")
         wire_format(port)
         with_model(sim, port, out)
     finally:
