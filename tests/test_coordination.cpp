@@ -17,7 +17,7 @@
 #include "dynroute/navigate/coordination.hpp"
 #include "dynroute/navigate/navigator.hpp"
 #include "dynroute/road/edge_attributes.hpp"
-#include "queue_sim/queue_sim.hpp"
+#include "dynroute/sim/queue_simulator.hpp"
 #include "support/small_nets.hpp"
 
 using namespace dynroute;
@@ -57,7 +57,7 @@ struct HerdRun {
 template <class Policy>
 HerdRun herd(const Diamond& g, Policy policy, bool coordination, std::size_t threads,
              int vehicles = 50) {
-  queue_sim::QueueSimulator sim(g.net, g.tg, g.trips(vehicles));
+  sim::QueueSimulator sim(g.net, g.tg, g.trips(vehicles));
   navigate::NavigatorOptions options;
   options.coordination.enabled = coordination;
   options.threads = threads;
@@ -230,7 +230,7 @@ TEST_CASE("a destination cut off by an avoided edge: an error for that vehicle, 
   std::vector<io::Demand> demand = g.trips(5);
   demand.push_back(g.trips(1, "end")[0]);
   demand.back().id = "cut-off";
-  queue_sim::QueueSimulator sim(g.net, g.tg, demand);
+  sim::QueueSimulator sim(g.net, g.tg, demand);
   decision::BayesianPolicy bayes;
   navigate::Navigator nav(g.net, g.tg, sim, bayes);
   while (!sim.finished() && sim.time() < 3600) {

@@ -19,7 +19,7 @@
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
 #include "dynroute/navigate/navigator.hpp"
-#include "queue_sim/queue_sim.hpp"
+#include "dynroute/sim/queue_simulator.hpp"
 #include "support/shared_data.hpp"
 
 using namespace dynroute;
@@ -38,7 +38,7 @@ struct Grid {
 // vanish (unknown to position() from a given time on).
 class CheckingSimulator {
  public:
-  CheckingSimulator(const Grid& g, queue_sim::QueueSimulator& sim) : g_(g), sim_(sim) {}
+  CheckingSimulator(const Grid& g, sim::QueueSimulator& sim) : g_(g), sim_(sim) {}
 
   double time() const { return sim_.time(); }
   double step_length() const { return sim_.step_length(); }
@@ -96,7 +96,7 @@ class CheckingSimulator {
 
  private:
   const Grid& g_;
-  queue_sim::QueueSimulator& sim_;
+  sim::QueueSimulator& sim_;
 };
 static_assert(navigate::TrafficSimulator<CheckingSimulator>);
 
@@ -123,7 +123,7 @@ struct AlwaysFails {
 
 TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, all arrive") {
   const Grid g;
-  queue_sim::QueueSimulator queue(g.net, g.tg, g.demand);
+  sim::QueueSimulator queue(g.net, g.tg, g.demand);
   CheckingSimulator sim(g, queue);
   MaybeLast policy;
   navigate::NavigatorOptions options;
@@ -224,7 +224,7 @@ TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, a
 TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls back") {
   const Grid g;
   std::vector<io::Demand> demand(g.demand.begin(), g.demand.begin() + 60);
-  queue_sim::QueueSimulator queue(g.net, g.tg, demand);
+  sim::QueueSimulator queue(g.net, g.tg, demand);
   CheckingSimulator sim(g, queue);
   decision::FallbackChain chain(AlwaysFails{}, decision::RuleBasedPolicy{});
   std::size_t fell_back = 0;
@@ -255,7 +255,7 @@ TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls bac
 TEST_CASE("a vehicle the simulator loses before its plan is set is counted, the others arrive") {
   const Grid g;
   std::vector<io::Demand> demand(g.demand.begin(), g.demand.begin() + 20);
-  queue_sim::QueueSimulator queue(g.net, g.tg, demand);
+  sim::QueueSimulator queue(g.net, g.tg, demand);
   CheckingSimulator sim(g, queue);
   sim.gone.insert(demand[3].id);  // unknown to position() from its departure on
   decision::BayesianPolicy bayes;
@@ -277,7 +277,7 @@ TEST_CASE("a vehicle the simulator loses before its plan is set is counted, the 
 TEST_CASE("the same run gives the same decisions, twice and on 1 or 2 threads, coordinated") {
   const Grid g;
   const auto decisions = [&](std::size_t threads) {
-    queue_sim::QueueSimulator queue(g.net, g.tg, g.demand);
+    sim::QueueSimulator queue(g.net, g.tg, g.demand);
     decision::BayesianPolicy bayes;
     navigate::NavigatorOptions options;
     options.threads = threads;
@@ -322,7 +322,7 @@ struct JunctionCounts {
 };
 
 // The queue simulator, counting the positions read.
-struct CountingSimulator : queue_sim::QueueSimulator {
+struct CountingSimulator : sim::QueueSimulator {
   using QueueSimulator::QueueSimulator;
   std::optional<navigate::VehiclePosition> position(const std::string& v) const {
     ++reads;
@@ -408,7 +408,7 @@ TEST_CASE("positions read only when a vehicle could have reached something: the 
 
 TEST_CASE("max_speed_factor must be finite and >= 0") {
   const Grid g;
-  queue_sim::QueueSimulator queue(g.net, g.tg, {});
+  sim::QueueSimulator queue(g.net, g.tg, {});
   decision::BayesianPolicy bayes;
   for (const double bad : {-1.0, std::nan(""), static_cast<double>(INFINITY)}) {
     navigate::NavigatorOptions options;
@@ -421,7 +421,7 @@ TEST_CASE("max_speed_factor must be finite and >= 0") {
 namespace {
 
 // The queue simulator, reporting a turn queue of `excess` seconds on one turn (none elsewhere).
-struct TurnQueueSimulator : queue_sim::QueueSimulator {
+struct TurnQueueSimulator : sim::QueueSimulator {
   using QueueSimulator::QueueSimulator;
   std::optional<double> observe_turn(ArcId turn) const {
     if (turn == queued) return excess;
@@ -431,7 +431,7 @@ struct TurnQueueSimulator : queue_sim::QueueSimulator {
   double excess = 0;
 };
 static_assert(navigate::TurnObservingSimulator<TurnQueueSimulator>);
-static_assert(!navigate::TurnObservingSimulator<queue_sim::QueueSimulator>);
+static_assert(!navigate::TurnObservingSimulator<sim::QueueSimulator>);
 
 bool uses_turn(const decision::Candidate& c, const road::TurnGraph& tg, ArcId turn) {
   for (std::size_t i = 0; i + 1 < c.nodes.size(); ++i) {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "dynroute/io/sumo_net.hpp"
-#include "queue_sim/queue_sim.hpp"
+#include "dynroute/sim/queue_simulator.hpp"
 
 using namespace dynroute;
 
@@ -49,7 +49,7 @@ std::string name(int i) {  // (appended: GCC 12 warns falsely on "v" + std::stri
   return id;
 }
 
-void run(queue_sim::QueueSimulator& sim, double until) {
+void run(sim::QueueSimulator& sim, double until) {
   while (!sim.finished() && sim.time() < until) sim.step();
 }
 
@@ -57,7 +57,7 @@ void run(queue_sim::QueueSimulator& sim, double until) {
 
 TEST_CASE("free flow, then a red light: arrival times worked out by hand") {
   const Line l;
-  queue_sim::QueueSimulator sim(l.net, l.tg, {l.trip("green", 0), l.trip("red", 25)});
+  sim::QueueSimulator sim(l.net, l.tg, {l.trip("green", 0), l.trip("red", 25)});
   run(sim, 200);
   REQUIRE(sim.finished());
   const auto& t = sim.trips();
@@ -72,7 +72,7 @@ TEST_CASE("one lane lets one vehicle out every 2 s, first in first out") {
   const Line l;
   std::vector<io::Demand> five;
   for (int i = 0; i < 5; ++i) five.push_back(l.trip(name(i), 0));
-  queue_sim::QueueSimulator sim(l.net, l.tg, five);
+  sim::QueueSimulator sim(l.net, l.tg, five);
   run(sim, 200);
   for (int i = 0; i < 5; ++i) {
     CAPTURE(i);
@@ -85,7 +85,7 @@ TEST_CASE("a full edge holds vehicles back: E2 holds 4, the fifth waits for room
   // E2 (30 m, 1 lane) holds 4 vehicles (30 / 7.5); each stays 3 s on it after the signal.
   std::vector<io::Demand> many;
   for (int i = 0; i < 14; ++i) many.push_back(l.trip(name(i), 0, "E2"));
-  queue_sim::QueueSimulator sim(l.net, l.tg, many);
+  sim::QueueSimulator sim(l.net, l.tg, many);
   run(sim, 300);
   REQUIRE(sim.finished());
   // E0 holds 13 (100 / 7.5): the 14th is inserted once the first has left, at 30 s (a step moves
@@ -99,7 +99,7 @@ TEST_CASE("a full edge holds vehicles back: E2 holds 4, the fifth waits for room
 
 TEST_CASE("set_route takes a drivable route from the vehicle's edge, and nothing else") {
   const Line l;
-  queue_sim::QueueSimulator sim(l.net, l.tg, {l.trip("v", 0)});
+  sim::QueueSimulator sim(l.net, l.tg, {l.trip("v", 0)});
   sim.step();
   REQUIRE(sim.departed() == std::vector<std::string>{"v"});
   const NodeId e0 = l.tg.node_of(l.net, "E0"), e1 = l.tg.node_of(l.net, "E1"),
@@ -129,7 +129,7 @@ TEST_CASE("set_route takes a drivable route from the vehicle's edge, and nothing
 
 TEST_CASE("observations close every 30 s: mean time of the vehicles that left, vehicles entered") {
   const Line l;
-  queue_sim::QueueSimulator sim(l.net, l.tg, {l.trip("a", 0), l.trip("b", 4)});
+  sim::QueueSimulator sim(l.net, l.tg, {l.trip("a", 0), l.trip("b", 4)});
   const NodeId e0 = l.tg.node_of(l.net, "E0");
   while (sim.time() < 29) sim.step();
   CHECK(sim.observe(e0).travel_time == -1.0);  // no interval closed yet

@@ -8,7 +8,7 @@
 
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
-#include "queue_sim/queue_sim.hpp"
+#include "dynroute/sim/queue_simulator.hpp"
 #include "support/shared_data.hpp"
 
 using namespace dynroute;
@@ -48,7 +48,7 @@ TEST_CASE("every vehicle arrives, none faster than free flow, and the run is det
     const road::RoadNetwork net = io::read_sumo_net(testing::shared_path(s.net).string());
     const road::TurnGraph tg = road::build_turn_graph(net);
     const auto demand = io::read_sumo_routes(testing::shared_path(s.routes).string(), net);
-    queue_sim::QueueSimulator sim(net, tg, demand), again(net, tg, demand);
+    sim::QueueSimulator sim(net, tg, demand), again(net, tg, demand);
     std::size_t departed = 0, arrived = 0;
     while (!sim.finished() && sim.time() < 20 * 3600) {
       sim.step();
@@ -62,7 +62,7 @@ TEST_CASE("every vehicle arrives, none faster than free flow, and the run is det
     std::size_t record = 0, no_faster = 0, identical = 0;
     for (const io::Demand& d : demand) {
       if (record < sim.trips().size() && sim.trips()[record].id == d.id) {
-        const queue_sim::TripRecord& t = sim.trips()[record];
+        const sim::TripRecord& t = sim.trips()[record];
         CHECK(t.arrived >= t.inserted);
         if (!d.is_trip()) {
           no_faster += t.arrived - t.inserted >= free_flow_seconds(net, d.route) - 1e-6 ? 1 : 0;
@@ -70,7 +70,7 @@ TEST_CASE("every vehicle arrives, none faster than free flow, and the run is det
           ++no_faster;  // routed by the simulator: checked through free_flow_time below
           CHECK(t.arrived - t.inserted >= t.free_flow_time - 1e-6);
         }
-        const queue_sim::TripRecord& u = again.trips()[record];
+        const sim::TripRecord& u = again.trips()[record];
         identical +=
             (u.arrived == t.arrived && u.inserted == t.inserted && u.route_length == t.route_length)
                 ? 1

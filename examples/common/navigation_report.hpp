@@ -14,7 +14,7 @@
 
 #include "dynroute/navigate/options.hpp"
 
-namespace navigation_report {
+namespace driver_kit {
 
 // Each vehicle with probability `penetration`, drawn in the given (file) order with the seed: the
 // same vehicles for every policy.
@@ -83,4 +83,4 @@ inline nlohmann::json percentiles(std::vector<double> samples) {
   return {{"p50", at(0.5)}, {"p95", at(0.95)}, {"max", samples.back()}};
 }
 
-}  // namespace navigation_report
+}  // namespace driver_kit

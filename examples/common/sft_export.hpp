@@ -17,7 +17,7 @@
 #include "dynroute/llm/reply.hpp"
 #include "dynroute/navigate/navigator.hpp"
 
-namespace navigation_report {
+namespace driver_kit {
 
 class SftExport {
  public:
@@ -98,4 +98,4 @@ class SftExport {
   std::vector<Record> records_;
 };
 
-}  // namespace navigation_report
+}  // namespace driver_kit

@@ -33,7 +33,7 @@
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
 #include "dynroute/navigate/navigator.hpp"
-#include "queue_sim/queue_sim.hpp"
+#include "dynroute/sim/queue_simulator.hpp"
 
 namespace {
 
@@ -51,7 +51,7 @@ using driver_kit::GroupMetrics;
 
 // The metrics of the trips `in_group` selects.
 template <class In>
-GroupMetrics summarise(const std::vector<queue_sim::TripRecord>& trips, const In& in_group) {
+GroupMetrics summarise(const std::vector<dynroute::sim::TripRecord>& trips, const In& in_group) {
   GroupMetrics g;
   g.teleports = 0;
   for (const auto& t : trips) {
@@ -71,7 +71,7 @@ GroupMetrics summarise(const std::vector<queue_sim::TripRecord>& trips, const In
 }
 
 struct Run {
-  queue_sim::QueueSimulator sim;
+  dynroute::sim::QueueSimulator sim;
   dynroute::navigate::NavigatorStats stats;
   std::vector<nlohmann::json> decisions;
   std::vector<dynroute::navigate::VehicleError> errors;
@@ -90,18 +90,18 @@ template <class Policy>
 void drive(const dynroute::road::RoadNetwork& net, const dynroute::road::TurnGraph& tg, Run& run,
            const std::unordered_set<std::string>& controlled, Policy* policy,
            const dynroute::navigate::NavigatorOptions& options, double end) {
-  using Nav = dynroute::navigate::Navigator<queue_sim::QueueSimulator, Policy>;
+  using Nav = dynroute::navigate::Navigator<dynroute::sim::QueueSimulator, Policy>;
   std::optional<Nav> nav;
   if (policy != nullptr) {
     nav.emplace(net, tg, run.sim, *policy, options,
                 [&](const dynroute::navigate::DecisionRecord& r) {
-                  run.decisions.push_back(navigation_report::decision_json(r));
+                  run.decisions.push_back(driver_kit::decision_json(r));
                 });
   }
   double next_report = run.sim.time() + 600;
   while (!run.sim.finished() && run.sim.time() < end) {
     run.sim.step();
-    if (nav) navigation_report::control_and_update(*nav, run.sim.departed(), controlled);
+    if (nav) driver_kit::control_and_update(*nav, run.sim.departed(), controlled);
     if (run.sim.time() >= next_report) {
       std::fprintf(stderr, "dynroute-queue-sim: t = %.0f s, %zu running\n", run.sim.time(),
                    run.sim.running());
@@ -132,7 +132,7 @@ void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, cons
                                    {{"all", group_json(all)},
                                     {"controlled", group_json(in)},
                                     {"uncontrolled", group_json(out)}}},
-                                  {"decisions", navigation_report::decisions_json(r.stats)},
+                                  {"decisions", driver_kit::decisions_json(r.stats)},
                                   {"timing", {{"wall_s", r.wall_s}, {"threads", o.threads}}}};
   std::ofstream(std::filesystem::path(o.out) / "metrics.json") << metrics.dump(2) << "\n";
   std::ofstream log(std::filesystem::path(o.out) / "decisions.jsonl");
@@ -145,8 +145,8 @@ int run(const Options& o) {
   const auto demand = dynroute::io::read_sumo_routes(o.routes, net);
   std::vector<std::string> ids;
   for (const auto& d : demand) ids.push_back(d.id);
-  const auto controlled = navigation_report::draw_controlled(ids, o.penetration, o.seed);
-  Run r{queue_sim::QueueSimulator(net, tg, demand), {}, {}, {}, 0};
+  const auto controlled = driver_kit::draw_controlled(ids, o.penetration, o.seed);
+  Run r{dynroute::sim::QueueSimulator(net, tg, demand), {}, {}, {}, 0};
   const double end = r.sim.time() + o.duration;
   const auto options = navigator_options(o);
   const auto started = std::chrono::steady_clock::now();

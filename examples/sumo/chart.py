@@ -30,20 +30,25 @@ def main():
     width = 0.8 / len(runs)
     for ax, metric, label in zip(axes, ["time_loss", "travel_time"],
                                  ["mean time loss (s)", "mean travel time (s)"]):
+        highest = 0.0
         for i, m in enumerate(runs):
             xs = [g + (i - (len(runs) - 1) / 2) * width for g in range(len(groups))]
             values = [m["groups"][g][metric] for g in groups]
+            highest = max([highest] + values)
             ax.bar(xs, values, width, label=mode(m))
             for x, v in zip(xs, values):
                 ax.text(x, v, f"{v:.0f}", ha="center", va="bottom", fontsize=7)
+        ax.set_ylim(0, highest * 1.12 if highest > 0 else 1)  # room for the bars' labels
         ax.set_xticks(range(len(groups)))
         ax.set_xticklabels(groups)
         ax.set_ylabel(label)
         ax.grid(axis="y", alpha=0.3)
-    axes[0].legend(fontsize=8)
+    # One legend below both plots, where it covers no bar and no label.
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(runs), fontsize=8, frameon=False)
     first = runs[0]
     fig.suptitle(f"dynroute-sumo: penetration {first.get('penetration')}, seed {first.get('seed')}")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     fig.savefig(args.out, dpi=120)
 
 

@@ -56,7 +56,7 @@ struct DriveResult {
                                        // observations) and in the navigator's updates
   bool complete = true;
   std::string failure;  // why the run stopped early, if it did
-  navigation_report::SftExport sft;
+  driver_kit::SftExport sft;
   nlohmann::json llm;  // policy "llm": what the model decided and why it did not
   std::vector<double> llm_latency_ms;
   // Every DriveOptions::sample_period s of simulated time: the process's memory and the decision
@@ -165,7 +165,7 @@ void step_once(SumoSimulator<Api>& sim, Nav* nav, const DriveOptions& o, DriveRe
   if (nav != nullptr) {
     const std::size_t before = nav->stats().decisions;
     const auto start = std::chrono::steady_clock::now();
-    navigation_report::control_and_update(*nav, sim.departed(), o.controlled);
+    driver_kit::control_and_update(*nav, sim.departed(), o.controlled);
     const double us = 1e6 * seconds_since(start);
     result.navigator_s += us / 1e6;
     const std::size_t made = nav->stats().decisions - before;
@@ -185,7 +185,7 @@ void sample(const SumoSimulator<Api>& sim, DriveResult& result, std::size_t& win
                             {"rss_mib", rss},
                             {"peak_rss_mib", peak},
                             {"decisions", window.size()},
-                            {"latency_us", navigation_report::percentiles(window)}});
+                            {"latency_us", driver_kit::percentiles(window)}});
   window_start = result.latency_us.size();
 }
 
@@ -199,7 +199,7 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
   if (!decisions) throw dynroute::Error("cannot write " + o.decisions_path);
   if (policy != nullptr) {
     nav.emplace(net, tg, sim, *policy, o.navigator, [&](const navigate::DecisionRecord& r) {
-      decisions << navigation_report::decision_json(r).dump() << "\n";
+      decisions << driver_kit::decision_json(r).dump() << "\n";
       if (o.export_sft) result.sft.add(r);
     });
   }

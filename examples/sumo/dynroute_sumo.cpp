@@ -134,19 +134,19 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
           {"complete", r.complete},
           {"end", r.end_time},
           {"groups", groups},
-          {"decisions", navigation_report::decisions_json(r.stats)},
+          {"decisions", driver_kit::decisions_json(r.stats)},
           {"llm", r.llm},
           {"sft", o.export_sft.empty()
                       ? nlohmann::json()
                       : nlohmann::json{{"file", o.export_sft}, {"records", r.sft.size()}}},
           {"timing",
            {{"wall_s", r.wall_s},
-            {"llm_latency_ms", navigation_report::percentiles(r.llm_latency_ms)},
+            {"llm_latency_ms", driver_kit::percentiles(r.llm_latency_ms)},
             {"sumo_steps_s", r.step_s},
             {"navigator_s", r.navigator_s},
             {"threads", o.threads},
             {"backend", o.traci ? "libtraci" : "libsumo"},
-            {"latency_us", navigation_report::percentiles(r.latency_us)},
+            {"latency_us", driver_kit::percentiles(r.latency_us)},
             {"samples", r.samples}}}};
 }
 
@@ -162,7 +162,7 @@ Groups prepare_demand(const Options& o, Scenario& scenario,
                       const dynroute::road::RoadNetwork& net) {
   Groups g;
   g.all = demand_ids(scenario, net);
-  g.controlled_set = navigation_report::draw_controlled(g.all, o.penetration, o.seed);
+  g.controlled_set = driver_kit::draw_controlled(g.all, o.penetration, o.seed);
   std::unordered_set<std::string> requested;
   if (!o.request.empty() || std::isfinite(o.demand_until)) {
     DemandRewrite rewrite;
@@ -225,7 +225,7 @@ void report_llm(const Options& o, const DriveResult& r) {
   const auto fell_back = r.llm["fallback_total"].get<std::size_t>();
   std::printf("llm: %zu decisions by the model, %zu fell back, %zu requests, p50 %.0f ms\n",
               by_model, fell_back, r.llm["requests"].get<std::size_t>(),
-              navigation_report::percentiles(r.llm_latency_ms)["p50"].get<double>());
+              driver_kit::percentiles(r.llm_latency_ms)["p50"].get<double>());
   if (by_model > 0 || fell_back == 0) return;
   std::string causes;
   for (const auto& [cause, count] : r.llm["fallbacks"].items()) {

@@ -1,7 +1,7 @@
 // Umbrella header: every part of dynroute that needs only the standard library (and Eigen).
 // Optional parts are included on their own: <dynroute/io/sumo_net.hpp>, sumo_edgedata.hpp and
-// sumo_routes.hpp (pugixml, target dynroute::sumo); gzip input in every reader comes with the
-// target dynroute::gzip (zlib).
+// sumo_routes.hpp and <dynroute/sim/queue_simulator.hpp> (pugixml, target dynroute::sumo); gzip
+// input in every reader comes with the target dynroute::gzip (zlib).
 #pragma once
 
 #include "dynroute/version.hpp"

@@ -15,7 +15,7 @@ endif()
 
 function(dynroute_add_fuzz_harness name)
   cmake_parse_arguments(F "" "" "LIBS" ${ARGN})
-  set(common_includes ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR}/examples)
+  set(common_includes ${CMAKE_CURRENT_SOURCE_DIR}/..)
   # Not in the sanitizer pass: the libFuzzer binaries run every corpus input under ASan + UBSan.
   if(NOT DYNROUTE_SANITIZE)
     add_executable(fuzz_replay_${name} fuzz_${name}.cpp $<TARGET_OBJECTS:dynroute_fuzz_replay_main>)
@@ -57,7 +57,7 @@ find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3.10 CONFIG QUIET)
 if(TARGET CLI11::CLI11 AND TARGET nlohmann_json::nlohmann_json)
   dynroute_add_fuzz_harness(cli LIBS dynroute::sumo dynroute::gzip CLI11::CLI11
-                            nlohmann_json::nlohmann_json)
+                            nlohmann_json::nlohmann_json dynroute_example_sumo dynroute_example_ksp)
 else()
   dynroute_skip("the command-line fuzz harness skipped: it needs CLI11 and "
                  "nlohmann_json (apt-get install libcli11-dev nlohmann-json3-dev)")

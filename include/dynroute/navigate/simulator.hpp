@@ -1,6 +1,6 @@
 // TrafficSimulator: the smallest surface a simulator offers so that the navigator can route its
 // vehicles. SUMO (examples/sumo, through libsumo or libtraci) and the queue simulator
-// (examples/queue_sim) are two; a user's own simulator is a third.
+// (dynroute/sim/queue_simulator.hpp) are two; a user's own simulator is a third.
 //
 // Contract
 //   Ids: vehicles are named by the simulator's strings (what its logs and outputs say); edges and

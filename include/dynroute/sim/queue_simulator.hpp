@@ -1,6 +1,6 @@
 // QueueSimulator: a small mesoscopic traffic simulator on a SUMO net, deterministic and fast, that
-// satisfies navigate::TrafficSimulator: the embedding example for users with their own simulator,
-// and a test bed for the navigator.
+// satisfies navigate::TrafficSimulator: the reference simulator to embed the navigator in and test
+// it against (SUMO itself stays in examples/sumo). Needs pugixml (dynroute::sumo) for its demand.
 //
 // Model (one step = 1 s):
 //   Each edge (turn-graph node) is one FIFO queue. A vehicle that enters an edge at time t may
@@ -36,9 +36,7 @@
 #include "dynroute/search/dijkstra.hpp"
 #include "dynroute/traffic/travel_time.hpp"
 
-namespace queue_sim {
-
-using namespace dynroute;
+namespace dynroute::sim {
 
 struct QueueOptions {
   double observation_period = 30;  // s
@@ -326,4 +324,4 @@ inline bool QueueSimulator::set_route(const std::string& vehicle, std::span<cons
 
 static_assert(navigate::TrafficSimulator<QueueSimulator>);
 
-}  // namespace queue_sim
+}  // namespace dynroute::sim
