@@ -194,6 +194,10 @@ else()
            ARGS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_quotes.py ${PROJECT_SOURCE_DIR}
                 tests/scripts/quotes/page.md
            STDOUT "page.md:7: not in tests/scripts/quotes/source.md: \\| b \\| 2.5 \\|.*4 quoted rows checked, 1 problems")
+  cli_test(readme_quotes_catches_an_unstamped_source_and_an_open_quote ${Python3_EXECUTABLE} 1
+           ARGS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_quotes.py ${PROJECT_SOURCE_DIR}
+                tests/scripts/quotes/broken.md
+           STDOUT "broken.md:4: tests/scripts/quotes/unstamped.md does not say which commit.*broken.md:10: the quote of tests/scripts/quotes/source.md has no")
   add_test(NAME reproduce_report
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_report.py
                    ${PROJECT_SOURCE_DIR}/examples/sumo/reproduce.py
@@ -251,6 +255,10 @@ elseif(DYNROUTE_CTAGS AND Python3_Interpreter_FOUND)
   add_test(NAME size_limits
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_sizes.py
                    ${PROJECT_SOURCE_DIR} ${DYNROUTE_CTAGS})
+  cli_test(size_limits_catches_a_long_function ${Python3_EXECUTABLE} 1
+           ARGS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_sizes.py
+                ${CMAKE_CURRENT_SOURCE_DIR}/scripts/sizes ${DYNROUTE_CTAGS} 1
+           STDOUT "long.hpp:4: sixty_one_lines has 61 lines \\(the limit is 60\\)\ncheck_sizes: 3 functions")
 else()
   dynroute_skip("size_limits test skipped: it needs python3 and universal-ctags "
                 "(apt-get install universal-ctags)")

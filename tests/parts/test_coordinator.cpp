@@ -75,6 +75,13 @@ TEST_CASE("coordinator on: a booking holds one entry per later edge, timed by th
   CHECK(on->ledger().total() == 2);
   on->book(b, north, 0);  // a new booking replaces the old one
   CHECK(on->ledger().total() == 3);
+  // Booked from 600 s on: the entries fall in the buckets of their own times.
+  navigate::Booking late;
+  on->book(late, north, 600);
+  const auto late_entries = d.timing.timeline(north, 600).entries;
+  CHECK(on->ledger().load(north[1], on->ledger().bucket_of(late_entries[0])) == 1);
+  CHECK(on->ledger().bucket_of(late_entries[0]) >= 10);
+  CHECK(on->ledger().load(north[1], 0) == 1);  // b's entry only
 }
 
 TEST_CASE("coordinator on: load delays at each candidate's entries, and the search snapshot") {

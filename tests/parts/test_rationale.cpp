@@ -68,6 +68,29 @@ TEST_CASE("rationale text: the paper's shape, the posterior read largest first")
         "misses mandatory edges.");
 }
 
+TEST_CASE("rationale: another chosen candidate, the criteria in their order, no error edges") {
+  const decision::DecisionContext ctx = rationale_test::context();
+  const decision::Rationale r = decision::explain(ctx, 1, "argmin", "least expected time", nullptr);
+  REQUIRE(r.rejected.size() == 2);
+  CHECK(r.rejected[0].candidate == 0);
+  CHECK(r.rejected[0].extra_time == doctest::Approx(10));
+  CHECK(r.rejected[0].extra_lights == -1);
+  CHECK(r.rejected[0].reason == "10.0 s slower");  // path2's forbidden edge does not count here
+  CHECK(r.rejected[1].candidate == 2);
+  CHECK(r.text.find("path2 is selected (least expected time, expected 90.0 s); path1 10.0 s "
+                    "slower; path3 misses mandatory edges.") != std::string::npos);
+  // Slower and with more lights: the time decides; no forbidden edge anywhere: "none".
+  decision::DecisionContext plain;
+  plain.vehicle = "w";
+  plain.next_junction = {"K", "", false};
+  plain.candidates = {rationale_test::candidate(50, 1, {}, {}, 0),
+                      rationale_test::candidate(55, 2, {}, {}, 0)};
+  const decision::Rationale p = decision::explain(plain, 0, "argmin", "why", nullptr);
+  CHECK(p.rejected[0].reason == "5.0 s slower");
+  CHECK(p.text.find("junction K with target") != std::string::npos);  // no empty "()"
+  CHECK(p.text.find("Error edges: none.") != std::string::npos);
+}
+
 TEST_CASE("rationale text: built from the data alone") {
   const decision::DecisionContext ctx = rationale_test::context();
   decision::Rationale r = decision::rationale_data(ctx, 0, "rules", nullptr);

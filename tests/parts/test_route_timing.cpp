@@ -38,6 +38,9 @@ TEST_CASE("route timing: a signal within the lookahead waits as its plan says at
   CHECK(t.entries[0] == doctest::Approx(start + n.junction("E4", "E0")));
   CHECK(t.waits[1] == doctest::Approx(25));
   CHECK(t.entries[1] == doctest::Approx(35 + n.junction("E0", "E1") + 25));
+  // The lookahead counts from the start, not from 0: 100 cycles later the same wait.
+  const navigate::Timeline later = timing.timeline(route, start + 6000);
+  CHECK(later.waits[1] == doctest::Approx(25));
   // Arriving in the green: no wait.
   const navigate::Timeline green = timing.timeline(route, start - 20);
   CHECK(green.waits[1] == doctest::Approx(0));

@@ -84,6 +84,19 @@ TEST_CASE("traffic state: observes once an interval has passed, every edge, hand
   CHECK(state.update(sim, on_edge));
 }
 
+TEST_CASE("traffic state: the first observation is an interval after the start") {
+  const Net n;
+  ScriptedSim sim;
+  navigate::TrafficState state(n.net, n.tg, 30, 100);
+  const auto ignore = [](NodeId, const traffic::EdgeObservation&) {};
+  sim.now = 129;
+  CHECK_FALSE(state.update(sim, ignore));
+  CHECK_NOTHROW(state.update(sim, ignore));  // the same time twice is fine
+  sim.now = 130;
+  CHECK(state.update(sim, ignore));
+  CHECK(state.since_observation(135) == doctest::Approx(5));
+}
+
 TEST_CASE("traffic state: turn queues from a simulator that observes turns") {
   const Net n;
   TurnSim sim;

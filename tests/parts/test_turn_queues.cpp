@@ -55,9 +55,12 @@ TEST_CASE("turn queues: discharge time over green share, turn lanes less all lan
   CHECK(*q.excess(n.turn("E0", "E1")) == doctest::Approx((8.0 + 16.0) / 2 - lanes_mean));
   CHECK(*q.excess(n.turn("E0", "E2")) == doctest::Approx(16.0 - lanes_mean));
   CHECK_FALSE(q.excess(n.turn("E4", "E0")).has_value());
-  // The next interval starts from nothing: an empty one gives no excess anywhere.
+  // The next interval starts from nothing: an empty one gives no excess anywhere ...
   feed(q, n, 5, 0, 0);
   CHECK(*q.excess(n.turn("E0", "E2")) == doctest::Approx(0.0));
+  // ... and a shorter one is averaged over its own steps: lane 2 alone, 3 halting, 16 s.
+  feed(q, n, 5, 0, 3);
+  CHECK(*q.excess(n.turn("E0", "E2")) == doctest::Approx(16.0 - 16.0 / 2));
 }
 
 TEST_CASE("turn queues: the options change the discharge time") {
@@ -80,6 +83,7 @@ TEST_CASE("turn queues: bad input names the value") {
   CHECK_THROWS_WITH_AS(q.add_halting(n.edge("E0"), 1, std::nan("")), doctest::Contains("NaN"),
                        InvalidArgument);
   CHECK_THROWS_AS(q.add_halting(NodeId::invalid(), 1, 1), InvalidArgument);
+  CHECK_THROWS_AS(q.add_halting(n.edge("E0"), 1, INFINITY), InvalidArgument);
   CHECK_THROWS_WITH_AS(traffic::TurnQueueEstimator(n.net, n.tg, {.discharge_headway = 0}),
                        doctest::Contains("discharge_headway > 0 (got 0.0"), InvalidArgument);
   CHECK_THROWS_AS(traffic::TurnQueueEstimator(n.net, n.tg, {.min_green_share = 1.5}),

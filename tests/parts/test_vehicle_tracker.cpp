@@ -60,8 +60,23 @@ TEST_CASE("vehicle tracker: control, sweep, finish") {
   CHECK(a.plan.empty());
   CHECK(d.tracker.find("a") == nullptr);
   d.tracker.erase_finished();
-  CHECK(d.tracker.sweep().size() == 1);
+  REQUIRE(d.tracker.sweep().size() == 1);
+  CHECK(*d.tracker.sweep()[0].first == "b");
   CHECK_THROWS_AS(d.tracker.control("a", {}), InvalidArgument);  // the name stays known
+}
+
+TEST_CASE("vehicle tracker: finishing a vehicle withdraws its booking") {
+  Diamond d;
+  navigate::CoordinationOptions on;
+  on.enabled = true;
+  const auto coordinator = navigate::make_coordinator(d.net, d.tg, on, d.timing);
+  navigate::VehicleTracker tracker(d.net, d.tg, d.options, d.free_flow, *coordinator);
+  navigate::TrackedVehicle& v = tracker.control("v", {});
+  v.plan = d.route({"in", "n1", "n2", "out"});
+  coordinator->book(v.booking, v.plan, 0);
+  REQUIRE(coordinator->ledger().total() == 3);
+  tracker.finish(v);
+  CHECK(coordinator->ledger().total() == 0);
 }
 
 TEST_CASE("vehicle tracker: positions the simulator reports are checked") {
@@ -90,6 +105,15 @@ TEST_CASE("vehicle tracker: positions the simulator reports are checked") {
   p = d.at("n1", 10, route);
   p.route.push_back(NodeId::invalid());
   CHECK_THROWS_AS(d.tracker.check("v", p), InvalidArgument);
+  p = d.at("n1", INFINITY, route);
+  CHECK_THROWS_AS(d.tracker.check("v", p), InvalidArgument);
+  p = d.at("n1", 10, route);
+  p.route.push_back(NodeId(999));
+  CHECK_THROWS_WITH_AS(d.tracker.check("v", p), doctest::Contains("with route edge 999"),
+                       InvalidArgument);
+  p = d.at("n1", 10, route);
+  p.edge = NodeId::invalid();  // inside a junction
+  CHECK_NOTHROW(d.tracker.check("v", p));
 }
 
 TEST_CASE("vehicle tracker: plans through mandatory edges, around avoided ones") {
@@ -142,8 +166,21 @@ TEST_CASE("vehicle tracker: unchanged observations and target, a short single wa
   const navigate::Clock same{.now = 100, .step = 1, .observations = 4};
   CHECK(d.tracker.readiness(v, d.at("in", 50, v.plan), same).readiness == Readiness::unchanged);
   v.decided = {};
+  v.decided_target = d["n2"];  // same observations, another target: it decides
+  CHECK(d.tracker.readiness(v, d.at("in", 50, v.plan), same).readiness == Readiness::due);
+  v.decided = {};
+  v.decided_target = d["out"];
+  d.options.redecide_unchanged = true;
+  CHECK(d.tracker.readiness(v, d.at("in", 50, v.plan), same).readiness == Readiness::due);
+  d.options.redecide_unchanged = false;
+  v.decided = {};
   const navigate::Clock next{.now = 100, .step = 1, .observations = 5};
   CHECK(d.tracker.readiness(v, d.at("in", 50, v.plan), next).readiness == Readiness::due);
+  // Avoided edges leave "in" one way on (s1, 210 m): nothing to choose.
+  navigate::TrackedVehicle& a =
+      d.tracker.control("a", {.mandatory = {}, .avoid = {d["n1"], d["spur"]}});
+  a.plan = d.route({"in", "s1", "s2", "out"});
+  CHECK(d.tracker.readiness(a, d.at("in", 50, a.plan), next).readiness == Readiness::one_way_on);
   // The spur's one way on, "end", is 50 m: it could be crossed between two reads.
   navigate::TrackedVehicle& w = d.tracker.control("w", {});
   w.plan = d.route({"in", "spur", "end"});
@@ -163,6 +200,10 @@ TEST_CASE("vehicle tracker: targets at the horizon, mandatory edges in order, sp
   CHECK(v.passed == 1);
   navigate::VehicleTracker::note_mandatory(v, d["n1"]);  // not the next mandatory edge
   CHECK(v.passed == 1);
+  // Without mandatory edges the horizon picks the target: n1 (14.4 s) is short of 20 s, n2 not.
+  navigate::TrackedVehicle& h = d.tracker.control("h", {});
+  h.plan = d.route({"in", "n1", "n2", "out"});
+  CHECK(d.tracker.target_of(d.at("in", 50, h.plan), h) == d["n2"]);
   const auto at_s1 = d.at("s1", 50, v.plan);
   CHECK(d.tracker.target_of(at_s1, v) == d["out"]);
   d.options.horizon = 0;

@@ -5,7 +5,8 @@
   - no C++ or Python function in include/ or examples/ longer than 60 lines, as universal-ctags
     measures it
     (from the line of its name to the line of its closing brace).
-Usage: check_sizes.py SOURCE_ROOT [CTAGS]. Prints every breach and exits 1 if there is one."""
+Usage: check_sizes.py SOURCE_ROOT [CTAGS] [MIN_FUNCTIONS]. Prints every breach and exits 1 if there
+is one, or if ctags measured fewer than MIN_FUNCTIONS (default 100) functions."""
 import pathlib
 import subprocess
 import sys
@@ -47,8 +48,9 @@ def function_breaches(root, ctags):
 def main():
     root = pathlib.Path(sys.argv[1]).resolve()
     ctags = sys.argv[2] if len(sys.argv) > 2 else "ctags"
+    least = int(sys.argv[3]) if len(sys.argv) > 3 else 100
     measured = list(functions(root, ctags))
-    if len(measured) < 100:  # a ctags that is not universal-ctags lists nothing with end lines
+    if len(measured) < least:  # a ctags that is not universal-ctags lists nothing with end lines
         print(f"check_sizes: ctags measured only {len(measured)} functions; is it universal-ctags?")
         return 1
     breaches = header_breaches(root) + function_breaches(root, ctags)
