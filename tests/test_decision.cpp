@@ -506,8 +506,8 @@ TEST_CASE("policy properties on random candidate sets") {
     // Rules: among the admissible ones, the fastest.
     for (std::size_t i : admissible(ctx)) CHECK(cs[r.chosen].expected_time <= cs[i].expected_time);
     // Posteriors sum to 1 and every term is finite.
-    std::vector<Candidate> scored = cs;
-    bayes.scorer().score(scored);
+    const std::vector<CandidateScore> scored = bayes.scorer().score(cs);
+    REQUIRE(scored.size() == cs.size());
     double sum = 0;
     for (const auto& c : scored) {
       CHECK(std::isfinite(c.log_prior));
@@ -571,14 +571,14 @@ TEST_CASE("the posterior prefers the faster route, does not saturate, and learns
   cs[1].expected_time = 101;
   cs[0].variance = cs[1].variance = 100;  // 1 s apart, 10 s of spread each
   cs[0].static_cost = cs[1].static_cost = 80;
-  scorer.score(cs);
-  CHECK(cs[0].posterior > 0.5);
-  CHECK(cs[0].posterior < 0.6);  // Phi(1 / sqrt(200 + 2)) = 0.528
-  CHECK(cs[0].posterior == doctest::Approx(0.528).epsilon(0.005));
-  CHECK(cs[0].log_prior == doctest::Approx(std::log(0.5)));  // no history: uniform
+  std::vector<CandidateScore> s = scorer.score(cs);
+  CHECK(s[0].posterior > 0.5);
+  CHECK(s[0].posterior < 0.6);  // Phi(1 / sqrt(200 + 2)) = 0.528
+  CHECK(s[0].posterior == doctest::Approx(0.528).epsilon(0.005));
+  CHECK(s[0].log_prior == doctest::Approx(std::log(0.5)));  // no history: uniform
   cs[1].expected_time = 160;  // far apart relative to the spread: nearly sure
-  scorer.score(cs);
-  CHECK(cs[0].posterior > 0.99);
+  s = scorer.score(cs);
+  CHECK(s[0].posterior > 0.99);
 
   // History: route 1 was driven 5 times in 40 s; route 0 never. estimate = (200 + 2 * 80) / 7.
   RouteHistory history;
@@ -588,9 +588,9 @@ TEST_CASE("the posterior prefers the faster route, does not saturate, and learns
   CHECK(history.estimate(cs[1].nodes, 80) == doctest::Approx(360.0 / 7));
   CHECK(history.estimate(cs[0].nodes, 80) == 80.0);
   cs[1].expected_time = 101;
-  scorer.score(cs, &history);
-  CHECK(cs[1].log_prior - cs[0].log_prior == doctest::Approx((80 - 360.0 / 7) / 60.0));
-  CHECK(cs[1].posterior > cs[0].posterior);  // the likelihood nearly ties; history decides
+  s = scorer.score(cs, &history);
+  CHECK(s[1].log_prior - s[0].log_prior == doctest::Approx((80 - 360.0 / 7) / 60.0));
+  CHECK(s[1].posterior > s[0].posterior);  // the likelihood nearly ties; history decides
   // Through the policy, which the caller hands the history it owns.
   DecisionContext ctx;
   ctx.candidates = cs;

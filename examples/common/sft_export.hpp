@@ -23,11 +23,8 @@ class SftExport {
  public:
   // Adds one decision: the prompt from its context, the teacher's choice and a short reason.
   void add(const dynroute::navigate::DecisionRecord& r) {
-    const auto bayes = dynroute::decision::BayesianPolicy{}.decide(r.context);
-    std::vector<double> posterior(r.context.candidates.size(), 0.0);
-    for (std::size_t i = 0; i < posterior.size() && i < bayes.rationale.scores.size(); ++i) {
-      posterior[i] = bayes.rationale.scores[i].posterior;
-    }
+    const std::vector<double> posterior = dynroute::decision::posteriors(
+        dynroute::decision::BayesianPolicy{}.choose(r.context).scores);
     const dynroute::llm::LlmRequest request = dynroute::llm::build_request(r.context, posterior);
     const nlohmann::json answer = {{"choice", r.decision.chosen + 1},
                                    {"reason", reason(r.decision, request.max_reason_chars)}};

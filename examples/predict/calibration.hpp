@@ -122,6 +122,7 @@ inline double brier(const std::vector<double>& p, std::size_t fastest) {
 // One decision: its candidates (scored) and the realised time of each.
 struct ScoredDecision {
   std::vector<decision::Candidate> candidates;
+  std::vector<decision::CandidateScore> scores;  // by candidate
   std::vector<double> realised;
 };
 
@@ -136,7 +137,7 @@ class CalibrationTally {
     std::vector<double> posterior(n), uniform(n, 1.0 / static_cast<double>(n)), argmin(n, 0.0);
     std::size_t chosen = 0, quickest = 0;
     for (std::size_t c = 0; c < n; ++c) {
-      posterior[c] = cs[c].posterior;
+      posterior[c] = d.scores[c].posterior;
       if (posterior[c] > posterior[chosen]) chosen = c;
       if (cs[c].expected_time < cs[quickest].expected_time) quickest = c;
     }
@@ -210,7 +211,7 @@ class DecisionMaker {
           decision::make_candidate(net_, tg_, free_flow_, &markov, route, {}, candidate));
       d.realised.push_back(seconds);
     }
-    scorer_.score(d.candidates);
+    d.scores = scorer_.score(d.candidates);
     return d;
   }
 

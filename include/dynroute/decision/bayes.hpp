@@ -18,6 +18,8 @@
 //   estimate_i = (trips_i * mean realised time_i + pseudo_trips * static_cost_i) /
 //   (trips_i + pseudo_trips): the map's free-flow cost until the route has been driven.
 //   Posterior: prior x likelihood, normalised in log space (log-sum-exp); sums to 1.
+//   The scores come back by candidate (CandidateScore), optionally over a pool of them (the
+//   admissible ones); the candidates are read where they are, never copied.
 //   Checked (InvalidArgument): temperature > 0, noise > 0, finite expected times and static costs,
 //   non-negative variances; RouteHistory: pseudo_trips > 0, non-empty routes, finite times > 0.
 //   Complexity: O(n S) sampled, O(n^2) per quadrature point otherwise (a few hundred points,
@@ -94,6 +96,9 @@ std::vector<double> probability_fastest(std::span<const double> mean,
 // P(candidate i is the fastest) from draws[i][s], the same S draws per candidate (checked).
 std::vector<double> probability_fastest(const std::vector<std::span<const double>>& draws);
 
+// The posteriors of scores, by candidate.
+std::vector<double> posteriors(std::span<const CandidateScore> scores);
+
 class BayesianScorer {
  public:
   explicit BayesianScorer(BayesOptions options = {}) : o_(options) {
@@ -101,14 +106,21 @@ class BayesianScorer {
     if (!(o_.noise > 0)) throw InvalidArgument("BayesianScorer: noise must be > 0");
   }
 
-  // Fills log_prior, log_likelihood and posterior of every candidate.
-  void score(std::vector<Candidate>& candidates, const RouteHistory* history = nullptr) const;
+  // The scores of every candidate, by candidate (the posterior sums to 1 over them).
+  std::vector<CandidateScore> score(std::span<const Candidate> candidates,
+                                    const RouteHistory* history = nullptr) const;
+  // The scores of the candidates listed in `pool` (indices into candidates), normalised over
+  // them; by candidate, all zero outside the pool. Checked: indices in range.
+  std::vector<CandidateScore> score(std::span<const Candidate> candidates,
+                                    std::span<const std::size_t> pool,
+                                    const RouteHistory* history = nullptr) const;
   const BayesOptions& options() const noexcept { return o_; }
 
  private:
-  static void check(const std::vector<Candidate>& candidates);
-  void prior(std::vector<Candidate>& candidates, const RouteHistory* history) const;
-  void likelihood(std::vector<Candidate>& candidates) const;
+  using Pool = std::vector<const Candidate*>;
+  static void check(const Pool& pool);
+  std::vector<double> log_prior(const Pool& pool, const RouteHistory* history) const;
+  std::vector<double> likelihood(const Pool& pool) const;
 
   BayesOptions o_;
 };
@@ -235,9 +247,16 @@ inline std::vector<double> probability_fastest(const std::vector<std::span<const
   return wins;
 }
 
-inline void BayesianScorer::check(const std::vector<Candidate>& cands) {
-  for (std::size_t i = 0; i < cands.size(); ++i) {
-    const Candidate& c = cands[i];
+inline std::vector<double> posteriors(std::span<const CandidateScore> scores) {
+  std::vector<double> out;
+  out.reserve(scores.size());
+  for (const CandidateScore& s : scores) out.push_back(s.posterior);
+  return out;
+}
+
+inline void BayesianScorer::check(const Pool& pool) {
+  for (std::size_t i = 0; i < pool.size(); ++i) {
+    const Candidate& c = *pool[i];
     if (!std::isfinite(c.expected_time) || !std::isfinite(c.static_cost) || !(c.variance >= 0) ||
         !std::isfinite(c.variance)) {
       throw InvalidArgument("BayesianScorer: candidate " + std::to_string(i) +
@@ -256,58 +275,73 @@ inline void BayesianScorer::check(const std::vector<Candidate>& cands) {
   }
 }
 
-inline void BayesianScorer::prior(std::vector<Candidate>& cands,
-                                  const RouteHistory* history) const {
-  const double n = static_cast<double>(cands.size());
-  if (history == nullptr) {
-    for (auto& c : cands) c.log_prior = -std::log(n);
-    return;
-  }
+inline std::vector<double> BayesianScorer::log_prior(const Pool& pool,
+                                                     const RouteHistory* history) const {
+  const double n = static_cast<double>(pool.size());
+  if (history == nullptr) return std::vector<double>(pool.size(), -std::log(n));
   std::vector<double> estimate;
-  for (const auto& c : cands) estimate.push_back(history->estimate(c.nodes, c.static_cost));
+  for (const Candidate* c : pool) estimate.push_back(history->estimate(c->nodes, c->static_cost));
   const double best = *std::min_element(estimate.begin(), estimate.end());
   double z = 0;
   for (double e : estimate) z += std::exp(-(e - best) / o_.temperature);
-  for (std::size_t i = 0; i < cands.size(); ++i) {
-    cands[i].log_prior = -(estimate[i] - best) / o_.temperature - std::log(z);
-  }
+  std::vector<double> out;
+  for (double e : estimate) out.push_back(-(e - best) / o_.temperature - std::log(z));
+  return out;
 }
 
-inline void BayesianScorer::likelihood(std::vector<Candidate>& cands) const {
-  const std::size_t samples = cands.front().time_samples.size();
-  const bool sampled = samples > 0 && std::all_of(cands.begin(), cands.end(), [&](const auto& c) {
-                         return c.time_samples.size() == samples;
+inline std::vector<double> BayesianScorer::likelihood(const Pool& pool) const {
+  const std::size_t samples = pool.front()->time_samples.size();
+  const bool sampled = samples > 0 && std::all_of(pool.begin(), pool.end(), [&](const auto* c) {
+                         return c->time_samples.size() == samples;
                        });
   std::vector<double> p;
   if (sampled) {
     std::vector<std::span<const double>> draws;
-    for (const auto& c : cands) draws.emplace_back(c.time_samples);
+    for (const Candidate* c : pool) draws.emplace_back(c->time_samples);
     p = probability_fastest(draws);
   } else {
     std::vector<double> mean, deviation;
-    for (const auto& c : cands) {
-      mean.push_back(c.expected_time);
-      deviation.push_back(std::sqrt(c.variance + o_.noise * o_.noise));
+    for (const Candidate* c : pool) {
+      mean.push_back(c->expected_time);
+      deviation.push_back(std::sqrt(c->variance + o_.noise * o_.noise));
     }
     p = probability_fastest(mean, deviation);
   }
   constexpr double smallest = 1e-300;
-  for (std::size_t i = 0; i < cands.size(); ++i) {
-    cands[i].log_likelihood = std::log(std::max(p[i], smallest));
-  }
+  for (double& x : p) x = std::log(std::max(x, smallest));
+  return p;
 }
 
-inline void BayesianScorer::score(std::vector<Candidate>& cands,
-                                  const RouteHistory* history) const {
-  if (cands.empty()) return;
-  check(cands);
-  prior(cands, history);
-  likelihood(cands);
+inline std::vector<CandidateScore> BayesianScorer::score(std::span<const Candidate> cands,
+                                                         const RouteHistory* history) const {
+  std::vector<std::size_t> all(cands.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  return score(cands, all, history);
+}
+
+inline std::vector<CandidateScore> BayesianScorer::score(std::span<const Candidate> cands,
+                                                         std::span<const std::size_t> pool_index,
+                                                         const RouteHistory* history) const {
+  std::vector<CandidateScore> out(cands.size());
+  if (pool_index.empty()) return out;
+  Pool pool;
+  for (std::size_t i : pool_index) {
+    if (i >= cands.size()) {
+      throw InvalidArgument("BayesianScorer: pool index " + std::to_string(i) + " of " +
+                            std::to_string(cands.size()) + " candidates");
+    }
+    pool.push_back(&cands[i]);
+  }
+  check(pool);
+  const std::vector<double> prior = log_prior(pool, history), like = likelihood(pool);
   double top = -INFINITY;
-  for (const auto& c : cands) top = std::max(top, c.log_prior + c.log_likelihood);
+  for (std::size_t k = 0; k < pool.size(); ++k) top = std::max(top, prior[k] + like[k]);
   double sum = 0;
-  for (const auto& c : cands) sum += std::exp(c.log_prior + c.log_likelihood - top);
-  for (auto& c : cands) c.posterior = std::exp(c.log_prior + c.log_likelihood - top) / sum;
+  for (std::size_t k = 0; k < pool.size(); ++k) sum += std::exp(prior[k] + like[k] - top);
+  for (std::size_t k = 0; k < pool.size(); ++k) {
+    out[pool_index[k]] = {prior[k], like[k], std::exp(prior[k] + like[k] - top) / sum};
+  }
+  return out;
 }
 
 }  // namespace dynroute::decision

@@ -27,10 +27,6 @@ struct Candidate {
   double coordination_delay = 0;
   std::vector<std::string> forbidden_hit;      // preference.avoid edges on this route
   std::vector<std::string> mandatory_covered;  // preference.mandatory edges on this route
-  // Bayesian scores (filled by BayesianScorer; all in natural log, posterior normalised).
-  double log_prior = 0;
-  double log_likelihood = 0;
-  double posterior = 0;
 };
 
 struct Junction {

@@ -59,12 +59,6 @@ concept BatchDecisionPolicy = DecisionPolicy<P> &&
   policy.prefetch(batch);
 };
 
-// Builds the rationale of a choice from the context: shared by every policy (and the LLM adapter).
-// `posterior`, if given, replaces the candidates' own posterior fields.
-Rationale explain(const DecisionContext& ctx, std::size_t chosen, std::string policy,
-                  const std::string& deciding_reason,
-                  const std::vector<double>* posterior = nullptr);
-
 // Candidates with no forbidden edge if there are any, narrowed to those covering the most
 // mandatory edges: the set every constraint-respecting policy chooses from.
 std::vector<std::size_t> admissible(const DecisionContext& ctx);
@@ -79,6 +73,12 @@ struct RuleBasedPolicy {
   Decision decide(const DecisionContext& ctx) const;
 };
 
+// The Bayesian policy's choice before its rationale: what LlmPolicy puts into its prompt.
+struct BayesianChoice {
+  std::size_t chosen = 0;
+  std::vector<CandidateScore> scores;  // by candidate; zero outside the admissible ones
+};
+
 class BayesianPolicy {
  public:
   // `history`, if given, is the caller's and must outlive the policy; it shapes the prior.
@@ -86,6 +86,8 @@ class BayesianPolicy {
       : scorer_(options), history_(history) {}
   static constexpr const char* name() noexcept { return "bayes"; }
   Decision decide(const DecisionContext& ctx) const;
+  // The scores and the choice, without the rationale.
+  BayesianChoice choose(const DecisionContext& ctx) const;
   const BayesianScorer& scorer() const noexcept { return scorer_; }
 
  private:
@@ -217,40 +219,30 @@ inline Decision RuleBasedPolicy::decide(const DecisionContext& ctx) const {
   return {best, explain(ctx, best, name(), why)};
 }
 
-inline Decision BayesianPolicy::decide(const DecisionContext& ctx) const {
+inline BayesianChoice BayesianPolicy::choose(const DecisionContext& ctx) const {
   detail::require_candidates(ctx);
   // The posterior is taken over the admissible candidates (the preferences are hard
   // constraints); the others get posterior 0.
   const auto allowed = admissible(ctx);
-  std::vector<Candidate> pool;
-  pool.reserve(allowed.size());
+  BayesianChoice out{allowed.front(), scorer_.score(ctx.candidates, allowed, history_)};
+  const auto& cs = ctx.candidates;
   for (std::size_t i : allowed) {
-    Candidate c;  // the numbers only: the scorer needs no edge lists
-    c.expected_time = ctx.candidates[i].expected_time;
-    c.variance = ctx.candidates[i].variance;
-    c.static_cost = ctx.candidates[i].static_cost;
-    c.time_samples = ctx.candidates[i].time_samples;
-    if (history_ != nullptr) c.nodes = ctx.candidates[i].nodes;
-    pool.push_back(std::move(c));
-  }
-  scorer_.score(pool, history_);
-  std::vector<double> posterior(ctx.candidates.size(), 0.0);
-  for (std::size_t k = 0; k < allowed.size(); ++k) posterior[allowed[k]] = pool[k].posterior;
-  std::size_t best = allowed.front();
-  for (std::size_t i : allowed) {
-    if (posterior[i] > posterior[best] ||
-        (posterior[i] == posterior[best] &&
-         ctx.candidates[i].expected_time < ctx.candidates[best].expected_time)) {
-      best = i;
+    const double p = out.scores[i].posterior, best = out.scores[out.chosen].posterior;
+    if (p > best || (p == best && cs[i].expected_time < cs[out.chosen].expected_time)) {
+      out.chosen = i;
     }
   }
-  Decision d{best, explain(ctx, best, name(),
-                           "largest posterior " + detail::number(100 * posterior[best]) + " %",
-                           &posterior)};
-  d.rationale.scores.resize(ctx.candidates.size());
-  for (std::size_t k = 0; k < allowed.size(); ++k) {
-    d.rationale.scores[allowed[k]] = {pool[k].log_prior, pool[k].log_likelihood, pool[k].posterior};
-  }
+  return out;
+}
+
+inline Decision BayesianPolicy::decide(const DecisionContext& ctx) const {
+  BayesianChoice choice = choose(ctx);
+  const std::vector<double> posterior = posteriors(choice.scores);
+  Decision d{choice.chosen,
+             explain(ctx, choice.chosen, name(),
+                     "largest posterior " + detail::number(100 * posterior[choice.chosen]) + " %",
+                     posterior)};
+  d.rationale.scores = std::move(choice.scores);
   return d;
 }
 

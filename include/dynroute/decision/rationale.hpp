@@ -4,8 +4,8 @@
 //
 // Contract
 //   explain(ctx, chosen, policy, deciding_reason, posterior) = rationale_data(...) with its text
-//   from rationale_text(...). posterior, if given, holds one value per candidate and replaces the
-//   candidates' own posterior fields.
+//   from rationale_text(...). posterior holds one value per candidate, or none (a policy that
+//   computed no posterior).
 //   rationale_data: rankings "expected time", "traffic lights", and "posterior" (largest first)
 //   where any candidate's posterior is above 0; a violation per forbidden edge a candidate uses and
 //   per mandatory edge it misses; for every candidate but the chosen one, its extra time, lights
@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,11 +30,12 @@
 namespace dynroute::decision {
 
 Rationale rationale_data(const DecisionContext& ctx, std::size_t chosen, std::string policy,
-                         const std::vector<double>* posterior);
+                         std::span<const double> posterior = {});
 std::string rationale_text(const DecisionContext& ctx, const Rationale& r, std::size_t chosen,
                            const std::string& deciding_reason);
 inline Rationale explain(const DecisionContext& ctx, std::size_t chosen, std::string policy,
-                         const std::string& deciding_reason, const std::vector<double>* posterior) {
+                         const std::string& deciding_reason,
+                         std::span<const double> posterior = {}) {
   Rationale r = rationale_data(ctx, chosen, std::move(policy), posterior);
   r.text = rationale_text(ctx, r, chosen, deciding_reason);
   return r;
@@ -79,10 +81,9 @@ inline CriterionRanking rank(std::string criterion, std::vector<double> values) 
   return r;
 }
 
-// The posterior of candidate i, as the rationale reads it.
-inline double posterior_of(const DecisionContext& ctx, std::size_t i,
-                           const std::vector<double>* posterior) {
-  return posterior ? (*posterior)[i] : ctx.candidates[i].posterior;
+// The posterior of candidate i, as the rationale reads it (0 where none was computed).
+inline double posterior_of(std::span<const double> posterior, std::size_t i) {
+  return i < posterior.size() ? posterior[i] : 0.0;
 }
 
 inline std::vector<Violation> violations(const DecisionContext& ctx) {
@@ -135,14 +136,14 @@ inline std::vector<std::string> forbidden_edges_used(const DecisionContext& ctx)
 }  // namespace detail
 
 inline Rationale rationale_data(const DecisionContext& ctx, std::size_t chosen, std::string policy,
-                                const std::vector<double>* posterior) {
+                                std::span<const double> posterior) {
   Rationale r;
   r.policy = std::move(policy);
   const auto& cs = ctx.candidates;
   std::vector<double> time, lights, post;
   bool have_posterior = false;
   for (std::size_t i = 0; i < cs.size(); ++i) {
-    const double p = detail::posterior_of(ctx, i, posterior);
+    const double p = detail::posterior_of(posterior, i);
     time.push_back(cs[i].expected_time);
     lights.push_back(cs[i].traffic_lights);
     post.push_back(-p);

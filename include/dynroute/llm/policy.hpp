@@ -4,16 +4,18 @@
 //
 // Contract
 //   decide(ctx): scores the candidates with a BayesianPolicy (the posterior goes into the prompt
-//   and into the rationale), builds the prompt (llm/prompt.hpp), and takes the reply from this
-//   batch's prefetched replies, else from the cache of earlier replies to the same prompt, else
-//   asks the backend now. The reply must parse (llm/reply.hpp) and its choice must be admissible
+//   and into the rationale; a context prefetched in this batch was scored then, once), builds the
+//   prompt (llm/prompt.hpp), and takes the reply from this batch's prefetched replies, else from
+//   the cache of earlier replies to the same prompt (llm/reply_cache.hpp), else asks the backend
+//   now. The reply must parse (llm/reply.hpp) and its choice must be admissible
 //   (decision::admissible: no forbidden edge, the most mandatory edges, where some candidate
 //   allows it). Then the Decision is the model's: policy "llm", rationale from decision::explain
 //   with the posterior, the model's reason in Rationale::model_reason and in the text. Otherwise
 //   (an LlmError from the backend or the checks) the fallback decides and its rationale's
 //   fallbacks begins with "llm: CAUSE: what happened"; the cause is counted in stats().
 //   prefetch(batch): the navigator's hook for a batch of decisions (called before their
-//   decide()): every prompt not cached is sent at once, at most max_concurrency in flight, and
+//   decide()): every prompt not cached is sent at once through a RequestPool
+//   (llm/request_pool.hpp), at most max_concurrency in flight, and
 //   the call returns when all replied or batch_deadline seconds passed; a prompt still
 //   unanswered then falls back with cause "deadline" when its decide() comes (its reply, if it
 //   comes later, still fills the cache).
@@ -31,17 +33,13 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
-#include <condition_variable>
 #include <cstddef>
-#include <deque>
 #include <exception>
 #include <mutex>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
-#include <thread>
 #include <unordered_map>
 #include <variant>
 #include <vector>
@@ -50,6 +48,8 @@
 #include "dynroute/llm/backend.hpp"
 #include "dynroute/llm/prompt.hpp"
 #include "dynroute/llm/reply.hpp"
+#include "dynroute/llm/reply_cache.hpp"
+#include "dynroute/llm/request_pool.hpp"
 
 namespace dynroute::llm {
 
@@ -81,7 +81,6 @@ class LlmPolicy {
   // `backend` is the caller's and must outlive the policy.
   explicit LlmPolicy(Backend& backend, Fallback fallback = {}, LlmOptions options = {},
                      decision::BayesOptions bayes = {});
-  ~LlmPolicy();
   LlmPolicy(const LlmPolicy&) = delete;
   LlmPolicy& operator=(const LlmPolicy&) = delete;
 
@@ -95,159 +94,142 @@ class LlmPolicy {
   }
 
  private:
-  struct Failed {
-    LlmFailure cause;
-    std::string message;
-  };
-  // A reply, a failure with its cause, or an exception other than LlmError (rethrown by the
-  // decide() that meets it: a worker thread must not let it escape).
-  using Outcome = std::variant<LlmReply, Failed, std::exception_ptr>;
-  struct Job {
+  // A context made ready for the model: its prompt, the posterior shown in it, Bayes' choice.
+  struct Prepared {
     LlmRequest request;
-    std::size_t batch;
+    std::vector<double> posterior;
+    std::size_t bayes_choice = 0;
+    std::string vehicle;  // and time: which context it was made from
+    double time = 0;
   };
 
-  std::vector<double> posterior_of(const decision::DecisionContext& ctx,
-                                   std::size_t& bayes_choice) const;
-  Outcome ask(const LlmRequest& request);
-  std::optional<Outcome> known(const std::string& prompt);
-  void remember(const std::string& prompt, const LlmReply& reply, std::size_t choices);
+  static const LlmOptions& checked(const LlmOptions& options);
+  Prepared prepare(const decision::DecisionContext& ctx) const;
+  Prepared prepared_for(const decision::DecisionContext& ctx);
+  void record(const LlmRequest& request, const RequestOutcome& outcome, double ms);
+  std::optional<RequestOutcome> known(const std::string& prompt);
   decision::Decision conclude(const decision::DecisionContext& ctx, const LlmReply& reply,
-                              const std::vector<double>& posterior, std::size_t bayes_choice);
+                              const Prepared& prepared);
   decision::Decision fall_back(const decision::DecisionContext& ctx, LlmFailure cause,
                                const std::string& message);
-  void work();
 
-  Backend* backend_;
   Fallback fallback_;
   LlmOptions o_;
   decision::BayesianPolicy bayes_;
 
-  mutable std::mutex mutex_;  // guards everything below
-  std::condition_variable wake_, done_;
+  // This batch's (decide and prefetch run on one thread): contexts scored by prefetch, by
+  // address, and the outcomes of its requests, by prompt.
+  std::unordered_map<const decision::DecisionContext*, Prepared> prepared_;
+  std::unordered_map<std::string, RequestOutcome> batch_outcomes_;
+
+  mutable std::mutex mutex_;  // guards stats_ and cache_ (the pool's workers record into them)
   LlmStats stats_;
-  std::unordered_map<std::string, LlmReply> cache_;
-  std::deque<std::string> cache_order_;
-  std::unordered_map<std::string, Outcome> batch_outcomes_;  // this batch's, by prompt
-  std::deque<Job> jobs_;
-  std::size_t batch_ = 0, pending_ = 0, busy_ = 0;
-  bool stopping_ = false;
-  std::vector<std::thread> workers_;
+  ReplyCache cache_;
+  RequestPool<Backend> pool_;  // last: its workers stop before the members they record into
 };
 
 // ---------------------------------------------------------------------------------------------
 // Implementation
 
 template <LlmBackend B, decision::DecisionPolicy F>
-LlmPolicy<B, F>::LlmPolicy(B& backend, F fallback, LlmOptions options, decision::BayesOptions bayes)
-    : backend_(&backend), fallback_(std::move(fallback)), o_(options), bayes_(bayes) {
-  if (o_.max_concurrency < 1 || !(o_.batch_deadline > 0)) {
-    throw InvalidArgument("LlmPolicy: max_concurrency " + std::to_string(o_.max_concurrency) +
-                          " must be >= 1 and batch_deadline " + std::to_string(o_.batch_deadline) +
+const LlmOptions& LlmPolicy<B, F>::checked(const LlmOptions& o) {
+  if (o.max_concurrency < 1 || !(o.batch_deadline > 0)) {
+    throw InvalidArgument("LlmPolicy: max_concurrency " + std::to_string(o.max_concurrency) +
+                          " must be >= 1 and batch_deadline " + std::to_string(o.batch_deadline) +
                           " s > 0");
   }
+  return o;
 }
 
 template <LlmBackend B, decision::DecisionPolicy F>
-LlmPolicy<B, F>::~LlmPolicy() {
-  {
-    std::lock_guard lock(mutex_);
-    stopping_ = true;
-    jobs_.clear();
-  }
-  wake_.notify_all();
-  for (std::thread& w : workers_) w.join();  // waits for requests in flight
-}
+LlmPolicy<B, F>::LlmPolicy(B& backend, F fallback, LlmOptions options, decision::BayesOptions bayes)
+    : fallback_(std::move(fallback)),
+      o_(checked(options)),
+      bayes_(bayes),
+      cache_(o_.cache_entries),
+      pool_(backend, o_.max_concurrency,
+            [this](const LlmRequest& request, const RequestOutcome& outcome, double ms) {
+              record(request, outcome, ms);
+            }) {}
 
 template <LlmBackend B, decision::DecisionPolicy F>
-std::vector<double> LlmPolicy<B, F>::posterior_of(const decision::DecisionContext& ctx,
-                                                  std::size_t& bayes_choice) const {
-  const decision::Decision bayes = bayes_.decide(ctx);
-  bayes_choice = bayes.chosen;
-  std::vector<double> posterior(ctx.candidates.size(), 0.0);
-  for (std::size_t i = 0; i < posterior.size() && i < bayes.rationale.scores.size(); ++i) {
-    posterior[i] = bayes.rationale.scores[i].posterior;
-  }
-  return posterior;
+auto LlmPolicy<B, F>::prepare(const decision::DecisionContext& ctx) const -> Prepared {
+  decision::BayesianChoice bayes = bayes_.choose(ctx);
+  Prepared p;
+  p.posterior = decision::posteriors(bayes.scores);
+  p.bayes_choice = bayes.chosen;
+  p.request = build_request(ctx, p.posterior);
+  p.vehicle = ctx.vehicle;
+  p.time = ctx.time;
+  return p;
 }
 
+// The context's preparation from this batch's prefetch (used once), else made now.
 template <LlmBackend B, decision::DecisionPolicy F>
-typename LlmPolicy<B, F>::Outcome LlmPolicy<B, F>::ask(const LlmRequest& request) {
-  const auto start = std::chrono::steady_clock::now();
-  Outcome outcome;
-  try {
-    outcome = backend_->complete(request);
-  } catch (const LlmError& e) {
-    outcome = Failed{e.cause(), e.what()};
-  } catch (...) {
-    outcome = std::current_exception();
+auto LlmPolicy<B, F>::prepared_for(const decision::DecisionContext& ctx) -> Prepared {
+  const auto it = prepared_.find(&ctx);
+  if (it == prepared_.end() || it->second.vehicle != ctx.vehicle || it->second.time != ctx.time) {
+    return prepare(ctx);
   }
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  std::lock_guard lock(mutex_);  // counted and cached at once: stats() never sees one alone
+  Prepared p = std::move(it->second);
+  prepared_.erase(it);
+  return p;
+}
+
+// Counts a request and caches its reply if it parses (a malformed one is not worth keeping), at
+// once: stats() never sees one without the other. Called by the pool, on its workers too.
+template <LlmBackend B, decision::DecisionPolicy F>
+void LlmPolicy<B, F>::record(const LlmRequest& request, const RequestOutcome& outcome, double ms) {
+  std::lock_guard lock(mutex_);
   ++stats_.requests;
   stats_.latency_ms.push_back(ms);
-  if (const auto* reply = std::get_if<LlmReply>(&outcome)) {
-    stats_.prompt_tokens += std::max(0L, reply->prompt_tokens);
-    stats_.completion_tokens += std::max(0L, reply->completion_tokens);
-    remember(request.user, *reply, request.choices);
+  const auto* reply = std::get_if<LlmReply>(&outcome);
+  if (reply == nullptr) return;
+  stats_.prompt_tokens += std::max(0L, reply->prompt_tokens);
+  stats_.completion_tokens += std::max(0L, reply->completion_tokens);
+  try {
+    parse_reply(reply->content, request.choices);
+  } catch (const LlmError&) {
+    return;
   }
-  return outcome;
+  cache_.insert(request.user, *reply);
 }
 
 template <LlmBackend B, decision::DecisionPolicy F>
-auto LlmPolicy<B, F>::known(const std::string& prompt) -> std::optional<Outcome> {
+auto LlmPolicy<B, F>::known(const std::string& prompt) -> std::optional<RequestOutcome> {
   // This batch's reply; else a cached one (also a reply that came after the batch's deadline);
   // else this batch's failure.
-  std::lock_guard lock(mutex_);
   const auto batch = batch_outcomes_.find(prompt);
   const bool in_batch = batch != batch_outcomes_.end();
   if (in_batch && std::holds_alternative<LlmReply>(batch->second)) return batch->second;
-  if (const auto it = cache_.find(prompt); it != cache_.end()) {
-    if (!in_batch) ++stats_.cache_hits;
-    return it->second;
+  {
+    std::lock_guard lock(mutex_);
+    if (const LlmReply* cached = cache_.find(prompt)) {
+      if (!in_batch) ++stats_.cache_hits;
+      return *cached;
+    }
   }
   if (in_batch) return batch->second;
   return std::nullopt;
 }
 
-// Caches a reply that parses (a malformed one is not worth keeping); called with mutex_ held.
-template <LlmBackend B, decision::DecisionPolicy F>
-void LlmPolicy<B, F>::remember(const std::string& prompt, const LlmReply& reply,
-                               std::size_t choices) {
-  if (o_.cache_entries == 0 || cache_.count(prompt) != 0) return;
-  try {
-    parse_reply(reply.content, choices);
-  } catch (const LlmError&) {
-    return;
-  }
-  cache_.emplace(prompt, reply);
-  cache_order_.push_back(prompt);
-  while (cache_order_.size() > o_.cache_entries) {
-    cache_.erase(cache_order_.front());
-    cache_order_.pop_front();
-  }
-}
-
 template <LlmBackend B, decision::DecisionPolicy F>
 decision::Decision LlmPolicy<B, F>::decide(const decision::DecisionContext& ctx) {
   decision::detail::require_candidates(ctx);
-  std::size_t bayes_choice = 0;
-  const std::vector<double> posterior = posterior_of(ctx, bayes_choice);
-  const LlmRequest request = build_request(ctx, posterior);
+  const Prepared prepared = prepared_for(ctx);
   {
     std::lock_guard lock(mutex_);
     ++stats_.decisions;
   }
-  std::optional<Outcome> outcome = known(request.user);
-  if (!outcome) outcome = ask(request);
+  std::optional<RequestOutcome> outcome = known(prepared.request.user);
+  if (!outcome) outcome = pool_.ask(prepared.request);
   if (const auto* error = std::get_if<std::exception_ptr>(&*outcome))
     std::rethrow_exception(*error);
-  if (const auto* failed = std::get_if<Failed>(&*outcome)) {
+  if (const auto* failed = std::get_if<FailedRequest>(&*outcome)) {
     return fall_back(ctx, failed->cause, failed->message);
   }
   try {
-    return conclude(ctx, std::get<LlmReply>(*outcome), posterior, bayes_choice);
+    return conclude(ctx, std::get<LlmReply>(*outcome), prepared);
   } catch (const LlmError& e) {
     return fall_back(ctx, e.cause(), e.what());
   }
@@ -255,9 +237,7 @@ decision::Decision LlmPolicy<B, F>::decide(const decision::DecisionContext& ctx)
 
 template <LlmBackend B, decision::DecisionPolicy F>
 decision::Decision LlmPolicy<B, F>::conclude(const decision::DecisionContext& ctx,
-                                             const LlmReply& reply,
-                                             const std::vector<double>& posterior,
-                                             std::size_t bayes_choice) {
+                                             const LlmReply& reply, const Prepared& prepared) {
   const ModelChoice choice = parse_reply(reply.content, ctx.candidates.size());
   const std::vector<std::size_t> legal = decision::admissible(ctx);
   if (std::find(legal.begin(), legal.end(), choice.index) == legal.end()) {
@@ -270,13 +250,13 @@ decision::Decision LlmPolicy<B, F>::conclude(const decision::DecisionContext& ct
                                   : " covers fewer mandatory edges") +
                        " while path" + std::to_string(legal.front() + 1) + " does not");
   }
-  decision::Decision d{
-      choice.index, decision::explain(ctx, choice.index, "llm", "the model's choice", &posterior)};
+  decision::Decision d{choice.index, decision::explain(ctx, choice.index, "llm",
+                                                       "the model's choice", prepared.posterior)};
   d.rationale.model_reason = choice.reason;
   d.rationale.text += " The model's reason: " + choice.reason;
   std::lock_guard lock(mutex_);
   ++stats_.by_model;
-  if (choice.index == bayes_choice) ++stats_.agree_with_bayes;
+  if (choice.index == prepared.bayes_choice) ++stats_.agree_with_bayes;
   return d;
 }
 
@@ -292,61 +272,25 @@ decision::Decision LlmPolicy<B, F>::fall_back(const decision::DecisionContext& c
 
 template <LlmBackend B, decision::DecisionPolicy F>
 void LlmPolicy<B, F>::prefetch(std::span<const decision::DecisionContext* const> batch) {
+  prepared_.clear();
+  batch_outcomes_.clear();
   std::vector<LlmRequest> todo;
   for (const decision::DecisionContext* ctx : batch) {
-    if (ctx == nullptr || ctx->candidates.empty()) continue;
-    std::size_t bayes_choice = 0;
-    LlmRequest request = build_request(*ctx, posterior_of(*ctx, bayes_choice));
+    if (ctx == nullptr || ctx->candidates.empty() || prepared_.count(ctx) != 0) continue;
+    const Prepared& p = prepared_.emplace(ctx, prepare(*ctx)).first->second;
+    const std::string& prompt = p.request.user;
     const bool seen = std::any_of(todo.begin(), todo.end(),
-                                  [&](const LlmRequest& r) { return r.user == request.user; });
-    if (!seen) todo.push_back(std::move(request));
+                                  [&](const LlmRequest& r) { return r.user == prompt; });
+    std::lock_guard lock(mutex_);
+    if (!seen && !cache_.contains(prompt)) todo.push_back(p.request);
   }
-  std::unique_lock lock(mutex_);
-  ++batch_;
-  batch_outcomes_.clear();
-  pending_ = 0;
   std::vector<std::string> sent;
-  for (LlmRequest& request : todo) {
-    if (cache_.count(request.user) != 0) continue;
-    sent.push_back(request.user);
-    jobs_.push_back({std::move(request), batch_});
-    ++pending_;
-  }
-  if (pending_ == 0) return;
-  // max_concurrency idle workers for this batch, beside those still busy with late replies.
-  while (workers_.size() < busy_ + o_.max_concurrency) workers_.emplace_back([this] { work(); });
-  wake_.notify_all();
-  const auto until = std::chrono::steady_clock::now() +
-                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                         std::chrono::duration<double>(o_.batch_deadline));
-  done_.wait_until(lock, until, [this] { return pending_ == 0; });
-  jobs_.clear();  // not sent yet: late as well
+  for (const LlmRequest& r : todo) sent.push_back(r.user);
+  batch_outcomes_ = pool_.run_batch(std::move(todo), o_.batch_deadline);
   for (const std::string& prompt : sent) {
     batch_outcomes_.emplace(
-        prompt, Failed{LlmFailure::deadline, "deadline: no reply within the batch's " +
-                                                 std::to_string(o_.batch_deadline) + " s"});
-  }
-  if (pending_ > 0) ++batch_;  // replies still coming belong to no batch now
-  pending_ = 0;
-}
-
-template <LlmBackend B, decision::DecisionPolicy F>
-void LlmPolicy<B, F>::work() {
-  std::unique_lock lock(mutex_);
-  while (true) {
-    wake_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
-    if (stopping_) return;
-    Job job = std::move(jobs_.front());
-    jobs_.pop_front();
-    ++busy_;
-    lock.unlock();
-    Outcome outcome = ask(job.request);
-    lock.lock();
-    --busy_;
-    if (job.batch == batch_) {
-      batch_outcomes_.emplace(job.request.user, std::move(outcome));
-      if (--pending_ == 0) done_.notify_all();
-    }
+        prompt, FailedRequest{LlmFailure::deadline, "deadline: no reply within the batch's " +
+                                                        std::to_string(o_.batch_deadline) + " s"});
   }
 }
 
