@@ -456,3 +456,53 @@ TEST_CASE(
   CHECK(policy.decide(slow).rationale.policy == "llm");
   CHECK(backend.calls == 2);
 }
+
+TEST_CASE("the reply cache keeps its capacity, oldest out first; capacity 0 keeps nothing") {
+  ReplyCache cache(2);
+  cache.insert("a", says("1"));
+  cache.insert("b", says("2"));
+  cache.insert("a", says("changed"));  // kept already: the first reply stays
+  REQUIRE(cache.find("a") != nullptr);
+  CHECK(cache.find("a")->content == "1");
+  cache.insert("c", says("3"));  // over capacity: "a", the oldest, leaves
+  CHECK(cache.find("a") == nullptr);
+  CHECK(cache.find("b")->content == "2");
+  CHECK(cache.find("c")->content == "3");
+  CHECK(cache.size() == 2);
+  ReplyCache none(0);
+  none.insert("a", says("1"));
+  CHECK_FALSE(none.contains("a"));
+  // Through the policy: with one entry, the second prompt pushes out the first, which is asked
+  // again.
+  ScriptedBackend backend;
+  backend.answer = [](const LlmRequest&) { return says(R"({"choice": 1, "reason": "r"})"); };
+  LlmOptions options;
+  options.cache_entries = 1;
+  LlmPolicy policy(backend, decision::RuleBasedPolicy{}, options);
+  for (const char* vehicle : {"veh_a", "veh_a", "veh_b", "veh_a"}) policy.decide(context(vehicle));
+  CHECK(backend.calls == 3);
+  CHECK(policy.stats().cache_hits == 1);
+}
+
+TEST_CASE(
+    "a prefetched context is decided on its prefetched prompt; another one is prepared anew") {
+  ScriptedBackend backend;
+  std::vector<std::string> prompts;
+  std::mutex m;
+  backend.answer = [&](const LlmRequest& r) {
+    std::lock_guard lock(m);
+    prompts.push_back(r.user);
+    return says(R"({"choice": 1, "reason": "r"})");
+  };
+  LlmPolicy policy(backend);
+  DecisionContext ctx = context();
+  const DecisionContext* one[] = {&ctx};
+  policy.prefetch(one);
+  CHECK(policy.decide(ctx).rationale.policy == "llm");
+  CHECK(backend.calls == 1);  // decided on the prefetched reply
+  // The same address now holds another vehicle's decision: it gets its own prompt.
+  ctx = context("veh_other");
+  CHECK(policy.decide(ctx).rationale.policy == "llm");
+  REQUIRE(prompts.size() == 2);
+  CHECK(prompts[1].find("veh_other") != std::string::npos);
+}

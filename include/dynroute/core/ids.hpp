@@ -8,6 +8,7 @@
 #include <functional>
 #include <iterator>
 #include <limits>
+#include <string>
 #include <vector>
 
 namespace dynroute {
@@ -31,6 +32,12 @@ class StrongId {
  private:
   Rep value_ = invalid_value;
 };
+
+// An id as error messages print it: its number, or "<invalid>".
+template <class Tag, class Rep>
+std::string to_string(StrongId<Tag, Rep> id) {
+  return id.valid() ? std::to_string(id.value()) : std::string("<invalid>");
+}
 
 struct NodeTag {};
 struct ArcTag {};

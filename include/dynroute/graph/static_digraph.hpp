@@ -86,8 +86,8 @@ inline StaticDigraph::StaticDigraph(std::size_t num_nodes, std::span<const ArcEn
     for (NodeId end : {arcs[i].tail, arcs[i].head}) {
       if (!end.valid() || end.index() >= num_nodes) {
         throw InvalidArgument("StaticDigraph: arc " + std::to_string(i) + " has endpoint " +
-                              (end.valid() ? std::to_string(end.value()) : std::string("invalid")) +
-                              ", but the graph has " + std::to_string(num_nodes) + " nodes");
+                              to_string(end) + ", but the graph has " + std::to_string(num_nodes) +
+                              " nodes");
       }
     }
   }

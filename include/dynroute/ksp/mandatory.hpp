@@ -40,10 +40,9 @@ template <class Id>
 void check_mandatory(const std::vector<Id>& mandatory, std::size_t count, const char* what) {
   for (std::size_t i = 0; i < mandatory.size(); ++i) {
     if (!mandatory[i].valid() || mandatory[i].index() >= count) {
-      throw InvalidArgument(
-          std::string("mandatory ") + what + " #" + std::to_string(i) + " (" +
-          (mandatory[i].valid() ? std::to_string(mandatory[i].value()) : std::string("<invalid>")) +
-          ") is out of range: the graph has " + std::to_string(count) + " " + what + "s");
+      throw InvalidArgument(std::string("mandatory ") + what + " #" + std::to_string(i) + " (" +
+                            to_string(mandatory[i]) + ") is out of range: the graph has " +
+                            std::to_string(count) + " " + what + "s");
     }
   }
 }

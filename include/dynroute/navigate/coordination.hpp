@@ -235,7 +235,7 @@ inline void OccupancyLedger::count(NodeId v, std::int64_t bucket, int change) {
     return;
   }
   if (it == buckets.end() || it->second == 0) {
-    throw InvalidArgument("OccupancyLedger: node " + std::to_string(v.value()) + " bucket " +
+    throw InvalidArgument("OccupancyLedger: node " + to_string(v) + " bucket " +
                           std::to_string(bucket) + " released more often than booked");
   }
   --total_;

@@ -186,19 +186,19 @@ inline void VehicleTracker::check(const std::string& name, const VehiclePosition
                            " (the turn graph has " + std::to_string(nodes) + " edges)");
   };
   if (at.edge.valid() && at.edge.index() >= nodes) {
-    throw bad("on edge " + std::to_string(at.edge.value()));
+    throw bad("on edge " + to_string(at.edge));
   }
   for (NodeId v : at.route) {
-    if (!v.valid() || v.index() >= nodes) throw bad("with route edge " + std::to_string(v.value()));
+    if (!v.valid() || v.index() >= nodes) throw bad("with route edge " + to_string(v));
   }
   if (at.route_index >= at.route.size() && !at.route.empty()) {
     throw bad("at route index " + std::to_string(at.route_index) + " of a route of " +
               std::to_string(at.route.size()) + " edges");
   }
   if (at.edge.valid() && !at.route.empty() && at.route[at.route_index] != at.edge) {
-    throw bad("on edge " + std::to_string(at.edge.value()) + " but at route index " +
+    throw bad("on edge " + to_string(at.edge) + " but at route index " +
               std::to_string(at.route_index) + ", which holds edge " +
-              std::to_string(at.route[at.route_index].value()));
+              to_string(at.route[at.route_index]));
   }
   if (!(at.distance_left >= 0) || !std::isfinite(at.distance_left)) {
     throw bad("with distance_left " + dynroute::detail::number_to_string(at.distance_left) + " m");

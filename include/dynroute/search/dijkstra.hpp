@@ -140,8 +140,7 @@ class Dijkstra {
   void path_to(NodeId v, Path<Dist>& out) const {
     detail::check_node(v, g_->num_nodes(), "path end");
     if (!reached(v)) {
-      throw InvalidArgument("node " + std::to_string(v.value()) +
-                            " was not reached by the last search");
+      throw InvalidArgument("node " + to_string(v) + " was not reached by the last search");
     }
     detail::extract_path(*g_, labels_, v, out);
   }

@@ -138,8 +138,8 @@ template <BidirectionalDigraph G, class Dist>
 void ReverseShortestPathTree<G, Dist>::path_from(NodeId v, Path<Dist>& p) const {
   detail::check_node(v, g_->num_nodes(), "path start");
   if (!settled(v)) {
-    throw InvalidArgument("node " + std::to_string(v.value()) + " cannot reach the target " +
-                          std::to_string(target_.value()) + " (or is not settled yet)");
+    throw InvalidArgument("node " + to_string(v) + " cannot reach the target " +
+                          to_string(target_) + " (or is not settled yet)");
   }
   p.nodes.clear();
   p.arcs.clear();

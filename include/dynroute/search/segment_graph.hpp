@@ -158,7 +158,7 @@ class SegmentGraph {
       detail::check_node(e.node, n_, role);
       detail::check_offset(e, i, role);
       if (slot[e.node.index()] != none) {
-        throw InvalidArgument(std::string(role) + " node " + std::to_string(e.node.value()) +
+        throw InvalidArgument(std::string(role) + " node " + to_string(e.node) +
                               " is listed twice; give each node once");
       }
       slot[e.node.index()] = static_cast<std::uint32_t>(ends_.size());

@@ -273,8 +273,7 @@ inline void MarkovEdgeStates::check_options() const {
 
 inline std::size_t MarkovEdgeStates::checked(NodeId v, const char* where) const {
   if (!v.valid() || v.index() >= free_time_.size()) {
-    throw InvalidArgument(std::string("MarkovEdgeStates::") + where + ": edge " +
-                          (v.valid() ? std::to_string(v.value()) : std::string("<invalid>")) +
+    throw InvalidArgument(std::string("MarkovEdgeStates::") + where + ": edge " + to_string(v) +
                           " is out of range: " + std::to_string(free_time_.size()) + " edges");
   }
   return v.index();

@@ -30,8 +30,8 @@ inline void check_observation(const EdgeObservation& obs, const char* who, NodeI
                 {"entered", obs.entered}};
   for (const auto& f : fields) {
     if (std::isfinite(f.value)) continue;
-    throw InvalidArgument(std::string(who) + ": edge " + std::to_string(edge.value()) + " has " +
-                          f.name + " " + (std::isnan(f.value) ? "NaN" : std::to_string(f.value)) +
+    throw InvalidArgument(std::string(who) + ": edge " + to_string(edge) + " has " + f.name + " " +
+                          (std::isnan(f.value) ? "NaN" : std::to_string(f.value)) +
                           "; observations must be finite (negative: not known)");
   }
 }

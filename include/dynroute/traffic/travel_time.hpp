@@ -152,8 +152,7 @@ inline void TravelTimeModel::reset() {
 
 inline void TravelTimeModel::observe(NodeId v, const EdgeObservation& obs) {
   if (!v.valid() || v.index() >= length_.size()) {
-    throw InvalidArgument("TravelTimeModel::observe: node " +
-                          (v.valid() ? std::to_string(v.value()) : std::string("<invalid>")) +
+    throw InvalidArgument("TravelTimeModel::observe: node " + to_string(v) +
                           " is out of range: the turn graph has " + std::to_string(length_.size()) +
                           " nodes");
   }
@@ -172,14 +171,13 @@ inline void TravelTimeModel::observe(NodeId v, const EdgeObservation& obs) {
 
 inline void TravelTimeModel::observe_turn(ArcId a, std::optional<double> excess) {
   if (!a.valid() || a.index() >= turn_queue_.size()) {
-    throw InvalidArgument("TravelTimeModel::observe_turn: arc " +
-                          (a.valid() ? std::to_string(a.value()) : std::string("<invalid>")) +
+    throw InvalidArgument("TravelTimeModel::observe_turn: arc " + to_string(a) +
                           " is out of range: the turn graph has " +
                           std::to_string(turn_queue_.size()) + " arcs");
   }
   if (excess && !std::isfinite(*excess)) {
-    throw InvalidArgument("TravelTimeModel::observe_turn: arc " + std::to_string(a.value()) +
-                          ": excess " + std::to_string(*excess) + " is not finite");
+    throw InvalidArgument("TravelTimeModel::observe_turn: arc " + to_string(a) + ": excess " +
+                          std::to_string(*excess) + " is not finite");
   }
   const double now = std::max(0.0, excess.value_or(0.0));
   const double w = turn_observed_[a] ? o_.adaptation_weight : 0.0;
@@ -189,8 +187,7 @@ inline void TravelTimeModel::observe_turn(ArcId a, std::optional<double> excess)
 
 inline void TravelTimeModel::set_live_signal_wait(ArcId a, double seconds) {
   if (!a.valid() || a.index() >= live_wait_.size()) {
-    throw InvalidArgument("TravelTimeModel::set_live_signal_wait: arc " +
-                          (a.valid() ? std::to_string(a.value()) : std::string("<invalid>")) +
+    throw InvalidArgument("TravelTimeModel::set_live_signal_wait: arc " + to_string(a) +
                           " is out of range");
   }
   if (!std::isfinite(seconds)) {

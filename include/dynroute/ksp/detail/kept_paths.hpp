@@ -112,7 +112,7 @@ typename KeptPaths<Dist>::Offer KeptPaths<Dist>::offer(PathView<Dist> p, const L
   for (ArcId a : p.arcs) {
     const double len = static_cast<double>(length(a));
     if (!(len >= 0) || !std::isfinite(len)) {  // a NaN length made every similarity NaN
-      throw InvalidArgument("alternatives: arc " + std::to_string(a.value()) + " has length " +
+      throw InvalidArgument("alternatives: arc " + to_string(a) + " has length " +
                             dynroute::detail::number_to_string(len) +
                             "; lengths must be finite and >= 0");
     }

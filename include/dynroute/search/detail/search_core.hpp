@@ -33,16 +33,15 @@ template <class W>
 inline void check_weight(ArcId a, W w) {
   if constexpr (std::is_signed_v<W> || std::is_floating_point_v<W>) {
     if (!(w >= W(0))) {
-      throw InvalidArgument("arc " + std::to_string(a.value()) + " has weight " +
-                            number_to_string(w) + "; weights must be >= 0 and not NaN");
+      throw InvalidArgument("arc " + to_string(a) + " has weight " + number_to_string(w) +
+                            "; weights must be >= 0 and not NaN");
     }
   }
 }
 
 inline void check_node(NodeId v, std::size_t num_nodes, const char* role) {
   if (!v.valid() || v.index() >= num_nodes) {
-    throw InvalidArgument(std::string(role) + " node " +
-                          (v.valid() ? std::to_string(v.value()) : std::string("<invalid>")) +
+    throw InvalidArgument(std::string(role) + " node " + to_string(v) +
                           " is out of range: the graph has " + std::to_string(num_nodes) +
                           " nodes");
   }
@@ -63,8 +62,8 @@ void check_offset(const Endpoint<Dist>& e, std::size_t index, const char* role) 
   }
   if (!ok) {
     throw InvalidArgument(std::string(role) + " #" + std::to_string(index) + " (node " +
-                          std::to_string(e.node.value()) + ") has offset " +
-                          number_to_string(e.offset) + "; offsets must be >= 0 and finite" +
+                          to_string(e.node) + ") has offset " + number_to_string(e.offset) +
+                          "; offsets must be >= 0 and finite" +
                           (std::is_integral_v<Dist> ? " (at most max / 4)" : ""));
   }
 }
@@ -204,7 +203,7 @@ void seed_sources(std::size_t num_nodes, Labels<Dist>& labels, LazyHeap<Dist>& h
     check_node(e.node, num_nodes, "source");
     check_offset(e, i, "source");
     if (labels.reached(e.node)) {
-      throw InvalidArgument("source node " + std::to_string(e.node.value()) +
+      throw InvalidArgument("source node " + to_string(e.node) +
                             " is listed twice; give each node once");
     }
     labels.set(e.node, e.offset, ArcId::invalid());
@@ -266,7 +265,7 @@ class EndpointSet {
       check_node(e.node, num_nodes, role);
       check_offset(e, i, role);
       if (contains(e.node)) {
-        throw InvalidArgument(std::string(role) + " node " + std::to_string(e.node.value()) +
+        throw InvalidArgument(std::string(role) + " node " + to_string(e.node) +
                               " is listed twice; give each node once");
       }
       offset_[e.node.index()] = e.offset;
