@@ -369,17 +369,23 @@ TEST_CASE("the simulator's reports: a clock that goes back, unknown edges, bad p
   sim.now = 5;
   CHECK(says(message_of<InvalidArgument>([&] { nav.update(); }),
              "the simulator's time 5.000000 s is before the previous update's 10.000000 s"));
+  // Bad positions do not stop the run: each vehicle is read twice, then released, named.
   sim.now = 11;
   sim.where["v"].edge = NodeId(99);
-  CHECK(says(message_of<InvalidArgument>([&] { nav.update(); }),
-             "vehicle 'v' on edge 99 (the turn graph has"));
-  sim.where["v"] = d.on_e0(50);
-  sim.where["v"].route_index = 7;
-  CHECK(says(message_of<InvalidArgument>([&] { nav.update(); }),
-             "vehicle 'v' at route index 7 of a route of 4 edges"));
-  sim.where["v"] = d.on_e0(std::nan(""));
-  CHECK(says(message_of<InvalidArgument>([&] { nav.update(); }),
-             "vehicle 'v' with distance_left NaN m"));
+  sim.where["w"] = d.on_e0(50);
+  sim.where["w"].route_index = 7;
+  sim.where["x"] = d.on_e0(std::nan(""));
+  nav.control("w");  // (they are known already: their positions are read now)
+  nav.control("x");
+  CHECK_NOTHROW(nav.update());
+  REQUIRE(nav.errors().size() == 3);
+  CHECK(says(nav.errors()[0].message, "vehicle 'w' at route index 7 of a route of 4 edges"));
+  CHECK(says(nav.errors()[1].message, "vehicle 'x' with distance_left NaN m"));
+  CHECK(says(nav.errors()[2].message, "vehicle 'v' on edge 99 (the turn graph has"));
+  for (const auto& e : nav.errors()) CHECK(e.cause == navigate::ReleaseCause::inconsistent);
+  CHECK(nav.stats().released[static_cast<std::size_t>(navigate::ReleaseCause::inconsistent)] == 3);
+  sim.where.erase("w");
+  sim.where.erase("x");
   // An observation the travel-time model cannot take names the edge.
   sim.where["v"] = d.on_e0(50);
   sim.observation.mean_speed = std::nan("");

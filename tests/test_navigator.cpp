@@ -47,7 +47,15 @@ class CheckingSimulator {
   const std::vector<std::string>& vanished() const { return sim_.vanished(); }
   std::optional<navigate::VehiclePosition> position(const std::string& v) const {
     if (gone.count(v) != 0) return std::nullopt;
-    return sim_.position(v);
+    if (fails.count(v) != 0) throw UnknownId("edge", ":J1_0");  // an adapter's own error
+    std::optional<navigate::VehiclePosition> at = sim_.position(v);
+    const auto lie = lies.find(v);
+    if (at && at->edge.valid() && at->route.size() > 1 && lie != lies.end() && lie->second != 0) {
+      --lie->second;  // (negative: lies for ever)
+      ++told[v];
+      at->route_index = (at->route_index + 1) % at->route.size();  // it holds another edge
+    }
+    return at;
   }
   traffic::EdgeObservation observe(NodeId e) const { return sim_.observe(e); }
   std::optional<double> signal_wait(ArcId a) const { return sim_.signal_wait(a); }
@@ -90,7 +98,10 @@ class CheckingSimulator {
   }
 
   std::map<std::string, NodeId> destination, mandatory, avoid;
-  std::set<std::string> gone, drove_mandatory, drove_avoided;
+  std::set<std::string> gone, fails, drove_mandatory, drove_avoided;
+  // Positions to report with a route index that does not hold the vehicle's edge, by vehicle, and
+  // how many were reported.
+  mutable std::map<std::string, int> lies, told;
   int routes_set = 0, bad_start = 0, not_a_path = 0, wrong_end = 0, misses_mandatory = 0,
       enters_avoided = 0;
 
@@ -272,6 +283,53 @@ TEST_CASE("a vehicle the simulator loses before its plan is set is counted, the 
   CHECK(nav.stats().vanished == 1);
   CHECK(nav.stats().planned == 19);
   CHECK(nav.stats().arrived == 19);  // its arrival in the queue simulator is not counted again
+}
+
+TEST_CASE("a report that disagrees is read again; a vehicle whose reports stay wrong is released") {
+  const Grid g;
+  std::vector<io::Demand> demand(g.demand.begin(), g.demand.begin() + 20);
+  sim::QueueSimulator queue(g.net, g.tg, demand);
+  CheckingSimulator sim(g, queue);
+  decision::BayesianPolicy bayes;
+  navigate::Navigator nav(g.net, g.tg, sim, bayes);
+  const std::string &once = demand[0].id, &always = demand[1].id, &throws = demand[2].id;
+  while (!queue.finished() && queue.time() < 20000) {
+    queue.step();
+    for (const std::string& name : queue.departed()) {
+      sim.destination[name] = queue.position(name)->destination();
+      nav.control(name);
+    }
+    if (queue.time() == 60) {
+      sim.lies[once] = 1;
+      sim.lies[always] = -1;
+      sim.fails.insert(throws);
+    }
+    nav.update();
+  }
+  for (std::size_t i = 0; i < 3; ++i) REQUIRE(queue.trips()[i].arrived > 60);
+  CHECK(sim.told[once] == 1);
+  CHECK(sim.told[always] == 2);  // read twice, then released: never read again
+  const auto released = nav.stats().released;
+  CHECK(released[static_cast<std::size_t>(navigate::ReleaseCause::inconsistent)] == 1);
+  CHECK(released[static_cast<std::size_t>(navigate::ReleaseCause::simulator)] == 1);
+  CHECK(released[static_cast<std::size_t>(navigate::ReleaseCause::unroutable)] == 0);
+  REQUIRE(nav.errors().size() == 2);
+  for (const navigate::VehicleError& e : nav.errors()) {
+    CHECK(e.time >= 60);
+    if (e.vehicle == always) {
+      CHECK(e.cause == navigate::ReleaseCause::inconsistent);
+      CHECK(e.message.find("but at route index") != std::string::npos);
+      REQUIRE(e.edges.size() == 2);  // where it is, and what the route index holds
+      CHECK(g.net.edge_by_id.count(e.edges[0]) == 1);
+      CHECK(e.edges[0] != e.edges[1]);
+    } else {
+      CHECK(e.vehicle == throws);
+      CHECK(e.cause == navigate::ReleaseCause::simulator);
+      CHECK(e.message.find(":J1_0") != std::string::npos);
+    }
+  }
+  CHECK(nav.stats().vanished == 0);
+  CHECK(nav.stats().arrived == 18);  // every vehicle but the two released
 }
 
 TEST_CASE("the same run gives the same decisions, twice and on 1 or 2 threads, coordinated") {

@@ -96,6 +96,11 @@ TEST_CASE("vehicle tracker: positions the simulator reports are checked") {
   p.route_index = 2;
   CHECK_THROWS_WITH_AS(d.tracker.check("v", p), doctest::Contains("but at route index 2"),
                        InvalidArgument);
+  const auto fault = d.tracker.fault("v", p);  // the same fault, as data: the edges by SUMO id
+  REQUIRE(fault.has_value());
+  CHECK(fault->cause == navigate::ReleaseCause::inconsistent);
+  CHECK(fault->edges == std::vector<std::string>{"n1", "n2"});
+  CHECK_FALSE(d.tracker.fault("v", d.at("n1", 10, route)).has_value());
   p = d.at("n1", -1, route);
   CHECK_THROWS_WITH_AS(d.tracker.check("v", p), doctest::Contains("distance_left -1"),
                        InvalidArgument);
@@ -104,7 +109,8 @@ TEST_CASE("vehicle tracker: positions the simulator reports are checked") {
                        InvalidArgument);
   p = d.at("n1", 10, route);
   p.route.push_back(NodeId::invalid());
-  CHECK_THROWS_AS(d.tracker.check("v", p), InvalidArgument);
+  CHECK_THROWS_WITH_AS(d.tracker.check("v", p), doctest::Contains("with route edge <invalid>"),
+                       InvalidArgument);
   p = d.at("n1", INFINITY, route);
   CHECK_THROWS_AS(d.tracker.check("v", p), InvalidArgument);
   p = d.at("n1", 10, route);
@@ -133,6 +139,9 @@ TEST_CASE("vehicle tracker: plans through mandatory edges, around avoided ones")
   CHECK(d.tracker.errors()[0].time == 12);
   CHECK(d.tracker.errors()[0].message ==
         "no route from edge 'in' to 'out' avoiding 'n1', 's1': it keeps its own route");
+  CHECK(d.tracker.errors()[0].cause == navigate::ReleaseCause::unroutable);
+  CHECK(d.tracker.errors()[0].edges == std::vector<std::string>{"in", "out"});
+  CHECK(d.tracker.released()[static_cast<std::size_t>(navigate::ReleaseCause::unroutable)] == 1);
   CHECK(cut.finished);
 }
 

@@ -28,10 +28,12 @@
 //   leaves the vehicle on its own (refused); a vehicle the simulator no longer knows, or lists as
 //   vanished, is dropped (vanished). A choice predicted slower than the plan counts a detour. The
 //   core writes no files.
+//   No run ends for one vehicle: a position is read through VehicleTracker::position, which
+//   releases a vehicle whose reports stay inconsistent (errors(), counted by cause in
+//   stats().released, unroutable ones too); it keeps its route.
 //   Checked (InvalidArgument): the options (navigate/options.hpp and the ledger's), control() of a
-//   vehicle twice, the clock (TrafficState::update), positions (VehicleTracker::check). An
-//   exception from the policy or a prediction propagates from update() (FallbackChain turns a
-//   PolicyFailure into a fallback).
+//   vehicle twice, the clock (TrafficState::update). An exception from the policy or a
+//   prediction propagates from update() (FallbackChain turns a PolicyFailure into a fallback).
 //   Complexity per decision: one alternatives query, k candidates, one policy call; per batch
 //   with coordination O(nodes) for the snapshot.
 #pragma once
@@ -69,15 +71,28 @@ class Navigator {
 
   void control(const std::string& vehicle, VehiclePreferences preferences = {});
   void update();
-  const NavigatorStats& stats() const noexcept { return stats_; }
+  NavigatorStats stats() const {
+    NavigatorStats s = stats_;
+    s.released = vehicles_.released();
+    return s;
+  }
   const std::vector<VehicleError>& errors() const noexcept { return vehicles_.errors(); }
   const traffic::TravelTimeModel& travel_times() const noexcept { return traffic_.current(); }
   const OccupancyLedger& ledger() const noexcept { return coordinator_->ledger(); }
 
  private:
-  std::optional<VehiclePosition> position_of(const std::string& name) const;
+  std::optional<VehiclePosition> position_of(const std::string& name, TrackedVehicle& v) {
+    return vehicles_.position(*sim_, name, v);
+  }
+  void unroutable(const std::string& name, TrackedVehicle& v, std::pair<NodeId, NodeId> cut,
+                  const char* what_it_keeps) {
+    vehicles_.fail(name, v, sim_->time(), cut, what_it_keeps);
+    ++stats_.unroutable;
+  }
   void note_events();
+  // A vehicle gone from the simulator, unless it was released while it was read.
   void vanish(TrackedVehicle& v) {
+    if (v.finished) return;
     vehicles_.finish(v);
     ++stats_.vanished;
   }
@@ -126,7 +141,7 @@ template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::control(const std::string& vehicle, VehiclePreferences preferences) {
   TrackedVehicle& v = vehicles_.control(vehicle, std::move(preferences));
   ++stats_.controlled;
-  if (position_of(vehicle)) {
+  if (position_of(vehicle, v)) {
     v.departed = true;
     plan_departure(vehicle, v);
   }
@@ -152,13 +167,6 @@ void Navigator<S, P>::update() {
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
-std::optional<VehiclePosition> Navigator<S, P>::position_of(const std::string& name) const {
-  std::optional<VehiclePosition> at = sim_->position(name);
-  if (at) vehicles_.check(name, *at);
-  return at;
-}
-
-template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::note_events() {
   for (const std::string& name : sim_->departed()) {
     TrackedVehicle* v = vehicles_.find(name);
@@ -178,17 +186,13 @@ void Navigator<S, P>::note_events() {
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::plan_departure(const std::string& name, TrackedVehicle& v) {
-  const std::optional<VehiclePosition> at = position_of(name);
-  if (!at) return vanish(v);      // gone before its route could be set
+  const std::optional<VehiclePosition> at = position_of(name, v);
+  if (!at) return vanish(v);      // gone (or released) before its route could be set
   if (!at->edge.valid()) return;  // inside a junction: planned at the next update()
   v.active = true;
   VehicleTracker::note_mandatory(v, at->edge);
   const auto plan = vehicles_.plan_from(at->edge, v, at->destination());
-  if (!plan) {
-    vehicles_.fail(name, v, sim_->time(), {at->edge, at->destination()}, "its own route");
-    ++stats_.unroutable;
-    return;
-  }
+  if (!plan) return unroutable(name, v, {at->edge, at->destination()}, "its own route");
   if (!sim_->set_route(name, *plan)) {
     ++stats_.refused;
     return;
@@ -201,7 +205,7 @@ void Navigator<S, P>::plan_departure(const std::string& name, TrackedVehicle& v)
 template <TrafficSimulator S, decision::DecisionPolicy P>
 auto Navigator<S, P>::due(const std::string& name, TrackedVehicle& v)
     -> std::optional<DueDecision> {
-  std::optional<VehiclePosition> at = position_of(name);
+  std::optional<VehiclePosition> at = position_of(name, v);
   if (!at) {
     vanish(v);
     return std::nullopt;
@@ -243,11 +247,7 @@ template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::conclude(DueDecision& d) {
   if (d.error) std::rethrow_exception(d.error);
   TrackedVehicle& v = *d.vehicle;
-  if (d.paths == 0) {
-    vehicles_.fail(*d.name, v, sim_->time(), {d.at.edge, d.target}, "its route");
-    ++stats_.unroutable;
-    return;
-  }
+  if (d.paths == 0) return unroutable(*d.name, v, {d.at.edge, d.target}, "its route");
   if (d.paths < 2) {
     ++stats_.single_route;
     return;

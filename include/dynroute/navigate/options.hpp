@@ -7,6 +7,7 @@
 //   are checked by the OccupancyLedger). Nothing else here computes.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -59,11 +60,33 @@ struct DecisionRecord {
   bool applied;  // the simulator took the route
 };
 
-// A vehicle the navigator could not serve, and why (it was released from control).
+// Why the navigator released a vehicle from control before it arrived.
+enum class ReleaseCause : unsigned char {
+  unroutable,    // no route to its destination (or target) through its preferences
+  inconsistent,  // what the simulator reports of it disagreed with itself, twice in a row
+  simulator,     // the simulator failed to report it (a dynroute::Error, e.g. an unknown edge)
+};
+inline constexpr std::size_t release_cause_count = 3;
+inline constexpr const char* cause_name(ReleaseCause c) noexcept {
+  switch (c) {
+    case ReleaseCause::unroutable:
+      return "unroutable";
+    case ReleaseCause::inconsistent:
+      return "inconsistent";
+    case ReleaseCause::simulator:
+      return "simulator";
+  }
+  return "?";
+}
+
+// A vehicle the navigator could not serve, and why (it was released from control and keeps the
+// route it had).
 struct VehicleError {
   std::string vehicle;
   double time = 0;
   std::string message;
+  ReleaseCause cause = ReleaseCause::unroutable;
+  std::vector<std::string> edges;  // the edges involved (e.g. where it is, where it was expected)
 };
 
 struct NavigatorStats {
@@ -71,6 +94,7 @@ struct NavigatorStats {
               single_route = 0, vanished = 0, arrived = 0, batches = 0, detours = 0;
   std::size_t one_way_on = 0;  // junctions passed undecided: one way on
   std::size_t unchanged = 0;   // junctions passed undecided: no new observation, same target
+  std::array<std::size_t, release_cause_count> released{};  // by ReleaseCause (unroutable too)
 };
 
 inline void check(const NavigatorOptions& o) {

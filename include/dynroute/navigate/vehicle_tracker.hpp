@@ -6,11 +6,13 @@
 //   control(name, preferences) adds a vehicle (InvalidArgument if it is controlled already);
 //   sweep() lists the vehicles not finished, in control order; erase_finished() drops finished
 //   ones from it (their names stay known: control() of one again is an error).
-//   check(name, at) validates a position the simulator reported (InvalidArgument naming the
-//   vehicle and the value: an edge or route edge outside the turn graph, a route index past the
-//   route or not holding the edge, a distance_left negative or not finite).
-//   finish(v) ends a vehicle's control (its booking withdrawn from the coordinator); fail(...)
-//   also records a VehicleError (errors()): describe(...) and what the vehicle keeps.
+//   fault(name, at): what is wrong with a position the simulator reported, if anything: an edge
+//   or route edge outside the turn graph, a route index past the route or not holding the edge,
+//   a distance_left negative or not finite (a VehicleError of cause inconsistent naming the
+//   vehicle, the value and the edges involved). check(name, at) throws it as InvalidArgument.
+//   finish(v) ends a vehicle's control (its booking withdrawn from the coordinator); release(v,
+//   error) also records the error (errors()); fail(...) releases an unroutable vehicle:
+//   describe(...) and what the vehicle keeps.
 //   route_through(from, v, stops): the free-flow shortest route from `from` through every stop in
 //   order, avoiding v's avoided edges (nothing if a leg is cut off). plan_from(from, v, dest):
 //   through v's mandatory edges not passed yet, then dest.
@@ -36,6 +38,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -117,8 +120,24 @@ class VehicleTracker {
   }
   const std::vector<VehicleError>& errors() const noexcept { return errors_; }
 
-  void check(const std::string& name, const VehiclePosition& at) const;
+  std::optional<VehicleError> fault(const std::string& name, const VehiclePosition& at) const;
+  void check(const std::string& name, const VehiclePosition& at) const {
+    if (auto error = fault(name, at)) throw InvalidArgument(error->message);
+  }
+  template <TrafficSimulator S>
+  std::optional<VehicleError> read(const S& sim, const std::string& name,
+                                   std::optional<VehiclePosition>& at) const;
+  template <TrafficSimulator S>
+  std::optional<VehiclePosition> position(const S& sim, const std::string& name, TrackedVehicle& v);
   void finish(TrackedVehicle& v);
+  void release(TrackedVehicle& v, VehicleError error) {
+    ++released_[static_cast<std::size_t>(error.cause)];
+    errors_.push_back(std::move(error));
+    finish(v);
+  }
+  const std::array<std::size_t, release_cause_count>& released() const noexcept {
+    return released_;
+  }
   // No route between `cut.first` and `cut.second`: the vehicle keeps `what_it_keeps`.
   void fail(const std::string& name, TrackedVehicle& v, double now, std::pair<NodeId, NodeId> cut,
             const char* what_it_keeps);
@@ -162,6 +181,7 @@ class VehicleTracker {
   std::unordered_map<std::string, TrackedVehicle> vehicles_;  // node-based: entries never move
   Sweep sweep_;  // the vehicles not finished, in control order (a sweep without lookups)
   std::vector<VehicleError> errors_;
+  std::array<std::size_t, release_cause_count> released_{};  // by ReleaseCause
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -179,30 +199,69 @@ inline TrackedVehicle& VehicleTracker::control(const std::string& name,
   return it->second;
 }
 
-inline void VehicleTracker::check(const std::string& name, const VehiclePosition& at) const {
+inline std::optional<VehicleError> VehicleTracker::fault(const std::string& name,
+                                                         const VehiclePosition& at) const {
   const std::size_t nodes = tg_->graph.num_nodes();
-  const auto bad = [&](const std::string& what) {
-    return InvalidArgument("Navigator: the simulator reports vehicle '" + name + "' " + what +
-                           " (the turn graph has " + std::to_string(nodes) + " edges)");
+  const auto id = [&](NodeId v) {
+    return v.valid() && v.index() < nodes ? tg_->sumo_id(*net_, v) : to_string(v);
   };
-  if (at.edge.valid() && at.edge.index() >= nodes) {
-    throw bad("on edge " + to_string(at.edge));
-  }
+  const auto bad = [&](const std::string& what, std::vector<NodeId> edges) {
+    VehicleError e{name,
+                   0,
+                   "Navigator: the simulator reports vehicle '" + name + "' " + what +
+                       " (the turn graph has " + std::to_string(nodes) + " edges)",
+                   ReleaseCause::inconsistent,
+                   {}};
+    for (NodeId v : edges) e.edges.push_back(id(v));
+    return e;
+  };
+  if (at.edge.valid() && at.edge.index() >= nodes) return bad("on edge " + to_string(at.edge), {});
   for (NodeId v : at.route) {
-    if (!v.valid() || v.index() >= nodes) throw bad("with route edge " + to_string(v));
+    if (!v.valid() || v.index() >= nodes) return bad("with route edge " + to_string(v), {});
   }
   if (at.route_index >= at.route.size() && !at.route.empty()) {
-    throw bad("at route index " + std::to_string(at.route_index) + " of a route of " +
-              std::to_string(at.route.size()) + " edges");
+    return bad("at route index " + std::to_string(at.route_index) + " of a route of " +
+                   std::to_string(at.route.size()) + " edges",
+               {at.edge});
   }
   if (at.edge.valid() && !at.route.empty() && at.route[at.route_index] != at.edge) {
-    throw bad("on edge " + to_string(at.edge) + " but at route index " +
-              std::to_string(at.route_index) + ", which holds edge " +
-              to_string(at.route[at.route_index]));
+    return bad("on edge " + to_string(at.edge) + " but at route index " +
+                   std::to_string(at.route_index) + ", which holds edge " +
+                   to_string(at.route[at.route_index]),
+               {at.edge, at.route[at.route_index]});
   }
   if (!(at.distance_left >= 0) || !std::isfinite(at.distance_left)) {
-    throw bad("with distance_left " + dynroute::detail::number_to_string(at.distance_left) + " m");
+    return bad("with distance_left " + dynroute::detail::number_to_string(at.distance_left) + " m",
+               {at.edge});
   }
+  return std::nullopt;
+}
+
+template <TrafficSimulator S>
+std::optional<VehicleError> VehicleTracker::read(const S& sim, const std::string& name,
+                                                 std::optional<VehiclePosition>& at) const {
+  try {
+    at = sim.position(name);
+  } catch (const Error& e) {
+    at.reset();
+    return VehicleError{name, sim.time(), e.what(), ReleaseCause::simulator, {}};
+  }
+  if (!at) return std::nullopt;
+  std::optional<VehicleError> error = fault(name, *at);
+  if (error) error->time = sim.time();
+  return error;
+}
+
+template <TrafficSimulator S>
+std::optional<VehiclePosition> VehicleTracker::position(const S& sim, const std::string& name,
+                                                        TrackedVehicle& v) {
+  std::optional<VehiclePosition> at;
+  if (!read(sim, name, at)) return at;
+  if (std::optional<VehicleError> error = read(sim, name, at)) {  // read once more
+    release(v, std::move(*error));
+    return std::nullopt;
+  }
+  return at;
 }
 
 inline void VehicleTracker::finish(TrackedVehicle& v) {
@@ -217,8 +276,11 @@ inline void VehicleTracker::finish(TrackedVehicle& v) {
 inline void VehicleTracker::fail(const std::string& name, TrackedVehicle& v, double now,
                                  std::pair<NodeId, NodeId> cut, const char* what_it_keeps) {
   std::string why = describe(v, cut.first, cut.second) + ": it keeps " + what_it_keeps;
-  errors_.push_back({name, now, std::move(why)});
-  finish(v);
+  release(v, {name,
+              now,
+              std::move(why),
+              ReleaseCause::unroutable,
+              {tg_->sumo_id(*net_, cut.first), tg_->sumo_id(*net_, cut.second)}});
 }
 
 inline std::optional<std::vector<NodeId>> VehicleTracker::route_through(
