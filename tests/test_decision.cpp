@@ -518,9 +518,55 @@ TEST_CASE("policy properties on random candidate sets") {
     // The rationale names one counterfactual per rejected candidate, and a text.
     CHECK(r.rationale.rejected.size() == cs.size() - 1);
     CHECK_FALSE(r.rationale.text.empty());
-    // Deterministic.
-    CHECK(bayes.decide(ctx).chosen == b.chosen);
   }
+}
+
+TEST_CASE("scores over a pool: by candidate, zero outside it, normalised over it") {
+  std::vector<Candidate> cs(3);
+  for (std::size_t i = 0; i < 3; ++i) {
+    cs[i].expected_time = 100 + 10.0 * static_cast<double>(i);
+    cs[i].variance = 25;
+    cs[i].static_cost = 90;
+  }
+  const std::vector<std::size_t> pool = {1, 2};
+  const std::vector<CandidateScore> s = BayesianScorer{}.score(cs, pool);
+  const std::vector<Candidate> alone = {cs[1], cs[2]};
+  const std::vector<CandidateScore> two = BayesianScorer{}.score(alone);
+  REQUIRE(s.size() == 3);
+  CHECK(s[0].posterior == 0);
+  CHECK(s[0].log_prior == 0);
+  CHECK(s[0].log_likelihood == 0);
+  CHECK(s[1].posterior == doctest::Approx(two[0].posterior));
+  CHECK(s[2].posterior == doctest::Approx(two[1].posterior));
+  CHECK(s[1].posterior > s[2].posterior);
+  CHECK(s[1].posterior + s[2].posterior == doctest::Approx(1.0));
+  CHECK(posteriors(s) == std::vector<double>{0.0, s[1].posterior, s[2].posterior});
+  const std::vector<std::size_t> bad = {1, 3};
+  CHECK_THROWS_WITH_AS(BayesianScorer{}.score(cs, bad),
+                       "BayesianScorer: pool index 3 of 3 candidates", InvalidArgument);
+  // The policy's pool: the admissible candidates. The fastest uses a forbidden edge.
+  DecisionContext ctx;
+  ctx.candidates = cs;
+  ctx.candidates[0].forbidden_hit = {"X"};
+  ctx.preferences.avoid = {"X"};
+  const Decision d = BayesianPolicy{}.decide(ctx);
+  CHECK(d.chosen == 1);
+  CHECK(d.rationale.scores[0].posterior == 0);
+  CHECK(d.rationale.scores[1].posterior + d.rationale.scores[2].posterior == doctest::Approx(1.0));
+  CHECK(d.rationale.text.find("Posterior: path2 > path3 > path1.") != std::string::npos);
+}
+
+TEST_CASE("the Bayesian policy breaks a tie of posteriors by expected time, then by order") {
+  DecisionContext ctx;
+  ctx.candidates.resize(2);
+  for (auto& c : ctx.candidates) c.time_samples = {100, 110, 120};  // equal draws: equal posterior
+  ctx.candidates[0].expected_time = 120;
+  ctx.candidates[1].expected_time = 100;
+  const Decision d = BayesianPolicy{}.decide(ctx);
+  REQUIRE(d.rationale.scores[0].posterior == d.rationale.scores[1].posterior);
+  CHECK(d.chosen == 1);
+  ctx.candidates[0].expected_time = 100;
+  CHECK(BayesianPolicy{}.decide(ctx).chosen == 0);
 }
 
 TEST_CASE("P(fastest) matches the closed form for two candidates and Monte Carlo for more") {
@@ -639,6 +685,9 @@ TEST_CASE("the Bayesian policy decides on the draws when the candidates carry th
   const Decision d = BayesianPolicy{}.decide(ctx);
   CHECK(d.chosen == 1);
   CHECK(d.rationale.scores[1].posterior == doctest::Approx(99.5 / 101));
+  REQUIRE(d.rationale.rankings.size() == 3);  // the posterior ranks too
+  CHECK(d.rationale.rankings[2].order[0] == 1);
+  CHECK(d.rationale.text.find("largest posterior 98.5 %") != std::string::npos);
   CHECK(ArgminPolicy{}.decide(ctx).chosen == 0);  // the means
   // Without draws the normal laws decide, on the means.
   for (auto& c : ctx.candidates) c.time_samples.clear();

@@ -75,6 +75,10 @@ TEST_CASE("StaticDigraph rejects endpoints out of range, naming them") {
   CHECK_THROWS_WITH_AS(StaticDigraph(3, arcs),
                        "StaticDigraph: arc 1 has endpoint 5, but the graph has 3 nodes",
                        InvalidArgument);
+  const std::vector<ArcEnds> unset = {{NodeId(0), NodeId::invalid()}};
+  CHECK_THROWS_WITH_AS(StaticDigraph(3, unset),
+                       "StaticDigraph: arc 0 has endpoint <invalid>, but the graph has 3 nodes",
+                       InvalidArgument);
 }
 
 TEST_CASE("splitmix weights follow the published formula") {

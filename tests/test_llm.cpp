@@ -276,7 +276,11 @@ TEST_CASE("prefetch sends a batch concurrently, bounded, and its replies serve d
   CHECK(backend.calls == 6);  // decide() asked nothing more
   policy.prefetch(pointers);  // all cached now: nothing is sent
   CHECK(backend.calls == 6);
-  CHECK(policy.stats().requests == 6);
+  for (const auto& c : batch) CHECK(policy.decide(c).rationale.policy == "llm");
+  const LlmStats s = policy.stats();
+  CHECK(s.requests == 6);
+  CHECK(s.cache_hits == 7);  // the second batch, all from the cache (the first: its own replies)
+  CHECK(s.latency_ms.size() == s.requests);
 }
 
 TEST_CASE("a reply later than the batch deadline becomes a fallback") {
@@ -505,4 +509,67 @@ TEST_CASE(
   CHECK(policy.decide(ctx).rationale.policy == "llm");
   REQUIRE(prompts.size() == 2);
   CHECK(prompts[1].find("veh_other") != std::string::npos);
+}
+
+TEST_CASE("a late reply of one batch does not count for the next; unsent ones are dropped") {
+  ScriptedBackend backend;
+  std::mutex m;
+  std::condition_variable cv;
+  bool release = false;
+  backend.answer = [&](const LlmRequest& r) {
+    std::unique_lock lock(m);
+    if (r.user.find("veh_slow") != std::string::npos) {
+      cv.wait_for(lock, std::chrono::seconds(5), [&] { return release; });
+    } else if (r.user.find("veh_b") != std::string::npos) {
+      release = true;  // lets veh_slow's late reply in while this batch still waits for b's
+      cv.notify_all();
+      lock.unlock();
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return says(R"({"choice": 1, "reason": "r"})");
+  };
+  LlmOptions options;
+  options.max_concurrency = 1;
+  options.batch_deadline = 0.2;
+  LlmPolicy policy(backend, decision::RuleBasedPolicy{}, options);
+  // Batch 1: veh_slow is in flight at the deadline and veh_never, behind it, was never sent.
+  const DecisionContext slow = context("veh_slow"), never = context("veh_never");
+  const DecisionContext* first[] = {&slow, &never};
+  policy.prefetch(first);
+  CHECK(backend.calls == 1);
+  CHECK(policy.decide(never).rationale.fallbacks.at(0).find("llm: deadline") == 0);
+  CHECK(backend.calls == 1);  // its failure stands for this batch: not asked again
+  // Batch 2: veh_slow's late reply comes in first; the batch still waits for veh_b's own.
+  const DecisionContext b = context("veh_b");
+  const DecisionContext* second[] = {&b};
+  policy.prefetch(second);
+  CHECK(policy.decide(b).rationale.policy == "llm");
+  for (int i = 0; i < 500 && policy.stats().requests < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // time for a dropped one to go
+  const LlmStats s = policy.stats();
+  CHECK(s.requests == 2);
+  CHECK(backend.calls == 2);  // veh_never was dropped, never sent
+  CHECK(s.latency_ms.size() == 2);
+}
+
+TEST_CASE("a prefetched context whose numbers changed is prepared anew") {
+  ScriptedBackend backend;
+  std::vector<std::string> prompts;
+  std::mutex m;
+  backend.answer = [&](const LlmRequest& r) {
+    std::lock_guard lock(m);
+    prompts.push_back(r.user);
+    return says(R"({"choice": 1, "reason": "r"})");
+  };
+  LlmPolicy policy(backend);
+  DecisionContext ctx = context();
+  const DecisionContext* one[] = {&ctx};
+  policy.prefetch(one);
+  ctx.time = 90;  // same address and vehicle, a later decision with other numbers
+  ctx.candidates[0].expected_time = 80;
+  CHECK(policy.decide(ctx).rationale.policy == "llm");
+  REQUIRE(prompts.size() == 2);
+  CHECK(prompts[1].find("expected time 80 s") != std::string::npos);
 }

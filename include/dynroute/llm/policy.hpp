@@ -4,7 +4,8 @@
 //
 // Contract
 //   decide(ctx): scores the candidates with a BayesianPolicy (the posterior goes into the prompt
-//   and into the rationale; a context prefetched in this batch was scored then, once), builds the
+//   and into the rationale; a context prefetched in this batch was scored then, once, unless its
+//   vehicle, time or candidates' expected times changed since), builds the
 //   prompt (llm/prompt.hpp), and takes the reply from this batch's prefetched replies, else from
 //   the cache of earlier replies to the same prompt (llm/reply_cache.hpp), else asks the backend
 //   now. The reply must parse (llm/reply.hpp) and its choice must be admissible
@@ -99,8 +100,11 @@ class LlmPolicy {
     LlmRequest request;
     std::vector<double> posterior;
     std::size_t bayes_choice = 0;
-    std::string vehicle;  // and time: which context it was made from
+    // Which context it was made from: its vehicle, time and candidates' expected times.
+    std::string vehicle;
     double time = 0;
+    std::vector<double> expected_times;
+    bool made_from(const decision::DecisionContext& ctx) const;
   };
 
   static const LlmOptions& checked(const LlmOptions& options);
@@ -161,16 +165,25 @@ auto LlmPolicy<B, F>::prepare(const decision::DecisionContext& ctx) const -> Pre
   p.request = build_request(ctx, p.posterior);
   p.vehicle = ctx.vehicle;
   p.time = ctx.time;
+  for (const decision::Candidate& c : ctx.candidates) p.expected_times.push_back(c.expected_time);
   return p;
+}
+
+template <LlmBackend B, decision::DecisionPolicy F>
+bool LlmPolicy<B, F>::Prepared::made_from(const decision::DecisionContext& ctx) const {
+  if (vehicle != ctx.vehicle || time != ctx.time) return false;
+  if (expected_times.size() != ctx.candidates.size()) return false;
+  for (std::size_t i = 0; i < expected_times.size(); ++i) {
+    if (expected_times[i] != ctx.candidates[i].expected_time) return false;
+  }
+  return true;
 }
 
 // The context's preparation from this batch's prefetch (used once), else made now.
 template <LlmBackend B, decision::DecisionPolicy F>
 auto LlmPolicy<B, F>::prepared_for(const decision::DecisionContext& ctx) -> Prepared {
   const auto it = prepared_.find(&ctx);
-  if (it == prepared_.end() || it->second.vehicle != ctx.vehicle || it->second.time != ctx.time) {
-    return prepare(ctx);
-  }
+  if (it == prepared_.end() || !it->second.made_from(ctx)) return prepare(ctx);
   Prepared p = std::move(it->second);
   prepared_.erase(it);
   return p;
