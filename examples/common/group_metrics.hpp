@@ -18,7 +18,9 @@ struct GroupMetrics {
   double route_length = 0;  // m
   std::optional<double> waiting_time;  // s standing (SUMO's tripinfo; not the queue simulator)
   long reroutes = 0;                   // in all, arrived or not
-  std::optional<long> teleports;       // in all (the queue simulator; SUMO's tripinfo has none)
+  std::optional<long> teleports;       // in all, arrived or not
+  // Of count: not inserted when the run ended (SUMO; the queue simulator inserts every vehicle).
+  std::optional<std::size_t> waiting_to_insert;
 
   // Turns the sums over the arrived vehicles into their means.
   void average() {
@@ -41,7 +43,8 @@ inline nlohmann::json group_json(const GroupMetrics& g) {
           {"route_length", g.route_length},
           {"waiting_time", or_null(g.waiting_time)},
           {"reroutes", g.reroutes},
-          {"teleports", or_null(g.teleports)}};
+          {"teleports", or_null(g.teleports)},
+          {"waiting_to_insert", or_null(g.waiting_to_insert)}};
 }
 
 }  // namespace driver_kit

@@ -9,15 +9,17 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <string_view>
 #include <unordered_set>
 #include <vector>
 
+#include "dynroute/core/random.hpp"
 #include "dynroute/navigate/options.hpp"
 
 namespace driver_kit {
 
 // Each vehicle with probability `penetration`, drawn in the given (file) order with the seed: the
-// same vehicles for every policy.
+// same vehicles for every policy (the queue simulator's rule, which knows its demand).
 inline std::unordered_set<std::string> draw_controlled(const std::vector<std::string>& vehicles,
                                                        double penetration, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -27,6 +29,16 @@ inline std::unordered_set<std::string> draw_controlled(const std::vector<std::st
     if (pick(rng)) out.insert(v);
   }
   return out;
+}
+
+// Whether vehicle `id` is drawn for control: a seeded hash of its id (FNV-1a, then SplitMix64)
+// as a uniform number in [0, 1), below `penetration`. It needs nothing but the id, so a driver
+// decides at departure, the same vehicles in every mode, without reading the demand.
+inline bool picked(std::string_view id, double penetration, std::uint64_t seed) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const unsigned char c : id) h = (h ^ c) * 1099511628211ull;
+  const std::uint64_t x = dynroute::detail::splitmix64(h ^ dynroute::detail::splitmix64(seed));
+  return static_cast<double>(x >> 11) * 0x1.0p-53 < penetration;
 }
 
 inline nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r) {
@@ -64,11 +76,30 @@ inline nlohmann::json decisions_json(const dynroute::navigate::NavigatorStats& s
           {"unroutable", s.unroutable}, {"vanished", s.vanished}};
 }
 
-// Puts the vehicles of `controlled` that departed in the step under control, then updates.
-template <class Nav, class Names, class Set>
-void control_and_update(Nav& nav, const Names& departed, const Set& controlled) {
+// The navigator's releases by cause, and each released vehicle, as metrics.json's "released".
+inline nlohmann::json released_json(const dynroute::navigate::NavigatorStats& s,
+                                    const std::vector<dynroute::navigate::VehicleError>& errors) {
+  nlohmann::json by_cause = nlohmann::json::object(), vehicles = nlohmann::json::array();
+  for (std::size_t i = 0; i < dynroute::navigate::release_cause_count; ++i) {
+    by_cause[dynroute::navigate::cause_name(static_cast<dynroute::navigate::ReleaseCause>(i))] =
+        s.released[i];
+  }
+  for (const auto& e : errors) {
+    vehicles.push_back({{"vehicle", e.vehicle},
+                        {"time", e.time},
+                        {"cause", dynroute::navigate::cause_name(e.cause)},
+                        {"edges", e.edges},
+                        {"message", e.message}});
+  }
+  return {{"by_cause", by_cause}, {"vehicles", vehicles}};
+}
+
+// Puts the vehicles that departed in the step and that `controls(name)` under control, then
+// updates.
+template <class Nav, class Names, class Controls>
+void control_and_update(Nav& nav, const Names& departed, const Controls& controls) {
   for (const std::string& name : departed) {
-    if (controlled.count(name) != 0) nav.control(name);
+    if (controls(name)) nav.control(name);
   }
   nav.update();
 }

@@ -101,7 +101,9 @@ void drive(const dynroute::road::RoadNetwork& net, const dynroute::road::TurnGra
   double next_report = run.sim.time() + 600;
   while (!run.sim.finished() && run.sim.time() < end) {
     run.sim.step();
-    if (nav) driver_kit::control_and_update(*nav, run.sim.departed(), controlled);
+    if (nav)
+      driver_kit::control_and_update(
+          *nav, run.sim.departed(), [&](const std::string& v) { return controlled.count(v) != 0; });
     if (run.sim.time() >= next_report) {
       std::fprintf(stderr, "dynroute-queue-sim: t = %.0f s, %zu running\n", run.sim.time(),
                    run.sim.running());
@@ -133,6 +135,7 @@ void write_outputs(const Options& o, const Run& r, const GroupMetrics& all, cons
                                     {"controlled", group_json(in)},
                                     {"uncontrolled", group_json(out)}}},
                                   {"decisions", driver_kit::decisions_json(r.stats)},
+                                  {"released", driver_kit::released_json(r.stats, r.errors)},
                                   {"timing", {{"wall_s", r.wall_s}, {"threads", o.threads}}}};
   std::ofstream(std::filesystem::path(o.out) / "metrics.json") << metrics.dump(2) << "\n";
   std::ofstream log(std::filesystem::path(o.out) / "decisions.jsonl");

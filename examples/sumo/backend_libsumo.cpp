@@ -14,6 +14,7 @@ struct Api {
   using Lane = libsumo::Lane;
   using TrafficLight = libsumo::TrafficLight;
   using Error = libsumo::TraCIException;  // both throw the same type
+  using Fatal = libsumo::FatalTraCIError;
 };
 
 }  // namespace

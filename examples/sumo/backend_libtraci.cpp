@@ -13,7 +13,8 @@ struct Api {
   using Edge = libtraci::Edge;
   using Lane = libtraci::Lane;
   using TrafficLight = libtraci::TrafficLight;
-  using Error = libsumo::TraCIException;  // both throw the same type
+  using Error = libsumo::TraCIException;  // both throw the same types
+  using Fatal = libsumo::FatalTraCIError;
 };
 
 }  // namespace

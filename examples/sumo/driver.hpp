@@ -10,6 +10,7 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
@@ -27,12 +28,27 @@
 
 namespace sumo_driver {
 
+// Which departing vehicles a run controls, the same ones in every mode: each requested one, and
+// each picked by the seeded hash of its id (driver_kit::picked) whose class is one of `classes`
+// and that has no stops (a bus keeps its route and stops).
+struct ControlRule {
+  double penetration = 0;
+  std::uint64_t seed = 1;
+  std::unordered_set<std::string> requested;
+  std::vector<std::string> classes = {"passenger"};
+
+  template <class Api>
+  bool takes(const SumoSimulator<Api>& sim, const std::string& vehicle) const {
+    if (requested.count(vehicle) != 0) return true;
+    return driver_kit::picked(vehicle, penetration, seed) && sim.routable(vehicle, classes);
+  }
+};
+
 struct DriveOptions {
   std::vector<std::string> sumo_command;  // "sumo", options...
   std::string policy;                     // static, sumo-rerouting (no navigator) or a policy
-  std::unordered_set<std::string> controlled;
-  std::size_t vehicles = 0;  // expected in all (for the progress display)
-  double end = 86400;        // s of simulated time at most
+  ControlRule control;
+  double end = 86400;  // s of simulated time at most
   // > 0: SUMO's rerouting device reroutes each controlled vehicle this often (set per vehicle at
   // its departure: a global period would reach every trip, whose routing device SUMO adds anyway)
   double rerouting_period = 0;
@@ -47,6 +63,13 @@ struct DriveOptions {
 };
 
 struct DriveResult {
+  std::vector<std::string> controlled;  // taken under control (ControlRule), in departure order
+  // Every vehicle SUMO inserted, with the time it did (s), and every one it had not inserted yet
+  // when the run ended; the pending ones the rule would have taken.
+  std::unordered_map<std::string, double> departures;
+  std::vector<std::string> pending;
+  std::unordered_set<std::string> pending_controlled;
+  std::unordered_map<std::string, int> teleports;  // by vehicle: teleports started
   navigate::NavigatorStats stats;
   std::vector<navigate::VehicleError> errors;
   std::vector<double> latency_us;  // per decision (an update's time shared by its decisions)
@@ -55,7 +78,8 @@ struct DriveResult {
   double step_s = 0, navigator_s = 0;  // wall time in SUMO's steps (with the adapter's
                                        // observations) and in the navigator's updates
   bool complete = true;
-  std::string failure;  // why the run stopped early, if it did
+  std::string failure;  // why the run stopped early, if it did: "SUMO: ..." or "dynroute: ..."
+  std::string sumo_version;
   driver_kit::SftExport sft;
   nlohmann::json llm;  // policy "llm": what the model decided and why it did not
   std::vector<double> llm_latency_ms;
@@ -99,33 +123,30 @@ inline nlohmann::json llm_json(const llm::LlmStats& s, const llm::OpenAiOptions&
 
 // Simulated time, vehicles running and arrived, and the time left: a bar redrawn in place on a
 // terminal, otherwise one line at every 10 %. Progress is the larger of the share of the time
-// window and the share of the expected vehicles that arrived (a run to the last arrival has no
-// useful end time).
+// window and the share of the vehicles that arrived among those arrived or still expected (SUMO's
+// count of running and pending ones; a run to the last arrival has no useful end time).
 class Progress {
  public:
-  Progress(double begin, double end, std::size_t vehicles, bool terminal)
-      : begin_(begin),
-        end_(end),
-        vehicles_(vehicles),
-        terminal_(terminal),
-        started_(std::chrono::steady_clock::now()) {}
-  void show(double now, std::size_t running, std::size_t arrived);
+  Progress(double begin, double end, bool terminal)
+      : begin_(begin), end_(end), terminal_(terminal), started_(std::chrono::steady_clock::now()) {}
+  void show(double now, std::size_t running, std::size_t arrived, std::size_t expected);
   void done() const {
     if (terminal_) std::fputc('\n', stderr);
   }
 
  private:
   double begin_, end_;
-  std::size_t vehicles_;
   bool terminal_;
   std::chrono::steady_clock::time_point started_;
   int next_tenth_ = 1;
   double last_draw_ = -1;
 };
 
-inline void Progress::show(double now, std::size_t running, std::size_t arrived) {
+inline void Progress::show(double now, std::size_t running, std::size_t arrived,
+                           std::size_t expected) {
   const double by_time = (now - begin_) / std::max(1.0, end_ - begin_);
-  const double by_arrivals = static_cast<double>(arrived) / std::max<double>(1.0, vehicles_);
+  const double by_arrivals =
+      static_cast<double>(arrived) / std::max<double>(1.0, static_cast<double>(arrived + expected));
   const double share = std::clamp(std::max(by_time, by_arrivals), 0.0, 1.0);
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
@@ -148,24 +169,39 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// One SUMO step, then the rerouting device's period for the new controlled vehicles (the
-// sumo-rerouting mode) or the navigator's update (the navigator's modes), timed.
+// The vehicles that departed in the last step and that the rule takes, recorded in the result.
+template <class Api>
+std::vector<std::string> take_control(const SumoSimulator<Api>& sim, const DriveOptions& o,
+                                      DriveResult& result) {
+  std::vector<std::string> taken;
+  for (const std::string& name : sim.departed()) {
+    result.departures[name] = sim.time();
+    if (o.control.takes(sim, name)) taken.push_back(name);
+  }
+  result.controlled.insert(result.controlled.end(), taken.begin(), taken.end());
+  for (const std::string& name : sim.vanished()) ++result.teleports[name];
+  return taken;
+}
+
+// One SUMO step, then for the vehicles taken under control SUMO's rerouting device with the
+// period (the sumo-rerouting mode; a trip has the device already) or the navigator's update (the
+// navigator's modes), timed.
 template <class Api, class Nav>
 void step_once(SumoSimulator<Api>& sim, Nav* nav, const DriveOptions& o, DriveResult& result) {
   const auto step_start = std::chrono::steady_clock::now();
   sim.step();
   result.step_s += seconds_since(step_start);
+  const std::vector<std::string> taken = take_control(sim, o, result);
   if (o.rerouting_period > 0) {
-    for (const std::string& name : sim.departed()) {
-      if (o.controlled.count(name) != 0) {
-        sim.set_parameter(name, "device.rerouting.period", std::to_string(o.rerouting_period));
-      }
+    for (const std::string& name : taken) {
+      sim.set_parameter(name, "has.rerouting.device", "true");
+      sim.set_parameter(name, "device.rerouting.period", std::to_string(o.rerouting_period));
     }
   }
   if (nav != nullptr) {
     const std::size_t before = nav->stats().decisions;
     const auto start = std::chrono::steady_clock::now();
-    driver_kit::control_and_update(*nav, sim.departed(), o.controlled);
+    driver_kit::control_and_update(*nav, taken, [](const std::string&) { return true; });
     const double us = 1e6 * seconds_since(start);
     result.navigator_s += us / 1e6;
     const std::size_t made = nav->stats().decisions - before;
@@ -209,13 +245,13 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
     result.stats = nav->stats();
     result.errors = nav->errors();
   };
-  Progress progress(sim.time(), o.end, o.vehicles, terminal);
+  Progress progress(sim.time(), o.end, terminal);
   double next_sample = sim.time() + o.sample_period;
   std::size_t window_start = 0;  // the first decision latency of the current window
   try {
     while (!sim.finished() && sim.time() < o.end) {
       step_once(sim, nav ? &*nav : nullptr, o, result);
-      progress.show(sim.time(), sim.running(), sim.arrived_total());
+      progress.show(sim.time(), sim.running(), sim.arrived_total(), sim.expected());
       if (sim.time() + 1e-9 >= next_sample) {
         sample(sim, result, window_start);
         next_sample += o.sample_period;
@@ -252,6 +288,19 @@ void llm_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimula
 }
 #endif
 
+// The vehicles SUMO has not inserted yet, and which of them the rule would take.
+template <class Api>
+void note_pending(const SumoSimulator<Api>& sim, const DriveOptions& o, DriveResult& result) {
+  try {
+    for (const std::string& name : sim.pending()) {
+      result.pending.push_back(name);
+      if (o.control.takes(sim, name)) result.pending_controlled.insert(name);
+    }
+  } catch (const std::exception&) {
+    return;  // SUMO is gone: nothing to ask
+  }
+}
+
 // Runs SUMO to the end (or o.end) with the navigator for the controlled vehicles. A SUMO error
 // mid-run ends the run with complete = false and the reason; what was gathered stays.
 template <class Api>
@@ -267,6 +316,7 @@ DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const
   } catch (const std::exception& e) {  // libtraci's socket errors say nothing about SUMO
     throw dynroute::Error(std::string("SUMO did not start: ") + e.what());
   }
+  result.sumo_version = sim.version();
   try {
     const auto run_with = [&](auto& policy) {
       navigate_run(net, tg, sim, &policy, o, result, terminal);
@@ -279,16 +329,26 @@ DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const
     } else {
       navigate_run<Api, decision::ArgminPolicy>(net, tg, sim, nullptr, o, result, terminal);
     }
-  } catch (const std::exception& e) {
+  } catch (const dynroute::Error& e) {
     result.complete = false;
-    result.failure = e.what();
+    result.failure = std::string("dynroute: ") + e.what();
+  } catch (const typename Api::Error& e) {
+    result.complete = false;
+    result.failure = std::string("SUMO: ") + e.what();
+  } catch (const typename Api::Fatal& e) {
+    result.complete = false;
+    result.failure = std::string("SUMO: ") + e.what();
+  } catch (const std::exception& e) {  // (e.g. the connection to a SUMO server)
+    result.complete = false;
+    result.failure = std::string("SUMO or the connection to it: ") + e.what();
   }
   result.end_time = sim.time();
+  note_pending(sim, o, result);
   result.refused_routes = sim.refused_routes();
   try {
     sim.close();  // writes SUMO's outputs
   } catch (const std::exception& e) {
-    if (result.complete) result.failure = e.what();
+    if (result.complete) result.failure = std::string("SUMO, closing: ") + e.what();
     result.complete = false;
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -4,12 +4,13 @@
 //   dynroute-sumo --sumocfg grid4x4.sumocfg --policy sumo-rerouting --rerouting-period 60 ...
 //   dynroute-sumo compare runs/static runs/sumo-rerouting runs/bayes [--chart chart.png]
 //
-// The controlled vehicles are drawn with the seed from the demand in file order (each with
-// probability --penetration): the same vehicles in every mode. `static` leaves them on their
-// routes, `sumo-rerouting` gives exactly them SUMO's rerouting device (--device.rerouting.explicit)
-// with period --rerouting-period, set per vehicle at its departure (a global period would reach
-// every trip: SUMO gives each one a routing device for its first route), argmin / rules / bayes
-// route them with the navigator. --request FROM:TO:SHARE rewrites that share of the demand to one
+// SUMO reads the scenario's demand itself; dynroute-sumo reads only the net. The controlled
+// vehicles are chosen at departure by a seeded hash of their id (probability --penetration; only
+// passenger cars without stops): the same vehicles in every mode. `static` leaves them on their
+// routes, `sumo-rerouting` gives exactly them SUMO's rerouting device with period
+// --rerouting-period, at their departure (a global period would reach every trip: SUMO gives each
+// one a routing device for its first route), argmin / rules / bayes route them with the
+// navigator. --request FROM:TO:SHARE rewrites that share of the demand to one
 // origin and destination (request.hpp), a group of its own and controlled in every mode.
 // Prints the per-group table (all, controlled, uncontrolled, requested) and
 // writes DIR/metrics.json, DIR/decisions.jsonl and DIR/tripinfo.xml. libsumo by default, --traci
@@ -19,6 +20,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -26,6 +28,7 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
@@ -50,17 +53,6 @@ Scenario load_scenario(const Options& o) {
   return s;
 }
 
-std::vector<std::string> demand_ids(const Scenario& s, const dynroute::road::RoadNetwork& net) {
-  std::vector<std::string> files;
-  for (const fs::path& file : s.additional) files.push_back(file.string());
-  for (const fs::path& file : s.routes) files.push_back(file.string());
-  std::vector<std::string> ids;
-  for (const auto& d : dynroute::io::read_sumo_demand(files, net)) {
-    if (d.depart >= s.begin && d.depart < s.end) ids.push_back(d.id);
-  }
-  return ids;
-}
-
 std::string joined(const std::vector<std::string>& ids) {
   std::string out;
   for (const auto& id : ids) {
@@ -77,8 +69,7 @@ double end_of(const Options& o, const Scenario& s) {
   return std::isfinite(s.end) ? s.end + 1800 : s.begin + 86400;
 }
 
-std::vector<std::string> sumo_command(const Options& o, const Scenario& s,
-                                      const std::vector<std::string>& controlled) {
+std::vector<std::string> sumo_command(const Options& o, const Scenario& s) {
   std::vector<std::string> cmd = {"sumo"};
   cmd.insert(cmd.end(), s.sumo_input.begin(), s.sumo_input.end());
   const std::string tripinfo = (fs::path(o.out) / "tripinfo.xml").string();
@@ -99,25 +90,26 @@ std::vector<std::string> sumo_command(const Options& o, const Scenario& s,
                                             "--duration-log.disable",
                                             "true"};
   cmd.insert(cmd.end(), options.begin(), options.end());
-  std::vector<std::string> routes;
-  for (const fs::path& file : s.routes) routes.push_back(file.string());
-  cmd.insert(cmd.end(), {"--route-files", joined(routes)});  // overrides the configuration's
-  cmd.insert(cmd.end(), o.sumo_args.begin(), o.sumo_args.end());
-  if (o.policy == "sumo-rerouting" && !controlled.empty()) {
-    cmd.insert(cmd.end(), {"--device.rerouting.explicit", joined(controlled)});
+  if (s.routes_on_command_line) {  // (a rewritten demand overrides the configuration's)
+    std::vector<std::string> routes;
+    for (const fs::path& file : s.routes) routes.push_back(file.string());
+    cmd.insert(cmd.end(), {"--route-files", joined(routes)});
   }
+  cmd.insert(cmd.end(), o.sumo_args.begin(), o.sumo_args.end());
   return cmd;
 }
 
 void print_table(const Options& o, const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
   std::printf("policy %s, coordination %s, penetration %.2f, seed %llu\n", o.policy.c_str(),
               o.coordination.c_str(), o.penetration, static_cast<unsigned long long>(o.seed));
-  std::printf("%-13s %6s %8s %9s %9s %9s %10s %10s %9s\n", "group", "count", "arrived", "travel s",
-              "duration", "waiting", "time loss", "route m", "reroutes");
+  std::printf("%-13s %6s %8s %8s %9s %9s %9s %10s %10s %9s %9s\n", "group", "count", "arrived",
+              "uninsert", "travel s", "duration", "waiting", "time loss", "route m", "reroutes",
+              "teleports");
   for (const auto& [name, g] : rows) {
-    std::printf("%-13s %6zu %8zu %9.1f %9.1f %9.1f %10.1f %10.1f %9ld\n", name.c_str(), g.count,
-                g.arrived, g.travel_time, g.duration, g.waiting_time.value_or(0), g.time_loss,
-                g.route_length, g.reroutes);
+    std::printf("%-13s %6zu %8zu %8zu %9.1f %9.1f %9.1f %10.1f %10.1f %9ld %9ld\n", name.c_str(),
+                g.count, g.arrived, g.waiting_to_insert.value_or(0), g.travel_time, g.duration,
+                g.waiting_time.value_or(0), g.time_loss, g.route_length, g.reroutes,
+                g.teleports.value_or(0));
   }
 }
 
@@ -125,7 +117,11 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
                             const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
   nlohmann::json groups;
   for (const auto& [name, g] : rows) groups[name] = group_json(g);
-  return {{"policy", o.policy},
+  return {{"provenance",
+           {{"dynroute_commit", DYNROUTE_GIT_COMMIT},
+            {"sumo_version", r.sumo_version},
+            {"command", o.command}}},
+          {"policy", o.policy},
           {"request", o.request.empty() ? nlohmann::json() : nlohmann::json(o.request)},
           {"coordination", o.coordination},
           {"penetration", o.penetration},
@@ -135,6 +131,7 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
           {"end", r.end_time},
           {"groups", groups},
           {"decisions", driver_kit::decisions_json(r.stats)},
+          {"released", driver_kit::released_json(r.stats, r.errors)},
           {"llm", r.llm},
           {"sft", o.export_sft.empty()
                       ? nlohmann::json()
@@ -150,45 +147,80 @@ nlohmann::json metrics_json(const Options& o, const DriveResult& r,
             {"samples", r.samples}}}};
 }
 
-// The vehicles of each group, in demand order, and the controlled ones as a set (for the driver).
-struct Groups {
-  std::vector<std::string> all, controlled, uncontrolled, requested;
-  std::unordered_set<std::string> controlled_set;
+// The requested vehicles (--request). The demand is read only to rewrite it (--request or
+// --demand-until).
+struct Demand {
+  std::unordered_set<std::string> requested;
 };
 
-// Draws the controlled (and, with --request, the requested) vehicles, and rewrites the demand
-// into the output directory when --request or --demand-until asks for it.
-Groups prepare_demand(const Options& o, Scenario& scenario,
+Demand prepare_demand(const Options& o, Scenario& scenario,
                       const dynroute::road::RoadNetwork& net) {
-  Groups g;
-  g.all = demand_ids(scenario, net);
-  g.controlled_set = driver_kit::draw_controlled(g.all, o.penetration, o.seed);
-  std::unordered_set<std::string> requested;
-  if (!o.request.empty() || std::isfinite(o.demand_until)) {
-    DemandRewrite rewrite;
-    rewrite.until = o.demand_until;
-    if (!o.request.empty()) {
-      rewrite.request = parse_request(o.request, net);
-      rewrite.requested = draw_requested(g.all, rewrite.request.share, o.seed);
-      requested = rewrite.requested;
-      g.controlled_set.insert(requested.begin(), requested.end());
-    }
-    scenario.routes = rewrite_demand(scenario.routes, rewrite, fs::path(o.out) / "scenario");
+  Demand d;
+  if (o.request.empty() && !std::isfinite(o.demand_until)) return d;
+  if (scenario.routes.empty()) {
+    throw dynroute::Error("--request and --demand-until rewrite the route files, and " + o.sumocfg +
+                          " names none (<route-files value=...>)");
   }
-  for (const auto& id : g.all) {
-    (g.controlled_set.count(id) ? g.controlled : g.uncontrolled).push_back(id);
-    if (requested.count(id)) g.requested.push_back(id);
+  std::vector<std::string> files;
+  for (const fs::path& file : scenario.additional) files.push_back(file.string());
+  for (const fs::path& file : scenario.routes) files.push_back(file.string());
+  std::vector<std::string> ids;
+  for (const auto& v : dynroute::io::read_sumo_demand(files, net)) {
+    if (v.depart >= scenario.begin && v.depart < scenario.end) ids.push_back(v.id);
+  }
+  DemandRewrite rewrite;
+  rewrite.until = o.demand_until;
+  if (!o.request.empty()) {
+    rewrite.request = parse_request(o.request, net);
+    rewrite.requested = draw_requested(ids, rewrite.request.share, o.seed);
+    d.requested = rewrite.requested;
+  }
+  scenario.routes = rewrite_demand(scenario.routes, rewrite, fs::path(o.out) / "scenario");
+  scenario.routes_on_command_line = true;
+  return d;
+}
+
+// The groups' vehicles from the run: every vehicle SUMO inserted whose planned departure
+// (tripinfo's depart less its departDelay; the insertion time for a trip SUMO did not write) lies
+// in the time window (later ones are in no group), and every one SUMO still held for insertion
+// at the end; the controlled ones as the driver took them.
+struct Groups {
+  std::vector<std::string> all, controlled, uncontrolled, requested;
+  std::size_t waiting_all = 0, waiting_controlled = 0, waiting_requested = 0;
+};
+
+Groups make_groups(const Scenario& s, const std::unordered_map<std::string, Trip>& trips,
+                   const DriveResult& r, const Demand& demand) {
+  Groups g;
+  const std::unordered_set<std::string> controlled(r.controlled.begin(), r.controlled.end());
+  for (const auto& [id, inserted] : r.departures) {
+    const auto trip = trips.find(id);
+    const double planned =
+        trip == trips.end() ? inserted : trip->second.depart - trip->second.depart_delay;
+    if (planned < s.begin || planned >= s.end) continue;
+    g.all.push_back(id);
+    (controlled.count(id) ? g.controlled : g.uncontrolled).push_back(id);
+    if (demand.requested.count(id)) g.requested.push_back(id);
+  }
+  for (auto* group : {&g.all, &g.controlled, &g.uncontrolled, &g.requested}) {
+    std::sort(group->begin(), group->end());
+  }
+  for (const std::string& id : r.pending) {
+    ++g.waiting_all;
+    g.waiting_controlled += r.pending_controlled.count(id);
+    g.waiting_requested += demand.requested.count(id);
   }
   return g;
 }
 
 // What the driver and the navigator are told.
-DriveOptions drive_options(const Options& o, const Scenario& scenario, const Groups& g) {
+DriveOptions drive_options(const Options& o, const Scenario& scenario, const Demand& demand) {
   DriveOptions d;
-  d.sumo_command = sumo_command(o, scenario, g.controlled);
+  d.sumo_command = sumo_command(o, scenario);
   d.policy = o.policy;
-  d.controlled = g.controlled_set;
-  d.vehicles = g.all.size();
+  d.control.penetration = o.penetration;
+  d.control.seed = o.seed;
+  d.control.requested = demand.requested;
   d.end = end_of(o, scenario);
   if (o.policy == "sumo-rerouting") d.rerouting_period = o.rerouting_period;
   d.navigator.threads = o.threads;
@@ -270,21 +302,27 @@ int run(const Options& o) {
   const auto net = dynroute::io::read_sumo_net(scenario.net.string());
   const auto tg = dynroute::road::build_turn_graph(net);
   fs::create_directories(o.out);
-  const Groups g = prepare_demand(o, scenario, net);
-  const DriveOptions d = drive_options(o, scenario, g);
+  const Demand demand = prepare_demand(o, scenario, net);
+  const DriveOptions d = drive_options(o, scenario, demand);
   const bool terminal = isatty(fileno(stderr)) != 0;
   const DriveResult r =
       o.traci ? drive_libtraci(net, tg, d, terminal) : drive_libsumo(net, tg, d, terminal);
 
   const auto trips = read_tripinfo((fs::path(o.out) / "tripinfo.xml").string(), !r.complete);
+  const Groups g = make_groups(scenario, trips, r, demand);
+  const std::size_t waiting_uncontrolled = g.waiting_all - g.waiting_controlled;
   std::vector<std::pair<std::string, GroupMetrics>> rows = {
-      {"all", summarise(trips, g.all)},
-      {"controlled", summarise(trips, g.controlled)},
-      {"uncontrolled", summarise(trips, g.uncontrolled)}};
-  if (!o.request.empty()) rows.emplace_back("requested", summarise(trips, g.requested));
+      {"all", summarise(trips, g.all, r.teleports, g.waiting_all)},
+      {"controlled", summarise(trips, g.controlled, r.teleports, g.waiting_controlled)},
+      {"uncontrolled", summarise(trips, g.uncontrolled, r.teleports, waiting_uncontrolled)}};
+  if (!o.request.empty()) {
+    rows.emplace_back("requested", summarise(trips, g.requested, r.teleports, g.waiting_requested));
+  }
   report(o, r, rows);
   if (!r.complete) {
-    std::fprintf(stderr, "dynroute-sumo: SUMO stopped at %.0f s: %s (metrics so far written)\n",
+    std::fprintf(stderr,
+                 "dynroute-sumo: the run stopped at %.0f s on an error of %s (metrics so far "
+                 "written)\n",
                  r.end_time, r.failure.c_str());
     return 3;
   }
@@ -299,6 +337,7 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
   CLI::App app{"dynroute-sumo: the dynroute navigator in SUMO"};
   Options o;
+  for (int i = 0; i < argc; ++i) o.command += (i ? " " : "") + std::string(argv[i]);
   add_run_options(app, o);
   std::vector<std::string> compare_dirs;
   std::string chart;

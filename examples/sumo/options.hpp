@@ -21,6 +21,7 @@ struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
   std::string request;                 // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
+  std::string command;                 // the command line, for metrics.json's provenance
   double demand_until = INFINITY;      // vehicles departing from then on are left out
   std::vector<std::string> sumo_args;  // passed on to SUMO as they are
   std::string export_sft;              // fine-tuning records of the policy's decisions

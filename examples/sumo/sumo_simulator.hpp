@@ -9,8 +9,10 @@
 //   (listed in vanished(): SUMO moves them on without driving; the navigator drops them);
 //   finished() once SUMO expects no more vehicles; close() ends SUMO (also on destruction).
 //   position(v): nothing if SUMO no longer knows v; its edge (invalid on an internal junction edge
-//   or while teleporting), the distance to the lane's end, its route (edge ids mapped to the turn
-//   graph, cached per vehicle until set_route changes it) and route index. running(): vehicles
+//   or while teleporting: internal edges never reach the navigator), the distance to the lane's
+//   end, its route (edge ids mapped to the turn graph, internal edges left out: a trip may depart
+//   from one; cached per vehicle, read again when SUMO's route id changes or its route index does
+//   not hold the edge) and route index (in that route). running(): vehicles
 //   departed and not arrived yet (those in a teleport included). observe(edge), unless
 //   constructed with observing = false (no navigator: nothing is read, observe() stays unknown):
 //   every step the adapter accumulates each edge's vehicle-weighted mean speed; at each
@@ -55,7 +57,12 @@ class SumoSimulator {
  public:
   SumoSimulator(const road::RoadNetwork& net, const road::TurnGraph& tg,
                 double observation_period = 30, bool observing = true);
-  ~SumoSimulator() { close(); }
+  ~SumoSimulator() {
+    try {
+      close();
+    } catch (...) {  // a destructor must not throw; drive() closes and reports it
+    }
+  }
   SumoSimulator(const SumoSimulator&) = delete;
   SumoSimulator& operator=(const SumoSimulator&) = delete;
 
@@ -79,12 +86,34 @@ class SumoSimulator {
     Api::Vehicle::setParameter(vehicle, key, value);
   }
 
+  // Whether the vehicle's class is one of `classes` and it has no stops (the navigator may route
+  // it); false if SUMO does not know it.
+  bool routable(const std::string& vehicle, const std::vector<std::string>& classes) const {
+    try {
+      const std::string c = Api::Vehicle::getVehicleClass(vehicle);
+      return std::find(classes.begin(), classes.end(), c) != classes.end() &&
+             Api::Vehicle::getStops(vehicle).empty();
+    } catch (const typename Api::Error&) {
+      return false;
+    }
+  }
+  // Vehicles SUMO still expects (running or not yet inserted), and those not yet inserted.
+  std::size_t expected() const {
+    return static_cast<std::size_t>(Api::Simulation::getMinExpectedNumber());
+  }
+  std::vector<std::string> pending() const { return Api::Simulation::getPendingVehicles(); }
+  // SUMO's version string.
+  std::string version() const { return Api::Simulation::getVersion().second; }
+
   std::size_t refused_routes() const noexcept { return refused_; }
   std::size_t running() const { return running_; }
   std::size_t arrived_total() const noexcept { return arrived_total_; }
 
  private:
   NodeId node_of(const std::string& edge) const;
+  struct CachedRoute;
+  const CachedRoute& route_of(const std::string& vehicle, NodeId edge,
+                              std::size_t sumo_index) const;
   double lane_length(const std::string& lane) const;
   void accumulate_edges();
   void accumulate_lanes(std::size_t edge);
@@ -102,10 +131,21 @@ class SumoSimulator {
   std::unordered_map<std::string, NodeId> node_by_edge_;
   std::vector<std::string> edge_ids_;                            // by node
   mutable std::unordered_map<std::string, double> lane_length_;  // a cache of SUMO's lane lengths
-  // Each vehicle's route in the turn graph as last read or set (SUMO changes a route only when
-  // told to, or through a rerouting device, which the navigated vehicles do not have); reading it
-  // from SUMO every step and mapping its edge ids was most of position()'s time.
-  mutable std::unordered_map<std::string, std::vector<NodeId>> routes_;
+  // Each vehicle's route in the turn graph as last read, and SUMO's id of that route. Reading it
+  // from SUMO at every position() and mapping its edge ids was most of position()'s time; SUMO
+  // also changes routes itself (trips routed at insertion, its devices, rerouters), each time
+  // under a new route id, so it is read again when the id changes (or, a guard, where SUMO's
+  // route index does not hold the vehicle's edge).
+  struct CachedRoute {
+    std::vector<NodeId> nodes;      // the route's normal edges
+    std::vector<std::size_t> ours;  // by SUMO's route index: the index in nodes (internal edges:
+                                    // of the next normal edge)
+    std::string id;
+    std::size_t index_of(std::size_t sumo_index) const {
+      return sumo_index < ours.size() ? ours[sumo_index] : sumo_index;
+    }
+  };
+  mutable std::unordered_map<std::string, CachedRoute> routes_;
   std::vector<double> speed_time_, vehicle_steps_;  // of the open interval, by node
   double interval_steps_ = 0;
   std::vector<traffic::EdgeObservation> closed_;
@@ -241,26 +281,41 @@ std::optional<navigate::VehiclePosition> SumoSimulator<Api>::position(
     const std::string& vehicle) const {
   navigate::VehiclePosition at;
   try {
-    const std::string road = Api::Vehicle::getRoadID(vehicle);
-    auto cached = routes_.find(vehicle);
-    if (cached == routes_.end()) {
-      std::vector<NodeId> route;
-      for (const std::string& edge : Api::Vehicle::getRoute(vehicle))
-        route.push_back(node_of(edge));
-      cached = routes_.emplace(vehicle, std::move(route)).first;
-    }
-    at.route = cached->second;
     const int index = Api::Vehicle::getRouteIndex(vehicle);
     if (index < 0) return std::nullopt;  // not yet inserted
-    at.route_index = static_cast<std::size_t>(index);
-    if (road.empty() || road.front() == ':') return at;  // teleporting or inside a junction
-    at.edge = node_of(road);
+    const std::string road = Api::Vehicle::getRoadID(vehicle);
+    const bool on_edge = !road.empty() && road.front() != ':';  // else teleporting or in a junction
+    if (on_edge) at.edge = node_of(road);
+    const CachedRoute& route = route_of(vehicle, at.edge, static_cast<std::size_t>(index));
+    at.route = route.nodes;
+    at.route_index = route.index_of(static_cast<std::size_t>(index));
+    if (!on_edge) return at;
     const std::string lane = Api::Vehicle::getLaneID(vehicle);
     at.distance_left = std::max(0.0, lane_length(lane) - Api::Vehicle::getLanePosition(vehicle));
   } catch (const typename Api::Error&) {
     return std::nullopt;  // SUMO does not know the vehicle (any more)
   }
   return at;
+}
+
+template <class Api>
+auto SumoSimulator<Api>::route_of(const std::string& vehicle, NodeId edge,
+                                  std::size_t sumo_index) const -> const CachedRoute& {
+  CachedRoute& cached = routes_[vehicle];
+  std::string id = Api::Vehicle::getRouteID(vehicle);  // a new id for every route SUMO sets
+  const std::size_t index = cached.index_of(sumo_index);
+  const bool disagrees =
+      edge.valid() && (index >= cached.nodes.size() || cached.nodes[index] != edge);
+  if (!cached.nodes.empty() && id == cached.id && !disagrees) return cached;
+  cached.nodes.clear();
+  cached.ours.clear();
+  for (const std::string& e : Api::Vehicle::getRoute(vehicle)) {
+    cached.ours.push_back(cached.nodes.size());
+    // A trip may depart from an internal (junction) edge: it is no turn-graph node.
+    if (!e.empty() && e.front() != ':') cached.nodes.push_back(node_of(e));
+  }
+  cached.id = std::move(id);
+  return cached;
 }
 
 template <class Api>

@@ -16,6 +16,7 @@ namespace sumo_driver {
 
 struct Trip {
   bool arrived = false;
+  double depart = 0;  // s, when it was inserted
   double duration = 0, depart_delay = 0, waiting = 0, time_loss = 0, route_length = 0;
   int reroutes = 0;
 };
@@ -37,6 +38,7 @@ inline std::unordered_map<std::string, Trip> read_tripinfo(const std::string& pa
   for (const pugi::xml_node t : doc.child("tripinfos").children("tripinfo")) {
     Trip trip;
     trip.arrived = t.attribute("arrival").as_double(-1) >= 0;
+    trip.depart = t.attribute("depart").as_double(-1);
     trip.duration = t.attribute("duration").as_double();
     trip.depart_delay = t.attribute("departDelay").as_double();
     trip.waiting = t.attribute("waitingTime").as_double();
@@ -50,13 +52,20 @@ inline std::unordered_map<std::string, Trip> read_tripinfo(const std::string& pa
 
 using driver_kit::GroupMetrics;
 
-// The group's figures from SUMO's tripinfo (travel time = duration + depart delay).
+// The group's figures from SUMO's tripinfo (travel time = duration + depart delay), its members'
+// teleports, and `waiting` of its vehicles that SUMO had not inserted (counted in count).
 template <class Members>
-GroupMetrics summarise(const std::unordered_map<std::string, Trip>& trips, const Members& members) {
+GroupMetrics summarise(const std::unordered_map<std::string, Trip>& trips, const Members& members,
+                       const std::unordered_map<std::string, int>& teleports,
+                       std::size_t waiting = 0) {
   GroupMetrics g;
   g.waiting_time = 0.0;
+  g.teleports = 0;
+  g.waiting_to_insert = waiting;
+  g.count = waiting;
   for (const std::string& id : members) {
     ++g.count;
+    if (const auto tp = teleports.find(id); tp != teleports.end()) *g.teleports += tp->second;
     const auto it = trips.find(id);
     if (it == trips.end()) continue;
     const Trip& t = it->second;

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """dynroute-sumo end to end in SUMO. On the generated Manhattan (no data files): every controlled
 vehicle arrives, SUMO took every route, decisions were made with rationales naming candidates,
-two runs with the same seed write identical metrics.json (outside "timing") and decisions.jsonl,
+two runs with the same seed write identical metrics.json (outside "timing" and "provenance", which
+names the commit, SUMO's version and the command) and decisions.jsonl,
 libtraci gives what libsumo gives, the sumo-rerouting mode equips exactly the controlled vehicles,
 and `compare` prints the modes and writes a PNG; --request rewrites the drawn share of the demand;
 SUMO killed mid-run (libtraci) ends the run with exit 3, a message saying so and the metrics
@@ -34,6 +35,9 @@ def load(out):
     with open(os.path.join(out, "decisions.jsonl")) as f:
         decisions = f.read()
     timing = metrics.pop("timing")
+    provenance = metrics.pop("provenance")  # the command differs between the compared runs
+    check(provenance["sumo_version"].startswith("SUMO ") and provenance["dynroute_commit"],
+          f"{out}: metrics.json's provenance {provenance}")
     return metrics, decisions, timing
 
 
@@ -201,9 +205,8 @@ def killed_sumo(sim, out):
     with open(log_path) as f:
         stderr = f.read()
     check(driver.returncode == 3, f"killed: exit {driver.returncode}, expected 3\n{stderr}")
-    check("SUMO stopped at" in stderr and "metrics so far written" in stderr,
-          f"killed: no clear message: {stderr}")
-    stopped = re.search(r"SUMO stopped at (\d+) s", stderr)
+    check("metrics so far written" in stderr, f"killed: no clear message: {stderr}")
+    stopped = re.search(r"the run stopped at (\d+) s on an error of SUMO", stderr)
     check(stopped is not None and float(stopped.group(1)) < 900,
           f"killed: not stopped mid-run (the demand departs until 150 s, all arrive by ~400 s): "
           f"{stderr}")
