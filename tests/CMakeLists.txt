@@ -229,6 +229,13 @@ elseif(TARGET dynroute-sumo)
   set_tests_properties(sumo_driver PROPERTIES
     ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
     SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 600)
+  # Scenarios in each of SUMO's styles, every mode to the end (tests/scripts/sumo_scenarios.py).
+  add_test(NAME sumo_scenarios
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/sumo_scenarios.py
+                   $<TARGET_FILE:dynroute-sumo> ${CMAKE_CURRENT_BINARY_DIR}/sumo_scenarios)
+  set_tests_properties(sumo_scenarios PROPERTIES
+    ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
+    TIMEOUT 600)
   # The LLM policy against a real local model (examples/llm/serve): tests/scripts/llm_server.py.
   # Not in the sanitizer pass: its C++ side (policy, HTTP backend, faults) runs there in test_llm
   # and test_llm_http, and the model's few minutes of answers would only be repeated.
