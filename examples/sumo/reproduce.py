@@ -198,26 +198,34 @@ def change(ours, theirs):
     return 100 * (ours - theirs) / theirs if theirs else float("nan")
 
 
+def released_total(run):
+    """Vehicles the navigator released from control in one run (0 for runs before the count)."""
+    return sum(run.get("released", {}).get("by_cause", {}).values())
+
+
 def table3_rows(metrics, net, seeds):
-    lines = ["| mode | controlled arrived | travel s | waiting s | time loss s | uncontrolled "
-             "time loss s | all time loss s | decisions | wall s |", "|---" * 9 + "|"]
+    lines = ["| mode | controlled arrived | uncontrolled arrived | travel s | waiting s | time loss s "
+             "| uncontrolled time loss s | all time loss s | decisions | released | wall s |",
+             "|---" * 11 + "|"]
     for mode, _ in TABLE3_MODES:
         if ("3", net, mode, seeds[0], None) not in metrics:
             continue
         g = lambda group, field: group_mean(metrics, "3", net, mode, seeds, group, field)
-        decisions = mean(metrics[("3", net, mode, s, None)]["decisions"]["count"] for s in seeds
-                         if ("3", net, mode, s, None) in metrics)
-        wall = mean(metrics[("3", net, mode, s, None)]["timing"]["wall_s"] for s in seeds
-                    if ("3", net, mode, s, None) in metrics)
-        lines.append(f"| {mode} | {arrived_text(metrics, '3', net, mode, seeds, 'controlled')} | "
+        runs = [metrics[("3", net, mode, s, None)] for s in seeds if ("3", net, mode, s, None) in metrics]
+        decisions = mean(run["decisions"]["count"] for run in runs)
+        wall = mean(run["timing"]["wall_s"] for run in runs)
+        released = sum(released_total(run) for run in runs)
+        arrived = lambda group: arrived_text(metrics, "3", net, mode, seeds, group)
+        lines.append(f"| {mode} | {arrived('controlled')} | {arrived('uncontrolled')} | "
                      f"{g('controlled', 'travel_time'):.1f} | {g('controlled', 'waiting_time'):.1f} "
                      f"| {g('controlled', 'time_loss'):.1f} | {g('uncontrolled', 'time_loss'):.1f} "
-                     f"| {g('all', 'time_loss'):.1f} | {decisions:.0f} | {wall:.1f} |")
+                     f"| {g('all', 'time_loss'):.1f} | {decisions:.0f} | {released} | {wall:.1f} |")
     return lines
 
 
 def verdict3(metrics, net, seeds, mode):
-    """(controlled change %, uncontrolled change %, all arrived, per-seed controlled changes)."""
+    """(controlled change %, uncontrolled change %, whether every seed's run arrived at least as
+    many controlled and uncontrolled vehicles as the device's, per-seed controlled changes)."""
     ours = group_mean(metrics, "3", net, mode, seeds, "controlled", "time_loss")
     device = group_mean(metrics, "3", net, "sumo-rerouting", seeds, "controlled", "time_loss")
     ours_u = group_mean(metrics, "3", net, mode, seeds, "uncontrolled", "time_loss")
@@ -229,15 +237,16 @@ def verdict3(metrics, net, seeds, mode):
         if a and b:
             per_seed.append(change(a["groups"]["controlled"]["time_loss"],
                                    b["groups"]["controlled"]["time_loss"]))
-            c = a["groups"]["controlled"]
-            arrived = arrived and c["arrived"] == c["count"]
+            arrived = arrived and all(a["groups"][g]["arrived"] >= b["groups"][g]["arrived"]
+                                      for g in ("controlled", "uncontrolled"))
     return change(ours, device), change(ours_u, device_u), arrived, per_seed
 
 
 def summary3(metrics, seeds):
-    lines = ["| network | mode | controlled arrive | controlled time loss vs sumo-rerouting "
-             "(per seed) | uncontrolled vs sumo-rerouting | targets (-15 %, +2 %) | paper: dynamic "
-             "Dijkstra -> DynamicRouteGPT |", "|---" * 7 + "|"]
+    lines = ["| network | mode | controlled arrived (device) | uncontrolled arrived (device) | "
+             "controlled time loss vs sumo-rerouting (per seed) | uncontrolled vs sumo-rerouting | "
+             "targets (-15 %, +2 %, arrivals) | paper: dynamic Dijkstra -> DynamicRouteGPT |",
+             "|---" * 8 + "|"]
     for net in NETWORKS:
         for mode in ("bayes", "bayes+coord"):
             if ("3", net["name"], mode, seeds[0], None) not in metrics:
@@ -248,8 +257,12 @@ def summary3(metrics, seeds):
             paper_text = (f"{paper[0]:.1f} -> {paper[1]:.1f} ({change(paper[1], paper[0]):+.0f} %)"
                           if paper else "not in the paper")
             seeds_text = ", ".join(f"{x:+.0f}" for x in per_seed)
-            lines.append(f"| {net['name']} | {mode} | {'all' if arrived else 'NOT all'} | "
-                         f"{c:+.1f} % ({seeds_text}) | {u:+.1f} % | {'met' if met else 'missed'} | "
+            counts = lambda m, g: arrived_text(metrics, "3", net["name"], m, seeds, g)
+            lines.append(f"| {net['name']} | {mode} | {counts(mode, 'controlled')} "
+                         f"({counts('sumo-rerouting', 'controlled')}) | "
+                         f"{counts(mode, 'uncontrolled')} ({counts('sumo-rerouting', 'uncontrolled')})"
+                         f" | {c:+.1f} % ({seeds_text}) | {u:+.1f} % | "
+                         f"{'met' if met else 'missed'}{'' if arrived else ' (fewer arrived)'} | "
                          f"{paper_text} |")
     return lines
 

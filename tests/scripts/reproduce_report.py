@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""examples/sumo/reproduce.py's room-for-routing table on hand-made runs (no SUMO): which vehicles
-count as offered a close alternative, their share of the device's time loss, the cut -15 % needs
-and bayes on them, each against figures worked out by hand; a network whose runs lack a file loses
-its row, and with no row left the table is left out.
+"""examples/sumo/reproduce.py's report on hand-made runs (no SUMO). The room-for-routing table:
+which vehicles count as offered a close alternative, their share of the device's time loss, the
+cut -15 % needs and bayes on them, each against figures worked out by hand; a network whose runs
+lack a file loses its row, and with no row left the table is left out. The Table 3 verdict: the
+change against the device, arrivals stated for both groups, and a verdict missed where fewer
+vehicles arrived than under the device, however large the gain.
 
     reproduce_report.py REPRODUCE_PY WORK_DIR
 """
@@ -115,7 +117,37 @@ def main():
         os.remove(os.path.join(work, "Grid4x4", f"bayes-s{seed}", "decisions.jsonl"))
         os.remove(os.path.join(work, "Cologne3", f"bayes-s{seed}", "decisions.jsonl"))
     check(reproduce.headroom_lines(jobs, SEEDS) == [], "no rows left: the table must go")
+    verdicts(reproduce)
     print("reproduce_report: ok")
+
+
+def table3_run(loss, arrived, count=10, uncontrolled_arrived=20):
+    group = lambda a, n, t: {"count": n, "arrived": a, "time_loss": t, "travel_time": 100,
+                             "waiting_time": 10}
+    return {"groups": {"controlled": group(arrived, count, loss),
+                       "uncontrolled": group(uncontrolled_arrived, 20, 50),
+                       "all": group(arrived + uncontrolled_arrived, count + 20, 50)},
+            "decisions": {"count": 7}, "timing": {"wall_s": 1.0},
+            "released": {"by_cause": {"inconsistent": 1, "simulator": 0, "unroutable": 0}}}
+
+
+def verdicts(reproduce):
+    """Grid 4x4: bayes loses 20 % less time than the device (80 against 100 s) and arrives as
+    many: met. Then one controlled vehicle fewer arrives on seed 2: missed, saying why."""
+    key = lambda mode, seed: ("3", "Grid 4x4", mode, seed, None)
+    metrics = {key("sumo-rerouting", s): table3_run(100, 10) for s in SEEDS}
+    metrics.update({key("bayes", s): table3_run(80, 10) for s in SEEDS})
+    rows = reproduce.summary3(metrics, SEEDS)[2:]
+    want = ("| Grid 4x4 | bayes | 20/20 (20/20) | 40/40 (40/40) | -20.0 % (-20, -20) | +0.0 % | met"
+            " | 28.0 -> 7.4 (-74 %) |")
+    check(rows == [want], "summary3:\n" + "\n".join(rows) + "\nwant\n" + want)
+    metrics[key("bayes", 2)] = table3_run(80, 9)
+    rows = reproduce.summary3(metrics, SEEDS)[2:]
+    check(len(rows) == 1 and "| 19/20 (20/20) |" in rows[0] and "missed (fewer arrived)" in rows[0],
+          "summary3 with fewer arrivals: " + "\n".join(rows))
+    table = reproduce.table3_rows(metrics, "Grid 4x4", SEEDS)
+    check(any(line.startswith("| bayes | 19/20 | 40/40 |") and "| 2 |" in line for line in table),
+          "table3_rows: arrivals of both groups and the released count:\n" + "\n".join(table))
 
 
 if __name__ == "__main__":
