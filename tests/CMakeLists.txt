@@ -236,6 +236,14 @@ elseif(TARGET dynroute-sumo)
   set_tests_properties(sumo_scenarios PROPERTIES
     ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
     TIMEOUT 600)
+  # The stress corpus's verdicts on hand-made runs, and one small case of it in SUMO.
+  add_test(NAME stress_report
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/stress_report.py
+                   ${PROJECT_SOURCE_DIR}/examples/sumo/stress.py $<TARGET_FILE:dynroute-sumo>
+                   ${CMAKE_CURRENT_BINARY_DIR}/stress_report ${DYNROUTE_SHARED_DIR})
+  set_tests_properties(stress_report PROPERTIES
+    ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/scripts/lsan_sumo.supp"
+    SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 600)
   # The LLM policy against a real local model (examples/llm/serve): tests/scripts/llm_server.py.
   # Not in the sanitizer pass: its C++ side (policy, HTTP backend, faults) runs there in test_llm
   # and test_llm_http, and the model's few minutes of answers would only be repeated.

@@ -496,15 +496,20 @@ def write_doc(metrics, seeds, args, jobs, path):
     for net in NETWORKS:
         out += [f"### {net['name']}: {net['od'][0]} -> {net['od'][1]}", ""] + table5_rows(
             metrics, net, seeds) + [""]
-    out += soak_section(path)
+    for begin, end in (SOAK, STRESS):
+        out += kept_section(path, begin, end)
     with open(path, "w") as f:
         f.write("\n".join(out))
     print(f"reproduce: wrote {path}", file=sys.stderr)
 
 
-def soak_section(path):
-    """The soak section that examples/sumo/soak.py wrote into the page, kept as it is."""
-    begin, end = "<!-- soak: written by examples/sumo/soak.py -->", "<!-- /soak -->"
+# The sections other scripts write into the page (soak.py, stress.py), kept as they are.
+SOAK = ("<!-- soak: written by examples/sumo/soak.py -->", "<!-- /soak -->")
+STRESS = ("<!-- stress: written by examples/sumo/stress.py -->", "<!-- /stress -->")
+
+
+def kept_section(path, begin, end):
+    """The section between begin and end that another script wrote into the page, as it is."""
     try:
         with open(path) as f:
             text = f.read()
@@ -513,6 +518,19 @@ def soak_section(path):
     if begin not in text or end not in text:
         return []
     return [text[text.index(begin):text.index(end) + len(end)], ""]
+
+
+def write_section(doc, begin, end, lines, who):
+    """Replaces the section between begin and end of the page (or appends it) with lines."""
+    text = open(doc).read() if os.path.exists(doc) else ""
+    block = "\n".join(lines)
+    if begin in text and end in text:
+        text = text[:text.index(begin)] + block + text[text.index(end) + len(end):]
+    else:
+        text = text.rstrip("\n") + "\n\n" + block + "\n"
+    with open(doc, "w") as f:
+        f.write(text)
+    print(f"{who}: wrote its section of {doc}", file=sys.stderr)
 
 
 def default_sim():

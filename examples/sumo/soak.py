@@ -24,9 +24,9 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
-from reproduce import commit_text, default_sim, machine  # noqa: E402
+from reproduce import SOAK, commit_text, default_sim, machine, write_section  # noqa: E402
 
-BEGIN, END = "<!-- soak: written by examples/sumo/soak.py -->", "<!-- /soak -->"
+BEGIN, END = SOAK
 # Memory may grow by at most this many bytes per decision between the first and the last sample of
 # the hour (SUMO's own records of the vehicles grow too; measured: about 130 B a decision).
 BYTES_PER_DECISION, LATENCY_GROWTH = 256, 1.50
@@ -95,18 +95,6 @@ def section(command, metrics, wall, failures):
             "", f"Verdict: {verdict_text}.", "", END]
 
 
-def write_section(doc, lines):
-    text = open(doc).read() if os.path.exists(doc) else ""
-    block = "\n".join(lines)
-    if BEGIN in text and END in text:
-        text = text[:text.index(BEGIN)] + block + text[text.index(END) + len(END):]
-    else:
-        text = text.rstrip("\n") + "\n\n" + block + "\n"
-    with open(doc, "w") as f:
-        f.write(text)
-    print(f"soak: wrote its section of {doc}", file=sys.stderr)
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -122,7 +110,7 @@ def main():
         print(f"soak: {s['time_s']:.0f} s: RSS {s['rss_mib']:.1f} MiB, latency p95 "
               f"{s['latency_us']['p95']:.0f} us over {s['decisions']} decisions")
     if args.doc:
-        write_section(args.doc, section(command, metrics, wall, failures))
+        write_section(args.doc, BEGIN, END, section(command, metrics, wall, failures), "soak")
     if failures:
         sys.exit("soak: FAILED: " + "; ".join(failures))
     print("soak: stable")

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""examples/sumo/stress.py's verdicts on hand-made runs (no SUMO), then one small case of the corpus
+in SUMO (RESCO cologne1, static and bayes, seed 1, penetration 0.3; needs ../shared: skipped
+without it, failed under CI=true).
+
+A scenario meets its verdict with every run complete, at least the device's controlled arrivals,
+no more controlled time loss and uncontrolled within +2 %; it misses with one vehicle fewer
+arrived, with more released than 0.1 % of the controlled, or with a run incomplete; a
+robustness-only scenario is judged on completeness and releases alone.
+
+    stress_report.py STRESS_PY SIM WORK_DIR SHARED_DIR
+"""
+import importlib.util
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+SEEDS = [1, 2, 3]
+
+
+def check(condition, message):
+    if not condition:
+        sys.exit("FAILED: " + message)
+
+
+def run_metrics(loss, arrived=10, uncontrolled_loss=50, released=0, complete=True):
+    group = lambda a, t: {"count": 10, "arrived": a, "time_loss": t}
+    return {"complete": complete, "groups": {"controlled": group(arrived, loss),
+                                             "uncontrolled": group(10, uncontrolled_loss)},
+            "released": {"by_cause": {"inconsistent": released}}}
+
+
+def fixture(stress, bayes_loss=80, **bayes):
+    metrics = {}
+    for mode, _ in stress.MODES:
+        for seed in SEEDS:
+            metrics[("X", mode, 0.3, seed)] = (run_metrics(bayes_loss, **bayes) if mode == "bayes"
+                                               else run_metrics(100))
+    return metrics
+
+
+def verdicts(stress):
+    met = lambda metrics, choice=True: stress.verdict(metrics, "X", 0.3, SEEDS, choice)
+    cells, ok = met(fixture(stress))
+    check(ok and cells[0] == "12/12" and cells[2] == "30/30 (30/30)" and cells[3].startswith("-20.0 %"),
+          f"a clear gain must meet: {cells}")
+    metrics = fixture(stress)
+    metrics[("X", "bayes", 0.3, 2)] = run_metrics(80, arrived=9)
+    check(not met(metrics)[1], "one vehicle fewer arrived must miss")
+    check(not met(fixture(stress, uncontrolled_loss=52))[1], "uncontrolled +4 % must miss")
+    check(not met(fixture(stress, bayes_loss=101))[1], "more controlled time loss must miss")
+    check(not met(fixture(stress, released=1))[1], "3 of 120 controlled released must miss")
+    metrics = fixture(stress, bayes_loss=150)
+    check(met(metrics, choice=False)[1], "robustness only: time loss does not count")
+    metrics[("X", "static", 0.3, 1)]["complete"] = False
+    check(not met(metrics, choice=False)[1], "robustness only: an incomplete run must miss")
+
+
+def small_case(stress_py, sim, work, shared):
+    cfg = os.path.join(shared, "data", "resco", "cologne1", "cologne1.sumocfg")
+    if not os.path.exists(cfg):
+        if os.environ.get("CI") == "true":
+            sys.exit(f"FAILED: CI=true but the shared data is missing: {cfg}")
+        print(f"SKIPPED: the small case needs the shared data ({cfg})")
+        return
+    doc = os.path.join(work, "results.md")
+    result = subprocess.run([sys.executable, stress_py, os.path.join(shared, "data"), "--sim", sim,
+                             "--runs", os.path.join(work, "runs"), "--only",
+                             r"^resco-cologne1/(static|bayes)/p0.3/s1$", "--seeds", "1",
+                             "--doc", doc], capture_output=True, text=True)
+    check(result.returncode == 0, f"stress.py: exit {result.returncode}\n{result.stderr}")
+    for mode in ("static", "bayes"):
+        with open(os.path.join(work, "runs", "resco-cologne1", mode, "p0.3", "s1",
+                               "metrics.json")) as f:
+            check(json.load(f)["complete"], f"cologne1 {mode}: not complete")
+    with open(doc) as f:
+        text = f.read()
+    check("| RESCO cologne1 | 0.3 | 2/4 |" in text and "<!-- /stress -->" in text,
+          "the stress section lacks the cologne1 row:\n" + text)
+    print("stress_report: the small case ran and was written up")
+
+
+def main():
+    stress_py, sim, work, shared = sys.argv[1:5]
+    spec = importlib.util.spec_from_file_location("stress", stress_py)
+    stress = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(stress)
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    verdicts(stress)
+    print("stress_report: verdicts ok")
+    small_case(stress_py, sim, work, shared)
+
+
+if __name__ == "__main__":
+    main()
