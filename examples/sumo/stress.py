@@ -65,8 +65,11 @@ def make_bad_hersfeld(data_dir, runs_dir, level, period, seed):
     if os.path.exists(cfg):
         return cfg
     os.makedirs(folder, exist_ok=True)
+    env = {**os.environ, "SUMO_HOME": os.environ.get("SUMO_HOME", "/usr/share/sumo")}
     for command in bad_hersfeld_commands(data_dir, folder, period, seed):
-        subprocess.run(command, check=True, capture_output=True)
+        result = subprocess.run(command, capture_output=True, text=True, env=env)
+        if result.returncode != 0:
+            sys.exit(f"stress: {' '.join(command)}: exit {result.returncode}\n{result.stderr}")
     with open(cfg, "w") as f:
         f.write(f'<configuration>\n  <input>\n    <net-file value="{os.path.join(data_dir, BAD_HERSFELD)}"/>'
                 f'\n    <route-files value="trips.xml"/>\n  </input>\n'
