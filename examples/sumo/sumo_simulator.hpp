@@ -8,26 +8,25 @@
 //   step and collects the departed and arrived vehicles and the vehicles that started a teleport
 //   (listed in vanished(): SUMO moves them on without driving; the navigator drops them);
 //   finished() once SUMO expects no more vehicles; close() ends SUMO (also on destruction).
-//   position(v): nothing if SUMO no longer knows v; its edge (invalid on an internal junction edge
-//   or while teleporting: internal edges never reach the navigator), the distance to the lane's
-//   end, its route (edge ids mapped to the turn graph, internal edges left out: a trip may depart
-//   from one; cached per vehicle, read again when SUMO's route id changes or its route index does
-//   not hold the edge) and route index (in that route). running(): vehicles
-//   departed and not arrived yet (those in a teleport included). observe(edge), unless
-//   constructed with observing = false (no navigator: nothing is read, observe() stays unknown):
-//   every step the adapter accumulates each edge's vehicle-weighted mean speed; at each
-//   observation_period it closes an interval (mean speed, mean vehicles, travel time = length /
-//   mean speed where there were vehicles, the speed at least kCrawl), and observe() returns the
-//   latest closed interval (negative: unknown). observe_turn(turn): the library's
-//   traffic::TurnQueueEstimator (traffic/turn_queues.hpp), fed every step with SUMO's halting
-//   vehicles in the car lanes of the edges it observes (those holding vehicles), closed with the
-//   same interval.
-//   signal_wait(turn): 0 while the turn's link shows green, else the seconds
-//   to the light's next switch (a lower bound); nothing for an unsignalised turn. set_route(v,
-//   route): SUMO's setRoute; false (nothing changed) when SUMO refuses it (counted in
-//   refused_routes()). Checked: a SUMO error while starting or stepping propagates as
-//   libsumo::TraCIException or libsumo::FatalTraCIError (the caller reports it); an edge id SUMO
-//   reports that the net does not have throws dynroute::UnknownId.
+//   position(v): nothing if SUMO no longer knows v; its edge (invalid on an internal junction edge,
+//   while teleporting, or on another edge than its route index holds, as when it overtakes on the
+//   opposite direction's lane: internal edges never reach the navigator), the distance to the
+//   lane's end, its route (edge ids mapped to the turn graph, internal edges left out: a trip may
+//   depart from one; cached per vehicle, read again when SUMO's route id changes or its route index
+//   does not hold the edge) and route index (in that route). running(): vehicles departed and not
+//   arrived yet (those in a teleport included). observe(edge), unless constructed with observing =
+//   false (no navigator: nothing is read, observe() stays unknown): every step the adapter
+//   accumulates each edge's vehicle-weighted mean speed; at each observation_period it closes an
+//   interval (mean speed, mean vehicles, travel time = length / mean speed where there were
+//   vehicles, the speed at least kCrawl), and observe() returns the latest closed interval
+//   (negative: unknown). observe_turn(turn): the library's traffic::TurnQueueEstimator
+//   (traffic/turn_queues.hpp), fed every step with SUMO's halting vehicles in the car lanes of the
+//   edges it observes (those holding vehicles), closed with the same interval. signal_wait(turn): 0
+//   while the turn's link shows green, else the seconds to the light's next switch (a lower bound);
+//   nothing for an unsignalised turn. set_route(v, route): SUMO's setRoute; false (nothing changed)
+//   when SUMO refuses it (counted in refused_routes()). Checked: a SUMO error while starting or
+//   stepping propagates as libsumo::TraCIException or libsumo::FatalTraCIError (the caller reports
+//   it); an edge id SUMO reports that the net does not have throws dynroute::UnknownId.
 #pragma once
 
 #include <algorithm>
@@ -289,6 +288,12 @@ std::optional<navigate::VehiclePosition> SumoSimulator<Api>::position(
     const CachedRoute& route = route_of(vehicle, at.edge, static_cast<std::size_t>(index));
     at.route = route.nodes;
     at.route_index = route.index_of(static_cast<std::size_t>(index));
+    // On another edge than its route index holds, even with the route read afresh: it overtakes
+    // on the opposite direction's lane. Reported as between edges until it is back.
+    if (on_edge && (at.route_index >= at.route.size() || at.route[at.route_index] != at.edge)) {
+      at.edge = NodeId::invalid();
+      return at;
+    }
     if (!on_edge) return at;
     const std::string lane = Api::Vehicle::getLaneID(vehicle);
     at.distance_left = std::max(0.0, lane_length(lane) - Api::Vehicle::getLanePosition(vehicle));
