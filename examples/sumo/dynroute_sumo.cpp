@@ -230,6 +230,8 @@ DriveOptions drive_options(const Options& o, const Scenario& scenario, const Dem
   d.navigator.max_speed_factor = o.max_speed_factor;
   d.navigator.k = o.alternatives;
   d.navigator.horizon = o.horizon;
+  d.navigator.hold_gain = o.hold_gain;
+  d.navigator.hold_share = o.hold_share;
   d.sample_period = o.sample_period;
   d.decisions_path = (fs::path(o.out) / "decisions.jsonl").string();
   d.navigator.coordination.enabled = o.coordination == "on";
@@ -280,9 +282,9 @@ void report(const Options& o, const DriveResult& r,
             const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
   print_table(o, rows);
   std::printf(
-      "decisions %zu (applied %zu, refused by SUMO %zu), single routes %zu; junctions passed "
-      "undecided: %zu with one way on, %zu with nothing new\n",
-      r.stats.decisions, r.stats.applied, r.refused_routes, r.stats.single_route,
+      "decisions %zu (applied %zu, refused by SUMO %zu, held %zu), single routes %zu; junctions "
+      "passed undecided: %zu with one way on, %zu with nothing new\n",
+      r.stats.decisions, r.stats.applied, r.refused_routes, r.stats.held, r.stats.single_route,
       r.stats.one_way_on, r.stats.unchanged);
   for (const auto& e : r.errors) {
     std::fprintf(stderr, "dynroute-sumo: vehicle '%s' at %.0f s: %s\n", e.vehicle.c_str(), e.time,

@@ -20,11 +20,12 @@ namespace sumo_driver {
 struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
-  std::string request;                 // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
-  std::string command;                 // the command line, for metrics.json's provenance
-  double demand_until = INFINITY;      // vehicles departing from then on are left out
-  std::vector<std::string> sumo_args;  // passed on to SUMO as they are
-  std::string export_sft;              // fine-tuning records of the policy's decisions
+  std::string request;                   // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
+  std::string command;                   // the command line, for metrics.json's provenance
+  double hold_gain = 0, hold_share = 0;  // the navigator's do-no-harm rule (0, 0: off)
+  double demand_until = INFINITY;        // vehicles departing from then on are left out
+  std::vector<std::string> sumo_args;    // passed on to SUMO as they are
+  std::string export_sft;                // fine-tuning records of the policy's decisions
   std::string llm_url = "http://127.0.0.1:8080/v1", llm_model = "local";
   double llm_timeout = 30, llm_deadline = 30;
   std::size_t llm_concurrency = 4;
@@ -104,6 +105,14 @@ inline void add_navigator_options(CLI::App& app, Options& o) {
   app.add_flag("--redecide-unchanged", o.redecide_unchanged,
                "decide at every junction with a choice, also when nothing changed since the "
                "vehicle's last decision (same observations, same target)");
+  app.add_option("--hold-gain", o.hold_gain,
+                 "do no harm: leave the plan only for at least this many s of expected gain "
+                 "(default 0: off)")
+      ->check(driver_kit::non_negative());
+  app.add_option("--hold-share", o.hold_share,
+                 "do no harm: leave the plan only for a way faster in at least this share of the "
+                 "draws (default 0: off)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
       ->check(CLI::Range(std::size_t{2}, std::size_t{16}));
   app.add_option(

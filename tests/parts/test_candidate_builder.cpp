@@ -152,3 +152,59 @@ TEST_CASE("candidate builder: a batch on two threads builds what one call builds
 }
 
 }  // namespace candidate_builder_test
+
+namespace candidate_builder_test {
+
+TEST_CASE("do no harm: the plan's way built alongside, and kept unless the choice gains enough") {
+  Diamond g;
+  g.options.hold_gain = 2;  // on (the share at 0: the gain alone judges at first)
+  const std::string name = "v";
+  navigate::TrackedVehicle& v = g.tracker.control(name, {});
+  navigate::DueDecision d = g.due(name, v, g.south);  // on the slower way: north gains 10 m
+  g.builder.build(d, g.query, g.no_delay);
+  REQUIRE(d.context.candidates.size() == 2);  // the plan's way is not offered twice
+  CHECK(d.plan_way.nodes == g.south);
+  CHECK(d.plan_way.time_samples == d.context.candidates[1].time_samples);  // same seed, same way
+  CHECK(d.entry_times.size() == 2);
+  const decision::Candidate& north = d.context.candidates[0];
+  REQUIRE(north.nodes == g.north);
+  const double gain = d.plan_way.expected_time - north.expected_time;
+  REQUIRE(gain > 0);
+  // Staying on the plan is never held; the faster way is held only below the thresholds.
+  CHECK_FALSE(navigate::keeps_plan(d, d.context.candidates[1], g.options));
+  g.options.hold_gain = gain - 0.01;
+  CHECK_FALSE(navigate::keeps_plan(d, north, g.options));
+  g.options.hold_gain = gain + 0.01;
+  CHECK(navigate::keeps_plan(d, north, g.options));
+  // The share of the paired draws in which north is faster decides at its own value.
+  g.options.hold_gain = 0;
+  const std::size_t draws = north.time_samples.size();
+  REQUIRE(draws == g.options.samples);
+  std::size_t faster = 0;
+  for (std::size_t s = 0; s < draws; ++s) {
+    faster += north.time_samples[s] < d.plan_way.time_samples[s] ? 1 : 0;
+  }
+  REQUIRE(faster > 0);
+  g.options.hold_share = static_cast<double>(faster) / static_cast<double>(draws);
+  CHECK_FALSE(navigate::keeps_plan(d, north, g.options));
+  decision::Candidate slower_once = north;  // one winning draw turned into a loss
+  for (std::size_t s = 0; s < draws; ++s) {
+    if (slower_once.time_samples[s] < d.plan_way.time_samples[s]) {
+      slower_once.time_samples[s] = d.plan_way.time_samples[s] + 1;
+      break;
+    }
+  }
+  CHECK(navigate::keeps_plan(d, slower_once, g.options));
+  // Off (both 0): the policy's choice stands; off the plan: nothing to keep.
+  const double share = g.options.hold_share;
+  g.options.hold_share = 0;
+  CHECK_FALSE(navigate::keeps_plan(d, slower_once, g.options));
+  g.options.hold_share = share;
+  d.plan_way = {};
+  CHECK_FALSE(navigate::keeps_plan(d, slower_once, g.options));
+  g.options.hold_share = 1.5;
+  CHECK_THROWS_WITH_AS(navigate::check(g.options),
+                       doctest::Contains("hold_share in [0, 1] (got 1.5"), InvalidArgument);
+}
+
+}  // namespace candidate_builder_test

@@ -13,7 +13,13 @@
 //     - d.plan_time: the current travel time of the plan's own way to the target (infinite if the
 //       vehicle is off its plan); once the vehicle's detours are spent (max_detours), that way is
 //       a candidate too, and candidates slower than it are left out;
-//     - d.paths: the candidates before that cut (fewer than 2: nothing to decide).
+//     - d.paths: the candidates before that cut (fewer than 2: nothing to decide);
+//     - with options.hold_gain or hold_share set, d.plan_way: the plan's way built as a
+//       candidate (same seed: its draws pair with the others'), for keeps_plan.
+//   keeps_plan(d, chosen, options): whether the do-no-harm rule keeps the vehicle on its plan
+//   instead of `chosen`: the rule is on, the vehicle is on its plan, chosen is another way, and
+//   chosen is faster than the plan's way in fewer than hold_share of the paired draws (by the
+//   expected times where there are none) or gains less than hold_gain s of expected time.
 //   The context carries SUMO ids (vehicle, edges, next junction, mandatory edges still ahead,
 //   avoided edges).
 //   build_batch(batch, coordinator, now): the coordinator's snapshot at `now`, then build() of
@@ -59,6 +65,9 @@ struct DueDecision {
   NodeId target;
   std::size_t paths = 0;
   double plan_time = INFINITY;  // of the plan's own way to the target (infinite: off its plan)
+  // With the do-no-harm rule (options.hold_*): that way as a candidate (its expected time and
+  // draws, the decision's common random numbers); no nodes when off or off the plan.
+  decision::Candidate plan_way;
   decision::DecisionContext context;
   std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
   std::exception_ptr error;
@@ -184,6 +193,12 @@ inline void CandidateBuilder::add_plan_candidate(DueDecision& d) const {
   if (to == plan.end()) return;
   const std::vector<NodeId> own(here, to + 1);
   d.plan_time = timing_->route_time(own);
+  if (o_->hold_gain > 0 || o_->hold_share > 0) {
+    add(d, own);  // built as the others are, then kept aside
+    d.plan_way = std::move(d.context.candidates.back());
+    d.context.candidates.pop_back();
+    d.entry_times.pop_back();
+  }
   if (d.vehicle->detours < o_->max_detours) return;
   auto& candidates = d.context.candidates;
   const bool listed = std::any_of(candidates.begin(), candidates.end(),
@@ -205,6 +220,22 @@ inline void CandidateBuilder::limit_detours(DueDecision& d) const {
   }
   candidates.resize(kept);
   d.entry_times.resize(kept);
+}
+
+inline bool keeps_plan(const DueDecision& d, const decision::Candidate& chosen,
+                       const NavigatorOptions& o) {
+  const decision::Candidate& plan = d.plan_way;
+  if ((o.hold_gain <= 0 && o.hold_share <= 0) || plan.nodes.empty() || chosen.nodes == plan.nodes) {
+    return false;
+  }
+  const std::size_t draws = plan.time_samples.size();
+  double wins = chosen.expected_time < plan.expected_time ? 1.0 : 0.0;
+  if (draws > 0 && chosen.time_samples.size() == draws) {
+    std::size_t faster = 0;
+    for (std::size_t s = 0; s < draws; ++s) faster += chosen.time_samples[s] < plan.time_samples[s];
+    wins = static_cast<double>(faster) / static_cast<double>(draws);
+  }
+  return wins < o.hold_share || plan.expected_time - chosen.expected_time < o.hold_gain;
 }
 
 }  // namespace dynroute::navigate

@@ -20,8 +20,9 @@
 //        snapshot of load delays; a BatchDecisionPolicy then gets every context (prefetch);
 //        b. one vehicle after another: its own booking withdrawn, the load delays of the bookings
 //        as they stand now added, the policy decides, the route becomes the chosen candidate and
-//        the plan beyond the target (VehicleTracker::splice), is set and booked, and the sink (if
-//        any) gets the context, the decision and whether the simulator took the route. Phase a
+//        the plan beyond the target (VehicleTracker::splice), is set and booked unless the
+//        do-no-harm rule keeps the plan (keeps_plan: held), and the sink (if any) gets the
+//        context, the decision and whether the simulator took the route. Phase a
 //        calls no simulator member and phase b runs in a fixed order: the decisions are the same
 //        for any thread count.
 //   Routes set are turn-graph paths from the vehicle's edge to its destination; a refused route
@@ -276,19 +277,20 @@ void Navigator<S, P>::apply(DueDecision& d, const decision::Decision& choice) {
   v.decided_in = traffic_.observations();  // a choice was offered and made: the unchanged mark
   v.decided_target = d.target;
   const auto& chosen = d.context.candidates[choice.chosen];
-  if (timing_.route_time(chosen.nodes) > d.plan_time + 1e-9) {
+  const bool held = keeps_plan(d, chosen, o_);  // do no harm: too little evidence that it gains
+  if (!held && timing_.route_time(chosen.nodes) > d.plan_time + 1e-9) {
     ++v.detours;
     ++stats_.detours;
   }
   const std::vector<NodeId> route = vehicles_.splice(chosen.nodes, v, d.at, d.target);
-  const bool reaches = route.back() == d.at.destination();
-  const bool applied = reaches && sim_->set_route(*d.name, route);
+  const bool applied =
+      !held && route.back() == d.at.destination() && sim_->set_route(*d.name, route);
   if (applied) {
     ++stats_.applied;
     v.plan = route;
     book(v, d.at);
   } else {
-    ++stats_.refused;
+    ++(held ? stats_.held : stats_.refused);
     coordinator_->restore(v.booking);
   }
   if (sink_) sink_(DecisionRecord{*d.name, sim_->time(), d.context, choice, applied});

@@ -3,7 +3,8 @@
 //
 // Contract
 //   check(options) throws InvalidArgument unless k >= 2, decision_distance >= 0, interval > 0,
-//   threads >= 1, horizon >= 0 and max_speed_factor is finite and >= 0 (the coordination options
+//   threads >= 1, horizon >= 0, max_speed_factor is finite and >= 0, hold_gain is finite and
+//   >= 0 and hold_share in [0, 1] (the coordination options
 //   are checked by the OccupancyLedger). Nothing else here computes.
 #pragma once
 
@@ -43,6 +44,12 @@ struct NavigatorOptions {
   // factor is capped at 2). A vehicle's position is read again only when, that fast, it could
   // have reached its decision zone or its edge's end; 0 reads every position at every update.
   double max_speed_factor = 2;
+  // Do no harm: a vehicle leaves its plan's way to the target only for a candidate faster than
+  // that way in at least hold_share of the draws (common random numbers) and by at least
+  // hold_gain s of expected time; otherwise it keeps its plan (counted as held). 0 and 0: off,
+  // the policy's choice always stands.
+  double hold_gain = 0;   // s
+  double hold_share = 0;  // in [0, 1]
   CoordinationOptions coordination;
 };
 
@@ -95,9 +102,17 @@ struct NavigatorStats {
   std::size_t one_way_on = 0;  // junctions passed undecided: one way on
   std::size_t unchanged = 0;   // junctions passed undecided: no new observation, same target
   std::array<std::size_t, release_cause_count> released{};  // by ReleaseCause (unroutable too)
+  std::size_t held = 0;  // decisions whose choice did not beat the plan enough (hold_*)
 };
 
 inline void check(const NavigatorOptions& o) {
+  if (!(o.hold_gain >= 0) || !std::isfinite(o.hold_gain) || !(o.hold_share >= 0) ||
+      !(o.hold_share <= 1)) {
+    throw InvalidArgument("Navigator: need a finite hold_gain >= 0 (got " +
+                          dynroute::detail::number_to_string(o.hold_gain) +
+                          " s) and hold_share in [0, 1] (got " +
+                          dynroute::detail::number_to_string(o.hold_share) + ")");
+  }
   if (o.k < 2 || !(o.decision_distance >= 0) || !(o.interval > 0) || o.threads < 1 ||
       !(o.horizon >= 0) || !(o.max_speed_factor >= 0) || std::isinf(o.max_speed_factor)) {
     throw InvalidArgument("Navigator: need k >= 2 (got " + std::to_string(o.k) +
