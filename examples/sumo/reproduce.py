@@ -458,7 +458,10 @@ def write_doc(metrics, seeds, args, jobs, path):
            f"of the overhead runs: {runs_note(args.runs, 'elapsed-overhead.txt')}.",
            "",
            "The command (then `--report-only` rewrites this page from the runs):", "",
-           "```", f"/usr/bin/python3 examples/sumo/reproduce.py {args.data_dir} --jobs {args.jobs}",
+           "```", f"/usr/bin/python3 examples/sumo/reproduce.py {args.data_dir} --jobs {args.jobs}"
+           + ("" if seeds == [1, 2, 3] else " --seeds " + " ".join(map(str, seeds)))
+           + ("" if args.doc == os.path.join(ROOT, "docs", "results.md") else
+              f" --doc {os.path.relpath(args.doc, ROOT)}"),
            "```", "", "Each run is one command line, for example:", "", "```",
            shlex.join(jobs[0]["argv"]), shlex.join(jobs[-1]["argv"]), "```", "",
            "Means over the seeds' arrived vehicles; travel time = duration + departure delay. "
