@@ -232,6 +232,7 @@ DriveOptions drive_options(const Options& o, const Scenario& scenario, const Dem
   d.navigator.horizon = o.horizon;
   d.navigator.hold_gain = o.hold_gain;
   d.navigator.hold_share = o.hold_share;
+  d.navigator.saturation = o.saturation;
   d.sample_period = o.sample_period;
   d.decisions_path = (fs::path(o.out) / "decisions.jsonl").string();
   d.navigator.coordination.enabled = o.coordination == "on";

@@ -23,6 +23,7 @@ struct Options {
   std::string request;                   // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
   std::string command;                   // the command line, for metrics.json's provenance
   double hold_gain = 0, hold_share = 0;  // the navigator's do-no-harm rule (0, 0: off)
+  double saturation = 0;                 // the navigator's spillback rule (0: off)
   double demand_until = INFINITY;        // vehicles departing from then on are left out
   std::vector<std::string> sumo_args;    // passed on to SUMO as they are
   std::string export_sft;                // fine-tuning records of the policy's decisions
@@ -113,6 +114,10 @@ inline void add_navigator_options(CLI::App& app, Options& o) {
                  "do no harm: leave the plan only for a way faster in at least this share of the "
                  "draws (default 0: off)")
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--saturation", o.saturation,
+                 "offer no way into an edge (off the plan) filled to this share of its storage "
+                 "(default 0: off)")
+      ->check(driver_kit::non_negative());
   app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
       ->check(CLI::Range(std::size_t{2}, std::size_t{16}));
   app.add_option(

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <initializer_list>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -205,6 +207,70 @@ TEST_CASE("do no harm: the plan's way built alongside, and kept unless the choic
   g.options.hold_share = 1.5;
   CHECK_THROWS_WITH_AS(navigate::check(g.options),
                        doctest::Contains("hold_share in [0, 1] (got 1.5"), InvalidArgument);
+}
+
+}  // namespace candidate_builder_test
+
+namespace candidate_builder_test {
+
+// Reports 25 vehicles on s1 (storage 210 m / 7.5 m = 28: occupancy 0.89) and none elsewhere.
+struct JammedSouth {
+  const Diamond* g;
+  double now = 30;
+  double time() const { return now; }
+  double step_length() const { return 1; }
+  std::vector<std::string> departed() const { return {}; }
+  std::vector<std::string> arrived() const { return {}; }
+  std::vector<std::string> vanished() const { return {}; }
+  std::optional<navigate::VehiclePosition> position(const std::string&) const { return {}; }
+  traffic::EdgeObservation observe(NodeId edge) const {
+    return {.mean_speed = 13.9,
+            .vehicles = edge == (*g)["s1"] ? 25.0 : 0.0,
+            .travel_time = -1,
+            .entered = 0};
+  }
+  std::optional<double> signal_wait(ArcId) const { return {}; }
+  bool set_route(const std::string&, std::span<const NodeId>) { return false; }
+};
+
+TEST_CASE("storage: capacity from lanes and length, occupancy from the latest observation") {
+  Diamond g;
+  const traffic::StorageModel& storage = g.traffic.storage();
+  CHECK(storage.capacity(g["in"]) == doctest::Approx(2 * 300 / 7.5));
+  CHECK(storage.capacity(g["s1"]) == doctest::Approx(210 / 7.5));
+  CHECK(storage.occupancy(g["s1"]) == 0);
+  REQUIRE(g.traffic.update(JammedSouth{&g}, [](NodeId, const traffic::EdgeObservation&) {}));
+  CHECK(g.traffic.storage().occupancy(g["s1"]) == doctest::Approx(25 / 28.0));
+  CHECK(g.traffic.storage().occupancy(g["n1"]) == 0);
+  CHECK_THROWS_WITH_AS(traffic::StorageModel(g.net, g.tg, {.jam_spacing = 0}),
+                       doctest::Contains("need a finite jam_spacing > 0"), InvalidArgument);
+}
+
+TEST_CASE("spillback: no way into a saturated edge off the plan; the plan's own way stays") {
+  Diamond g;
+  g.traffic.update(JammedSouth{&g}, [](NodeId, const traffic::EdgeObservation&) {});
+  g.options.saturation = 0.8;
+  const std::string name = "v", w_name = "w";
+  navigate::TrackedVehicle& v = g.tracker.control(name, {});
+  navigate::DueDecision d = g.due(name, v, g.north);  // south would send it into s1
+  d.now = 40;
+  g.builder.build(d, g.query, g.no_delay);
+  CHECK(d.paths == 2);  // counted before the cut: there was a choice
+  REQUIRE(d.context.candidates.size() == 1);
+  CHECK(d.context.candidates[0].nodes == g.north);
+  CHECK(d.entry_times.size() == 1);
+  CHECK(d.saturated == 1);
+  navigate::TrackedVehicle& w = g.tracker.control(w_name, {});
+  navigate::DueDecision e = g.due(w_name, w, g.south);  // already bound through s1: it may stay
+  e.now = 40;
+  g.builder.build(e, g.query, g.no_delay);
+  CHECK(e.context.candidates.size() == 2);
+  CHECK(e.saturated == 0);
+  g.options.saturation = 0.9;  // below the threshold: both offered
+  navigate::DueDecision f = g.due(name, v, g.north);
+  f.now = 40;
+  g.builder.build(f, g.query, g.no_delay);
+  CHECK(f.context.candidates.size() == 2);
 }
 
 }  // namespace candidate_builder_test

@@ -14,6 +14,9 @@
 //       vehicle is off its plan); once the vehicle's detours are spent (max_detours), that way is
 //       a candidate too, and candidates slower than it are left out;
 //     - d.paths: the candidates before that cut (fewer than 2: nothing to decide);
+//     - with options.saturation > 0, candidates that enter an edge off the vehicle's plan whose
+//       occupancy (TrafficState::storage) is at least options.saturation are left out too
+//       (counted in d.saturated; the plan's own way is never left out for it);
 //     - with options.hold_gain or hold_share set, d.plan_way: the plan's way built as a
 //       candidate (same seed: its draws pair with the others'), for keeps_plan.
 //   keeps_plan(d, chosen, options): whether the do-no-harm rule keeps the vehicle on its plan
@@ -68,6 +71,7 @@ struct DueDecision {
   // With the do-no-harm rule (options.hold_*): that way as a candidate (its expected time and
   // draws, the decision's common random numbers); no nodes when off or off the plan.
   decision::Candidate plan_way;
+  std::size_t saturated = 0;  // candidates left out: they entered a saturated edge
   decision::DecisionContext context;
   std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
   std::exception_ptr error;
@@ -110,6 +114,9 @@ class CandidateBuilder {
   void add(DueDecision& d, const std::vector<NodeId>& nodes) const;
   void add_plan_candidate(DueDecision& d) const;
   void limit_detours(DueDecision& d) const;
+  void avoid_saturated(DueDecision& d) const;
+  template <class Keep>
+  static std::size_t keep_candidates(DueDecision& d, const Keep& keep);
 
   const road::RoadNetwork* net_;
   const road::TurnGraph* tg_;
@@ -141,6 +148,7 @@ inline void CandidateBuilder::build(DueDecision& d, Query& query,
   d.paths = d.context.candidates.size();
   if (d.paths < 2) return;
   limit_detours(d);  // (the vehicle's detours change only with its own decision, in phase b)
+  avoid_saturated(d);
 }
 
 inline void CandidateBuilder::build_batch(std::vector<DueDecision>& batch,
@@ -206,20 +214,44 @@ inline void CandidateBuilder::add_plan_candidate(DueDecision& d) const {
   if (!listed) add(d, own);
 }
 
-inline void CandidateBuilder::limit_detours(DueDecision& d) const {
-  if (!std::isfinite(d.plan_time) || d.vehicle->detours < o_->max_detours) return;
+// Keeps the candidates (with their entry times) for which keep(candidate) holds; returns how
+// many it left out.
+template <class Keep>
+std::size_t CandidateBuilder::keep_candidates(DueDecision& d, const Keep& keep) {
   auto& candidates = d.context.candidates;
   std::size_t kept = 0;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (timing_->route_time(candidates[i].nodes) > d.plan_time + 1e-9) continue;
+    if (!keep(candidates[i])) continue;
     if (kept != i) {  // (a vector moved onto itself would be left empty)
       d.entry_times[kept] = std::move(d.entry_times[i]);
       candidates[kept] = std::move(candidates[i]);
     }
     ++kept;
   }
+  const std::size_t left_out = candidates.size() - kept;
   candidates.resize(kept);
   d.entry_times.resize(kept);
+  return left_out;
+}
+
+inline void CandidateBuilder::limit_detours(DueDecision& d) const {
+  if (!std::isfinite(d.plan_time) || d.vehicle->detours < o_->max_detours) return;
+  keep_candidates(d, [&](const decision::Candidate& c) {
+    return timing_->route_time(c.nodes) <= d.plan_time + 1e-9;
+  });
+}
+
+inline void CandidateBuilder::avoid_saturated(DueDecision& d) const {
+  if (o_->saturation <= 0) return;
+  const traffic::StorageModel& storage = traffic_->storage();
+  const std::vector<NodeId>& plan = d.vehicle->plan;
+  const auto enters_saturated = [&](NodeId edge) {
+    return storage.occupancy(edge) >= o_->saturation &&
+           std::find(plan.begin(), plan.end(), edge) == plan.end();
+  };
+  d.saturated = keep_candidates(d, [&](const decision::Candidate& c) {
+    return std::none_of(c.nodes.begin() + 1, c.nodes.end(), enters_saturated);
+  });
 }
 
 inline bool keeps_plan(const DueDecision& d, const decision::Candidate& chosen,

@@ -4,7 +4,7 @@
 // Contract
 //   check(options) throws InvalidArgument unless k >= 2, decision_distance >= 0, interval > 0,
 //   threads >= 1, horizon >= 0, max_speed_factor is finite and >= 0, hold_gain is finite and
-//   >= 0 and hold_share in [0, 1] (the coordination options
+//   >= 0, hold_share in [0, 1] and saturation finite and >= 0 (the coordination options
 //   are checked by the OccupancyLedger). Nothing else here computes.
 #pragma once
 
@@ -50,6 +50,10 @@ struct NavigatorOptions {
   // the policy's choice always stands.
   double hold_gain = 0;   // s
   double hold_share = 0;  // in [0, 1]
+  // Spillback: a candidate that enters an edge (other than the plan's own way) filled to at least
+  // this share of its storage (traffic::StorageModel, the latest observation) is not offered;
+  // 0: off.
+  double saturation = 0;
   CoordinationOptions coordination;
 };
 
@@ -102,16 +106,18 @@ struct NavigatorStats {
   std::size_t one_way_on = 0;  // junctions passed undecided: one way on
   std::size_t unchanged = 0;   // junctions passed undecided: no new observation, same target
   std::array<std::size_t, release_cause_count> released{};  // by ReleaseCause (unroutable too)
-  std::size_t held = 0;  // decisions whose choice did not beat the plan enough (hold_*)
+  std::size_t held = 0;       // decisions whose choice did not beat the plan enough (hold_*)
+  std::size_t saturated = 0;  // candidates not offered: they entered a saturated edge
 };
 
 inline void check(const NavigatorOptions& o) {
   if (!(o.hold_gain >= 0) || !std::isfinite(o.hold_gain) || !(o.hold_share >= 0) ||
-      !(o.hold_share <= 1)) {
-    throw InvalidArgument("Navigator: need a finite hold_gain >= 0 (got " +
-                          dynroute::detail::number_to_string(o.hold_gain) +
-                          " s) and hold_share in [0, 1] (got " +
-                          dynroute::detail::number_to_string(o.hold_share) + ")");
+      !(o.hold_share <= 1) || !(o.saturation >= 0) || !std::isfinite(o.saturation)) {
+    throw InvalidArgument(
+        "Navigator: need a finite hold_gain >= 0 (got " +
+        dynroute::detail::number_to_string(o.hold_gain) + " s) and hold_share in [0, 1] (got " +
+        dynroute::detail::number_to_string(o.hold_share) + ") and a finite saturation >= 0 (got " +
+        dynroute::detail::number_to_string(o.saturation) + ")");
   }
   if (o.k < 2 || !(o.decision_distance >= 0) || !(o.interval > 0) || o.threads < 1 ||
       !(o.horizon >= 0) || !(o.max_speed_factor >= 0) || std::isinf(o.max_speed_factor)) {

@@ -7,7 +7,8 @@
 //   update(sim, on_edge), once per simulator step: the clock must not go back (nor be NaN) since
 //   the previous call (InvalidArgument naming both times); when the simulator's clock has crossed
 //   the next observation time, every edge's sim.observe() is folded into the travel times
-//   (SUMO-style smoothing) and the Markov chain and handed to on_edge(edge, observation), and, from
+//   (SUMO-style smoothing), the Markov chain and the storage model (storage()) and handed to
+//   on_edge(edge, observation), and, from
 //   a TurnObservingSimulator, every turn's observe_turn() into the travel times' turn queues; the
 //   next observation time then moves past the clock in steps of `interval`. Returns whether it
 //   observed.
@@ -29,6 +30,7 @@
 #include "dynroute/road/road_network.hpp"
 #include "dynroute/road/turn_graph.hpp"
 #include "dynroute/traffic/markov.hpp"
+#include "dynroute/traffic/storage.hpp"
 #include "dynroute/traffic/travel_time.hpp"
 
 namespace dynroute::navigate {
@@ -43,6 +45,7 @@ class TrafficState {
         free_flow_(net, tg),
         markov_(road::edge_free_flow_times(net, tg), road::edge_classes(net, tg),
                 markov_options(interval)),
+        storage_(net, tg),
         next_observation_(start + interval) {}
 
   template <TrafficSimulator S, class OnEdge>
@@ -51,6 +54,7 @@ class TrafficState {
   const traffic::TravelTimeModel& current() const noexcept { return current_; }
   const traffic::TravelTimeModel& free_flow() const noexcept { return free_flow_; }
   const traffic::MarkovEdgeStates& markov() const noexcept { return markov_; }
+  const traffic::StorageModel& storage() const noexcept { return storage_; }
   double interval() const noexcept { return interval_; }
   std::uint64_t observations() const noexcept { return observations_; }
   double since_observation(double now) const noexcept {
@@ -69,6 +73,7 @@ class TrafficState {
   traffic::TravelTimeModel current_;
   traffic::TravelTimeModel free_flow_;
   traffic::MarkovEdgeStates markov_;
+  traffic::StorageModel storage_;
   double next_observation_;
   double last_update_ = -INFINITY;  // the simulator's time at the previous update()
   std::uint64_t observations_ = 1;
@@ -89,6 +94,7 @@ bool TrafficState::update(const S& sim, const OnEdge& on_edge) {
     const traffic::EdgeObservation obs = sim.observe(NodeId(v));
     current_.observe(NodeId(v), obs);
     markov_.observe(NodeId(v), obs);
+    storage_.observe(NodeId(v), obs);
     on_edge(NodeId(v), obs);
   }
   if constexpr (TurnObservingSimulator<S>) {
