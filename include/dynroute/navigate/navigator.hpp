@@ -91,9 +91,8 @@ class Navigator {
     ++stats_.unroutable;
   }
   void note_events();
-  // A vehicle gone from the simulator, unless it was released while it was read.
-  void vanish(TrackedVehicle& v) {
-    if (v.finished) return;
+  void vanish(TrackedVehicle& v) {  // gone from the simulator
+    if (v.finished) return;         // (released while it was read: counted as that)
     vehicles_.finish(v);
     ++stats_.vanished;
   }
