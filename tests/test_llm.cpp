@@ -489,7 +489,7 @@ TEST_CASE("the reply cache keeps its capacity, oldest out first; capacity 0 keep
 }
 
 TEST_CASE(
-    "a prefetched context is decided on its prefetched prompt; another one is prepared anew") {
+    "a prefetched context is decided on its prefetched prompt; another decision is prepared anew") {
   ScriptedBackend backend;
   std::vector<std::string> prompts;
   std::mutex m;
@@ -509,6 +509,13 @@ TEST_CASE(
   CHECK(policy.decide(ctx).rationale.policy == "llm");
   REQUIRE(prompts.size() == 2);
   CHECK(prompts[1].find("veh_other") != std::string::npos);
+  // The same address, vehicle and candidates but a later decision with other numbers: anew too.
+  policy.prefetch(one);
+  ctx.time = 90;
+  ctx.candidates[0].expected_time = 80;
+  CHECK(policy.decide(ctx).rationale.policy == "llm");
+  REQUIRE(prompts.size() == 3);  // (the prefetch sent nothing: veh_other's reply is cached)
+  CHECK(prompts[2].find("expected time 80 s") != std::string::npos);
 }
 
 TEST_CASE("a late reply of one batch does not count for the next; unsent ones are dropped") {
@@ -552,24 +559,4 @@ TEST_CASE("a late reply of one batch does not count for the next; unsent ones ar
   CHECK(s.requests == 2);
   CHECK(backend.calls == 2);  // veh_never was dropped, never sent
   CHECK(s.latency_ms.size() == 2);
-}
-
-TEST_CASE("a prefetched context whose numbers changed is prepared anew") {
-  ScriptedBackend backend;
-  std::vector<std::string> prompts;
-  std::mutex m;
-  backend.answer = [&](const LlmRequest& r) {
-    std::lock_guard lock(m);
-    prompts.push_back(r.user);
-    return says(R"({"choice": 1, "reason": "r"})");
-  };
-  LlmPolicy policy(backend);
-  DecisionContext ctx = context();
-  const DecisionContext* one[] = {&ctx};
-  policy.prefetch(one);
-  ctx.time = 90;  // same address and vehicle, a later decision with other numbers
-  ctx.candidates[0].expected_time = 80;
-  CHECK(policy.decide(ctx).rationale.policy == "llm");
-  REQUIRE(prompts.size() == 2);
-  CHECK(prompts[1].find("expected time 80 s") != std::string::npos);
 }
