@@ -179,7 +179,6 @@ std::vector<std::string> take_control(const SumoSimulator<Api>& sim, const Drive
     if (o.control.takes(sim, name)) taken.push_back(name);
   }
   result.controlled.insert(result.controlled.end(), taken.begin(), taken.end());
-  for (const std::string& name : sim.vanished()) ++result.teleports[name];
   return taken;
 }
 
@@ -192,6 +191,7 @@ void step_once(SumoSimulator<Api>& sim, Nav* nav, const DriveOptions& o, DriveRe
   sim.step();
   result.step_s += seconds_since(step_start);
   const std::vector<std::string> taken = take_control(sim, o, result);
+  for (const std::string& name : sim.vanished()) ++result.teleports[name];  // (starting one)
   if (o.rerouting_period > 0) {
     for (const std::string& name : taken) {
       sim.set_parameter(name, "has.rerouting.device", "true");
