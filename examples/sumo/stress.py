@@ -28,8 +28,9 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
-from reproduce import (NETWORKS, change, commit_text, default_sim, load_metrics,  # noqa: E402
-                       machine, mean, released_total, run_all, write_section)
+from reproduce import (NETWORKS, change, commit_text, default_sim, finished,  # noqa: E402
+                       load_metrics, machine, mean, released_total, run_all, runs_note,
+                       write_section)
 
 BEGIN, END = "<!-- stress: written by examples/sumo/stress.py -->", "<!-- /stress -->"
 MODES = [("static", []), ("sumo-rerouting", []), ("bayes", []),
@@ -170,7 +171,8 @@ def section(metrics, corpus, seeds, runs_dir):
     return [BEGIN, "", "## Stress corpus: saturated and real-town scenarios against the device", "",
             f"Written by `examples/sumo/stress.py` at commit {commit_text()}, "
             f"{time.strftime('%Y-%m-%d')}, on {machine()}, seeds {', '.join(map(str, seeds))}, "
-            f"from {len(metrics)} runs in {runs_dir}. Bad Hersfeld's demand:", "", "```",
+            f"from {len(metrics)} runs made at commit {runs_note(runs_dir, 'commit.txt')}. "
+            "Bad Hersfeld's demand:", "", "```",
             *demand, "```", "", "Bayes against SUMO's rerouting device (period 60 s), the seeds "
             "paired; arrivals are sums over the seeds. The verdict needs every run complete, "
             f"released vehicles under {100 * MAX_RELEASED_SHARE:g} % of the controlled, at least "
@@ -203,8 +205,12 @@ def main():
             f.writelines(" ".join(j["argv"]) + "\n" for j in jobs)
         print(f"stress: {len(jobs)} command lines in {args.emit_jobs}", file=sys.stderr)
         return 0
-    failed = [] if args.report_only else run_all(jobs, args.jobs,
-                                                 os.path.join(runs_dir, "elapsed.txt"))
+    failed = []
+    if not args.report_only and not all(finished(j) for j in jobs):
+        os.makedirs(runs_dir, exist_ok=True)
+        with open(os.path.join(runs_dir, "commit.txt"), "w") as f:
+            f.write(commit_text() + "\n")
+        failed = run_all(jobs, args.jobs, os.path.join(runs_dir, "elapsed.txt"))
     metrics = load_metrics(jobs)
     print("\n".join(table(metrics, corpus, args.seeds)[0]))
     if args.doc:
