@@ -143,7 +143,8 @@ def verdict(metrics, name, penetration, seeds, route_choice, mode="bayes"):
              f"{arrivals(a_runs, 'controlled')}/{counts(a_runs, 'controlled')} "
              f"({arrivals(d_runs, 'controlled')}/{counts(d_runs, 'controlled')})",
              f"{c_change:+.1f} % ({', '.join(f'{x:+.0f}' for x in per_seed)})",
-             f"{u_change:+.1f} %", ("met" if met else "missed") + ("" if route_choice else
+             "none" if u_change != u_change else f"{u_change:+.1f} %",
+             ("met" if met else "missed") + ("" if route_choice else
                                                                   " (robustness only)")]
     return cells, met
 
