@@ -167,6 +167,8 @@ def table(metrics, corpus, seeds):
 
 def section(metrics, corpus, seeds, runs_dir):
     rows, met_all = table(metrics, corpus, seeds)
+    missing = [name for name, _, _, _ in corpus
+               if not any(key[0] == name for key in metrics)]
     demand = [" ".join(c) for level, period, seed in DEMAND_LEVELS for c in bad_hersfeld_commands(
         "DATA_DIR", f"RUNS/scenarios/badhersfeld-{level}", period, seed)]
     return [BEGIN, "", "## Stress corpus: saturated and real-town scenarios against the device", "",
@@ -179,8 +181,8 @@ def section(metrics, corpus, seeds, runs_dir):
             f"released vehicles under {100 * MAX_RELEASED_SHARE:g} % of the controlled, at least "
             "the device's controlled arrivals, at most its controlled time loss and uncontrolled "
             f"at most +{MAX_UNCONTROLLED_CHANGE:g} %.", ""] + rows + [
-            "", f"Verdict: {'every scenario met' if met_all else 'missed (see the rows)'}.", "",
-            END]
+            "", f"Verdict: {'every scenario shown met' if met_all else 'missed (see the rows)'}"
+            + (f"; not run yet: {', '.join(missing)}." if missing else "."), "", END]
 
 
 def main():
