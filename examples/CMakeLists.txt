@@ -32,16 +32,16 @@ if(SUMO_INCLUDE_DIR AND SUMO_LIBSUMO AND SUMO_LIBTRACI)
                  sumo/backend_libtraci.cpp)
   target_include_directories(dynroute-sumo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(dynroute-sumo SYSTEM PRIVATE ${SUMO_INCLUDE_DIR})
-  # The commit at configure time, for metrics.json's provenance ("unknown" outside a git clone).
-  execute_process(COMMAND git -C "${PROJECT_SOURCE_DIR}" rev-parse --short HEAD
-                  OUTPUT_VARIABLE DYNROUTE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                  RESULT_VARIABLE git_result ERROR_QUIET)
-  if(NOT git_result EQUAL 0 OR DYNROUTE_GIT_COMMIT STREQUAL "")
-    set(DYNROUTE_GIT_COMMIT unknown)
-  endif()
+  # The commit at build time, for metrics.json's provenance (cmake/git_commit.cmake).
+  set(commit_header ${CMAKE_CURRENT_BINARY_DIR}/generated/dynroute_git_commit.h)
+  add_custom_target(dynroute_git_commit
+    COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUT=${commit_header}
+            -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+    BYPRODUCTS ${commit_header})
+  add_dependencies(dynroute-sumo dynroute_git_commit)
+  target_include_directories(dynroute-sumo PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_compile_definitions(dynroute-sumo PRIVATE
-    DYNROUTE_SUMO_CHART_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/sumo/chart.py"
-    DYNROUTE_GIT_COMMIT="${DYNROUTE_GIT_COMMIT}")
+    DYNROUTE_SUMO_CHART_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/sumo/chart.py")
   target_link_libraries(dynroute-sumo PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
                         ${SUMO_LIBSUMO} ${SUMO_LIBTRACI} CLI11::CLI11 nlohmann_json::nlohmann_json
                         dynroute_dev_flags)

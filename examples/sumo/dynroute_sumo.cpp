@@ -34,6 +34,7 @@
 
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
+#include "dynroute_git_commit.h"
 #include "sumo/backends.hpp"
 #include "sumo/compare.hpp"
 #include "sumo/options.hpp"
