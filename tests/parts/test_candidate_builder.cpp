@@ -5,6 +5,8 @@
 #include <cmath>
 #include <initializer_list>
 #include <optional>
+#include <random>
+#include <set>
 #include <span>
 #include <string>
 #include <vector>
@@ -17,8 +19,12 @@ using namespace dynroute;
 
 namespace candidate_builder_test {
 
+// The diamond, or another small net with the same edge names (in, n1, n2, s1, s2, out).
 struct Diamond {
-  road::RoadNetwork net = io::parse_sumo_net(testing::diamond_net, "diamond.net.xml");
+  explicit Diamond(const std::string& text = testing::diamond_net)
+      : net(io::parse_sumo_net(text, "small.net.xml")) {}
+
+  road::RoadNetwork net;
   road::TurnGraph tg = road::build_turn_graph(net);
   navigate::NavigatorOptions options;
   navigate::TrafficState traffic{net, tg, options.interval, 0};
@@ -126,6 +132,51 @@ TEST_CASE("candidate builder: a cut-off target gives no paths; a load delay stee
   g.builder.build(f, g.query, delay);
   REQUIRE_FALSE(f.context.candidates.empty());
   CHECK(f.context.candidates[0].nodes == g.south);
+}
+
+TEST_CASE("a route passes a junction twice: against a set of the junctions met, on random routes") {
+  Diamond g(testing::u_turn_net);
+  CHECK(road::passes_a_junction_twice(g.net, g.tg, g.route({"in", "side", "back", "s1"})));
+  CHECK_FALSE(road::passes_a_junction_twice(g.net, g.tg, g.route({"in", "side"})));
+  CHECK_FALSE(road::passes_a_junction_twice(g.net, g.tg, g.north));
+  CHECK_FALSE(road::passes_a_junction_twice(g.net, g.tg, {}));
+  // Oracle: the route's junctions (start of the first edge, end of each) put in a set.
+  std::mt19937_64 rng(23);
+  const std::size_t edges = g.tg.graph.num_nodes();
+  std::size_t twice = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    std::vector<NodeId> nodes(1 + rng() % 5);
+    for (NodeId& v : nodes) v = NodeId(static_cast<std::uint32_t>(rng() % edges));
+    std::set<std::string> met{g.net.junctions[g.net.edges[g.tg.edge[nodes[0]]].from].id};
+    bool repeated = false;
+    for (NodeId v : nodes) {
+      repeated |= !met.insert(g.net.junctions[g.net.edges[g.tg.edge[v]].to].id).second;
+    }
+    CHECK(road::passes_a_junction_twice(g.net, g.tg, nodes) == repeated);
+    twice += repeated;
+  }
+  CHECK(twice > 50);  // both answers were exercised
+  CHECK(twice < 450);
+}
+
+TEST_CASE("candidate builder: a way through a U-turn is left out while a way without one exists") {
+  Diamond g(testing::u_turn_net);
+  const std::string name = "v", w_name = "w";
+  navigate::TrackedVehicle& v = g.tracker.control(name, {});
+  navigate::DueDecision d = g.due(name, v, g.north);
+  g.builder.build(d, g.query, g.no_delay);
+  CHECK(d.left_out.looping == 1);  // south through side and back passed J1 twice
+  REQUIRE(d.context.candidates.size() == 1);
+  CHECK(d.context.candidates[0].nodes == g.north);
+  CHECK(d.paths == 1);  // nothing left to decide
+  // To s2 the U-turn is the only way: it stays.
+  navigate::TrackedVehicle& w = g.tracker.control(w_name, {});
+  navigate::DueDecision e = g.due(w_name, w, g.route({"in", "side", "back", "s1", "s2"}));
+  e.target = g["s2"];
+  g.builder.build(e, g.query, g.no_delay);
+  CHECK(e.left_out.looping == 0);
+  REQUIRE(e.context.candidates.size() == 1);
+  CHECK(e.context.candidates[0].nodes == g.route({"in", "side", "back", "s1", "s2"}));
 }
 
 TEST_CASE("candidate builder: a batch on two threads builds what one call builds") {
@@ -259,13 +310,13 @@ TEST_CASE("spillback: no way into a saturated edge off the plan; the plan's own 
   REQUIRE(d.context.candidates.size() == 1);
   CHECK(d.context.candidates[0].nodes == g.north);
   CHECK(d.entry_times.size() == 1);
-  CHECK(d.saturated == 1);
+  CHECK(d.left_out.saturated == 1);
   navigate::TrackedVehicle& w = g.tracker.control(w_name, {});
   navigate::DueDecision e = g.due(w_name, w, g.south);  // already bound through s1: it may stay
   e.now = 40;
   g.builder.build(e, g.query, g.no_delay);
   CHECK(e.context.candidates.size() == 2);
-  CHECK(e.saturated == 0);
+  CHECK(e.left_out.saturated == 0);
   g.options.saturation = 0.9;  // below the threshold: both offered
   navigate::DueDecision f = g.due(name, v, g.north);
   f.now = 40;

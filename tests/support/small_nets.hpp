@@ -36,6 +36,35 @@ inline const std::string diamond_net = R"(<net version="1.9">
     <connection from="spur" to="end" fromLane="0" toLane="0" dir="s" state="M"/>
 </net>)";
 
+// A banned turn: from "in" (at J1) only north n1, n2 (400 m) or the side street "side" (J1 to J6,
+// 60 m), a U-turn at J6 onto "back" (J6 to J1) and then south s1, s2 (410 m), to J4 and "out". The
+// south way passes J1 twice; it is the only way to s1 and s2.
+inline const std::string u_turn_net = R"(<net version="1.9">
+    <edge id="in" from="J0" to="J1"><lane id="in_0" index="0" speed="13.9" length="300"/></edge>
+    <edge id="n1" from="J1" to="J2"><lane id="n1_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="n2" from="J2" to="J4"><lane id="n2_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="side" from="J1" to="J6"><lane id="side_0" index="0" speed="13.9" length="60"/></edge>
+    <edge id="back" from="J6" to="J1"><lane id="back_0" index="0" speed="13.9" length="60"/></edge>
+    <edge id="s1" from="J1" to="J3"><lane id="s1_0" index="0" speed="13.9" length="210"/></edge>
+    <edge id="s2" from="J3" to="J4"><lane id="s2_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="out" from="J4" to="J5"><lane id="out_0" index="0" speed="13.9" length="100"/></edge>
+    <junction id="J0" type="dead_end" x="0" y="0"/>
+    <junction id="J1" type="priority" x="300" y="0"/>
+    <junction id="J2" type="priority" x="450" y="100"/>
+    <junction id="J3" type="priority" x="450" y="-100"/>
+    <junction id="J4" type="priority" x="600" y="0"/>
+    <junction id="J5" type="dead_end" x="700" y="0"/>
+    <junction id="J6" type="priority" x="300" y="-60"/>
+    <connection from="in" to="n1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="in" to="side" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="side" to="back" fromLane="0" toLane="0" dir="t" state="M"/>
+    <connection from="back" to="s1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="n1" to="n2" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="s1" to="s2" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="n2" to="out" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="s2" to="out" fromLane="0" toLane="0" dir="l" state="M"/>
+</net>)";
+
 // A fork: E0 has a sidewalk (lane 0), a straight-on lane (1, into E1) and a left-turn lane (2,
 // into E2); E1 and E2 have one lane each and end at dead ends.
 inline const std::string fork_net = R"(<?xml version="1.0" encoding="UTF-8"?>

@@ -6,6 +6,9 @@
 //     - up to k alternatives (ESX, theta) from the vehicle's edge to its target, avoiding its
 //       avoided edges, on the current travel times plus search_delay[head] per turn (the
 //       coordinator's snapshot; zeros without coordination); none: d.paths == 0;
+//     - alternatives that pass a junction twice (a U-turn, or a loop through a side street back
+//       to the same junction: loopless in the turn graph, never a sensible way) are left out
+//       when at least one alternative does not (counted in d.left_out.looping);
 //     - each alternative becomes a Candidate (make_candidate: Markov prediction from the end of
 //       the latest observed interval, arrival-time aware, draws seeded by d.seed), its signal
 //       waits and edge entry times from one timeline (RouteTiming) starting when the vehicle
@@ -16,7 +19,7 @@
 //     - d.paths: the candidates before that cut (fewer than 2: nothing to decide);
 //     - with options.saturation > 0, candidates that enter an edge off the vehicle's plan whose
 //       occupancy (TrafficState::storage) is at least options.saturation are left out too
-//       (counted in d.saturated; the plan's own way is never left out for it);
+//       (counted in d.left_out.saturated; the plan's own way is never left out for it);
 //     - with options.hold_gain or hold_share set, d.plan_way: the plan's way built as a
 //       candidate (same seed: its draws pair with the others'), for keeps_plan.
 //   keeps_plan(d, chosen, options): whether the do-no-harm rule keeps the vehicle on its plan
@@ -71,7 +74,7 @@ struct DueDecision {
   // With the do-no-harm rule (options.hold_*): that way as a candidate (its expected time and
   // draws, the decision's common random numbers); no nodes when off or off the plan.
   decision::Candidate plan_way;
-  std::size_t saturated = 0;  // candidates left out: they entered a saturated edge
+  CandidatesLeftOut left_out;
   decision::DecisionContext context;
   std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
   std::exception_ptr error;
@@ -111,6 +114,7 @@ class CandidateBuilder {
 
  private:
   decision::DecisionContext context(const DueDecision& d) const;
+  void add_alternatives(DueDecision& d, const AlternativesView<double>& paths) const;
   void add(DueDecision& d, const std::vector<NodeId>& nodes) const;
   void add_plan_candidate(DueDecision& d) const;
   void limit_detours(DueDecision& d) const;
@@ -141,9 +145,7 @@ inline void CandidateBuilder::build(DueDecision& d, Query& query,
       query.run(loaded, times, d.at.edge, d.target, alt, AllowAll{}, allowed_by(*d.vehicle));
   if (paths.size() == 0) return;  // d.paths == 0: the target is cut off
   d.context = context(d);
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    add(d, std::vector<NodeId>(paths[i].nodes.begin(), paths[i].nodes.end()));
-  }
+  add_alternatives(d, paths);
   add_plan_candidate(d);
   d.paths = d.context.candidates.size();
   if (d.paths < 2) return;
@@ -180,6 +182,22 @@ inline decision::DecisionContext CandidateBuilder::context(const DueDecision& d)
   }
   for (NodeId a : v.preferences.avoid) ctx.preferences.avoid.push_back(tg_->sumo_id(*net_, a));
   return ctx;
+}
+
+inline void CandidateBuilder::add_alternatives(DueDecision& d,
+                                               const AlternativesView<double>& paths) const {
+  const auto loops = [&](std::size_t i) {
+    return road::passes_a_junction_twice(*net_, *tg_, paths[i].nodes);
+  };
+  std::size_t simple = 0;
+  for (std::size_t i = 0; i < paths.size(); ++i) simple += !loops(i);
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (simple > 0 && loops(i)) {
+      ++d.left_out.looping;
+      continue;
+    }
+    add(d, std::vector<NodeId>(paths[i].nodes.begin(), paths[i].nodes.end()));
+  }
 }
 
 inline void CandidateBuilder::add(DueDecision& d, const std::vector<NodeId>& nodes) const {
@@ -249,7 +267,7 @@ inline void CandidateBuilder::avoid_saturated(DueDecision& d) const {
     return storage.occupancy(edge) >= o_->saturation &&
            std::find(plan.begin(), plan.end(), edge) == plan.end();
   };
-  d.saturated = keep_candidates(d, [&](const decision::Candidate& c) {
+  d.left_out.saturated = keep_candidates(d, [&](const decision::Candidate& c) {
     return std::none_of(c.nodes.begin() + 1, c.nodes.end(), enters_saturated);
   });
 }

@@ -247,7 +247,7 @@ template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::conclude(DueDecision& d) {
   if (d.error) std::rethrow_exception(d.error);
   TrackedVehicle& v = *d.vehicle;
-  stats_.saturated += d.saturated;
+  stats_.left_out += d.left_out;
   if (d.paths == 0) return unroutable(*d.name, v, {d.at.edge, d.target}, "its route");
   if (d.paths < 2) {
     ++stats_.single_route;

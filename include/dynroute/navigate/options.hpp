@@ -100,6 +100,17 @@ struct VehicleError {
   std::vector<std::string> edges;  // the edges involved (e.g. where it is, where it was expected)
 };
 
+// Candidates a decision did not offer, by reason.
+struct CandidatesLeftOut {
+  std::size_t saturated = 0;  // they entered a saturated edge off the plan (options.saturation)
+  std::size_t looping = 0;    // they passed a junction twice
+  CandidatesLeftOut& operator+=(const CandidatesLeftOut& o) noexcept {
+    saturated += o.saturated;
+    looping += o.looping;
+    return *this;
+  }
+};
+
 struct NavigatorStats {
   std::size_t controlled = 0, planned = 0, unroutable = 0, decisions = 0, applied = 0, refused = 0,
               single_route = 0, vanished = 0, arrived = 0, batches = 0, detours = 0;
@@ -107,7 +118,7 @@ struct NavigatorStats {
   std::size_t unchanged = 0;   // junctions passed undecided: no new observation, same target
   std::array<std::size_t, release_cause_count> released{};  // by ReleaseCause (unroutable too)
   std::size_t held = 0;       // decisions whose choice did not beat the plan enough (hold_*)
-  std::size_t saturated = 0;  // candidates not offered: they entered a saturated edge
+  CandidatesLeftOut left_out;
 };
 
 inline void check(const NavigatorOptions& o) {

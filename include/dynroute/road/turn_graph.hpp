@@ -13,9 +13,14 @@
 //   (bit i: lane index i, lanes 0 to 63) from which a connection admitting the classes leads into
 //   f: where the sets of an edge's turns differ, its lanes are turn-specific and a queue on one
 //   lane delays one turn only. Complexity: O(edges + lanes + connections).
+//   passes_a_junction_twice(net, tg, nodes): whether the route (its first edge's start junction,
+//   then each edge's end junction) meets a junction twice: a U-turn or a loop back onto itself,
+//   which the turn graph's loopless paths still allow. O(route log route).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -143,6 +148,17 @@ inline ArcArray<std::uint64_t> turn_lanes(const RoadNetwork& net, const TurnGrap
     if (a.valid()) lanes[a] |= std::uint64_t{1} << c.from_lane;
   }
   return lanes;
+}
+
+inline bool passes_a_junction_twice(const RoadNetwork& net, const TurnGraph& tg,
+                                    std::span<const NodeId> nodes) {
+  if (nodes.empty()) return false;
+  std::vector<JunctionId> junctions;
+  junctions.reserve(nodes.size() + 1);
+  junctions.push_back(net.edges[tg.edge[nodes.front()]].from);
+  for (NodeId v : nodes) junctions.push_back(net.edges[tg.edge[v]].to);
+  std::sort(junctions.begin(), junctions.end());
+  return std::adjacent_find(junctions.begin(), junctions.end()) != junctions.end();
 }
 
 }  // namespace dynroute::road
