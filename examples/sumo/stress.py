@@ -29,7 +29,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 from reproduce import (NETWORKS, change, commit_text, default_sim, finished,  # noqa: E402
-                       load_metrics, machine, mean, released_total, run_all, runs_note,
+                       load_metrics, machine, mean, released_total, run_all, run_commits,
                        write_section)
 
 BEGIN, END = "<!-- stress: written by examples/sumo/stress.py -->", "<!-- /stress -->"
@@ -165,7 +165,7 @@ def table(metrics, corpus, seeds):
     return rows, met_all
 
 
-def section(metrics, corpus, seeds, runs_dir):
+def section(metrics, corpus, seeds):
     rows, met_all = table(metrics, corpus, seeds)
     missing = [name for name, _, _, _ in corpus
                if not any(key[0] == name for key in metrics)]
@@ -174,7 +174,8 @@ def section(metrics, corpus, seeds, runs_dir):
     return [BEGIN, "", "## Stress corpus: saturated and real-town scenarios against the device", "",
             f"Written by `examples/sumo/stress.py` at commit {commit_text()}, "
             f"{time.strftime('%Y-%m-%d')}, on {machine()}, seeds {', '.join(map(str, seeds))}, "
-            f"from {len(metrics)} runs made at commit {runs_note(runs_dir, 'commit.txt')}. "
+            f"from {len(metrics)} runs; the dynroute-sumo that made them was built at "
+            f"{run_commits(metrics)}. "
             "Bad Hersfeld's demand:", "", "```",
             *demand, "```", "", "Bayes against SUMO's rerouting device (period 60 s), the seeds "
             "paired; arrivals are sums over the seeds. The verdict needs every run complete, "
@@ -211,13 +212,11 @@ def main():
     failed = []
     if not args.report_only and not all(finished(j) for j in jobs):
         os.makedirs(runs_dir, exist_ok=True)
-        with open(os.path.join(runs_dir, "commit.txt"), "w") as f:
-            f.write(commit_text() + "\n")
         failed = run_all(jobs, args.jobs, os.path.join(runs_dir, "elapsed.txt"))
     metrics = load_metrics(jobs)
     print("\n".join(table(metrics, corpus, args.seeds)[0]))
     if args.doc:
-        write_section(args.doc, BEGIN, END, section(metrics, corpus, args.seeds, runs_dir),
+        write_section(args.doc, BEGIN, END, section(metrics, corpus, args.seeds),
                       "stress")
     return 1 if failed else 0
 

@@ -56,6 +56,10 @@ def verdicts(stress):
     check(met(metrics, choice=False)[1], "robustness only: time loss does not count")
     metrics[("X", "static", 0.3, 1)]["complete"] = False
     check(not met(metrics, choice=False)[1], "robustness only: an incomplete run must miss")
+    built = stress.run_commits({1: {"provenance": {"dynroute_commit": "b"}}, 2: {},
+                                3: {"provenance": {"dynroute_commit": "a"}},
+                                4: {"provenance": {"dynroute_commit": "b"}}})
+    check(built == "a (1 run), b (2 runs), unknown (1 run)", f"the runs' commits: {built}")
 
 
 def small_case(stress_py, sim, work, shared):
@@ -74,9 +78,12 @@ def small_case(stress_py, sim, work, shared):
     for mode in ("static", "bayes"):
         with open(os.path.join(work, "runs", "resco-cologne1", mode, "p0.3", "s1",
                                "metrics.json")) as f:
-            check(json.load(f)["complete"], f"cologne1 {mode}: not complete")
+            run = json.load(f)
+            check(run["complete"], f"cologne1 {mode}: not complete")
     with open(doc) as f:
         text = f.read()
+    built = f"built at {run['provenance']['dynroute_commit']} (2 runs)"
+    check(built in text, f"the stress section does not say '{built}':\n" + text)
     check("| RESCO cologne1 | 0.3 | 2/4 |" in text and "<!-- /stress -->" in text,
           "the stress section lacks the cologne1 row:\n" + text)
     print("stress_report: the small case ran and was written up")
