@@ -24,6 +24,7 @@ struct Options {
   std::string command;                   // the command line, for metrics.json's provenance
   double hold_gain = 0, hold_share = 0;  // the navigator's do-no-harm rule (0, 0: off)
   double saturation = 0;                 // the navigator's spillback rule (0: off)
+  std::string loops = "no-yielding-u-turns";  // which looping alternatives are left out
   double demand_until = INFINITY;        // vehicles departing from then on are left out
   std::vector<std::string> sumo_args;    // passed on to SUMO as they are
   std::string export_sft;                // fine-tuning records of the policy's decisions
@@ -118,6 +119,11 @@ inline void add_navigator_options(CLI::App& app, Options& o) {
                  "offer no way into an edge (off the plan) filled to this share of its storage "
                  "(default 0: off)")
       ->check(driver_kit::non_negative());
+  app.add_option("--loops", o.loops,
+                 "alternatives left out while another remains: no-yielding-u-turns (a turnaround "
+                 "without a signal, that yields to the other streams; the default), no-u-turns "
+                 "(any turnaround), no-revisits (a junction passed twice) or allowed")
+      ->check(CLI::IsMember(dynroute::navigate::loops_names));
   app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
       ->check(CLI::Range(std::size_t{2}, std::size_t{16}));
   app.add_option(

@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 #include <span>
+#include <tuple>
 #include <string>
 #include <vector>
 
@@ -134,16 +135,18 @@ TEST_CASE("candidate builder: a cut-off target gives no paths; a load delay stee
   CHECK(f.context.candidates[0].nodes == g.south);
 }
 
-TEST_CASE("a route passes a junction twice: against a set of the junctions met, on random routes") {
+TEST_CASE("a route passes a junction twice, or turns around: against oracles, on random routes") {
   Diamond g(testing::u_turn_net);
   CHECK(road::passes_a_junction_twice(g.net, g.tg, g.route({"in", "side", "back", "s1"})));
+  CHECK(road::has_u_turn(g.net, g.tg, g.route({"in", "side", "back", "s1"})));
+  CHECK_FALSE(road::has_u_turn(g.net, g.tg, g.route({"in", "side"})));
   CHECK_FALSE(road::passes_a_junction_twice(g.net, g.tg, g.route({"in", "side"})));
   CHECK_FALSE(road::passes_a_junction_twice(g.net, g.tg, g.north));
   CHECK_FALSE(road::passes_a_junction_twice(g.net, g.tg, {}));
   // Oracle: the route's junctions (start of the first edge, end of each) put in a set.
   std::mt19937_64 rng(23);
   const std::size_t edges = g.tg.graph.num_nodes();
-  std::size_t twice = 0;
+  std::size_t twice = 0, u_turns = 0;
   for (int trial = 0; trial < 500; ++trial) {
     std::vector<NodeId> nodes(1 + rng() % 5);
     for (NodeId& v : nodes) v = NodeId(static_cast<std::uint32_t>(rng() % edges));
@@ -154,13 +157,25 @@ TEST_CASE("a route passes a junction twice: against a set of the junctions met, 
     }
     CHECK(road::passes_a_junction_twice(g.net, g.tg, nodes) == repeated);
     twice += repeated;
+    // Oracle: a connection of the net between two consecutive edges with dir="t".
+    bool turnaround = false;
+    for (std::size_t i = 1; i < nodes.size(); ++i) {
+      for (const road::Connection& c : g.net.connections) {
+        turnaround |= c.from == g.tg.edge[nodes[i - 1]] && c.to == g.tg.edge[nodes[i]] &&
+                      c.direction == 't';
+      }
+    }
+    CHECK(road::has_u_turn(g.net, g.tg, nodes) == turnaround);
+    CHECK(road::has_u_turn(g.net, g.tg, nodes, true) == turnaround);  // (the net's one yields)
+    u_turns += turnaround;
   }
   CHECK(twice > 50);  // both answers were exercised
   CHECK(twice < 450);
+  CHECK(u_turns > 5);
 }
 
 TEST_CASE("candidate builder: a way through a U-turn is left out while a way without one exists") {
-  Diamond g(testing::u_turn_net);
+  Diamond g(testing::u_turn_net);  // (by the default rule: the U-turn yields)
   const std::string name = "v", w_name = "w";
   navigate::TrackedVehicle& v = g.tracker.control(name, {});
   navigate::DueDecision d = g.due(name, v, g.north);
@@ -177,6 +192,34 @@ TEST_CASE("candidate builder: a way through a U-turn is left out while a way wit
   CHECK(e.left_out.looping == 0);
   REQUIRE(e.context.candidates.size() == 1);
   CHECK(e.context.candidates[0].nodes == g.route({"in", "side", "back", "s1", "s2"}));
+}
+
+TEST_CASE("candidate builder: the loop rule's three settings") {
+  using navigate::Loops;
+  for (const auto& [rule, offered, state] :
+       {std::tuple{Loops::allowed, 2, 'm'}, std::tuple{Loops::no_yielding_u_turns, 1, 'm'},
+        std::tuple{Loops::no_yielding_u_turns, 2, 'M'}, std::tuple{Loops::no_u_turns, 1, 'M'},
+        std::tuple{Loops::no_revisits, 1, 'M'}}) {
+    CAPTURE(navigate::loops_name(rule));
+    CAPTURE(state);
+    std::string text = testing::u_turn_net;  // the U-turn's link yields (m) or has priority (M)
+    const std::string yields = R"(dir="t" state="m")";
+    text.replace(text.find(yields), yields.size(), std::string(R"(dir="t" state=")") + state + '"');
+    Diamond g(text);
+    g.options.loops = rule;
+    const std::string name = "v";
+    navigate::TrackedVehicle& v = g.tracker.control(name, {});
+    navigate::DueDecision d = g.due(name, v, g.north);
+    g.builder.build(d, g.query, g.no_delay);
+    CHECK(d.context.candidates.size() == static_cast<std::size_t>(offered));
+    CHECK(d.left_out.looping == static_cast<std::size_t>(2 - offered));
+    CHECK(d.context.candidates[0].nodes == g.north);
+  }
+  for (const char* name : navigate::loops_names) {
+    CHECK(std::string(navigate::loops_name(navigate::loops_from_name(name))) == name);
+  }
+  CHECK_THROWS_WITH_AS(navigate::loops_from_name("sometimes"),
+                       doctest::Contains("unknown loop rule 'sometimes'"), InvalidArgument);
 }
 
 TEST_CASE("candidate builder: a batch on two threads builds what one call builds") {

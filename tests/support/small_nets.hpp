@@ -37,8 +37,8 @@ inline const std::string diamond_net = R"(<net version="1.9">
 </net>)";
 
 // A banned turn: from "in" (at J1) only north n1, n2 (400 m) or the side street "side" (J1 to J6,
-// 60 m), a U-turn at J6 onto "back" (J6 to J1) and then south s1, s2 (410 m), to J4 and "out". The
-// south way passes J1 twice; it is the only way to s1 and s2.
+// 60 m), a U-turn at J6 onto "back" (J6 to J1; unsignalised, it yields: state m) and then south
+// s1, s2 (410 m), to J4 and "out". The south way passes J1 twice; it is the only way to s1, s2.
 inline const std::string u_turn_net = R"(<net version="1.9">
     <edge id="in" from="J0" to="J1"><lane id="in_0" index="0" speed="13.9" length="300"/></edge>
     <edge id="n1" from="J1" to="J2"><lane id="n1_0" index="0" speed="13.9" length="200"/></edge>
@@ -57,7 +57,7 @@ inline const std::string u_turn_net = R"(<net version="1.9">
     <junction id="J6" type="priority" x="300" y="-60"/>
     <connection from="in" to="n1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="in" to="side" fromLane="0" toLane="0" dir="r" state="M"/>
-    <connection from="side" to="back" fromLane="0" toLane="0" dir="t" state="M"/>
+    <connection from="side" to="back" fromLane="0" toLane="0" dir="t" state="m"/>
     <connection from="back" to="s1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="n1" to="n2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="s1" to="s2" fromLane="0" toLane="0" dir="s" state="M"/>

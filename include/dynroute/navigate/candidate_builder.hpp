@@ -6,9 +6,9 @@
 //     - up to k alternatives (ESX, theta) from the vehicle's edge to its target, avoiding its
 //       avoided edges, on the current travel times plus search_delay[head] per turn (the
 //       coordinator's snapshot; zeros without coordination); none: d.paths == 0;
-//     - alternatives that pass a junction twice (a U-turn, or a loop through a side street back
-//       to the same junction: loopless in the turn graph, never a sensible way) are left out
-//       when at least one alternative does not (counted in d.left_out.looping);
+//     - alternatives that come back through where they have been are left out by options.loops
+//       (no_revisits: a junction passed twice; no_u_turns: a turnaround), while at least one
+//       alternative passes the rule (counted in d.left_out.looping);
 //     - each alternative becomes a Candidate (make_candidate: Markov prediction from the end of
 //       the latest observed interval, arrival-time aware, draws seeded by d.seed), its signal
 //       waits and edge entry times from one timeline (RouteTiming) starting when the vehicle
@@ -187,7 +187,17 @@ inline decision::DecisionContext CandidateBuilder::context(const DueDecision& d)
 inline void CandidateBuilder::add_alternatives(DueDecision& d,
                                                const AlternativesView<double>& paths) const {
   const auto loops = [&](std::size_t i) {
-    return road::passes_a_junction_twice(*net_, *tg_, paths[i].nodes);
+    switch (o_->loops) {
+      case Loops::allowed:
+        return false;
+      case Loops::no_yielding_u_turns:
+        return road::has_u_turn(*net_, *tg_, paths[i].nodes, true);
+      case Loops::no_u_turns:
+        return road::has_u_turn(*net_, *tg_, paths[i].nodes);
+      case Loops::no_revisits:
+        return road::passes_a_junction_twice(*net_, *tg_, paths[i].nodes);
+    }
+    return false;
   };
   std::size_t simple = 0;
   for (std::size_t i = 0; i < paths.size(); ++i) simple += !loops(i);

@@ -5,13 +5,15 @@
 //   check(options) throws InvalidArgument unless k >= 2, decision_distance >= 0, interval > 0,
 //   threads >= 1, horizon >= 0, max_speed_factor is finite and >= 0, hold_gain is finite and
 //   >= 0, hold_share in [0, 1] and saturation finite and >= 0 (the coordination options
-//   are checked by the OccupancyLedger). Nothing else here computes.
+//   are checked by the OccupancyLedger). loops_from_name(name) throws InvalidArgument for a name
+//   not in loops_names. Nothing else here computes.
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dynroute/core/error.hpp"
@@ -22,6 +24,29 @@
 #include "dynroute/navigate/coordination.hpp"
 
 namespace dynroute::navigate {
+
+// Which alternatives that come back through where they have been are offered (each rule applies
+// while at least one alternative passes it; the plan's own way is never left out for it).
+enum class Loops : unsigned char {
+  allowed,              // every loopless path of the turn graph
+  no_yielding_u_turns,  // none with a turnaround that yields to other streams (no signal)
+  no_u_turns,           // none with a turnaround (a SUMO connection with dir="t")
+  no_revisits           // none that passes a junction twice (a U-turn, or around a block)
+};
+
+inline constexpr std::array<const char*, 4> loops_names = {"allowed", "no-yielding-u-turns",
+                                                            "no-u-turns", "no-revisits"};
+inline constexpr const char* loops_name(Loops rule) noexcept {
+  return loops_names[static_cast<std::size_t>(rule)];
+}
+// The rule of a name in loops_names; InvalidArgument naming it otherwise.
+inline Loops loops_from_name(std::string_view name) {
+  for (std::size_t i = 0; i < loops_names.size(); ++i) {
+    if (name == loops_names[i]) return static_cast<Loops>(i);
+  }
+  throw InvalidArgument("unknown loop rule '" + std::string(name) +
+                        "' (allowed, no-yielding-u-turns, no-u-turns or no-revisits)");
+}
 
 struct NavigatorOptions {
   double decision_distance = 60;  // m before the end of the edge
@@ -54,6 +79,10 @@ struct NavigatorOptions {
   // this share of its storage (traffic::StorageModel, the latest observation) is not offered;
   // 0: off.
   double saturation = 0;
+  // Which looping alternatives are left out: by default the turnarounds without a signal, whose
+  // wait for a gap in every other stream the travel-time model does not see (measured in
+  // docs/design-notes.md).
+  Loops loops = Loops::no_yielding_u_turns;
   CoordinationOptions coordination;
 };
 

@@ -16,6 +16,9 @@
 //   passes_a_junction_twice(net, tg, nodes): whether the route (its first edge's start junction,
 //   then each edge's end junction) meets a junction twice: a U-turn or a loop back onto itself,
 //   which the turn graph's loopless paths still allow. O(route log route).
+//   has_u_turn(net, tg, nodes, yielding_only): whether one of the route's turns is a turnaround
+//   (its representative connection has dir="t"); with yielding_only, one that must yield to
+//   other streams (no signal, state other than M). O(route * out-degree).
 #pragma once
 
 #include <algorithm>
@@ -159,6 +162,18 @@ inline bool passes_a_junction_twice(const RoadNetwork& net, const TurnGraph& tg,
   for (NodeId v : nodes) junctions.push_back(net.edges[tg.edge[v]].to);
   std::sort(junctions.begin(), junctions.end());
   return std::adjacent_find(junctions.begin(), junctions.end()) != junctions.end();
+}
+
+inline bool has_u_turn(const RoadNetwork& net, const TurnGraph& tg,
+                       std::span<const NodeId> nodes, bool yielding_only = false) {
+  for (std::size_t i = 1; i < nodes.size(); ++i) {
+    const ArcId a = tg.turn(nodes[i - 1], nodes[i]);
+    if (!a.valid()) continue;
+    const Connection& c = net.connections[tg.connection[a]];
+    if (c.direction != 't') continue;
+    if (!yielding_only || (!c.traffic_light.valid() && c.state != 'M')) return true;
+  }
+  return false;
 }
 
 }  // namespace dynroute::road
