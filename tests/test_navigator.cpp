@@ -148,6 +148,7 @@ TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, a
     options.coordination.enabled = true;
     options.threads = 2;
   }
+  SUBCASE("no alternative passes a junction twice") { options.loops = navigate::Loops::no_revisits; }
   std::size_t decisions_named = 0, decisions = 0, short_of_target = 0, horizon_targets = 0;
   navigate::Navigator nav(
       g.net, g.tg, sim, policy, options, [&](const navigate::DecisionRecord& r) {
@@ -207,6 +208,8 @@ TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, a
   CHECK(st.controlled == controlled.size());
   CHECK(st.arrived == controlled.size());
   CHECK(st.decisions > 100);
+  // The grid has no turnarounds; round-the-block alternatives are left out only by no_revisits.
+  CHECK((st.left_out.looping > 0) == (options.loops == navigate::Loops::no_revisits));
   CHECK(decisions == st.decisions);
   CHECK(decisions_named == decisions);
   CHECK(sim.routes_set == static_cast<int>(st.planned + st.applied));

@@ -140,6 +140,17 @@ TEST_CASE("a route passes a junction twice, or turns around: against oracles, on
   CHECK(road::passes_a_junction_twice(g.net, g.tg, g.route({"in", "side", "back", "s1"})));
   CHECK(road::has_u_turn(g.net, g.tg, g.route({"in", "side", "back", "s1"})));
   CHECK_FALSE(road::has_u_turn(g.net, g.tg, g.route({"in", "side"})));
+  {  // A signalised turnaround does not yield to the other streams: the signal orders them.
+    Diamond h(testing::u_turn_net);
+    const std::vector<NodeId> round = h.route({"side", "back"});
+    road::Connection& link = h.net.connections[h.tg.connection[h.tg.turn(round[0], round[1])]];
+    link.state = 's';
+    CHECK(road::has_u_turn(h.net, h.tg, round, true));
+    link.traffic_light = road::TrafficLightId(0);
+    link.state = 'g';
+    CHECK_FALSE(road::has_u_turn(h.net, h.tg, round, true));
+    CHECK(road::has_u_turn(h.net, h.tg, round));
+  }
   CHECK_FALSE(road::passes_a_junction_twice(g.net, g.tg, g.route({"in", "side"})));
   CHECK_FALSE(road::passes_a_junction_twice(g.net, g.tg, g.north));
   CHECK_FALSE(road::passes_a_junction_twice(g.net, g.tg, {}));
@@ -194,17 +205,39 @@ TEST_CASE("candidate builder: a way through a U-turn is left out while a way wit
   CHECK(e.context.candidates[0].nodes == g.route({"in", "side", "back", "s1", "s2"}));
 }
 
-TEST_CASE("candidate builder: the loop rule's three settings") {
+TEST_CASE("candidate builder: the plan's own way stays although it turns round") {
+  Diamond g(testing::u_turn_net);
+  const std::string name = "v";
+  navigate::TrackedVehicle& v = g.tracker.control(name, {});
+  const std::vector<NodeId> round = g.route({"in", "side", "back", "s1", "s2", "out"});
+  for (const std::size_t detours : {std::size_t{0}, g.options.max_detours}) {
+    CAPTURE(detours);
+    v.detours = detours;
+    navigate::DueDecision d = g.due(name, v, round);
+    g.builder.build(d, g.query, g.no_delay);
+    CHECK(d.left_out.looping == 0);
+    const auto& c = d.context.candidates;
+    CHECK(std::any_of(c.begin(), c.end(), [&](const auto& x) { return x.nodes == round; }));
+  }
+}
+
+TEST_CASE("candidate builder: the loop rule's four settings") {
   using navigate::Loops;
-  for (const auto& [rule, offered, state] :
-       {std::tuple{Loops::allowed, 2, 'm'}, std::tuple{Loops::no_yielding_u_turns, 1, 'm'},
-        std::tuple{Loops::no_yielding_u_turns, 2, 'M'}, std::tuple{Loops::no_u_turns, 1, 'M'},
-        std::tuple{Loops::no_revisits, 1, 'M'}}) {
+  // The link from side to back: a turnaround (t) or a right turn (r) that yields (m, s) or not (M).
+  for (const auto& [rule, link, offered] :
+       {std::tuple{Loops::allowed, "t\" state=\"m", 2},
+        std::tuple{Loops::no_yielding_u_turns, "t\" state=\"m", 1},
+        std::tuple{Loops::no_yielding_u_turns, "t\" state=\"s", 1},
+        std::tuple{Loops::no_yielding_u_turns, "t\" state=\"M", 2},
+        std::tuple{Loops::no_u_turns, "t\" state=\"M", 1},
+        std::tuple{Loops::no_u_turns, "r\" state=\"m", 2},
+        std::tuple{Loops::no_revisits, "r\" state=\"m", 1},
+        std::tuple{Loops::no_revisits, "t\" state=\"M", 1}}) {
     CAPTURE(navigate::loops_name(rule));
-    CAPTURE(state);
-    std::string text = testing::u_turn_net;  // the U-turn's link yields (m) or has priority (M)
+    CAPTURE(link);
+    std::string text = testing::u_turn_net;
     const std::string yields = R"(dir="t" state="m")";
-    text.replace(text.find(yields), yields.size(), std::string(R"(dir="t" state=")") + state + '"');
+    text.replace(text.find(yields), yields.size(), std::string(R"(dir=")") + link + '"');
     Diamond g(text);
     g.options.loops = rule;
     const std::string name = "v";
@@ -215,6 +248,10 @@ TEST_CASE("candidate builder: the loop rule's three settings") {
     CHECK(d.left_out.looping == static_cast<std::size_t>(2 - offered));
     CHECK(d.context.candidates[0].nodes == g.north);
   }
+  navigate::CandidatesLeftOut sum{1, 2};
+  sum += {3, 4};
+  CHECK(sum.saturated == 4);
+  CHECK(sum.looping == 6);
   for (const char* name : navigate::loops_names) {
     CHECK(std::string(navigate::loops_name(navigate::loops_from_name(name))) == name);
   }

@@ -58,8 +58,9 @@ def verdicts(stress):
     check(not met(metrics, choice=False)[1], "robustness only: an incomplete run must miss")
     built = stress.run_commits({1: {"provenance": {"dynroute_commit": "b"}}, 2: {},
                                 3: {"provenance": {"dynroute_commit": "a"}},
-                                4: {"provenance": {"dynroute_commit": "b"}}})
-    check(built == "a (1 run), b (2 runs), unknown (1 run)", f"the runs' commits: {built}")
+                                4: {"provenance": {"dynroute_commit": "b"}},
+                                5: {"provenance": None}})
+    check(built == "a (1 run), b (2 runs), unknown (2 runs)", f"the runs' commits: {built}")
 
 
 def small_case(stress_py, sim, work, shared):

@@ -8,7 +8,8 @@
 //       coordinator's snapshot; zeros without coordination); none: d.paths == 0;
 //     - alternatives that come back through where they have been are left out by options.loops
 //       (no_revisits: a junction passed twice; no_u_turns: a turnaround), while at least one
-//       alternative passes the rule (counted in d.left_out.looping);
+//       alternative passes the rule; the plan's own way is never left out for it (counted in
+//       d.left_out.looping);
 //     - each alternative becomes a Candidate (make_candidate: Markov prediction from the end of
 //       the latest observed interval, arrival-time aware, draws seeded by d.seed), its signal
 //       waits and edge entry times from one timeline (RouteTiming) starting when the vehicle
@@ -117,6 +118,8 @@ class CandidateBuilder {
   void add_alternatives(DueDecision& d, const AlternativesView<double>& paths) const;
   void add(DueDecision& d, const std::vector<NodeId>& nodes) const;
   void add_plan_candidate(DueDecision& d) const;
+  // The plan's own way from the vehicle's edge to the target (empty: it is off its plan).
+  static std::span<const NodeId> own_way(const DueDecision& d);
   void limit_detours(DueDecision& d) const;
   void avoid_saturated(DueDecision& d) const;
   template <class Keep>
@@ -186,7 +189,9 @@ inline decision::DecisionContext CandidateBuilder::context(const DueDecision& d)
 
 inline void CandidateBuilder::add_alternatives(DueDecision& d,
                                                const AlternativesView<double>& paths) const {
+  const std::span<const NodeId> own = own_way(d);
   const auto loops = [&](std::size_t i) {
+    if (std::ranges::equal(paths[i].nodes, own)) return false;  // the plan's way stays
     switch (o_->loops) {
       case Loops::allowed:
         return false;
@@ -222,12 +227,18 @@ inline void CandidateBuilder::add(DueDecision& d, const std::vector<NodeId>& nod
   d.entry_times.push_back(std::move(times.entries));
 }
 
-inline void CandidateBuilder::add_plan_candidate(DueDecision& d) const {
+inline std::span<const NodeId> CandidateBuilder::own_way(const DueDecision& d) {
   const std::vector<NodeId>& plan = d.vehicle->plan;
   const auto here = std::find(plan.begin(), plan.end(), d.at.edge);
   const auto to = std::find(here, plan.end(), d.target);
-  if (to == plan.end()) return;
-  const std::vector<NodeId> own(here, to + 1);
+  if (to == plan.end()) return {};
+  return {here, to + 1};
+}
+
+inline void CandidateBuilder::add_plan_candidate(DueDecision& d) const {
+  const std::span<const NodeId> way = own_way(d);
+  if (way.empty()) return;
+  const std::vector<NodeId> own(way.begin(), way.end());
   d.plan_time = timing_->route_time(own);
   if (o_->hold_gain > 0 || o_->hold_share > 0) {
     add(d, own);  // built as the others are, then kept aside
