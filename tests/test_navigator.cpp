@@ -148,7 +148,9 @@ TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, a
     options.coordination.enabled = true;
     options.threads = 2;
   }
-  SUBCASE("no alternative passes a junction twice") { options.loops = navigate::Loops::no_revisits; }
+  SUBCASE("no alternative passes a junction twice") {
+    options.loops = navigate::Loops::no_revisits;
+  }
   std::size_t decisions_named = 0, decisions = 0, short_of_target = 0, horizon_targets = 0;
   navigate::Navigator nav(
       g.net, g.tg, sim, policy, options, [&](const navigate::DecisionRecord& r) {

@@ -70,11 +70,16 @@ inline nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r)
 
 // The navigator's counters, as metrics.json's "decisions" in every driver.
 inline nlohmann::json decisions_json(const dynroute::navigate::NavigatorStats& s) {
-  return {
-      {"count", s.decisions},           {"applied", s.applied},       {"refused", s.refused},
-      {"single_route", s.single_route}, {"one_way_on", s.one_way_on}, {"unchanged", s.unchanged},
-      {"unroutable", s.unroutable},     {"vanished", s.vanished},     {"held", s.held},
-      {"left_out", {{"saturated", s.left_out.saturated}, {"looping", s.left_out.looping}}}};
+  return {{"count", s.decisions},
+          {"applied", s.applied},
+          {"refused", s.refused},
+          {"single_route", s.single_route},
+          {"one_way_on", s.one_way_on},
+          {"unchanged", s.unchanged},
+          {"unroutable", s.unroutable},
+          {"vanished", s.vanished},
+          {"held", s.held},
+          {"left_out", {{"saturated", s.left_out.saturated}, {"looping", s.left_out.looping}}}};
 }
 
 // The navigator's releases by cause, and each released vehicle, as metrics.json's "released".

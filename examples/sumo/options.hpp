@@ -20,14 +20,14 @@ namespace sumo_driver {
 struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
-  std::string request;                   // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
-  std::string command;                   // the command line, for metrics.json's provenance
-  double hold_gain = 0, hold_share = 0;  // the navigator's do-no-harm rule (0, 0: off)
-  double saturation = 0;                 // the navigator's spillback rule (0: off)
+  std::string request;                        // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
+  std::string command;                        // the command line, for metrics.json's provenance
+  double hold_gain = 0, hold_share = 0;       // the navigator's do-no-harm rule (0, 0: off)
+  double saturation = 0;                      // the navigator's spillback rule (0: off)
   std::string loops = "no-yielding-u-turns";  // which looping alternatives are left out
-  double demand_until = INFINITY;        // vehicles departing from then on are left out
-  std::vector<std::string> sumo_args;    // passed on to SUMO as they are
-  std::string export_sft;                // fine-tuning records of the policy's decisions
+  double demand_until = INFINITY;             // vehicles departing from then on are left out
+  std::vector<std::string> sumo_args;         // passed on to SUMO as they are
+  std::string export_sft;                     // fine-tuning records of the policy's decisions
   std::string llm_url = "http://127.0.0.1:8080/v1", llm_model = "local";
   double llm_timeout = 30, llm_deadline = 30;
   std::size_t llm_concurrency = 4;

@@ -8,8 +8,8 @@
 #include <random>
 #include <set>
 #include <span>
-#include <tuple>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "dynroute/io/sumo_net.hpp"
@@ -172,8 +172,8 @@ TEST_CASE("a route passes a junction twice, or turns around: against oracles, on
     bool turnaround = false;
     for (std::size_t i = 1; i < nodes.size(); ++i) {
       for (const road::Connection& c : g.net.connections) {
-        turnaround |= c.from == g.tg.edge[nodes[i - 1]] && c.to == g.tg.edge[nodes[i]] &&
-                      c.direction == 't';
+        turnaround |=
+            c.from == g.tg.edge[nodes[i - 1]] && c.to == g.tg.edge[nodes[i]] && c.direction == 't';
       }
     }
     CHECK(road::has_u_turn(g.net, g.tg, nodes) == turnaround);

@@ -35,7 +35,7 @@ enum class Loops : unsigned char {
 };
 
 inline constexpr std::array<const char*, 4> loops_names = {"allowed", "no-yielding-u-turns",
-                                                            "no-u-turns", "no-revisits"};
+                                                           "no-u-turns", "no-revisits"};
 inline constexpr const char* loops_name(Loops rule) noexcept {
   return loops_names[static_cast<std::size_t>(rule)];
 }
@@ -146,7 +146,7 @@ struct NavigatorStats {
   std::size_t one_way_on = 0;  // junctions passed undecided: one way on
   std::size_t unchanged = 0;   // junctions passed undecided: no new observation, same target
   std::array<std::size_t, release_cause_count> released{};  // by ReleaseCause (unroutable too)
-  std::size_t held = 0;       // decisions whose choice did not beat the plan enough (hold_*)
+  std::size_t held = 0;  // decisions whose choice did not beat the plan enough (hold_*)
   CandidatesLeftOut left_out;
 };
 

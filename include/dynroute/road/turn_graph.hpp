@@ -164,8 +164,8 @@ inline bool passes_a_junction_twice(const RoadNetwork& net, const TurnGraph& tg,
   return std::adjacent_find(junctions.begin(), junctions.end()) != junctions.end();
 }
 
-inline bool has_u_turn(const RoadNetwork& net, const TurnGraph& tg,
-                       std::span<const NodeId> nodes, bool yielding_only = false) {
+inline bool has_u_turn(const RoadNetwork& net, const TurnGraph& tg, std::span<const NodeId> nodes,
+                       bool yielding_only = false) {
   for (std::size_t i = 1; i < nodes.size(); ++i) {
     const ArcId a = tg.turn(nodes[i - 1], nodes[i]);
     if (!a.valid()) continue;
