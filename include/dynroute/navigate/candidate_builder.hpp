@@ -7,8 +7,9 @@
 //       avoided edges, on the current travel times plus search_delay[head] per turn (the
 //       coordinator's snapshot; zeros without coordination); none: d.paths == 0;
 //     - alternatives that come back through where they have been are left out by options.loops
-//       (no_revisits: a junction passed twice; no_u_turns: a turnaround), while at least one
-//       alternative passes the rule; the plan's own way is never left out for it (counted in
+//       (the default no_yielding_u_turns: a turnaround without a signal, that yields; no_u_turns:
+//       any turnaround; no_revisits: a junction passed twice), while at least one alternative
+//       passes the rule; the plan's own way is never left out for it (counted in
 //       d.left_out.looping);
 //     - each alternative becomes a Candidate (make_candidate: Markov prediction from the end of
 //       the latest observed interval, arrival-time aware, draws seeded by d.seed), its signal

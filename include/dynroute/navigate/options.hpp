@@ -132,7 +132,7 @@ struct VehicleError {
 // Candidates a decision did not offer, by reason.
 struct CandidatesLeftOut {
   std::size_t saturated = 0;  // they entered a saturated edge off the plan (options.saturation)
-  std::size_t looping = 0;    // they passed a junction twice
+  std::size_t looping = 0;    // they came back through where they were (options.loops)
   CandidatesLeftOut& operator+=(const CandidatesLeftOut& o) noexcept {
     saturated += o.saturated;
     looping += o.looping;
