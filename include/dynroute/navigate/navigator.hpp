@@ -273,7 +273,6 @@ void Navigator<S, P>::conclude(DueDecision& d) {
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::apply(DueDecision& d, const decision::Decision& choice) {
   TrackedVehicle& v = *d.vehicle;
-  ++stats_.decisions;
   v.decided_in = traffic_.observations();  // a choice was offered and made: the unchanged mark
   v.decided_target = d.target;
   const auto& chosen = d.context.candidates[choice.chosen];
@@ -293,6 +292,7 @@ void Navigator<S, P>::apply(DueDecision& d, const decision::Decision& choice) {
     ++(held ? stats_.held : stats_.refused);
     coordinator_->restore(v.booking);
   }
+  ++stats_.decisions;  // (counted once set_route returned: a throw there records no decision)
   if (sink_) sink_(DecisionRecord{*d.name, sim_->time(), d.context, choice, applied});
 }
 
