@@ -5,13 +5,17 @@
 #include <doctest/doctest.h>
 
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "dynroute/io/sumo_net.hpp"
 #include "sumo/sumo_simulator.hpp"
+#include "sumo/tripinfo.hpp"
 #include "support/small_nets.hpp"
 
 using namespace dynroute;
@@ -174,4 +178,41 @@ TEST_CASE("without a navigator the adapter reads nothing; running counts departu
   scripted.arrived = {"a", "ghost"};
   observing.step();
   CHECK(observing.running() == 0);
+}
+
+TEST_CASE("teleports by cause from SUMO's warnings, summed per group beside TraCI's count") {
+  const std::filesystem::path log =
+      std::filesystem::temp_directory_path() / "dynroute_test_sumo_warnings.log";
+  std::ofstream(log)
+      << "Warning: Teleporting vehicle 'a'; waited too long (jam), lane='e_0', time=10.00.\n"
+         "Warning: Vehicle 'a' ends teleporting on edge 'f', time=12.00.\n"
+         "Warning: Teleporting vehicle 'a'; waited too long (yield), lane='f_0', time=40.00.\n"
+         "Warning: Teleporting vehicle 'b:1'; waited too long (wrong lane), lane='e_1', "
+         "time=50.00.\n"
+         "Warning: Teleporting vehicle 'c'; junction collision with vehicle 'a', lane=':j_0_0', "
+         "gap=-0.5, time=60.00 stage=move.\n"
+         "Warning: Teleporting vehicle 'd'; stuck for an unheard-of reason, time=70.00.\n"
+         "Warning: Vehicle 'e' performs emergency braking on lane 'e_0', decel=9.0.\n"
+         "Warning: Teleporting vehicle 'cut off\n";
+  const auto causes = sumo_driver::read_teleport_log(log.string());
+  std::filesystem::remove(log);
+  REQUIRE(causes.size() == 4);  // neither the emergency brake nor the cut-off line counts
+  using Counts = sumo_driver::TeleportCounts;
+  CHECK(causes.at("a") == Counts{1, 1, 0, 0, 0});
+  CHECK(causes.at("b:1") == Counts{0, 0, 1, 0, 0});
+  CHECK(causes.at("c") == Counts{0, 0, 0, 1, 0});
+  CHECK(causes.at("d") == Counts{0, 0, 0, 0, 1});
+  CHECK(sumo_driver::read_teleport_log("/nonexistent/dir/sumo-warnings.log").empty());
+
+  std::unordered_map<std::string, sumo_driver::Trip> trips;
+  trips["a"].arrived = true;
+  trips["b:1"].arrived = false;
+  const std::unordered_map<std::string, int> started = {{"a", 2}, {"b:1", 1}, {"c", 1}};
+  const std::vector<std::string> group = {"a", "b:1"};
+  const auto g = sumo_driver::summarise(trips, group, started, causes);
+  CHECK(g.teleports == 3);
+  REQUIRE(g.teleports_by_cause.has_value());
+  const std::map<std::string, long> expected = {
+      {"jam", 1}, {"yield", 1}, {"wrong_lane", 1}, {"collision", 0}, {"other", 0}};
+  CHECK(*g.teleports_by_cause == expected);
 }

@@ -6,7 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
+#include <map>
 #include <optional>
+#include <string>
 
 namespace driver_kit {
 
@@ -19,6 +21,8 @@ struct GroupMetrics {
   std::optional<double> waiting_time;  // s standing (SUMO's tripinfo; not the queue simulator)
   long reroutes = 0;                   // in all, arrived or not
   std::optional<long> teleports;       // in all, arrived or not
+  // The same teleports by the simulator's reason for them (SUMO: jam, yield, wrong_lane, ...).
+  std::optional<std::map<std::string, long>> teleports_by_cause;
   // Of count: not inserted when the run ended (SUMO; the queue simulator inserts every vehicle).
   std::optional<std::size_t> waiting_to_insert;
 
@@ -44,6 +48,7 @@ inline nlohmann::json group_json(const GroupMetrics& g) {
           {"waiting_time", or_null(g.waiting_time)},
           {"reroutes", g.reroutes},
           {"teleports", or_null(g.teleports)},
+          {"teleports_by_cause", or_null(g.teleports_by_cause)},
           {"waiting_to_insert", or_null(g.waiting_to_insert)}};
 }
 

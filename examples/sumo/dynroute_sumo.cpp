@@ -13,9 +13,10 @@
 // navigator. --request FROM:TO:SHARE rewrites that share of the demand to one
 // origin and destination (request.hpp), a group of its own and controlled in every mode.
 // Prints the per-group table (all, controlled, uncontrolled, requested) and
-// writes DIR/metrics.json, DIR/decisions.jsonl and DIR/tripinfo.xml. libsumo by default, --traci
-// for libtraci over TCP. Exit status: 0, 2 for bad arguments or input, 3 when SUMO failed mid-run
-// (the metrics gathered so far are still written, "complete": false).
+// writes DIR/metrics.json, DIR/decisions.jsonl, DIR/tripinfo.xml and SUMO's warnings in
+// DIR/sumo-warnings.log. libsumo by default, --traci for libtraci over TCP. Exit status: 0, 2 for
+// bad arguments or input, 3 when SUMO failed mid-run (the metrics gathered so far are still
+// written, "complete": false).
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -27,6 +28,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -70,6 +72,23 @@ double end_of(const Options& o, const Scenario& s) {
   return std::isfinite(s.end) ? s.end + 1800 : s.begin + 86400;
 }
 
+// The file the user asked SUMO to write its warnings and errors to (--error-log), if any.
+std::optional<std::string> users_error_log(const Options& o) {
+  const std::string option = "--error-log";
+  for (std::size_t i = 0; i < o.sumo_args.size(); ++i) {
+    const std::string& arg = o.sumo_args[i];
+    if (arg == option && i + 1 < o.sumo_args.size()) return o.sumo_args[i + 1];
+    if (arg.rfind(option + "=", 0) == 0) return arg.substr(option.size() + 1);
+  }
+  return std::nullopt;
+}
+
+// Where SUMO writes its warnings, and so the teleports' causes: the user's file, else
+// DIR/sumo-warnings.log.
+std::string error_log(const Options& o) {
+  return users_error_log(o).value_or((fs::path(o.out) / "sumo-warnings.log").string());
+}
+
 std::vector<std::string> sumo_command(const Options& o, const Scenario& s) {
   std::vector<std::string> cmd = {"sumo"};
   cmd.insert(cmd.end(), s.sumo_input.begin(), s.sumo_input.end());
@@ -91,6 +110,7 @@ std::vector<std::string> sumo_command(const Options& o, const Scenario& s) {
                                             "--duration-log.disable",
                                             "true"};
   cmd.insert(cmd.end(), options.begin(), options.end());
+  if (!users_error_log(o)) cmd.insert(cmd.end(), {"--error-log", error_log(o)});
   if (s.routes_on_command_line) {  // (a rewritten demand overrides the configuration's)
     std::vector<std::string> routes;
     for (const fs::path& file : s.routes) routes.push_back(file.string());
@@ -98,6 +118,16 @@ std::vector<std::string> sumo_command(const Options& o, const Scenario& s) {
   }
   cmd.insert(cmd.end(), o.sumo_args.begin(), o.sumo_args.end());
   return cmd;
+}
+
+// "teleports of controlled: jam 18, yield 34, wrong_lane 15", for a group that had any.
+void print_teleport_causes(const std::string& group, const GroupMetrics& g) {
+  if (!g.teleports_by_cause || g.teleports.value_or(0) == 0) return;
+  std::string line;
+  for (const auto& [cause, n] : *g.teleports_by_cause) {
+    if (n > 0) line += (line.empty() ? "" : ", ") + cause + " " + std::to_string(n);
+  }
+  std::printf("teleports of %s: %s\n", group.c_str(), line.empty() ? "none logged" : line.c_str());
 }
 
 void print_table(const Options& o, const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
@@ -112,6 +142,7 @@ void print_table(const Options& o, const std::vector<std::pair<std::string, Grou
                 g.waiting_time.value_or(0), g.time_loss, g.route_length, g.reroutes,
                 g.teleports.value_or(0));
   }
+  for (const auto& [name, g] : rows) print_teleport_causes(name, g);
 }
 
 nlohmann::json metrics_json(const Options& o, const DriveResult& r,
@@ -315,14 +346,15 @@ int run(const Options& o) {
 
   const auto trips = read_tripinfo((fs::path(o.out) / "tripinfo.xml").string(), !r.complete);
   const Groups g = make_groups(scenario, trips, r, demand);
-  const std::size_t waiting_uncontrolled = g.waiting_all - g.waiting_controlled;
+  const auto causes = read_teleport_log(error_log(o));
+  const auto group = [&](const auto& members, std::size_t waiting) {
+    return summarise(trips, members, r.teleports, causes, waiting);
+  };
   std::vector<std::pair<std::string, GroupMetrics>> rows = {
-      {"all", summarise(trips, g.all, r.teleports, g.waiting_all)},
-      {"controlled", summarise(trips, g.controlled, r.teleports, g.waiting_controlled)},
-      {"uncontrolled", summarise(trips, g.uncontrolled, r.teleports, waiting_uncontrolled)}};
-  if (!o.request.empty()) {
-    rows.emplace_back("requested", summarise(trips, g.requested, r.teleports, g.waiting_requested));
-  }
+      {"all", group(g.all, g.waiting_all)},
+      {"controlled", group(g.controlled, g.waiting_controlled)},
+      {"uncontrolled", group(g.uncontrolled, g.waiting_all - g.waiting_controlled)}};
+  if (!o.request.empty()) rows.emplace_back("requested", group(g.requested, g.waiting_requested));
   report(o, r, rows);
   if (!r.complete) {
     std::fprintf(stderr,

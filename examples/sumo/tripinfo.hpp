@@ -11,6 +11,7 @@
 
 #include "common/group_metrics.hpp"
 #include "dynroute/core/error.hpp"
+#include "sumo/teleport_log.hpp"
 
 namespace sumo_driver {
 
@@ -53,19 +54,25 @@ inline std::unordered_map<std::string, Trip> read_tripinfo(const std::string& pa
 using driver_kit::GroupMetrics;
 
 // The group's figures from SUMO's tripinfo (travel time = duration + depart delay), its members'
-// teleports, and `waiting` of its vehicles that SUMO had not inserted (counted in count).
+// teleports (as TraCI counted them, and by cause from SUMO's log), and `waiting` of its vehicles
+// that SUMO had not inserted (counted in count).
 template <class Members>
 GroupMetrics summarise(const std::unordered_map<std::string, Trip>& trips, const Members& members,
                        const std::unordered_map<std::string, int>& teleports,
+                       const std::unordered_map<std::string, TeleportCounts>& causes,
                        std::size_t waiting = 0) {
   GroupMetrics g;
   g.waiting_time = 0.0;
   g.teleports = 0;
+  TeleportCounts by_cause{};
   g.waiting_to_insert = waiting;
   g.count = waiting;
   for (const std::string& id : members) {
     ++g.count;
     if (const auto tp = teleports.find(id); tp != teleports.end()) *g.teleports += tp->second;
+    if (const auto c = causes.find(id); c != causes.end()) {
+      for (std::size_t i = 0; i < by_cause.size(); ++i) by_cause[i] += c->second[i];
+    }
     const auto it = trips.find(id);
     if (it == trips.end()) continue;
     const Trip& t = it->second;
@@ -77,6 +84,10 @@ GroupMetrics summarise(const std::unordered_map<std::string, Trip>& trips, const
     *g.waiting_time += t.waiting;
     g.time_loss += t.time_loss;
     g.route_length += t.route_length;
+  }
+  g.teleports_by_cause.emplace();
+  for (std::size_t i = 0; i < by_cause.size(); ++i) {
+    (*g.teleports_by_cause)[teleport_cause_names[i]] = by_cause[i];
   }
   g.average();
   return g;

@@ -13,7 +13,7 @@ In every case controlled cars exist and decisions are made; in "mixed" the bus i
 (no decision names it) and keeps its stops. The first case runs with libtraci too, and once more in bayes with SUMO changing the controlled
 cars' routes and positions itself: its rerouting device on every vehicle every 10 s, a rerouter
 sending cars entering A0B0 elsewhere, and teleports after 2 s of waiting; the run still ends with
-no vehicle released, and the teleports are counted.
+no vehicle released, and the teleports are counted, each with its cause from SUMO's warnings.
 
     sumo_scenarios.py SIM OUT_DIR
 """
@@ -205,6 +205,10 @@ def sumo_changes_routes(sim, out, cfg):
     if teleports == 0 or reroutes <= plain:
         fail(f"sumo-changes: SUMO did not interfere ({teleports} teleports, {reroutes} reroutes "
              f"against {plain} without it)")
+    for group, g in metrics["groups"].items():  # SUMO's warnings give each teleport its cause
+        causes = g["teleports_by_cause"]
+        if sum(causes.values()) != g["teleports"] or causes["other"] != 0:
+            fail(f"sumo-changes: {group}'s {g['teleports']} teleports have the causes {causes}")
     print(f"sumo-changes: {teleports} teleports, {reroutes} reroutes ({plain} without SUMO's), "
           "complete, none released")
 
