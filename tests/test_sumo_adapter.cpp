@@ -216,3 +216,13 @@ TEST_CASE("teleports by cause from SUMO's warnings, summed per group beside TraC
       {"jam", 1}, {"yield", 1}, {"wrong_lane", 1}, {"collision", 0}, {"other", 0}};
   CHECK(*g.teleports_by_cause == expected);
 }
+
+TEST_CASE("a lane's index from SUMO's lane id") {
+  CHECK(sumo_driver::lane_index("E0_0") == 0u);
+  CHECK(sumo_driver::lane_index("-24634510#18_2") == 2u);
+  CHECK(sumo_driver::lane_index("a_b_12") == 12u);
+  CHECK_FALSE(sumo_driver::lane_index("E0").has_value());
+  CHECK_FALSE(sumo_driver::lane_index("E0_").has_value());
+  CHECK_FALSE(sumo_driver::lane_index("E0_x").has_value());
+  CHECK_FALSE(sumo_driver::lane_index("E0_99999999999").has_value());
+}

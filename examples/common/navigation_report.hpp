@@ -79,7 +79,10 @@ inline nlohmann::json decisions_json(const dynroute::navigate::NavigatorStats& s
           {"unroutable", s.unroutable},
           {"vanished", s.vanished},
           {"held", s.held},
-          {"left_out", {{"saturated", s.left_out.saturated}, {"looping", s.left_out.looping}}}};
+          {"left_out",
+           {{"saturated", s.left_out.saturated},
+            {"looping", s.left_out.looping},
+            {"turning", s.left_out.turning}}}};
 }
 
 // The navigator's releases by cause, and each released vehicle, as metrics.json's "released".

@@ -266,6 +266,7 @@ DriveOptions drive_options(const Options& o, const Scenario& scenario, const Dem
   d.navigator.hold_share = o.hold_share;
   d.navigator.saturation = o.saturation;
   d.navigator.loops = dynroute::navigate::loops_from_name(o.loops);
+  d.navigator.keep_turn_occupancy = o.keep_turn_occupancy;
   d.sample_period = o.sample_period;
   d.decisions_path = (fs::path(o.out) / "decisions.jsonl").string();
   d.navigator.coordination.enabled = o.coordination == "on";

@@ -25,9 +25,10 @@ struct Options {
   double hold_gain = 0, hold_share = 0;       // the navigator's do-no-harm rule (0, 0: off)
   double saturation = 0;                      // the navigator's spillback rule (0: off)
   std::string loops = "no-yielding-u-turns";  // which looping alternatives are left out
-  double demand_until = INFINITY;             // vehicles departing from then on are left out
-  std::vector<std::string> sumo_args;         // passed on to SUMO as they are
-  std::string export_sft;                     // fine-tuning records of the policy's decisions
+  double keep_turn_occupancy = dynroute::navigate::NavigatorOptions{}.keep_turn_occupancy;
+  double demand_until = INFINITY;      // vehicles departing from then on are left out
+  std::vector<std::string> sumo_args;  // passed on to SUMO as they are
+  std::string export_sft;              // fine-tuning records of the policy's decisions
   std::string llm_url = "http://127.0.0.1:8080/v1", llm_model = "local";
   double llm_timeout = 30, llm_deadline = 30;
   std::size_t llm_concurrency = 4;
@@ -124,6 +125,10 @@ inline void add_navigator_options(CLI::App& app, Options& o) {
                  "without a signal, that yields to the other streams; the default), no-u-turns "
                  "(any turnaround), no-revisits (a junction passed twice) or allowed")
       ->check(CLI::IsMember(dynroute::navigate::loops_names));
+  app.add_option("--keep-turn-occupancy", o.keep_turn_occupancy,
+                 "a vehicle whose edge is filled to this share of its storage keeps its planned "
+                 "turn out of it, not changing lanes in a queue (default 0.3; 0: off)")
+      ->check(driver_kit::non_negative());
   app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
       ->check(CLI::Range(std::size_t{2}, std::size_t{16}));
   app.add_option(

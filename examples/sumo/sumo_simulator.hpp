@@ -11,22 +11,23 @@
 //   position(v): nothing if SUMO no longer knows v; its edge (invalid on an internal junction edge,
 //   while teleporting, or on another edge than its route index holds, as when it overtakes on the
 //   opposite direction's lane: internal edges never reach the navigator), the distance to the
-//   lane's end, its route (edge ids mapped to the turn graph, internal edges left out: a trip may
-//   depart from one; cached per vehicle, read again when SUMO's route id changes or its route index
-//   does not hold the edge) and route index (in that route). running(): vehicles departed and not
-//   arrived yet (those in a teleport included). observe(edge), unless constructed with observing =
-//   false (no navigator: nothing is read, observe() stays unknown): every step the adapter
-//   accumulates each edge's vehicle-weighted mean speed; at each observation_period it closes an
-//   interval (mean speed, mean vehicles, travel time = length / mean speed where there were
-//   vehicles, the speed at least kCrawl), and observe() returns the latest closed interval
-//   (negative: unknown). observe_turn(turn): the library's traffic::TurnQueueEstimator
-//   (traffic/turn_queues.hpp), fed every step with SUMO's halting vehicles in the car lanes of the
-//   edges it observes (those holding vehicles), closed with the same interval. signal_wait(turn): 0
-//   while the turn's link shows green, else the seconds to the light's next switch (a lower bound);
-//   nothing for an unsignalised turn. set_route(v, route): SUMO's setRoute; false (nothing changed)
-//   when SUMO refuses it (counted in refused_routes()). Checked: a SUMO error while starting or
-//   stepping propagates as libsumo::TraCIException or libsumo::FatalTraCIError (the caller reports
-//   it); an edge id SUMO reports that the net does not have throws dynroute::UnknownId.
+//   lane's end, the lane's index (lane_index of its id), its route (edge ids mapped to the turn
+//   graph, internal edges left out: a trip may depart from one; cached per vehicle, read again when
+//   SUMO's route id changes or its route index does not hold the edge) and route index (in that
+//   route). running(): vehicles departed and not arrived yet (those in a teleport included).
+//   observe(edge), unless constructed with observing = false (no navigator: nothing is read,
+//   observe() stays unknown): every step the adapter accumulates each edge's vehicle-weighted mean
+//   speed; at each observation_period it closes an interval (mean speed, mean vehicles, travel time
+//   = length / mean speed where there were vehicles, the speed at least kCrawl), and observe()
+//   returns the latest closed interval (negative: unknown). observe_turn(turn): the library's
+//   traffic::TurnQueueEstimator (traffic/turn_queues.hpp), fed every step with SUMO's halting
+//   vehicles in the car lanes of the edges it observes (those holding vehicles), closed with the
+//   same interval. signal_wait(turn): 0 while the turn's link shows green, else the seconds to the
+//   light's next switch (a lower bound); nothing for an unsignalised turn. set_route(v, route):
+//   SUMO's setRoute; false (nothing changed) when SUMO refuses it (counted in refused_routes()).
+//   Checked: a SUMO error while starting or stepping propagates as libsumo::TraCIException or
+//   libsumo::FatalTraCIError (the caller reports it); an edge id SUMO reports that the net does not
+//   have throws dynroute::UnknownId.
 #pragma once
 
 #include <algorithm>
@@ -35,6 +36,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -50,6 +52,19 @@ using namespace dynroute;
 // m/s: the slowest mean speed an interval's travel time assumes where vehicles stood (SUMO
 // reports 0 for a queue at a stop line; its length / 0 would be infinite).
 inline constexpr double kCrawl = 0.1;
+
+// The index of a lane from SUMO's lane id, EDGE_INDEX ("-24#1_2": 2); nothing if the id does
+// not end so.
+inline std::optional<std::uint32_t> lane_index(std::string_view lane_id) {
+  const std::size_t underscore = lane_id.rfind('_');
+  if (underscore == std::string_view::npos || underscore + 1 == lane_id.size()) return {};
+  std::uint32_t index = 0;
+  for (const char c : lane_id.substr(underscore + 1)) {
+    if (c < '0' || c > '9' || index > 1000000) return {};
+    index = index * 10 + static_cast<std::uint32_t>(c - '0');
+  }
+  return index;
+}
 
 template <class Api>
 class SumoSimulator {
@@ -297,6 +312,7 @@ std::optional<navigate::VehiclePosition> SumoSimulator<Api>::position(
     if (!on_edge) return at;
     const std::string lane = Api::Vehicle::getLaneID(vehicle);
     at.distance_left = std::max(0.0, lane_length(lane) - Api::Vehicle::getLanePosition(vehicle));
+    at.lane = lane_index(lane);
   } catch (const typename Api::Error&) {
     return std::nullopt;  // SUMO does not know the vehicle (any more)
   }

@@ -10,6 +10,7 @@
 #include <span>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "dynroute/io/sumo_net.hpp"
@@ -248,10 +249,11 @@ TEST_CASE("candidate builder: the loop rule's four settings") {
     CHECK(d.left_out.looping == static_cast<std::size_t>(2 - offered));
     CHECK(d.context.candidates[0].nodes == g.north);
   }
-  navigate::CandidatesLeftOut sum{1, 2};
-  sum += {3, 4};
+  navigate::CandidatesLeftOut sum{1, 2, 5};
+  sum += {3, 4, 6};
   CHECK(sum.saturated == 4);
   CHECK(sum.looping == 6);
+  CHECK(sum.turning == 11);
   for (const char* name : navigate::loops_names) {
     CHECK(std::string(navigate::loops_name(navigate::loops_from_name(name))) == name);
   }
@@ -345,8 +347,11 @@ TEST_CASE("do no harm: the plan's way built alongside, and kept unless the choic
 namespace candidate_builder_test {
 
 // Reports 25 vehicles on s1 (storage 210 m / 7.5 m = 28: occupancy 0.89) and none elsewhere.
-struct JammedSouth {
+// A simulator whose one observed edge holds `vehicles` (by default s1, nearly full).
+struct Jammed {
   const Diamond* g;
+  const char* edge = "s1";
+  double vehicles = 25;
   double now = 30;
   double time() const { return now; }
   double step_length() const { return 1; }
@@ -356,7 +361,7 @@ struct JammedSouth {
   std::optional<navigate::VehiclePosition> position(const std::string&) const { return {}; }
   traffic::EdgeObservation observe(NodeId edge) const {
     return {.mean_speed = 13.9,
-            .vehicles = edge == (*g)["s1"] ? 25.0 : 0.0,
+            .vehicles = edge == (*g)[this->edge] ? vehicles : 0.0,
             .travel_time = -1,
             .entered = 0};
   }
@@ -370,7 +375,7 @@ TEST_CASE("storage: capacity from lanes and length, occupancy from the latest ob
   CHECK(storage.capacity(g["in"]) == doctest::Approx(2 * 300 / 7.5));
   CHECK(storage.capacity(g["s1"]) == doctest::Approx(210 / 7.5));
   CHECK(storage.occupancy(g["s1"]) == 0);
-  REQUIRE(g.traffic.update(JammedSouth{&g}, [](NodeId, const traffic::EdgeObservation&) {}));
+  REQUIRE(g.traffic.update(Jammed{&g}, [](NodeId, const traffic::EdgeObservation&) {}));
   CHECK(g.traffic.storage().occupancy(g["s1"]) == doctest::Approx(25 / 28.0));
   CHECK(g.traffic.storage().occupancy(g["n1"]) == 0);
   CHECK_THROWS_WITH_AS(traffic::StorageModel(g.net, g.tg, {.jam_spacing = 0}),
@@ -379,7 +384,7 @@ TEST_CASE("storage: capacity from lanes and length, occupancy from the latest ob
 
 TEST_CASE("spillback: no way into a saturated edge off the plan; the plan's own way stays") {
   Diamond g;
-  g.traffic.update(JammedSouth{&g}, [](NodeId, const traffic::EdgeObservation&) {});
+  g.traffic.update(Jammed{&g}, [](NodeId, const traffic::EdgeObservation&) {});
   g.options.saturation = 0.8;
   const std::string name = "v", w_name = "w";
   navigate::TrackedVehicle& v = g.tracker.control(name, {});
@@ -402,6 +407,62 @@ TEST_CASE("spillback: no way into a saturated edge off the plan; the plan's own 
   f.now = 40;
   g.builder.build(f, g.query, g.no_delay);
   CHECK(f.context.candidates.size() == 2);
+}
+
+TEST_CASE("queued: a vehicle on a filled edge changes no lanes for another turn") {
+  Diamond g;  // "in" stores 2 lanes x 300 m / 7.5 m = 80 vehicles; n1 and s1 leave it apart
+  REQUIRE(g.options.keep_turn_occupancy == 0.3);  // (the default)
+  std::vector<std::string> names;  // (the tracker keeps a reference to each vehicle's name)
+  names.reserve(16);
+  const auto offered = [&](double vehicles_on_in, const std::vector<NodeId>& plan,
+                           std::vector<NodeId> avoid = {},
+                           std::optional<std::uint32_t> lane = std::nullopt) {
+    const double now = 30.0 * static_cast<double>(names.size() + 1);
+    REQUIRE(g.traffic.update(Jammed{&g, "in", vehicles_on_in, now},
+                             [](NodeId, const traffic::EdgeObservation&) {}));
+    REQUIRE(g.traffic.storage().occupancy(g["in"]) == doctest::Approx(vehicles_on_in / 80));
+    names.push_back("v" + std::to_string(names.size()));
+    navigate::TrackedVehicle& v =
+        g.tracker.control(names.back(), {.mandatory = {}, .avoid = avoid});
+    navigate::DueDecision d = g.due(names.back(), v, plan);
+    d.at.lane = lane;
+    d.now = now + 10;
+    g.builder.build(d, g.query, g.no_delay);
+    return d;
+  };
+  // Lane 1 of "in" leads into n1 only, lane 0 into s1 only. In the lane of its plan's turn a
+  // vehicle keeps that turn; in the other lane, the turn that lane leads into needs no lane
+  // change and is offered beside the plan's.
+  for (const auto& [plan, lane] : {std::pair{g.north, 1u}, std::pair{g.south, 0u}}) {
+    const navigate::DueDecision d = offered(24, plan, {}, lane);  // 0.3 of its storage
+    REQUIRE(d.context.candidates.size() == 1);
+    CHECK(d.context.candidates[0].nodes == plan);
+    CHECK(d.left_out.turning == 1);
+    CHECK(d.paths == 1);  // nothing left to decide
+  }
+  const navigate::DueDecision wrong_lane = offered(24, g.north, {}, 0);
+  CHECK(wrong_lane.context.candidates.size() == 2);
+  CHECK(wrong_lane.left_out.turning == 0);
+  CHECK(offered(24, g.south, {}, 1).context.candidates.size() == 2);
+  // Its lane not known (a simulator without lanes) or past the lane masks: no lane to keep.
+  CHECK(offered(80, g.north).context.candidates.size() == 2);
+  CHECK(offered(80, g.north, {}, 70).context.candidates.size() == 2);
+  const navigate::DueDecision light = offered(23, g.north, {}, 1);  // below 0.3: both offered
+  CHECK(light.context.candidates.size() == 2);
+  CHECK(light.left_out.turning == 0);
+  g.options.keep_turn_occupancy = 0;  // off
+  CHECK(offered(80, g.north, {}, 1).context.candidates.size() == 2);
+  g.options.keep_turn_occupancy = 0.3;
+  // Off its plan (the plan does not pass "in"), a vehicle has no turn to keep.
+  CHECK(offered(80, g.route({"n1", "n2", "out"}), {}, 1).context.candidates.size() == 2);
+  // No alternative keeps the turn (n2 avoided): the plan's own way is the one candidate.
+  const navigate::DueDecision only = offered(80, g.north, {g["n2"]}, 1);
+  CHECK(only.left_out.turning == 1);
+  REQUIRE(only.context.candidates.size() == 1);
+  CHECK(only.context.candidates[0].nodes == g.north);
+  g.options.keep_turn_occupancy = -0.1;
+  CHECK_THROWS_WITH_AS(navigate::check(g.options),
+                       doctest::Contains("keep_turn_occupancy >= 0 (got -0.1"), InvalidArgument);
 }
 
 }  // namespace candidate_builder_test

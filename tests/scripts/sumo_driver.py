@@ -53,7 +53,7 @@ def check_navigated(metrics, decisions, where):
           f"{where}: {controlled['arrived']} of {controlled['count']} controlled vehicles arrived")
     check(metrics["complete"], f"{where}: the run did not complete")
     check(metrics["decisions"]["count"] > 0, f"{where}: no decisions")
-    check(set(metrics["decisions"]["left_out"]) == {"saturated", "looping"},
+    check(set(metrics["decisions"]["left_out"]) == {"saturated", "looping", "turning"},
           f"{where}: decisions.left_out is {metrics['decisions'].get('left_out')}")
     check(metrics["decisions"]["refused"] == 0,
           f"{where}: SUMO refused {metrics['decisions']['refused']} routes")

@@ -11,6 +11,11 @@
 //       any turnaround; no_revisits: a junction passed twice), while at least one alternative
 //       passes the rule; the plan's own way is never left out for it (counted in
 //       d.left_out.looping);
+//     - a vehicle on its plan whose edge is filled to at least options.keep_turn_occupancy of its
+//       storage changes no lanes: alternatives that leave the edge by another turn than the
+//       plan's, one its lane (d.at.lane) does not lead into, are left out (counted in
+//       d.left_out.turning; a simulator that does not say the lane has no lane changes to
+//       avoid), and if none is left its plan's way is the one candidate;
 //     - each alternative becomes a Candidate (make_candidate: Markov prediction from the end of
 //       the latest observed interval, arrival-time aware, draws seeded by d.seed), its signal
 //       waits and edge entry times from one timeline (RouteTiming) starting when the vehicle
@@ -107,7 +112,8 @@ class CandidateBuilder {
         traffic_(&traffic),
         timing_(&timing),
         o_(&options),
-        search_delay_(tg.graph.num_nodes(), 0.0) {
+        search_delay_(tg.graph.num_nodes(), 0.0),
+        turn_lanes_(road::turn_lanes(net, tg)) {
     for (std::size_t w = 0; w < options.threads; ++w) queries_.push_back(Query(tg.graph));
   }
 
@@ -116,6 +122,14 @@ class CandidateBuilder {
 
  private:
   decision::DecisionContext context(const DueDecision& d) const;
+  // Whether `path` comes back through where it has been, by options.loops.
+  bool loops(std::span<const NodeId> path) const;
+  // Whether the vehicle, on its plan, stands in a queue that keeps its turn (keep_turn_occupancy).
+  bool in_queue(const DueDecision& d, std::span<const NodeId> own) const;
+  // Whether `path` leaves the vehicle's edge by a turn that its lane does not lead into, other
+  // than its plan's (`own`); never if the simulator does not say its lane.
+  bool needs_lane_change(const DueDecision& d, std::span<const NodeId> own,
+                         std::span<const NodeId> path) const;
   void add_alternatives(DueDecision& d, const AlternativesView<double>& paths) const;
   void add(DueDecision& d, const std::vector<NodeId>& nodes) const;
   void add_plan_candidate(DueDecision& d) const;
@@ -131,8 +145,9 @@ class CandidateBuilder {
   const TrafficState* traffic_;
   const RouteTiming* timing_;
   const NavigatorOptions* o_;
-  NodeArray<double> search_delay_;  // the batch's snapshot of each edge's peak load delay
-  std::vector<Query> queries_;      // one per thread
+  NodeArray<double> search_delay_;      // the batch's snapshot of each edge's peak load delay
+  ArcArray<std::uint64_t> turn_lanes_;  // the lanes of each turn's from-edge that lead into it
+  std::vector<Query> queries_;          // one per thread
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -188,32 +203,58 @@ inline decision::DecisionContext CandidateBuilder::context(const DueDecision& d)
   return ctx;
 }
 
+inline bool CandidateBuilder::loops(std::span<const NodeId> path) const {
+  switch (o_->loops) {
+    case Loops::allowed:
+      return false;
+    case Loops::no_yielding_u_turns:
+      return road::has_u_turn(*net_, *tg_, path, true);
+    case Loops::no_u_turns:
+      return road::has_u_turn(*net_, *tg_, path);
+    case Loops::no_revisits:
+      return road::passes_a_junction_twice(*net_, *tg_, path);
+  }
+  return false;
+}
+
+inline bool CandidateBuilder::in_queue(const DueDecision& d, std::span<const NodeId> own) const {
+  return o_->keep_turn_occupancy > 0 && own.size() > 1 &&
+         traffic_->storage().occupancy(d.at.edge) >= o_->keep_turn_occupancy;
+}
+
+inline bool CandidateBuilder::needs_lane_change(const DueDecision& d, std::span<const NodeId> own,
+                                                std::span<const NodeId> path) const {
+  if (path.size() < 2 || path[1] == own[1] || !d.at.lane || *d.at.lane >= 64) return false;
+  for (ArcId a : tg_->graph.out_arcs(path[0])) {
+    if (tg_->graph.head(a) == path[1]) return (turn_lanes_[a] >> *d.at.lane & 1u) == 0;
+  }
+  return true;
+}
+
 inline void CandidateBuilder::add_alternatives(DueDecision& d,
                                                const AlternativesView<double>& paths) const {
   const std::span<const NodeId> own = own_way(d);
-  const auto loops = [&](std::size_t i) {
-    if (std::ranges::equal(paths[i].nodes, own)) return false;  // the plan's way stays
-    switch (o_->loops) {
-      case Loops::allowed:
-        return false;
-      case Loops::no_yielding_u_turns:
-        return road::has_u_turn(*net_, *tg_, paths[i].nodes, true);
-      case Loops::no_u_turns:
-        return road::has_u_turn(*net_, *tg_, paths[i].nodes);
-      case Loops::no_revisits:
-        return road::passes_a_junction_twice(*net_, *tg_, paths[i].nodes);
-    }
-    return false;
+  const bool keep_turn = in_queue(d, own);
+  const auto turns_off = [&](std::span<const NodeId> path) {
+    return keep_turn && needs_lane_change(d, own, path);
   };
-  std::size_t simple = 0;
-  for (std::size_t i = 0; i < paths.size(); ++i) simple += !loops(i);
+  const auto loops_back = [&](std::span<const NodeId> path) {
+    return !std::ranges::equal(path, own) && loops(path);  // the plan's way stays
+  };
+  std::size_t kept = 0, turning = 0, simple = 0;
   for (std::size_t i = 0; i < paths.size(); ++i) {
-    if (simple > 0 && loops(i)) {
-      ++d.left_out.looping;
-      continue;
-    }
-    add(d, std::vector<NodeId>(paths[i].nodes.begin(), paths[i].nodes.end()));
+    turning += turns_off(paths[i].nodes);
+    simple += !turns_off(paths[i].nodes) && !loops_back(paths[i].nodes);
   }
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const std::span<const NodeId> path = paths[i].nodes;
+    if (turns_off(path) || (simple > 0 && loops_back(path))) continue;
+    add(d, std::vector<NodeId>(path.begin(), path.end()));
+    ++kept;
+  }
+  d.left_out.turning = turning;
+  d.left_out.looping = paths.size() - turning - kept;
+  if (kept == 0 && keep_turn) add(d, std::vector<NodeId>(own.begin(), own.end()));
 }
 
 inline void CandidateBuilder::add(DueDecision& d, const std::vector<NodeId>& nodes) const {

@@ -4,9 +4,9 @@
 // Contract
 //   check(options) throws InvalidArgument unless k >= 2, decision_distance >= 0, interval > 0,
 //   threads >= 1, horizon >= 0, max_speed_factor is finite and >= 0, hold_gain is finite and
-//   >= 0, hold_share in [0, 1] and saturation finite and >= 0 (the coordination options
-//   are checked by the OccupancyLedger). loops_from_name(name) throws InvalidArgument for a name
-//   not in loops_names. Nothing else here computes.
+//   >= 0, hold_share in [0, 1], saturation and keep_turn_occupancy finite and >= 0 (the
+//   coordination options are checked by the OccupancyLedger). loops_from_name(name) throws
+//   InvalidArgument for a name not in loops_names. Nothing else here computes.
 #pragma once
 
 #include <array>
@@ -83,6 +83,11 @@ struct NavigatorOptions {
   // wait for a gap in every other stream the travel-time model does not see (measured in
   // docs/design-notes.md).
   Loops loops = Loops::no_yielding_u_turns;
+  // A vehicle on an edge filled to at least this share of its storage (traffic::StorageModel,
+  // the latest observation) keeps the turn its plan takes out of that edge: another turn would
+  // need a lane change within a queue, which SUMO's vehicles often cannot make (they stand at
+  // the lane's end until teleported for the wrong lane). 0: off. Measured in docs/design-notes.md.
+  double keep_turn_occupancy = 0.3;
   CoordinationOptions coordination;
 };
 
@@ -133,9 +138,11 @@ struct VehicleError {
 struct CandidatesLeftOut {
   std::size_t saturated = 0;  // they entered a saturated edge off the plan (options.saturation)
   std::size_t looping = 0;    // they came back through where they were (options.loops)
+  std::size_t turning = 0;    // they left a queued edge by another turn (keep_turn_occupancy)
   CandidatesLeftOut& operator+=(const CandidatesLeftOut& o) noexcept {
     saturated += o.saturated;
     looping += o.looping;
+    turning += o.turning;
     return *this;
   }
 };
@@ -158,6 +165,10 @@ inline void check(const NavigatorOptions& o) {
         dynroute::detail::number_to_string(o.hold_gain) + " s) and hold_share in [0, 1] (got " +
         dynroute::detail::number_to_string(o.hold_share) + ") and a finite saturation >= 0 (got " +
         dynroute::detail::number_to_string(o.saturation) + ")");
+  }
+  if (!(o.keep_turn_occupancy >= 0) || !std::isfinite(o.keep_turn_occupancy)) {
+    throw InvalidArgument("Navigator: need a finite keep_turn_occupancy >= 0 (got " +
+                          dynroute::detail::number_to_string(o.keep_turn_occupancy) + ")");
   }
   if (o.k < 2 || !(o.decision_distance >= 0) || !(o.interval > 0) || o.threads < 1 ||
       !(o.horizon >= 0) || !(o.max_speed_factor >= 0) || std::isinf(o.max_speed_factor)) {

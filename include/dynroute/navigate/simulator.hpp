@@ -32,6 +32,7 @@
 #pragma once
 
 #include <concepts>
+#include <cstdint>
 #include <optional>
 #include <ranges>
 #include <span>
@@ -49,6 +50,7 @@ struct VehiclePosition {
   double distance_left = 0;     // m to the end of that edge
   std::vector<NodeId> route;    // the route it follows, from its departure edge
   std::size_t route_index = 0;  // the position of `edge` in `route`
+  std::optional<std::uint32_t> lane = std::nullopt;  // its lane's index on `edge` (0: rightmost)
   NodeId destination() const { return route.empty() ? NodeId::invalid() : route.back(); }
 };
 
