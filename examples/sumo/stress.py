@@ -165,6 +165,42 @@ def table(metrics, corpus, seeds):
     return rows, met_all
 
 
+def group_cells(runs, group):
+    """arrived/count, not arrived, still waiting to be inserted, and teleports with their causes
+    (from runs that logged them) of one group, summed over `runs`."""
+    groups = [r["groups"][group] for r in runs]
+    count = sum(g["count"] for g in groups)
+    if count == 0:
+        return ["none", "", "", ""]
+    arrived = sum(g["arrived"] for g in groups)
+    waiting = sum(g.get("waiting_to_insert") or 0 for g in groups)
+    causes = {}
+    for g in groups:
+        for cause, n in (g.get("teleports_by_cause") or {}).items():
+            causes[cause] = causes.get(cause, 0) + n
+    named = ", ".join(f"{cause.replace('_', ' ')} {n}" for cause, n in sorted(causes.items()) if n)
+    teleports = sum(g.get("teleports") or 0 for g in groups)
+    return [f"{arrived}/{count}", str(count - arrived - waiting), str(waiting),
+            str(teleports) + (f" ({named})" if named else "")]
+
+
+def harm_table(metrics, corpus, seeds):
+    """Every mode's arrivals, vehicles left on the road or outside it, and teleports per group."""
+    head = ["scenario", "penetration", "mode", "controlled arrived", "not arrived",
+            "waiting to insert", "teleports (causes)", "uncontrolled arrived", "not arrived",
+            "waiting to insert", "teleports (causes)"]
+    rows = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    for name, _, _, _ in corpus:
+        for penetration in PENETRATIONS:
+            for mode, _ in MODES:
+                runs = [metrics[k] for k in ((name, mode, penetration, s) for s in seeds)
+                        if k in metrics]
+                if runs:
+                    cells = group_cells(runs, "controlled") + group_cells(runs, "uncontrolled")
+                    rows.append(f"| {name} | {penetration:g} | {mode} | " + " | ".join(cells) + " |")
+    return rows
+
+
 def section(metrics, corpus, seeds):
     rows, met_all = table(metrics, corpus, seeds)
     missing = [name for name, _, _, _ in corpus
@@ -183,7 +219,14 @@ def section(metrics, corpus, seeds):
             "the device's controlled arrivals, at most its controlled time loss and uncontrolled "
             f"at most +{MAX_UNCONTROLLED_CHANGE:g} %.", ""] + rows + [
             "", f"Verdict: {'every scenario shown met' if met_all else 'missed (see the rows)'}"
-            + (f"; not run yet: {', '.join(missing)}." if missing else "."), "", END]
+            + (f"; not run yet: {', '.join(missing)}." if missing else "."), "",
+            "### Where the vehicles ended, every mode", "",
+            "Summed over the seeds: vehicles arrived of those in the demand, those still on the "
+            "road when the run ended, those SUMO had not inserted yet, and the teleports, with "
+            "SUMO's reasons where the run logged them (jam: no room ahead; yield: no gap to "
+            "enter; wrong lane: no lane change to a lane that goes on).", "",
+            "<details><summary>The table</summary>", "", *harm_table(metrics, corpus, seeds), "",
+            "</details>", "", END]
 
 
 def main():

@@ -56,6 +56,15 @@ def verdicts(stress):
     check(met(metrics, choice=False)[1], "robustness only: time loss does not count")
     metrics[("X", "static", 0.3, 1)]["complete"] = False
     check(not met(metrics, choice=False)[1], "robustness only: an incomplete run must miss")
+    metrics = fixture(stress)
+    metrics[("X", "bayes", 0.3, 2)] = run_metrics(80, arrived=7)
+    metrics[("X", "bayes", 0.3, 2)]["groups"]["controlled"].update(
+        waiting_to_insert=1, teleports=3, teleports_by_cause={"jam": 2, "yield": 1, "other": 0})
+    rows = stress.harm_table(metrics, [("X", None, None, True)], SEEDS)
+    bayes = [r for r in rows if r.startswith("| X | 0.3 | bayes |")]
+    check(bayes == ["| X | 0.3 | bayes | 27/30 | 2 | 1 | 3 (jam 2, yield 1) | 30/30 | 0 | 0 | 0 |"],
+          f"the harm table's bayes row: {bayes}")
+    check(len(rows) == 2 + len(stress.MODES), f"the harm table has {len(rows)} rows")
     built = stress.run_commits({1: {"provenance": {"dynroute_commit": "b"}}, 2: {},
                                 3: {"provenance": {"dynroute_commit": "a"}},
                                 4: {"provenance": {"dynroute_commit": "b"}},
@@ -85,6 +94,7 @@ def small_case(stress_py, sim, work, shared):
         text = f.read()
     built = f"built at {run['provenance']['dynroute_commit']} (2 runs)"
     check(built in text, f"the stress section does not say '{built}':\n" + text)
+    check("| RESCO cologne1 | 0.3 | bayes | " in text, "the harm table lacks cologne1's bayes row")
     check("| RESCO cologne1 | 0.3 | 2/4 |" in text and "<!-- /stress -->" in text,
           "the stress section lacks the cologne1 row:\n" + text)
     print("stress_report: the small case ran and was written up")
