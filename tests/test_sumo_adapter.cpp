@@ -3,6 +3,7 @@
 // sidewalk (lane 0), a straight-on lane (1, into E1) and a left-turn lane (2, into E2); E1 and E2
 // have one lane each and end at dead ends.
 #include <doctest/doctest.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <filesystem>
@@ -182,7 +183,8 @@ TEST_CASE("without a navigator the adapter reads nothing; running counts departu
 
 TEST_CASE("teleports by cause from SUMO's warnings, summed per group beside TraCI's count") {
   const std::filesystem::path log =
-      std::filesystem::temp_directory_path() / "dynroute_test_sumo_warnings.log";
+      std::filesystem::temp_directory_path() /
+      ("dynroute_test_sumo_warnings." + std::to_string(::getpid()) + ".log");
   std::ofstream(log)
       << "Warning: Teleporting vehicle 'a'; waited too long (jam), lane='e_0', time=10.00.\n"
          "Warning: Vehicle 'a' ends teleporting on edge 'f', time=12.00.\n"
@@ -192,6 +194,11 @@ TEST_CASE("teleports by cause from SUMO's warnings, summed per group beside TraC
          "Warning: Teleporting vehicle 'c'; junction collision with vehicle 'a', lane=':j_0_0', "
          "gap=-0.5, time=60.00 stage=move.\n"
          "Warning: Teleporting vehicle 'd'; stuck for an unheard-of reason, time=70.00.\n"
+         "Warning: Teleporting vehicle 'b:1'; waited too long (jam, highway), lane='e_1', "
+         "time=80.00.\n"
+         "Warning: Teleporting vehicle 'c' after earlier collision, lane='e_0', time=90.00.\n"
+         "Warning: Teleporting vehicle 'd'; waited too long (blocked), lane='collision_0', "
+         "time=95.00.\n"
          "Warning: Vehicle 'e' performs emergency braking on lane 'e_0', decel=9.0.\n"
          "Warning: Teleporting vehicle 'cut off\n";
   const auto causes = sumo_driver::read_teleport_log(log.string());
@@ -199,21 +206,21 @@ TEST_CASE("teleports by cause from SUMO's warnings, summed per group beside TraC
   REQUIRE(causes.size() == 4);  // neither the emergency brake nor the cut-off line counts
   using Counts = sumo_driver::TeleportCounts;
   CHECK(causes.at("a") == Counts{1, 1, 0, 0, 0});
-  CHECK(causes.at("b:1") == Counts{0, 0, 1, 0, 0});
-  CHECK(causes.at("c") == Counts{0, 0, 0, 1, 0});
-  CHECK(causes.at("d") == Counts{0, 0, 0, 0, 1});
+  CHECK(causes.at("b:1") == Counts{1, 0, 1, 0, 0});
+  CHECK(causes.at("c") == Counts{0, 0, 0, 2, 0});
+  CHECK(causes.at("d") == Counts{0, 0, 0, 0, 2});  // (a lane's name is no reason)
   CHECK(sumo_driver::read_teleport_log("/nonexistent/dir/sumo-warnings.log").empty());
 
   std::unordered_map<std::string, sumo_driver::Trip> trips;
   trips["a"].arrived = true;
   trips["b:1"].arrived = false;
-  const std::unordered_map<std::string, int> started = {{"a", 2}, {"b:1", 1}, {"c", 1}};
+  const std::unordered_map<std::string, int> started = {{"a", 2}, {"b:1", 2}, {"c", 1}};
   const std::vector<std::string> group = {"a", "b:1"};
   const auto g = sumo_driver::summarise(trips, group, started, causes);
-  CHECK(g.teleports == 3);
+  CHECK(g.teleports == 4);
   REQUIRE(g.teleports_by_cause.has_value());
   const std::map<std::string, long> expected = {
-      {"jam", 1}, {"yield", 1}, {"wrong_lane", 1}, {"collision", 0}, {"other", 0}};
+      {"jam", 2}, {"yield", 1}, {"wrong_lane", 1}, {"collision", 0}, {"other", 0}};
   CHECK(*g.teleports_by_cause == expected);
 }
 

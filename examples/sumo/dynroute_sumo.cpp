@@ -339,6 +339,7 @@ int run(const Options& o) {
   const auto net = dynroute::io::read_sumo_net(scenario.net.string());
   const auto tg = dynroute::road::build_turn_graph(net);
   fs::create_directories(o.out);
+  if (!users_error_log(o)) fs::remove(error_log(o));  // (a run that fails to start reads none)
   const Demand demand = prepare_demand(o, scenario, net);
   const DriveOptions d = drive_options(o, scenario, demand);
   const bool terminal = isatty(fileno(stderr)) != 0;

@@ -126,8 +126,9 @@ inline void add_navigator_options(CLI::App& app, Options& o) {
                  "(any turnaround), no-revisits (a junction passed twice) or allowed")
       ->check(CLI::IsMember(dynroute::navigate::loops_names));
   app.add_option("--keep-turn-occupancy", o.keep_turn_occupancy,
-                 "a vehicle whose edge is filled to this share of its storage keeps its planned "
-                 "turn out of it, not changing lanes in a queue (default 0.3; 0: off)")
+                 "a vehicle whose edge is filled to this share of its storage changes no lanes: "
+                 "it may leave the edge by its planned turn or one its lane leads into (default "
+                 "0.3; 0: off)")
       ->check(driver_kit::non_negative());
   app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
       ->check(CLI::Range(std::size_t{2}, std::size_t{16}));

@@ -178,7 +178,11 @@ def group_cells(runs, group):
     for g in groups:
         for cause, n in (g.get("teleports_by_cause") or {}).items():
             causes[cause] = causes.get(cause, 0) + n
-    named = ", ".join(f"{cause.replace('_', ' ')} {n}" for cause, n in sorted(causes.items()) if n)
+    named = [f"{cause.replace('_', ' ')} {n}" for cause, n in sorted(causes.items()) if n]
+    unlogged = sum(g.get("teleports") or 0 for g in groups if g.get("teleports_by_cause") is None)
+    if unlogged:  # (runs made before the causes were read, or by another simulator)
+        named.append(f"{unlogged} not logged")
+    named = ", ".join(named)
     teleports = sum(g.get("teleports") or 0 for g in groups)
     return [f"{arrived}/{count}", str(count - arrived - waiting), str(waiting),
             str(teleports) + (f" ({named})" if named else "")]
@@ -224,7 +228,8 @@ def section(metrics, corpus, seeds):
             "Summed over the seeds: vehicles arrived of those in the demand, those still on the "
             "road when the run ended, those SUMO had not inserted yet, and the teleports, with "
             "SUMO's reasons where the run logged them (jam: no room ahead; yield: no gap to "
-            "enter; wrong lane: no lane change to a lane that goes on).", "",
+            "enter; wrong lane: no lane change to a lane that goes on; collision: SUMO removed a "
+            "vehicle that collided; other: a reason not known to the reader).", "",
             "<details><summary>The table</summary>", "", *harm_table(metrics, corpus, seeds), "",
             "</details>", "", END]
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 #include <optional>
 #include <random>
 #include <set>
@@ -438,15 +439,20 @@ TEST_CASE("queued: a vehicle on a filled edge changes no lanes for another turn"
     REQUIRE(d.context.candidates.size() == 1);
     CHECK(d.context.candidates[0].nodes == plan);
     CHECK(d.left_out.turning == 1);
+    CHECK(d.left_out.looping == 0);
     CHECK(d.paths == 1);  // nothing left to decide
   }
   const navigate::DueDecision wrong_lane = offered(24, g.north, {}, 0);
-  CHECK(wrong_lane.context.candidates.size() == 2);
+  REQUIRE(wrong_lane.context.candidates.size() == 2);
+  CHECK(wrong_lane.context.candidates[0].nodes == g.north);
+  CHECK(wrong_lane.context.candidates[1].nodes == g.south);
   CHECK(wrong_lane.left_out.turning == 0);
+  CHECK(wrong_lane.left_out.looping == 0);
   CHECK(offered(24, g.south, {}, 1).context.candidates.size() == 2);
   // Its lane not known (a simulator without lanes) or past the lane masks: no lane to keep.
   CHECK(offered(80, g.north).context.candidates.size() == 2);
-  CHECK(offered(80, g.north, {}, 70).context.candidates.size() == 2);
+  CHECK(offered(80, g.north, {}, 63).left_out.turning == 1);  // (a lane that leads nowhere)
+  CHECK(offered(80, g.north, {}, 64).context.candidates.size() == 2);
   const navigate::DueDecision light = offered(23, g.north, {}, 1);  // below 0.3: both offered
   CHECK(light.context.candidates.size() == 2);
   CHECK(light.left_out.turning == 0);
@@ -458,11 +464,100 @@ TEST_CASE("queued: a vehicle on a filled edge changes no lanes for another turn"
   // No alternative keeps the turn (n2 avoided): the plan's own way is the one candidate.
   const navigate::DueDecision only = offered(80, g.north, {g["n2"]}, 1);
   CHECK(only.left_out.turning == 1);
+  CHECK(only.left_out.looping == 0);
   REQUIRE(only.context.candidates.size() == 1);
   CHECK(only.context.candidates[0].nodes == g.north);
-  g.options.keep_turn_occupancy = -0.1;
-  CHECK_THROWS_WITH_AS(navigate::check(g.options),
-                       doctest::Contains("keep_turn_occupancy >= 0 (got -0.1"), InvalidArgument);
+  CHECK(only.paths == 1);
+  // The same with the detours spent: the plan's way is not offered twice.
+  names.push_back("spent");
+  navigate::TrackedVehicle& spent =
+      g.tracker.control(names.back(), {.mandatory = {}, .avoid = {g["n2"]}});
+  spent.detours = g.options.max_detours;
+  navigate::DueDecision twice = g.due(names.back(), spent, g.north);
+  twice.at.lane = 1;
+  twice.now = only.now;
+  g.builder.build(twice, g.query, g.no_delay);
+  REQUIRE(twice.context.candidates.size() == 1);
+  CHECK(twice.context.candidates[0].nodes == g.north);
+  for (const double bad : {-0.1, std::numeric_limits<double>::infinity(), std::nan("")}) {
+    g.options.keep_turn_occupancy = bad;
+    CHECK_THROWS_WITH_AS(navigate::check(g.options),
+                         doctest::Contains("need a finite keep_turn_occupancy >= 0"),
+                         InvalidArgument);
+  }
+}
+
+TEST_CASE("queued: a lane that leads into both turns keeps both") {
+  // The diamond with in's lane 1 leading into s1 as well as n1.
+  std::string text = testing::diamond_net;
+  const std::string into_s1 = R"(<connection from="in" to="s1" fromLane="0")";
+  REQUIRE(text.find(into_s1) != std::string::npos);
+  text.insert(text.find(into_s1),
+              R"(<connection from="in" to="s1" fromLane="1" toLane="0" dir="r" state="M"/>)");
+  Diamond g(text);
+  REQUIRE(g.traffic.update(Jammed{&g, "in", 80}, [](NodeId, const traffic::EdgeObservation&) {}));
+  const std::string name = "v";
+  navigate::TrackedVehicle& v = g.tracker.control(name, {});
+  navigate::DueDecision d = g.due(name, v, g.north);
+  d.at.lane = 1;
+  d.now = 40;
+  g.builder.build(d, g.query, g.no_delay);
+  CHECK(d.context.candidates.size() == 2);
+  CHECK(d.left_out.turning == 0);
+}
+
+TEST_CASE("queued and looping at once: each alternative counted once, the plan kept") {
+  // u_turn_net with two lanes on "in": lane 0 into side (the yielding U-turn), lane 1 into n1.
+  std::string text = testing::u_turn_net;
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    REQUIRE(text.find(from) != std::string::npos);
+    text.replace(text.find(from), from.size(), to);
+  };
+  replace(R"(<lane id="in_0" index="0" speed="13.9" length="300"/>)",
+          R"(<lane id="in_0" index="0" speed="13.9" length="300"/>)"
+          R"(<lane id="in_1" index="1" speed="13.9" length="300"/>)");
+  replace(R"(<connection from="in" to="n1" fromLane="0")",
+          R"(<connection from="in" to="n1" fromLane="1")");
+  Diamond g(text);
+  const std::vector<NodeId> round = g.route({"in", "side", "back", "s1", "s2", "out"});
+  std::vector<std::string> names;
+  names.reserve(8);
+  const auto build = [&](double vehicles_on_in, std::uint32_t lane, std::vector<NodeId> avoid) {
+    const double now = 30.0 * static_cast<double>(names.size() + 1);
+    REQUIRE(g.traffic.update(Jammed{&g, "in", vehicles_on_in, now},
+                             [](NodeId, const traffic::EdgeObservation&) {}));
+    names.push_back("v" + std::to_string(names.size()));
+    navigate::TrackedVehicle& v =
+        g.tracker.control(names.back(), {.mandatory = {}, .avoid = avoid});
+    navigate::DueDecision d = g.due(names.back(), v, g.north);
+    d.at.lane = lane;
+    d.now = now + 10;
+    g.builder.build(d, g.query, g.no_delay);
+    return d;
+  };
+  // Lane 1, queued: the U-turn would need a lane change (turning), counted once.
+  navigate::DueDecision d = build(80, 1, {});
+  CHECK(d.left_out.turning == 1);
+  CHECK(d.left_out.looping == 0);
+  REQUIRE(d.context.candidates.size() == 1);
+  CHECK(d.context.candidates[0].nodes == g.north);
+  // Lane 0, queued: the U-turn needs no lane change but loops; north, the plan, stays.
+  d = build(80, 0, {});
+  CHECK(d.left_out.turning == 0);
+  CHECK(d.left_out.looping == 1);
+  REQUIRE(d.context.candidates.size() == 1);
+  CHECK(d.context.candidates[0].nodes == g.north);
+  // Lane 0 with n2 avoided: the U-turn is the one alternative. Queued, the plan's way replaces
+  // it; not queued, the loop rule keeps it (no other way passes).
+  d = build(80, 0, {g["n2"]});
+  CHECK(d.left_out.turning == 0);
+  CHECK(d.left_out.looping == 1);
+  REQUIRE(d.context.candidates.size() == 1);
+  CHECK(d.context.candidates[0].nodes == g.north);
+  d = build(0, 0, {g["n2"]});
+  CHECK(d.left_out.looping == 0);
+  REQUIRE(d.context.candidates.size() == 1);
+  CHECK(d.context.candidates[0].nodes == round);
 }
 
 }  // namespace candidate_builder_test

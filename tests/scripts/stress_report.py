@@ -65,6 +65,15 @@ def verdicts(stress):
     check(bayes == ["| X | 0.3 | bayes | 27/30 | 2 | 1 | 3 (jam 2, yield 1) | 30/30 | 0 | 0 | 0 |"],
           f"the harm table's bayes row: {bayes}")
     check(len(rows) == 2 + len(stress.MODES), f"the harm table has {len(rows)} rows")
+    runs = [run_metrics(80), run_metrics(80)]
+    runs[0]["groups"]["controlled"].update(teleports=2,
+                                           teleports_by_cause={"yield": 1, "wrong_lane": 1})
+    runs[1]["groups"]["controlled"].update(teleports=4, teleports_by_cause=None)
+    runs[1]["groups"]["uncontrolled"]["count"] = runs[0]["groups"]["uncontrolled"]["count"] = 0
+    cells = stress.group_cells(runs, "controlled")
+    check(cells[3] == "6 (wrong lane 1, yield 1, 4 not logged)", f"teleports' causes: {cells}")
+    cells = stress.group_cells(runs, "uncontrolled")
+    check(cells == ["none", "", "", ""], f"a group without vehicles: {cells}")
     built = stress.run_commits({1: {"provenance": {"dynroute_commit": "b"}}, 2: {},
                                 3: {"provenance": {"dynroute_commit": "a"}},
                                 4: {"provenance": {"dynroute_commit": "b"}},

@@ -13,7 +13,9 @@ In every case controlled cars exist and decisions are made; in "mixed" the bus i
 (no decision names it) and keeps its stops. The first case runs with libtraci too, and once more in bayes with SUMO changing the controlled
 cars' routes and positions itself: its rerouting device on every vehicle every 10 s, a rerouter
 sending cars entering A0B0 elsewhere, and teleports after 2 s of waiting; the run still ends with
-no vehicle released, and the teleports are counted, each with its cause from SUMO's warnings.
+no vehicle released, and the teleports are counted, each with its cause from SUMO's warnings
+(written to the --error-log passed to SUMO). The keep-turn rule leaves alternatives out in SUMO's
+runs when every edge counts as queued, and none when it is off.
 
     sumo_scenarios.py SIM OUT_DIR
 """
@@ -185,6 +187,23 @@ def main():
     run(sim, cases[0], os.path.join(out, "root", "traci"), "bayes", [], traci=True)
     print("root: libtraci complete too")
     sumo_changes_routes(sim, out, cases[0])
+    lane_rule(sim, out, cases[0])
+
+
+def lane_rule(sim, out, cfg):
+    """The keep-turn rule reaches SUMO's runs: with every edge counted as queued some alternatives
+    need a lane change and are left out; with the rule off none is."""
+    if not os.path.exists(os.path.join(out, "root", "bayes", "sumo-warnings.log")):
+        fail("root bayes: no DIR/sumo-warnings.log")
+    left_out = {}
+    for occupancy in ("0.001", "0"):
+        metrics, _ = run(sim, cfg, os.path.join(out, "root", "keep-turn-" + occupancy), "bayes",
+                         ["--policy", "bayes", "--keep-turn-occupancy", occupancy])
+        left_out[occupancy] = metrics["decisions"]["left_out"]["turning"]
+    if left_out["0.001"] == 0 or left_out["0"] != 0:
+        fail(f"keep-turn: alternatives left out for a lane change {left_out} (occupancy: count)")
+    print(f"keep-turn: {left_out['0.001']} alternatives left out when every edge is queued, "
+          "none with the rule off")
 
 
 def sumo_changes_routes(sim, out, cfg):
@@ -195,7 +214,8 @@ def sumo_changes_routes(sim, out, cfg):
     args = ["--sumo-arg=--device.rerouting.probability", "--sumo-arg=1",
             "--sumo-arg=--device.rerouting.period", "--sumo-arg=10",
             "--sumo-arg=--time-to-teleport", "--sumo-arg=2",
-            "--sumo-arg=--additional-files", "--sumo-arg=" + rerouter]
+            "--sumo-arg=--additional-files", "--sumo-arg=" + rerouter,
+            "--sumo-arg=--error-log=" + os.path.join(out, "warnings-here.log")]
     metrics, _ = run(sim, cfg, os.path.join(out, "root", "sumo-changes"), "bayes",
                      ["--policy", "bayes", *args])
     with open(os.path.join(out, "root", "bayes", "metrics.json")) as f:
@@ -205,6 +225,9 @@ def sumo_changes_routes(sim, out, cfg):
     if teleports == 0 or reroutes <= plain:
         fail(f"sumo-changes: SUMO did not interfere ({teleports} teleports, {reroutes} reroutes "
              f"against {plain} without it)")
+    if not os.path.exists(os.path.join(out, "warnings-here.log")) or os.path.exists(
+            os.path.join(out, "root", "sumo-changes", "sumo-warnings.log")):
+        fail("sumo-changes: SUMO's warnings did not go to the --error-log given")
     for group, g in metrics["groups"].items():  # SUMO's warnings give each teleport its cause
         causes = g["teleports_by_cause"]
         if sum(causes.values()) != g["teleports"] or causes["other"] != 0:

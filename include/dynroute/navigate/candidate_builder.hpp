@@ -12,10 +12,11 @@
 //       passes the rule; the plan's own way is never left out for it (counted in
 //       d.left_out.looping);
 //     - a vehicle on its plan whose edge is filled to at least options.keep_turn_occupancy of its
-//       storage changes no lanes: alternatives that leave the edge by another turn than the
-//       plan's, one its lane (d.at.lane) does not lead into, are left out (counted in
-//       d.left_out.turning; a simulator that does not say the lane has no lane changes to
-//       avoid), and if none is left its plan's way is the one candidate;
+//       storage changes no lanes: alternatives that leave the edge by a turn other than the
+//       plan's that its lane (d.at.lane) does not lead into are left out (counted in
+//       d.left_out.turning, before the loop rule; a simulator that does not say the lane has no
+//       lane changes to avoid); if no alternative passes both rules, the plan's way is the one
+//       candidate;
 //     - each alternative becomes a Candidate (make_candidate: Markov prediction from the end of
 //       the latest observed interval, arrival-time aware, draws seeded by d.seed), its signal
 //       waits and edge entry times from one timeline (RouteTiming) starting when the vehicle
@@ -246,15 +247,17 @@ inline void CandidateBuilder::add_alternatives(DueDecision& d,
     turning += turns_off(paths[i].nodes);
     simple += !turns_off(paths[i].nodes) && !loops_back(paths[i].nodes);
   }
+  // In a queue with no alternative that passes both rules, the plan's way is the one candidate.
+  const bool plan_only = keep_turn && simple == 0;
   for (std::size_t i = 0; i < paths.size(); ++i) {
     const std::span<const NodeId> path = paths[i].nodes;
-    if (turns_off(path) || (simple > 0 && loops_back(path))) continue;
+    if (turns_off(path) || ((simple > 0 || plan_only) && loops_back(path))) continue;
     add(d, std::vector<NodeId>(path.begin(), path.end()));
     ++kept;
   }
   d.left_out.turning = turning;
   d.left_out.looping = paths.size() - turning - kept;
-  if (kept == 0 && keep_turn) add(d, std::vector<NodeId>(own.begin(), own.end()));
+  if (plan_only) add(d, std::vector<NodeId>(own.begin(), own.end()));
 }
 
 inline void CandidateBuilder::add(DueDecision& d, const std::vector<NodeId>& nodes) const {

@@ -83,10 +83,12 @@ struct NavigatorOptions {
   // wait for a gap in every other stream the travel-time model does not see (measured in
   // docs/design-notes.md).
   Loops loops = Loops::no_yielding_u_turns;
-  // A vehicle on an edge filled to at least this share of its storage (traffic::StorageModel,
-  // the latest observation) keeps the turn its plan takes out of that edge: another turn would
-  // need a lane change within a queue, which SUMO's vehicles often cannot make (they stand at
-  // the lane's end until teleported for the wrong lane). 0: off. Measured in docs/design-notes.md.
+  // A vehicle on its plan, on an edge filled to at least this share of its storage
+  // (traffic::StorageModel, the latest observation), changes no lanes: it is offered its plan's
+  // turn out of the edge and the turns its lane leads into, no other (a lane change within a
+  // queue SUMO's vehicles often cannot make: they stand at the lane's end until teleported for
+  // the wrong lane). Needs the vehicle's lane (VehiclePosition::lane); 0: off. Measured in
+  // docs/design-notes.md.
   double keep_turn_occupancy = 0.3;
   CoordinationOptions coordination;
 };

@@ -11,8 +11,11 @@
 //                                       the vehicles that entered, reached their destination,
 //                                       or left otherwise (teleported away, removed) in the
 //                                       last step, as a range of strings;
-//     view.position(vehicle)            std::optional<VehiclePosition>: where it is now, or
-//                                       nothing if the simulator no longer knows it;
+//     view.position(vehicle)            std::optional<VehiclePosition>: where it is now (edge,
+//                                       distance to its end, route, route index and, if the
+//                                       simulator has lanes, the lane's index as its net counts
+//                                       them, SUMO's `index`: 0 is the rightmost, sidewalks
+//                                       included), or nothing if the simulator no longer knows it;
 //     view.observe(edge)                traffic::EdgeObservation of the edge over the latest
 //                                       completed observation interval (negative: not known);
 //     view.signal_wait(turn)            std::optional<double>: seconds until the turn may pass
