@@ -128,7 +128,7 @@ inline void add_navigator_options(CLI::App& app, Options& o) {
   app.add_option("--keep-turn-occupancy", o.keep_turn_occupancy,
                  "a vehicle whose edge is filled to this share of its storage changes no lanes: "
                  "it may leave the edge by its planned turn or one its lane leads into (default "
-                 "0.3; 0: off)")
+                 "0.5; 0: off)")
       ->check(driver_kit::non_negative());
   app.add_option("--alternatives", o.alternatives, "candidates per decision, k (default 3)")
       ->check(CLI::Range(std::size_t{2}, std::size_t{16}));

@@ -412,7 +412,7 @@ TEST_CASE("spillback: no way into a saturated edge off the plan; the plan's own 
 
 TEST_CASE("queued: a vehicle on a filled edge changes no lanes for another turn") {
   Diamond g;  // "in" stores 2 lanes x 300 m / 7.5 m = 80 vehicles; n1 and s1 leave it apart
-  REQUIRE(g.options.keep_turn_occupancy == 0.3);  // (the default)
+  REQUIRE(g.options.keep_turn_occupancy == 0.5);  // (the default)
   std::vector<std::string> names;  // (the tracker keeps a reference to each vehicle's name)
   names.reserve(16);
   const auto offered = [&](double vehicles_on_in, const std::vector<NodeId>& plan,
@@ -435,30 +435,30 @@ TEST_CASE("queued: a vehicle on a filled edge changes no lanes for another turn"
   // vehicle keeps that turn; in the other lane, the turn that lane leads into needs no lane
   // change and is offered beside the plan's.
   for (const auto& [plan, lane] : {std::pair{g.north, 1u}, std::pair{g.south, 0u}}) {
-    const navigate::DueDecision d = offered(24, plan, {}, lane);  // 0.3 of its storage
+    const navigate::DueDecision d = offered(40, plan, {}, lane);  // 0.5 of its storage
     REQUIRE(d.context.candidates.size() == 1);
     CHECK(d.context.candidates[0].nodes == plan);
     CHECK(d.left_out.turning == 1);
     CHECK(d.left_out.looping == 0);
     CHECK(d.paths == 1);  // nothing left to decide
   }
-  const navigate::DueDecision wrong_lane = offered(24, g.north, {}, 0);
+  const navigate::DueDecision wrong_lane = offered(40, g.north, {}, 0);
   REQUIRE(wrong_lane.context.candidates.size() == 2);
   CHECK(wrong_lane.context.candidates[0].nodes == g.north);
   CHECK(wrong_lane.context.candidates[1].nodes == g.south);
   CHECK(wrong_lane.left_out.turning == 0);
   CHECK(wrong_lane.left_out.looping == 0);
-  CHECK(offered(24, g.south, {}, 1).context.candidates.size() == 2);
+  CHECK(offered(40, g.south, {}, 1).context.candidates.size() == 2);
   // Its lane not known (a simulator without lanes) or past the lane masks: no lane to keep.
   CHECK(offered(80, g.north).context.candidates.size() == 2);
   CHECK(offered(80, g.north, {}, 63).left_out.turning == 1);  // (a lane that leads nowhere)
   CHECK(offered(80, g.north, {}, 64).context.candidates.size() == 2);
-  const navigate::DueDecision light = offered(23, g.north, {}, 1);  // below 0.3: both offered
+  const navigate::DueDecision light = offered(39, g.north, {}, 1);  // below 0.5: both offered
   CHECK(light.context.candidates.size() == 2);
   CHECK(light.left_out.turning == 0);
   g.options.keep_turn_occupancy = 0;  // off
   CHECK(offered(80, g.north, {}, 1).context.candidates.size() == 2);
-  g.options.keep_turn_occupancy = 0.3;
+  g.options.keep_turn_occupancy = 0.5;
   // Off its plan (the plan does not pass "in"), a vehicle has no turn to keep.
   CHECK(offered(80, g.route({"n1", "n2", "out"}), {}, 1).context.candidates.size() == 2);
   // No alternative keeps the turn (n2 avoided): the plan's own way is the one candidate.

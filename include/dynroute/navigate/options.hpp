@@ -89,7 +89,7 @@ struct NavigatorOptions {
   // queue SUMO's vehicles often cannot make: they stand at the lane's end until teleported for
   // the wrong lane). Needs the vehicle's lane (VehiclePosition::lane); 0: off. Measured in
   // docs/design-notes.md.
-  double keep_turn_occupancy = 0.3;
+  double keep_turn_occupancy = 0.5;
   CoordinationOptions coordination;
 };
 
