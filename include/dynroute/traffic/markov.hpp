@@ -27,20 +27,20 @@
 //     (0: the median). The median minimises the mean absolute error; when the law is spread over
 //     distant states the window's centre lands where most of it is, which keeps the typical
 //     (median) error small as well (docs/prediction.md).
-//   predict_path(edges, delays, start): arrival-time aware, the clock starting at the end of the
-//   latest observed interval. The vehicle enters edge i after start + sum over earlier edges of
-//   (delay + predicted mean) + delay_i, where delay_i is the junction time and signal wait of the
-//   turn into edge i; at elapsed time t the edge lies in the future interval 1 + floor(t /
-//   interval), its horizon. Returns the sum of delays and means, and the sum of variances (edges
-//   taken as independent); optionally route draws (common random numbers, see below).
+//     outlook(v, h): both from one prediction; a route's prediction, edge by edge at the time
+//     the vehicle reaches it, is PathPredictor's (traffic/path_predictor.hpp).
+//   Self-calibration of the spreads: before a sample joins the laws, one in calibration_stride
+//   is scored: was it inside the 80 % interval forecast one interval ago? Every spread widens by
+//   a step of calibration_rate while more than 20 % fall outside, narrows while fewer do.
+//   version() changes with every observe and set_state.
 //   Edge classes are the caller's (default: one class); edge_classes(net, tg) groups edges by speed
 //   limit, lane count and whether a traffic light ends them.
 //   Checked (InvalidArgument): 2 <= K <= 8, thresholds finite and increasing, alpha finite and > 0,
 //   beta finite and >= 0, interval finite and > 0, min_edge_samples >= 1, calibration_rate and
-//   point_window finite and >= 0, free-flow times finite and > 0, class ids matching the edges,
-//   node ids, states, h >= 0, observation values finite; predict_path's delays matching the edges,
-//   finite and >= 0, and its start offset finite and >= 0 (horizons are capped at 10^6 intervals).
-//   Complexity: observe O(K^2); expected_time O(K^3 log h); forecast adds three 48-step bisections
+//   point_window finite and >= 0, calibration_stride >= 1, free-flow times finite and > 0, class
+//   ids matching the edges, node ids, states, h >= 0, observation values finite.
+//   Complexity: observe O(K), O(K^2) when it scores a sample; expected_time O(K^3 log h);
+//   forecast adds three 48-step bisections
 //   over K components; K x K matrices on the stack (no allocation per prediction).
 //   Reference: the Markov state model of DynamicRouteGPT ("Real-Time Information Acquisition"),
 //   with the Dirichlet prior, shrinkage and per-state laws added; docs/prediction.md measures it
@@ -64,39 +64,10 @@
 #include "dynroute/core/ids.hpp"
 #include "dynroute/core/random.hpp"
 #include "dynroute/traffic/edge_law.hpp"
+#include "dynroute/traffic/markov_types.hpp"
 #include "dynroute/traffic/observation.hpp"
 
 namespace dynroute::traffic {
-
-// K x K matrices and K-vectors with K <= 8 (max_markov_states) live on the stack (no allocation
-// per prediction).
-using StateMatrix =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_markov_states, max_markov_states>;
-using StateVector = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, max_markov_states>;
-
-struct MarkovOptions {
-  // On r = ln(travel time / free-flow time); K - 1 of them.
-  std::vector<double> thresholds = {0.2, 0.7, 1.6};
-  double alpha = 0.5;              // Dirichlet prior on class matrices
-  double beta = 3.0;               // shrinkage of edge matrices toward their class
-  double interval = 30.0;          // seconds between observations
-  double min_edge_samples = 3.0;   // below this, a state's law is the class's
-  double calibration_rate = 0.01;  // step of the spread's self-calibration (0: off)
-  double point_window = 0.15;      // half-width on r of forecast().point's window (0: median)
-};
-
-struct EdgePrediction {
-  double mean = 0;      // expected travel time, s
-  double variance = 0;  // s^2
-};
-
-// The predictive distribution of one edge's travel time, summarised.
-struct EdgeForecast {
-  double point = 0;   // s, the centre of the densest window (MarkovOptions::point_window)
-  double median = 0;  // s
-  double lower = 0;   // s, 10 % quantile
-  double upper = 0;   // s, 90 % quantile
-};
 
 class MarkovEdgeStates {
  public:
@@ -128,12 +99,10 @@ class MarkovEdgeStates {
   // Mean and variance of the travel time in one state of the edge (with the class fallback).
   EdgePrediction state_time(NodeId v, int state) const;
 
-  // draws, if not empty, receives draws[s] = one draw of the route's time (delays plus edges, each
-  // edge at its horizon). Common random numbers: draw s of edge v depends on (v, s, seed) only,
-  // so routes sharing an edge share its draws and their difference is not blurred by it.
-  EdgePrediction predict_path(std::span<const NodeId> edges, std::span<const double> delays,
-                              double start_offset = 0, std::span<double> draws = {},
-                              std::uint64_t seed = 0) const;
+  // An edge's moments and law h intervals ahead, from one prediction (what PathPredictor keeps).
+  EdgeOutlook outlook(NodeId v, int h) const;
+  // Changes with every observation and set_state: what was predicted before may differ now.
+  std::uint64_t version() const noexcept { return version_; }
 
   std::size_t num_edges() const noexcept { return free_time_.size(); }
   int num_states() const noexcept { return k_; }
@@ -149,10 +118,14 @@ class MarkovEdgeStates {
     double log_mean = 0, log_spread = 0;  // mean and mean absolute deviation of r
     void add(double value, double log_ratio);
   };
-  // One state's law on one edge, in seconds and in r.
+  // One state's law on one edge, in seconds and in r; and in r alone.
   struct StateLaw {
     double mean, variance, log_location, log_spread;
   };
+  struct LogLaw {
+    double location, spread;
+  };
+  static constexpr double min_log_spread = 0.02, unseen_log_spread = 0.3;
 
   std::size_t cell(std::size_t owner, int i, int j) const noexcept {
     return (owner * static_cast<std::size_t>(k_) + static_cast<std::size_t>(i)) *
@@ -166,9 +139,13 @@ class MarkovEdgeStates {
   void check_state(int state, const char* where) const;
   void check_options() const;
   StateLaw law(std::size_t edge, int state) const;
+  LogLaw log_law(std::size_t edge, int state) const;
+  double unseen_location(int state) const;
+  void class_row(std::uint32_t c, int from, double* row) const;
+  void transition_row(std::size_t edge, int from, double* row) const;
   EdgeLaw law_of(std::size_t edge, const StateVector& pi) const;
   EdgePrediction moments(std::size_t edge, const StateVector& pi) const;
-  void calibrate_spread(NodeId v, double log_ratio);
+  void calibrate_spread(std::size_t edge, double log_ratio);
   // x <- x P^h by repeated squaring: O(K^3 log h).
   template <class M, class V>
   static void power_apply(V& x, const StateMatrix& p, int h) {
@@ -193,6 +170,10 @@ class MarkovEdgeStates {
   std::vector<StateMoments> edge_moments_;   // edges x K, travel times in s
   std::vector<StateMoments> class_moments_;  // classes x K, ratios to free flow
   double log_widening_ = 0;                  // of every spread, learnt by calibrate_spread
+  double widening_ = 1;                      // exp(log_widening_)
+  double widen_up_ = 1, widen_down_ = 1;     // its factors after a sample outside / inside
+  std::uint64_t calibration_turn_ = 0;       // samples that could have been scored
+  std::uint64_t version_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -200,11 +181,12 @@ class MarkovEdgeStates {
 
 inline void MarkovEdgeStates::StateMoments::add(double value, double log_ratio) {
   count += 1;
+  const double step = 1.0 / count;
   const double d = value - mean;
-  mean += d / count;
+  mean += d * step;
   m2 += d * (value - mean);
-  log_mean += (log_ratio - log_mean) / count;
-  log_spread += (std::abs(log_ratio - log_mean) - log_spread) / count;
+  log_mean += (log_ratio - log_mean) * step;
+  log_spread += (std::abs(log_ratio - log_mean) - log_spread) * step;
 }
 
 inline MarkovEdgeStates::MarkovEdgeStates(std::vector<double> free_time,
@@ -233,6 +215,8 @@ inline MarkovEdgeStates::MarkovEdgeStates(std::vector<double> free_time,
   current_.assign(n, -1);
   edge_moments_.assign(n * static_cast<std::size_t>(k_), {});
   class_moments_.assign(classes_ * static_cast<std::size_t>(k_), {});
+  widen_up_ = std::exp(0.8 * o_.calibration_rate);
+  widen_down_ = std::exp(-0.2 * o_.calibration_rate);
 }
 
 inline void MarkovEdgeStates::check_options() const {
@@ -265,6 +249,9 @@ inline void MarkovEdgeStates::check_options() const {
     throw InvalidArgument("MarkovEdgeStates: point_window " + std::to_string(o_.point_window) +
                           " must be finite and >= 0");
   }
+  if (o_.calibration_stride == 0) {
+    throw InvalidArgument("MarkovEdgeStates: calibration_stride must be >= 1");
+  }
   if (!(o_.calibration_rate >= 0) || !std::isfinite(o_.calibration_rate)) {
     throw InvalidArgument("MarkovEdgeStates: calibration_rate " +
                           std::to_string(o_.calibration_rate) + " must be finite and >= 0");
@@ -296,6 +283,7 @@ inline void MarkovEdgeStates::set_state(NodeId v, int state) {
   const std::size_t e = checked(v, "set_state");
   check_state(state, "set_state");
   current_[e] = state;
+  ++version_;
 }
 
 inline int MarkovEdgeStates::state(NodeId v) const { return current_[checked(v, "state")]; }
@@ -303,11 +291,15 @@ inline int MarkovEdgeStates::state(NodeId v) const { return current_[checked(v, 
 inline void MarkovEdgeStates::observe(NodeId v, const EdgeObservation& obs) {
   const std::size_t e = checked(v, "observe");
   check_observation(obs, "MarkovEdgeStates::observe", v);
+  ++version_;
   const bool measured = obs.travel_time > 0;
   const double log_ratio = measured ? std::log(obs.travel_time / free_time_[e]) : 0.0;
   const int next = measured ? state_of(log_ratio) : 0;
   const bool sample = measured && obs.entered != 0;
-  if (sample && current_[e] >= 0 && o_.calibration_rate > 0) calibrate_spread(v, log_ratio);
+  if (sample && current_[e] >= 0 && o_.calibration_rate > 0 &&
+      calibration_turn_++ % o_.calibration_stride == 0) {
+    calibrate_spread(e, log_ratio);
+  }
   const std::uint32_t c = class_of_[e];
   if (current_[e] >= 0) {
     edge_counts_[cell(e, current_[e], next)] += 1;
@@ -327,31 +319,42 @@ inline StateMatrix MarkovEdgeStates::class_matrix(std::uint32_t c) const {
                           " is out of range: " + std::to_string(classes_) + " classes");
   }
   StateMatrix p(k_, k_);
+  double row[max_markov_states];
   for (int i = 0; i < k_; ++i) {
-    double row = 0;
-    for (int j = 0; j < k_; ++j) row += class_counts_[cell(c, i, j)];
-    for (int j = 0; j < k_; ++j) {
-      p(i, j) = row == 0 ? (i == j ? 1.0 : 0.0)  // no evidence of change: the state persists
-                         : (class_counts_[cell(c, i, j)] + o_.alpha) / (row + k_ * o_.alpha);
-    }
+    class_row(c, i, row);
+    for (int j = 0; j < k_; ++j) p(i, j) = row[j];
   }
   return p;
 }
 
+// Row `from` of class c's matrix, each entry as the contract's P_class[from][j].
+inline void MarkovEdgeStates::class_row(std::uint32_t c, int from, double* row) const {
+  double total = 0;
+  for (int j = 0; j < k_; ++j) total += class_counts_[cell(c, from, j)];
+  for (int j = 0; j < k_; ++j) {
+    row[j] = total == 0 ? (j == from ? 1.0 : 0.0)  // no evidence of change: the state persists
+                        : (class_counts_[cell(c, from, j)] + o_.alpha) / (total + k_ * o_.alpha);
+  }
+}
+
+// Row `from` of the edge's matrix, each entry as the contract's P_edge[from][j].
+inline void MarkovEdgeStates::transition_row(std::size_t e, int from, double* row) const {
+  class_row(class_of_[e], from, row);
+  double total = 0;
+  for (int j = 0; j < k_; ++j) total += edge_counts_[cell(e, from, j)];
+  if (total + o_.beta == 0) return;
+  for (int j = 0; j < k_; ++j) {
+    row[j] = (edge_counts_[cell(e, from, j)] + o_.beta * row[j]) / (total + o_.beta);
+  }
+}
+
 inline StateMatrix MarkovEdgeStates::transition_matrix(NodeId v) const {
   const std::size_t e = checked(v, "transition_matrix");
-  const StateMatrix prior = class_matrix(class_of_[e]);
   StateMatrix p(k_, k_);
+  double row[max_markov_states];
   for (int i = 0; i < k_; ++i) {
-    double row = 0;
-    for (int j = 0; j < k_; ++j) row += edge_counts_[cell(e, i, j)];
-    if (row + o_.beta == 0) {
-      p.row(i) = prior.row(i);
-      continue;
-    }
-    for (int j = 0; j < k_; ++j) {
-      p(i, j) = (edge_counts_[cell(e, i, j)] + o_.beta * prior(i, j)) / (row + o_.beta);
-    }
+    transition_row(e, i, row);
+    for (int j = 0; j < k_; ++j) p(i, j) = row[j];
   }
   return p;
 }
@@ -374,28 +377,43 @@ inline StateVector MarkovEdgeStates::predict(NodeId v, int h, int from) const {
 }
 
 inline MarkovEdgeStates::StateLaw MarkovEdgeStates::law(std::size_t e, int state) const {
-  constexpr double min_spread = 0.02;
   const StateMoments& own = edge_moments_[slot(e, state)];
   if (own.count >= o_.min_edge_samples) {
     const double variance = own.count >= 2 ? own.m2 / (own.count - 1) : 0.0;
-    return {own.mean, variance, own.log_mean, std::max(own.log_spread, min_spread)};
+    return {own.mean, variance, own.log_mean, std::max(own.log_spread, min_log_spread)};
   }
   const double free = free_time_[e];
   const StateMoments& cls = class_moments_[slot(class_of_[e], state)];
   if (cls.count >= o_.min_edge_samples) {
     const double variance = cls.count >= 2 ? cls.m2 / (cls.count - 1) : 0.0;
     return {free * cls.mean, free * free * variance, cls.log_mean,
-            std::max(cls.log_spread, min_spread)};
+            std::max(cls.log_spread, min_log_spread)};
   }
-  // Nothing seen: the centre of the state's interval on r.
+  const double location = unseen_location(state);
+  const double mean = free * std::exp(location);
+  return {mean, mean * mean * unseen_log_spread * unseen_log_spread, location, unseen_log_spread};
+}
+
+// law(edge, state)'s location and spread on r, without its moments in seconds.
+inline MarkovEdgeStates::LogLaw MarkovEdgeStates::log_law(std::size_t e, int state) const {
+  const StateMoments& own = edge_moments_[slot(e, state)];
+  if (own.count >= o_.min_edge_samples) {
+    return {own.log_mean, std::max(own.log_spread, min_log_spread)};
+  }
+  const StateMoments& cls = class_moments_[slot(class_of_[e], state)];
+  if (cls.count >= o_.min_edge_samples) {
+    return {cls.log_mean, std::max(cls.log_spread, min_log_spread)};
+  }
+  return {unseen_location(state), unseen_log_spread};
+}
+
+// A state nothing was seen in: the centre of its interval on r.
+inline double MarkovEdgeStates::unseen_location(int state) const {
   const auto& t = o_.thresholds;
   const std::size_t s = static_cast<std::size_t>(state);
-  const double location = state == 0        ? std::min(0.0, t[0] - 0.05)
-                          : state == k_ - 1 ? t[s - 1] + 0.5
-                                            : 0.5 * (t[s - 1] + t[s]);
-  constexpr double spread = 0.3;
-  const double mean = free * std::exp(location);
-  return {mean, mean * mean * spread * spread, location, spread};
+  return state == 0        ? std::min(0.0, t[0] - 0.05)
+         : state == k_ - 1 ? t[s - 1] + 0.5
+                           : 0.5 * (t[s - 1] + t[s]);
 }
 
 inline EdgePrediction MarkovEdgeStates::state_time(NodeId v, int state) const {
@@ -423,12 +441,12 @@ inline EdgeLaw MarkovEdgeStates::law_of(std::size_t e, const StateVector& pi) co
   EdgeLaw out;
   out.states = k_;
   out.free_time = free_time_[e];
-  const double widen = std::exp(log_widening_);
+  const double widen = widening_;
   for (int i = 0; i < k_; ++i) {
-    const StateLaw l = law(e, i);
+    const LogLaw l = log_law(e, i);
     out.weight[i] = pi(i);
-    out.location[i] = l.log_location;
-    out.spread[i] = l.log_spread * widen;
+    out.location[i] = l.location;
+    out.spread[i] = l.spread * widen;
   }
   return out;
 }
@@ -437,12 +455,28 @@ inline EdgeLaw MarkovEdgeStates::edge_law(NodeId v, int h) const {
   return law_of(v.index(), predict(v, h));
 }
 
+inline EdgeOutlook MarkovEdgeStates::outlook(NodeId v, int h) const {
+  const std::size_t e = checked(v, "outlook");
+  const StateVector pi = predict(v, h);
+  return {moments(e, pi), law_of(e, pi)};
+}
+
 // Before a sample joins the laws: was it inside the 80 % interval forecast one interval ago?
 // Widens the spreads while more than 20 % fall outside, narrows them while fewer do.
-inline void MarkovEdgeStates::calibrate_spread(NodeId v, double log_ratio) {
-  const double u = law_of(v.index(), predict(v, 1)).cdf_log_ratio(log_ratio);
-  const double outside = (u < 0.1 || u > 0.9) ? 1.0 : 0.0;
-  log_widening_ = std::clamp(log_widening_ + o_.calibration_rate * (outside - 0.2), -1.0, 2.0);
+inline void MarkovEdgeStates::calibrate_spread(std::size_t e, double log_ratio) {
+  double weight[max_markov_states];
+  transition_row(e, current_[e], weight);
+  double u = 0;
+  for (int i = 0; i < k_; ++i) {
+    const LogLaw l = log_law(e, i);
+    u += weight[i] * detail::laplace_cdf((log_ratio - l.location) / (l.spread * widening_));
+  }
+  const bool outside = u < 0.1 || u > 0.9;
+  const double next =
+      std::clamp(log_widening_ + o_.calibration_rate * (outside ? 0.8 : -0.2), -1.0, 2.0);
+  const bool clamped = next == -1.0 || next == 2.0;
+  widening_ = clamped ? std::exp(next) : widening_ * (outside ? widen_up_ : widen_down_);
+  log_widening_ = next;
 }
 
 inline EdgeForecast MarkovEdgeStates::forecast(NodeId v, int h) const {
@@ -450,49 +484,6 @@ inline EdgeForecast MarkovEdgeStates::forecast(NodeId v, int h) const {
   const double median = l.quantile(0.5);
   return {o_.point_window > 0 ? l.densest(o_.point_window, median) : median, median,
           l.quantile(0.1), l.quantile(0.9)};
-}
-
-inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edges,
-                                                     std::span<const double> delays,
-                                                     double start_offset, std::span<double> draws,
-                                                     std::uint64_t seed) const {
-  if (!delays.empty() && delays.size() != edges.size()) {
-    throw InvalidArgument("MarkovEdgeStates::predict_path: " + std::to_string(edges.size()) +
-                          " edges but " + std::to_string(delays.size()) + " delays");
-  }
-  if (!std::isfinite(start_offset) || start_offset < 0) {
-    throw InvalidArgument("MarkovEdgeStates::predict_path: start offset " +
-                          std::to_string(start_offset) + " must be finite and >= 0");
-  }
-  for (std::size_t i = 0; i < delays.size(); ++i) {
-    if (!std::isfinite(delays[i]) || delays[i] < 0) {
-      throw InvalidArgument("MarkovEdgeStates::predict_path: delay " + std::to_string(i) + " is " +
-                            std::to_string(delays[i]) + "; delays must be finite and >= 0");
-    }
-  }
-  std::fill(draws.begin(), draws.end(), 0.0);
-  EdgePrediction total;
-  double elapsed = start_offset;
-  for (std::size_t i = 0; i < edges.size(); ++i) {
-    const std::size_t e = checked(edges[i], "predict_path");
-    const double delay = delays.empty() ? 0.0 : delays[i];
-    elapsed += delay;
-    constexpr double farthest = 1e6;  // intervals: a horizon that fits an int, P^h long mixed
-    const int h = 1 + static_cast<int>(std::min(elapsed / o_.interval, farthest));
-    const StateVector pi = predict(edges[i], h);
-    const EdgePrediction edge = moments(e, pi);
-    total.mean += delay + edge.mean;
-    total.variance += edge.variance;
-    elapsed += edge.mean;
-    if (draws.empty()) continue;
-    const EdgeLaw law = law_of(e, pi);
-    const std::uint64_t key =
-        dynroute::detail::splitmix64(seed ^ dynroute::detail::splitmix64(edges[i].value()));
-    for (std::size_t s = 0; s < draws.size(); ++s) {
-      draws[s] += delay + law.sample(dynroute::detail::splitmix64(key + s));
-    }
-  }
-  return total;
 }
 
 }  // namespace dynroute::traffic

@@ -1,0 +1,51 @@
+// The options and results of MarkovEdgeStates (traffic/markov.hpp): what a caller sets and reads
+// without the estimator itself.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <cstdint>
+#include <vector>
+
+#include "dynroute/traffic/edge_law.hpp"
+
+namespace dynroute::traffic {
+
+// K x K matrices and K-vectors with K <= 8 (max_markov_states) live on the stack (no allocation
+// per prediction).
+using StateMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_markov_states, max_markov_states>;
+using StateVector = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, max_markov_states>;
+
+struct MarkovOptions {
+  // On r = ln(travel time / free-flow time); K - 1 of them.
+  std::vector<double> thresholds = {0.2, 0.7, 1.6};
+  double alpha = 0.5;                    // Dirichlet prior on class matrices
+  double beta = 3.0;                     // shrinkage of edge matrices toward their class
+  double interval = 30.0;                // seconds between observations
+  double min_edge_samples = 3.0;         // below this, a state's law is the class's
+  double calibration_rate = 0.01;        // step of the spread's self-calibration (0: off)
+  std::uint32_t calibration_stride = 4;  // the calibration scores one sample in this many
+  double point_window = 0.15;            // half-width on r of forecast().point's window (0: median)
+};
+
+struct EdgePrediction {
+  double mean = 0;      // expected travel time, s
+  double variance = 0;  // s^2
+};
+
+// The predictive distribution of one edge's travel time, summarised.
+// One edge's prediction h intervals ahead: what sums along a route, and the law draws come from.
+struct EdgeOutlook {
+  EdgePrediction moments;
+  EdgeLaw law;
+};
+
+struct EdgeForecast {
+  double point = 0;   // s, the centre of the densest window (MarkovOptions::point_window)
+  double median = 0;  // s
+  double lower = 0;   // s, 10 % quantile
+  double upper = 0;   // s, 90 % quantile
+};
+
+}  // namespace dynroute::traffic
