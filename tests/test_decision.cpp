@@ -470,8 +470,6 @@ TEST_CASE("Markov options and inputs are checked") {
        "MarkovEdgeStates: point_window -0.100000 must be finite and >= 0"},
       {"rate", with([](MarkovOptions& o) { o.calibration_rate = INFINITY; }),
        "MarkovEdgeStates: calibration_rate inf must be finite and >= 0"},
-      {"stride", with([](MarkovOptions& o) { o.calibration_stride = 0; }),
-       "MarkovEdgeStates: calibration_stride must be >= 1"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.name);

@@ -57,8 +57,57 @@ struct EdgeLaw {
 
 namespace detail {
 
-// The standard Laplace law's CDF at z.
-inline double laplace_cdf(double z) { return z < 0 ? 0.5 * std::exp(z) : 1.0 - 0.5 * std::exp(-z); }
+// e^x for x in [-87, 88] (the caller clamps: a comparison here would keep the loop that calls it
+// from vectorising), within 2e-7 of std::exp relatively, in plain arithmetic: x = n ln 2 + r with
+// |r| <= ln 2 / 2 (n rounded by adding 1.5 x 2^23), e^r by its Taylor polynomial of degree 7,
+// 2^n put into the exponent bits.
+inline float exp_float(float x) {
+  constexpr float round = 12582912.0f;
+  const float shifted = x * 1.44269504f + round;
+  const float nf = shifted - round;
+  const std::int32_t n = std::bit_cast<std::int32_t>(shifted) - std::bit_cast<std::int32_t>(round);
+  const float r = (x - nf * 0.693145751953125f) - nf * 1.428606765330187e-6f;
+  const float r2 = r * r;  // Estrin's scheme: shorter dependency chains than Horner's
+  const float low = (1.0f + r) + r2 * (0.5f + r * (1.0f / 6));
+  const float high = (1.0f / 24 + r * (1.0f / 120)) + r2 * (1.0f / 720 + r * (1.0f / 5040));
+  return (low + (r2 * r2) * high) * std::bit_cast<float>((n + 127) << 23);
+}
+
+// The standard Laplace law's CDF at z (to within 1e-7: exp_float).
+inline double laplace_cdf(double z) {
+  const double half_tail = 0.5 * exp_float(static_cast<float>(std::max(-std::abs(z), -87.0)));
+  return z < 0 ? half_tail : 1.0 - half_tail;
+}
+
+inline constexpr int laplace_levels = 4096;
+
+// Quantiles of the standard Laplace law at (k + 1/2) / 4096, k = 0 ... 4095.
+inline const std::array<float, laplace_levels>& standard_laplace_quantiles() {
+  static const std::array<float, laplace_levels> table = [] {
+    std::array<float, laplace_levels> q{};
+    for (int k = 0; k < laplace_levels; ++k) {
+      const double centred = (k + 0.5) / laplace_levels - 0.5;
+      q[static_cast<std::size_t>(k)] =
+          static_cast<float>(-std::copysign(1.0, centred) * std::log1p(-2.0 * std::abs(centred)));
+    }
+    return q;
+  }();
+  return table;
+}
+
+// A draw's exponent, location + spread x quantile, where exp_float takes it.
+inline float sample_exponent(double location, double spread, float quantile) {
+  return static_cast<float>(std::clamp(location + spread * quantile, -87.0, 88.0));
+}
+
+// The state a draw's high 32 bits pick: the first whose cumulative weight exceeds their quantile.
+inline int pick_state(const double* cumulative, int states, std::uint64_t bits) {
+  constexpr double scale = 1.0 / 4294967296.0;
+  const double u = (static_cast<double>(bits >> 32) + 0.5) * scale;
+  int i = 0;
+  for (int j = 0; j + 1 < states; ++j) i += u >= cumulative[j] ? 1 : 0;
+  return i;
+}
 
 }  // namespace detail
 
@@ -83,60 +132,6 @@ inline double EdgeLaw::quantile(double p) const {
   }
   return free_time * std::exp(0.5 * (low + high));
 }
-
-namespace detail {
-
-inline constexpr int laplace_levels = 4096;
-
-// Quantiles of the standard Laplace law at (k + 1/2) / 4096, k = 0 ... 4095.
-inline const std::array<float, laplace_levels>& standard_laplace_quantiles() {
-  static const std::array<float, laplace_levels> table = [] {
-    std::array<float, laplace_levels> q{};
-    for (int k = 0; k < laplace_levels; ++k) {
-      const double centred = (k + 0.5) / laplace_levels - 0.5;
-      q[static_cast<std::size_t>(k)] =
-          static_cast<float>(-std::copysign(1.0, centred) * std::log1p(-2.0 * std::abs(centred)));
-    }
-    return q;
-  }();
-  return table;
-}
-
-}  // namespace detail
-
-namespace detail {
-
-// e^x for x in [-87, 88] (the caller clamps: a comparison here would keep the loop that calls it
-// from vectorising), within 2e-7 of std::exp relatively, in plain arithmetic: x = n ln 2 + r with
-// |r| <= ln 2 / 2 (n rounded by adding 1.5 x 2^23), e^r by its Taylor polynomial of degree 7,
-// 2^n put into the exponent bits.
-inline float exp_float(float x) {
-  constexpr float round = 12582912.0f;
-  const float shifted = x * 1.44269504f + round;
-  const float nf = shifted - round;
-  const std::int32_t n = std::bit_cast<std::int32_t>(shifted) - std::bit_cast<std::int32_t>(round);
-  const float r = (x - nf * 0.693145751953125f) - nf * 1.428606765330187e-6f;
-  const float r2 = r * r;  // Estrin's scheme: shorter dependency chains than Horner's
-  const float low = (1.0f + r) + r2 * (0.5f + r * (1.0f / 6));
-  const float high = (1.0f / 24 + r * (1.0f / 120)) + r2 * (1.0f / 720 + r * (1.0f / 5040));
-  return (low + (r2 * r2) * high) * std::bit_cast<float>((n + 127) << 23);
-}
-
-// A draw's exponent, location + spread x quantile, where exp_float takes it.
-inline float sample_exponent(double location, double spread, float quantile) {
-  return static_cast<float>(std::clamp(location + spread * quantile, -87.0, 88.0));
-}
-
-// The state a draw's high 32 bits pick: the first whose cumulative weight exceeds their quantile.
-inline int pick_state(const double* cumulative, int states, std::uint64_t bits) {
-  constexpr double scale = 1.0 / 4294967296.0;
-  const double u = (static_cast<double>(bits >> 32) + 0.5) * scale;
-  int i = 0;
-  for (int j = 0; j + 1 < states; ++j) i += u >= cumulative[j] ? 1 : 0;
-  return i;
-}
-
-}  // namespace detail
 
 inline double EdgeLaw::sample(std::uint64_t bits) const {
   double cumulative[max_markov_states];

@@ -29,19 +29,19 @@
 //     (median) error small as well (docs/prediction.md).
 //     outlook(v, h): both from one prediction; a route's prediction, edge by edge at the time
 //     the vehicle reaches it, is PathPredictor's (traffic/path_predictor.hpp).
-//   Self-calibration of the spreads: before a sample joins the laws, one in calibration_stride
-//   is scored: was it inside the 80 % interval forecast one interval ago? Every spread widens by
-//   a step of calibration_rate while more than 20 % fall outside, narrows while fewer do.
+//   Self-calibration of the spreads: before a sample joins the laws it is scored: was it inside
+//   the 80 % interval forecast one interval ago? Every spread widens by a step of
+//   calibration_rate on the log scale while more than 20 % fall outside, narrows while fewer do.
 //   version() changes with every observe and set_state.
 //   Edge classes are the caller's (default: one class); edge_classes(net, tg) groups edges by speed
 //   limit, lane count and whether a traffic light ends them.
 //   Checked (InvalidArgument): 2 <= K <= 8, thresholds finite and increasing, alpha finite and > 0,
 //   beta finite and >= 0, interval finite and > 0, min_edge_samples >= 1, calibration_rate and
-//   point_window finite and >= 0, calibration_stride >= 1, free-flow times finite and > 0, class
-//   ids matching the edges, node ids, states, h >= 0, observation values finite.
-//   Complexity: observe O(K), O(K^2) when it scores a sample; expected_time O(K^3 log h);
-//   forecast adds three 48-step bisections
-//   over K components; K x K matrices on the stack (no allocation per prediction).
+//   point_window finite and >= 0, free-flow times finite and > 0, class ids matching the edges,
+//   node ids, states, h >= 0, observation values finite.
+//   Complexity: observe O(K) (one transition row and K Laplace CDFs for the calibration);
+//   expected_time O(K^3 log h); forecast adds three 48-step bisections over K components; K x K
+//   matrices on the stack (no allocation per prediction).
 //   Reference: the Markov state model of DynamicRouteGPT ("Real-Time Information Acquisition"),
 //   with the Dirichlet prior, shrinkage and per-state laws added; docs/prediction.md measures it
 //   against last value, SUMO's smoothing, the running mean and free flow.
@@ -172,7 +172,6 @@ class MarkovEdgeStates {
   double log_widening_ = 0;                  // of every spread, learnt by calibrate_spread
   double widening_ = 1;                      // exp(log_widening_)
   double widen_up_ = 1, widen_down_ = 1;     // its factors after a sample outside / inside
-  std::uint64_t calibration_turn_ = 0;       // samples that could have been scored
   std::uint64_t version_ = 0;
 };
 
@@ -249,9 +248,6 @@ inline void MarkovEdgeStates::check_options() const {
     throw InvalidArgument("MarkovEdgeStates: point_window " + std::to_string(o_.point_window) +
                           " must be finite and >= 0");
   }
-  if (o_.calibration_stride == 0) {
-    throw InvalidArgument("MarkovEdgeStates: calibration_stride must be >= 1");
-  }
   if (!(o_.calibration_rate >= 0) || !std::isfinite(o_.calibration_rate)) {
     throw InvalidArgument("MarkovEdgeStates: calibration_rate " +
                           std::to_string(o_.calibration_rate) + " must be finite and >= 0");
@@ -296,10 +292,7 @@ inline void MarkovEdgeStates::observe(NodeId v, const EdgeObservation& obs) {
   const double log_ratio = measured ? std::log(obs.travel_time / free_time_[e]) : 0.0;
   const int next = measured ? state_of(log_ratio) : 0;
   const bool sample = measured && obs.entered != 0;
-  if (sample && current_[e] >= 0 && o_.calibration_rate > 0 &&
-      calibration_turn_++ % o_.calibration_stride == 0) {
-    calibrate_spread(e, log_ratio);
-  }
+  if (sample && current_[e] >= 0 && o_.calibration_rate > 0) calibrate_spread(e, log_ratio);
   const std::uint32_t c = class_of_[e];
   if (current_[e] >= 0) {
     edge_counts_[cell(e, current_[e], next)] += 1;
@@ -331,10 +324,12 @@ inline StateMatrix MarkovEdgeStates::class_matrix(std::uint32_t c) const {
 inline void MarkovEdgeStates::class_row(std::uint32_t c, int from, double* row) const {
   double total = 0;
   for (int j = 0; j < k_; ++j) total += class_counts_[cell(c, from, j)];
-  for (int j = 0; j < k_; ++j) {
-    row[j] = total == 0 ? (j == from ? 1.0 : 0.0)  // no evidence of change: the state persists
-                        : (class_counts_[cell(c, from, j)] + o_.alpha) / (total + k_ * o_.alpha);
+  if (total == 0) {  // no evidence of change: the state persists
+    for (int j = 0; j < k_; ++j) row[j] = j == from ? 1.0 : 0.0;
+    return;
   }
+  const double scale = 1.0 / (total + k_ * o_.alpha);
+  for (int j = 0; j < k_; ++j) row[j] = (class_counts_[cell(c, from, j)] + o_.alpha) * scale;
 }
 
 // Row `from` of the edge's matrix, each entry as the contract's P_edge[from][j].
@@ -343,9 +338,8 @@ inline void MarkovEdgeStates::transition_row(std::size_t e, int from, double* ro
   double total = 0;
   for (int j = 0; j < k_; ++j) total += edge_counts_[cell(e, from, j)];
   if (total + o_.beta == 0) return;
-  for (int j = 0; j < k_; ++j) {
-    row[j] = (edge_counts_[cell(e, from, j)] + o_.beta * row[j]) / (total + o_.beta);
-  }
+  const double scale = 1.0 / (total + o_.beta);
+  for (int j = 0; j < k_; ++j) row[j] = (edge_counts_[cell(e, from, j)] + o_.beta * row[j]) * scale;
 }
 
 inline StateMatrix MarkovEdgeStates::transition_matrix(NodeId v) const {

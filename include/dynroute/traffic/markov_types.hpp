@@ -20,13 +20,12 @@ using StateVector = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1,
 struct MarkovOptions {
   // On r = ln(travel time / free-flow time); K - 1 of them.
   std::vector<double> thresholds = {0.2, 0.7, 1.6};
-  double alpha = 0.5;                    // Dirichlet prior on class matrices
-  double beta = 3.0;                     // shrinkage of edge matrices toward their class
-  double interval = 30.0;                // seconds between observations
-  double min_edge_samples = 3.0;         // below this, a state's law is the class's
-  double calibration_rate = 0.01;        // step of the spread's self-calibration (0: off)
-  std::uint32_t calibration_stride = 4;  // the calibration scores one sample in this many
-  double point_window = 0.15;            // half-width on r of forecast().point's window (0: median)
+  double alpha = 0.5;              // Dirichlet prior on class matrices
+  double beta = 3.0;               // shrinkage of edge matrices toward their class
+  double interval = 30.0;          // seconds between observations
+  double min_edge_samples = 3.0;   // below this, a state's law is the class's
+  double calibration_rate = 0.01;  // step of the spread's self-calibration (0: off)
+  double point_window = 0.15;      // half-width on r of forecast().point's window (0: median)
 };
 
 struct EdgePrediction {
