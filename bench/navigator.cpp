@@ -1,9 +1,10 @@
 // The navigator's decision point end to end on Ingolstadt21's turn graph: a vehicle near the end
 // of its edge gets k = 3 alternatives (ESX) to its destination, their features and Markov
-// predictions (128 draws each), the posterior, the Bayesian policy's choice and rationale, and the
+// predictions (64 draws each), the posterior, the Bayesian policy's choice and rationale, and the
 // spliced route set in the simulator. BM_DecisionPoint times one vehicle per update() (with the
 // default horizon of 300 s and without one; p50_us and p95_us are over the single updates that
 // decided);
+// BM_DecisionPointCity the same on Bad Hersfeld (4,057 car edges);
 // BM_DecisionBatch 100 vehicles due in the same update(), with and without coordination, on 1 and
 // 2 threads. The simulator is staged: each iteration moves every vehicle to the next edge of its
 // route, 30 m before the edge's end; a vehicle at the end of its route arrives and a new one
@@ -130,10 +131,11 @@ class StagedSimulator {
 };
 
 void run_decisions(benchmark::State& state, std::size_t vehicles, bool coordination,
-                   std::size_t threads, double horizon = navigate::NavigatorOptions{}.horizon) {
-  const bench::SumoInstance* inst = bench::sumo_instance("ingolstadt21");
+                   std::size_t threads, double horizon = navigate::NavigatorOptions{}.horizon,
+                   const char* network = "ingolstadt21") {
+  const bench::SumoInstance* inst = bench::sumo_instance(network);
   if (inst == nullptr) {
-    state.SkipWithError("Ingolstadt21 not found under ../shared");
+    state.SkipWithError((std::string(network) + " not found under ../shared").c_str());
     return;
   }
   StagedSimulator sim(*inst, vehicles);
@@ -178,6 +180,13 @@ void BM_DecisionPoint(benchmark::State& state) {
   run_decisions(state, 1, state.range(0) != 0, 1, static_cast<double>(state.range(1)));
 }
 
+// The same on Bad Hersfeld's town network (4,057 car edges): what a decision costs on a network
+// five times Ingolstadt21's.
+void BM_DecisionPointCity(benchmark::State& state) {
+  run_decisions(state, 1, state.range(0) != 0, 1, static_cast<double>(state.range(1)),
+                "badhersfeld");
+}
+
 void BM_DecisionBatch(benchmark::State& state) {
   run_decisions(state, 100, state.range(0) != 0, static_cast<std::size_t>(state.range(1)));
 }
@@ -187,6 +196,12 @@ void BM_DecisionBatch(benchmark::State& state) {
 BENCHMARK(BM_DecisionPoint)
     ->ArgNames({"coordination", "horizon"})
     ->ArgsProduct({{0, 1}, {300, 0}})
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_DecisionPointCity)
+    ->ArgNames({"coordination", "horizon"})
+    ->ArgsProduct({{0, 1}, {300}})
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(5)
     ->ReportAggregatesOnly(true);
