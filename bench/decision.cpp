@@ -1,8 +1,7 @@
 // One full decision on Ingolstadt21 (the paper's request OD): k = 3 candidates already generated;
 // timed: their features (Markov prediction along each route, arrival-time aware), the posterior,
-// and the policy with its rationale; from a changed estimator, and within one interval. Also one
-// Markov update of every edge of the network, and one travel-time model update of every edge. Needs
-// ../shared (skipped with a message without it).
+// and the policy with its rationale. Also one Markov update of every edge of the network, and one
+// travel-time model update of every edge. Needs ../shared (skipped with a message without it).
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -10,7 +9,6 @@
 #include "dynroute/decision/features.hpp"
 #include "dynroute/decision/policy.hpp"
 #include "dynroute/road/edge_attributes.hpp"
-#include "dynroute/traffic/path_predictor.hpp"
 #include "support/ksp_instances.hpp"
 
 namespace {
@@ -56,12 +54,7 @@ const Setup* setup() {
   return s.get();
 }
 
-// One decision: its three candidates (their predictions and draws, through one PathPredictor as
-// the navigator's worker keeps it), the posterior and the policy with its rationale. Each decision
-// has its own seed, as in the navigator. `fresh_interval`: the estimator changes before every
-// decision (as after each observation interval), so nothing is reused from the decision before;
-// otherwise the edges' laws carry over, as between the decisions of one interval.
-void run_decisions(benchmark::State& state, bool fresh_interval) {
+void BM_Decision(benchmark::State& state) {
   const Setup* s = setup();
   if (s == nullptr) {
     state.SkipWithError("Ingolstadt21 not found under ../shared");
@@ -69,15 +62,10 @@ void run_decisions(benchmark::State& state, bool fresh_interval) {
   }
   const auto& net = s->inst->net;
   const auto& tg = s->inst->tg;
-  traffic::MarkovEdgeStates markov = *s->markov;
-  traffic::PathPredictor predictor(markov);
   decision::Preferences prefs;
   decision::BayesianPolicy policy;
-  decision::CandidateOptions options;
-  std::size_t chosen = 0, laws = 0;
+  std::size_t chosen = 0;
   for (auto _ : state) {
-    if (fresh_interval) markov.set_state(NodeId(0), markov.state(NodeId(0)));  // a new version
-    ++options.seed;
     decision::DecisionContext ctx;
     ctx.vehicle = "veh_1";
     ctx.current_edge = "-30482615#4";
@@ -85,21 +73,16 @@ void run_decisions(benchmark::State& state, bool fresh_interval) {
     ctx.next_junction = {"j", "traffic_light", true};
     for (const auto& r : s->routes) {
       ctx.candidates.push_back(
-          decision::make_candidate(net, tg, *s->model, &predictor, r, prefs, options));
+          decision::make_candidate(net, tg, *s->model, s->markov.get(), r, prefs));
     }
     const decision::Decision d = policy.decide(ctx);
     chosen = d.chosen;
-    laws = predictor.cached();
     benchmark::DoNotOptimize(d.rationale.text.data());
   }
   state.counters["candidates"] = static_cast<double>(s->routes.size());
   state.counters["route_edges"] = static_cast<double>(s->routes.empty() ? 0 : s->routes[0].size());
-  state.counters["edge_laws"] = static_cast<double>(laws);
   state.SetLabel("chosen path" + std::to_string(chosen + 1));
 }
-
-void BM_Decision(benchmark::State& state) { run_decisions(state, true); }
-void BM_DecisionSameInterval(benchmark::State& state) { run_decisions(state, false); }
 
 void BM_MarkovUpdateAllEdges(benchmark::State& state) {
   const Setup* s = setup();
@@ -134,10 +117,6 @@ void BM_TravelTimeUpdateAllEdges(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_Decision)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
-BENCHMARK(BM_DecisionSameInterval)
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
 BENCHMARK(BM_MarkovUpdateAllEdges)
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(5)

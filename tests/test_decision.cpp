@@ -11,7 +11,6 @@
 #include "dynroute/decision/bayes.hpp"
 #include "dynroute/decision/policy.hpp"
 #include "dynroute/traffic/markov.hpp"
-#include "dynroute/traffic/path_predictor.hpp"
 #include "dynroute/traffic/travel_time.hpp"
 
 using namespace dynroute;
@@ -312,8 +311,8 @@ TEST_CASE("draws follow the edge's predictive law, and routes share the draws of
   }
   std::vector<double> first(2000), second(2000);
   const std::vector<NodeId> route1 = {NodeId(0), NodeId(1)}, route2 = {NodeId(0), NodeId(2)};
-  predict_path(est, route1, {}, 0, first);
-  predict_path(est, route2, {}, 0, second);
+  est.predict_path(route1, {}, 0, first);
+  est.predict_path(route2, {}, 0, second);
   const auto variance = [](const std::vector<double>& x) {
     double mean = 0, m2 = 0;
     for (double v : x) mean += v / static_cast<double>(x.size());
@@ -325,19 +324,19 @@ TEST_CASE("draws follow the edge's predictive law, and routes share the draws of
   // Each of edges 1 and 2 alone, drawn with the same numbers (their horizon does not change their
   // law here: both stay free).
   std::vector<double> only1(2000), only2(2000);
-  predict_path(est, std::vector<NodeId>{NodeId(1)}, {}, 0, only1);
-  predict_path(est, std::vector<NodeId>{NodeId(2)}, {}, 0, only2);
+  est.predict_path(std::vector<NodeId>{NodeId(1)}, {}, 0, only1);
+  est.predict_path(std::vector<NodeId>{NodeId(2)}, {}, 0, only2);
   const double alone = variance(only1) + variance(only2);
   MESSAGE("variance of one route " << variance(first) << ", of the difference "
                                    << variance(difference) << ", of edges 1 and 2 " << alone);
   CHECK(variance(first) > 20 * variance(difference));
   CHECK(std::abs(variance(difference) - alone) < 0.25 * alone);
   std::vector<double> again(2000);
-  predict_path(est, route1, {}, 0, again);
+  est.predict_path(route1, {}, 0, again);
   CHECK(again == first);  // deterministic
 }
 
-TEST_CASE("PathPredictor: junction times, signal waits and the start offset move the clock") {
+TEST_CASE("predict_path: junction times, signal waits and the start offset move the clock") {
   // Edge 1 alternates deterministically between states 0 and 3, one interval of 10 s each.
   MarkovOptions o = four_states();
   o.beta = 0;
@@ -353,83 +352,37 @@ TEST_CASE("PathPredictor: junction times, signal waits and the start offset move
   const double calm = est.state_time(NodeId(1), 0).mean, jam = est.state_time(NodeId(1), 3).mean;
   const std::vector<NodeId> route = {NodeId(0), NodeId(1)};
   // Edge 1 is entered 8.47 s into the next interval (1 ahead): state 0, calm.
-  CHECK(predict_path(est, route, {}).mean == doctest::Approx(edge0 + calm));
+  CHECK(est.predict_path(route, {}).mean == doctest::Approx(edge0 + calm));
   // Alone it is entered at once, in the next interval; exactly one interval later, in the one
   // after.
   const std::vector<NodeId> only1 = {NodeId(1)};
-  CHECK(predict_path(est, only1, {}).mean == doctest::Approx(calm));
-  CHECK(predict_path(est, only1, {}, 10.0).mean == doctest::Approx(jam));
-  CHECK(predict_path(est, only1, {}, 1e12).mean > 0);  // a horizon past int: capped, not UB
+  CHECK(est.predict_path(only1, {}).mean == doctest::Approx(calm));
+  CHECK(est.predict_path(only1, {}, 10.0).mean == doctest::Approx(jam));
+  CHECK(est.predict_path(only1, {}, 1e12).mean > 0);  // a horizon past int: capped, not UB
   // 2 s later it is entered in the interval after (2 ahead): jammed. (Had the clock used edge 0's
   // free-flow time, 4 + 2 s would still be calm.)
-  CHECK(predict_path(est, route, {}, 2.0).mean == doctest::Approx(edge0 + jam));
+  CHECK(est.predict_path(route, {}, 2.0).mean == doctest::Approx(edge0 + jam));
   // A 10 s signal wait before edge 1 does the same, and counts in the total.
   const std::vector<double> delays = {0.0, 10.0};
-  CHECK(predict_path(est, route, delays).mean == doctest::Approx(edge0 + 10.0 + jam));
+  CHECK(est.predict_path(route, delays).mean == doctest::Approx(edge0 + 10.0 + jam));
   // The draws count the delays too: starting 10 s later instead, edge 1 is in the same interval and
   // every draw is exactly the 10 s of the delay shorter.
   std::vector<double> with(64), without(64);
-  predict_path(est, route, delays, 0, with);
-  predict_path(est, route, {}, 10.0, without);
+  est.predict_path(route, delays, 0, with);
+  est.predict_path(route, {}, 10.0, without);
   for (std::size_t s = 0; s < with.size(); ++s) {
     CHECK(with[s] - without[s] == doctest::Approx(10.0));
   }
-  CHECK_THROWS_WITH_AS(predict_path(est, route, std::vector<double>{1.0}),
-                       "PathPredictor::predict: 2 edges but 1 delays", InvalidArgument);
-  CHECK_THROWS_WITH_AS(predict_path(est, route, std::vector<double>{0.0, std::nan("")}),
-                       "PathPredictor::predict: delay 1 is nan; delays must be finite and "
+  CHECK_THROWS_WITH_AS(est.predict_path(route, std::vector<double>{1.0}),
+                       "MarkovEdgeStates::predict_path: 2 edges but 1 delays", InvalidArgument);
+  CHECK_THROWS_WITH_AS(est.predict_path(route, std::vector<double>{0.0, std::nan("")}),
+                       "MarkovEdgeStates::predict_path: delay 1 is nan; delays must be finite and "
                        ">= 0",
                        InvalidArgument);
-  CHECK_THROWS_WITH_AS(predict_path(est, route, {}, -1.0),
-                       "PathPredictor::predict: start offset -1.000000 must be finite and >= 0",
-                       InvalidArgument);
-}
-
-TEST_CASE("PathPredictor reuses laws and draws only while they are what a fresh one computes") {
-  MarkovOptions o = four_states();
-  const std::size_t edges = 12;
-  MarkovEdgeStates est(std::vector<double>(edges, 8.0), o);
-  std::mt19937_64 rng(21);
-  std::uniform_int_distribution<int> band(0, 3);
-  const auto interval = [&] {
-    for (std::uint32_t v = 0; v < edges; ++v)
-      est.observe(NodeId(v), measured(band_time(8.0, band(rng))));
-  };
-  for (int i = 0; i < 40; ++i) interval();
-  // Random routes with random delays: some share edges, at the same horizon or not.
-  std::uniform_int_distribution<std::uint32_t> edge(0, edges - 1);
-  std::uniform_real_distribution<double> wait(0.0, 40.0);
-  struct Route {
-    std::vector<NodeId> nodes;
-    std::vector<double> delays;
-  };
-  std::vector<Route> routes(30);
-  for (Route& r : routes) {
-    for (int i = 0; i < 6; ++i) r.nodes.push_back(NodeId(edge(rng))), r.delays.push_back(wait(rng));
-  }
-  PathPredictor warm(est);
-  const auto same_as_fresh = [&](const Route& r, std::size_t draws, std::uint64_t seed) {
-    std::vector<double> got(draws), want(draws);
-    const EdgePrediction a = warm.predict(r.nodes, r.delays, 3.0, got, seed);
-    const EdgePrediction b = predict_path(est, r.nodes, r.delays, 3.0, want, seed);
-    CHECK(a.mean == b.mean);
-    CHECK(a.variance == b.variance);
-    CHECK(got == want);  // bit for bit
-  };
-  for (std::uint64_t seed : {1u, 1u, 2u, 1u}) {  // a seed again, another, the first again
-    for (const Route& r : routes) same_as_fresh(r, 64, seed);
-  }
-  const std::size_t held = warm.cached();
-  CHECK(held > 0);
-  CHECK(held < routes.size() * 6);  // shared (edge, horizon) pairs were kept once
-  for (const Route& r : routes) same_as_fresh(r, 16, 1);  // another draw count
-  CHECK(warm.cached() == held);
-  // The estimator moves on: nothing from before is used.
-  interval();
-  for (const Route& r : routes) same_as_fresh(r, 64, 1);
-  // A bad id throws and leaves nothing behind that a later call could read.
-  CHECK_THROWS_AS(warm.predict(std::vector<NodeId>{NodeId(0), NodeId(99)}, {}), InvalidArgument);
-  for (const Route& r : routes) same_as_fresh(r, 64, 5);
+  CHECK_THROWS_WITH_AS(
+      est.predict_path(route, {}, -1.0),
+      "MarkovEdgeStates::predict_path: start offset -1.000000 must be finite and >= 0",
+      InvalidArgument);
 }
 
 TEST_CASE("Markov options and inputs are checked") {
@@ -509,8 +462,8 @@ TEST_CASE("Markov options and inputs are checked") {
   CHECK_THROWS_WITH_AS(ok.class_matrix(1),
                        "MarkovEdgeStates::class_matrix: class 1 is out of range: 1 classes",
                        InvalidArgument);
-  CHECK_THROWS_WITH_AS(predict_path(ok, std::vector<NodeId>{NodeId(5)}, {}),
-                       "MarkovEdgeStates::outlook: edge 5 is out of range: 1 edges",
+  CHECK_THROWS_WITH_AS(ok.predict_path(std::vector<NodeId>{NodeId(5)}, {}),
+                       "MarkovEdgeStates::predict_path: edge 5 is out of range: 1 edges",
                        InvalidArgument);
 }
 

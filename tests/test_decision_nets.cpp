@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <optional>
 #include <random>
 #include <sstream>
 
@@ -72,13 +71,11 @@ DecisionContext appendix_context(const Grid& g, const Preferences& prefs,
   ctx.next_junction = {a2.id, a2.type, road::is_signalised(a2)};
   ctx.target_edge = "B2C2";
   ctx.preferences = prefs;
-  std::optional<traffic::PathPredictor> predictor;
-  if (live) predictor.emplace(live->markov);
   for (const auto& edges : appendix_paths) {
     std::vector<NodeId> nodes;
     for (const auto& e : edges) nodes.push_back(g.tg.node_of(g.net, e));
     ctx.candidates.push_back(
-        live ? make_candidate(g.net, g.tg, live->model, &*predictor, nodes, prefs)
+        live ? make_candidate(g.net, g.tg, live->model, &live->markov, nodes, prefs)
              : make_candidate(g.net, g.tg, g.model, nullptr, nodes, prefs));
   }
   return ctx;
@@ -199,10 +196,9 @@ TEST_CASE("make_candidate counts every turn's queue, the first turn's too") {
   const RealTime live(g);
   traffic::TravelTimeModel queued = live.model;
   queued.observe_turn(second, 50.0);
-  traffic::PathPredictor predictor(live.markov);
   const double markov_before =
-      make_candidate(g.net, g.tg, live.model, &predictor, nodes, {}).expected_time;
-  CHECK(make_candidate(g.net, g.tg, queued, &predictor, nodes, {}).expected_time ==
+      make_candidate(g.net, g.tg, live.model, &live.markov, nodes, {}).expected_time;
+  CHECK(make_candidate(g.net, g.tg, queued, &live.markov, nodes, {}).expected_time ==
         doctest::Approx(markov_before + 50.0).epsilon(1e-3));
 }
 

@@ -200,7 +200,6 @@ class DecisionMaker {
     const auto paths = alternatives_.run(free_flow_, free_flow_, s, t, options_);
     if (paths.size() < 2) return std::nullopt;
     const decision::CandidateOptions candidate{0, samples_, ++decisions_};
-    traffic::PathPredictor predictor(markov);
     ScoredDecision d;
     for (std::size_t c = 0; c < paths.size(); ++c) {
       const std::vector<NodeId> route(paths[c].nodes.begin(), paths[c].nodes.end());
@@ -209,7 +208,7 @@ class DecisionMaker {
         return std::nullopt;
       }
       d.candidates.push_back(
-          decision::make_candidate(net_, tg_, free_flow_, &predictor, route, {}, candidate));
+          decision::make_candidate(net_, tg_, free_flow_, &markov, route, {}, candidate));
       d.realised.push_back(seconds);
     }
     d.scores = scorer_.score(d.candidates);

@@ -50,5 +50,4 @@
 #include "dynroute/traffic/markov.hpp"
 #include "dynroute/traffic/markov_types.hpp"
 #include "dynroute/traffic/observation.hpp"
-#include "dynroute/traffic/path_predictor.hpp"
 #include "dynroute/traffic/travel_time.hpp"

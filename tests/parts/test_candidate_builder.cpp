@@ -36,7 +36,7 @@ struct Diamond {
   navigate::VehicleTracker tracker{net, tg, options, traffic.free_flow(), coordinator};
   navigate::CandidateBuilder builder{net, tg, traffic, timing, options};
   NodeArray<double> no_delay = NodeArray<double>(tg.graph.num_nodes(), 0.0);
-  navigate::CandidateBuilder::Worker worker = builder.worker();
+  navigate::CandidateBuilder::Query query{tg.graph};
   std::vector<NodeId> north = route({"in", "n1", "n2", "out"});
   std::vector<NodeId> south = route({"in", "s1", "s2", "out"});
 
@@ -66,7 +66,7 @@ TEST_CASE("candidate builder: the alternatives, their context and one timeline e
   const std::string name = "v";
   navigate::TrackedVehicle& v = g.tracker.control(name, {.mandatory = {g["s2"]}, .avoid = {}});
   navigate::DueDecision d = g.due(name, v, g.north);
-  g.builder.build(d, g.worker, g.no_delay);
+  g.builder.build(d, g.query, g.no_delay);
   CHECK_FALSE(d.error);
   REQUIRE(d.paths == 2);
   REQUIRE(d.context.candidates.size() == 2);
@@ -97,7 +97,7 @@ TEST_CASE(
   navigate::TrackedVehicle& v = g.tracker.control(name, {});
   v.detours = g.options.max_detours;
   navigate::DueDecision d = g.due(name, v, g.north);
-  g.builder.build(d, g.worker, g.no_delay);
+  g.builder.build(d, g.query, g.no_delay);
   CHECK(d.paths == 2);  // counted before the cut
   REQUIRE(d.context.candidates.size() == 1);
   CHECK(d.context.candidates[0].nodes == g.north);
@@ -107,7 +107,7 @@ TEST_CASE(
   w.detours = g.options.max_detours;
   const std::string w_name = "w";
   navigate::DueDecision e = g.due(w_name, w, g.south);
-  g.builder.build(e, g.worker, g.no_delay);
+  g.builder.build(e, g.query, g.no_delay);
   CHECK(e.context.candidates.size() == 2);
 }
 
@@ -117,14 +117,14 @@ TEST_CASE("candidate builder: a cut-off target gives no paths; a load delay stee
   navigate::TrackedVehicle& v =
       g.tracker.control(name, {.mandatory = {}, .avoid = {g["n1"], g["s1"]}});
   navigate::DueDecision d = g.due(name, v, g.north);
-  g.builder.build(d, g.worker, g.no_delay);
+  g.builder.build(d, g.query, g.no_delay);
   CHECK(d.paths == 0);
   CHECK(d.context.candidates.empty());
   // Off its plan (it drives south, the plan went north): no plan time.
   navigate::TrackedVehicle& w = g.tracker.control("w", {});
   const std::string w_name = "w";
   navigate::DueDecision e = g.due(w_name, w, g.route({"in", "spur", "end"}));
-  g.builder.build(e, g.worker, g.no_delay);
+  g.builder.build(e, g.query, g.no_delay);
   CHECK(std::isinf(e.plan_time));
   // A large delay on n1 makes south the first alternative.
   NodeArray<double> delay = g.no_delay;
@@ -132,7 +132,7 @@ TEST_CASE("candidate builder: a cut-off target gives no paths; a load delay stee
   navigate::TrackedVehicle& x = g.tracker.control("x", {});
   const std::string x_name = "x";
   navigate::DueDecision f = g.due(x_name, x, g.north);
-  g.builder.build(f, g.worker, delay);
+  g.builder.build(f, g.query, delay);
   REQUIRE_FALSE(f.context.candidates.empty());
   CHECK(f.context.candidates[0].nodes == g.south);
 }
@@ -192,7 +192,7 @@ TEST_CASE("candidate builder: a way through a U-turn is left out while a way wit
   const std::string name = "v", w_name = "w";
   navigate::TrackedVehicle& v = g.tracker.control(name, {});
   navigate::DueDecision d = g.due(name, v, g.north);
-  g.builder.build(d, g.worker, g.no_delay);
+  g.builder.build(d, g.query, g.no_delay);
   CHECK(d.left_out.looping == 1);  // south through side and back passed J1 twice
   REQUIRE(d.context.candidates.size() == 1);
   CHECK(d.context.candidates[0].nodes == g.north);
@@ -201,7 +201,7 @@ TEST_CASE("candidate builder: a way through a U-turn is left out while a way wit
   navigate::TrackedVehicle& w = g.tracker.control(w_name, {});
   navigate::DueDecision e = g.due(w_name, w, g.route({"in", "side", "back", "s1", "s2"}));
   e.target = g["s2"];
-  g.builder.build(e, g.worker, g.no_delay);
+  g.builder.build(e, g.query, g.no_delay);
   CHECK(e.left_out.looping == 0);
   REQUIRE(e.context.candidates.size() == 1);
   CHECK(e.context.candidates[0].nodes == g.route({"in", "side", "back", "s1", "s2"}));
@@ -216,7 +216,7 @@ TEST_CASE("candidate builder: the plan's own way stays although it turns round")
     CAPTURE(detours);
     v.detours = detours;
     navigate::DueDecision d = g.due(name, v, round);
-    g.builder.build(d, g.worker, g.no_delay);
+    g.builder.build(d, g.query, g.no_delay);
     CHECK(d.left_out.looping == 0);
     const auto& c = d.context.candidates;
     CHECK(std::any_of(c.begin(), c.end(), [&](const auto& x) { return x.nodes == round; }));
@@ -245,7 +245,7 @@ TEST_CASE("candidate builder: the loop rule's four settings") {
     const std::string name = "v";
     navigate::TrackedVehicle& v = g.tracker.control(name, {});
     navigate::DueDecision d = g.due(name, v, g.north);
-    g.builder.build(d, g.worker, g.no_delay);
+    g.builder.build(d, g.query, g.no_delay);
     CHECK(d.context.candidates.size() == static_cast<std::size_t>(offered));
     CHECK(d.left_out.looping == static_cast<std::size_t>(2 - offered));
     CHECK(d.context.candidates[0].nodes == g.north);
@@ -276,7 +276,7 @@ TEST_CASE("candidate builder: a batch on two threads builds what one call builds
   for (std::size_t i = 0; i < batch.size(); ++i) batch[i].seed = alone[i].seed = 10 + i;
   two.build_batch(batch, g.coordinator, 12);
   for (std::size_t i = 0; i < batch.size(); ++i) {
-    g.builder.build(alone[i], g.worker, g.no_delay);
+    g.builder.build(alone[i], g.query, g.no_delay);
     REQUIRE(batch[i].context.candidates.size() == alone[i].context.candidates.size());
     for (std::size_t c = 0; c < batch[i].context.candidates.size(); ++c) {
       CHECK(batch[i].context.candidates[c].time_samples ==
@@ -297,7 +297,7 @@ TEST_CASE("do no harm: the plan's way built alongside, and kept unless the choic
   const std::string name = "v";
   navigate::TrackedVehicle& v = g.tracker.control(name, {});
   navigate::DueDecision d = g.due(name, v, g.south);  // on the slower way: north gains 10 m
-  g.builder.build(d, g.worker, g.no_delay);
+  g.builder.build(d, g.query, g.no_delay);
   REQUIRE(d.context.candidates.size() == 2);  // the plan's way is not offered twice
   CHECK(d.plan_way.nodes == g.south);
   CHECK(d.plan_way.time_samples == d.context.candidates[1].time_samples);  // same seed, same way
@@ -391,7 +391,7 @@ TEST_CASE("spillback: no way into a saturated edge off the plan; the plan's own 
   navigate::TrackedVehicle& v = g.tracker.control(name, {});
   navigate::DueDecision d = g.due(name, v, g.north);  // south would send it into s1
   d.now = 40;
-  g.builder.build(d, g.worker, g.no_delay);
+  g.builder.build(d, g.query, g.no_delay);
   CHECK(d.paths == 2);  // counted before the cut: there was a choice
   REQUIRE(d.context.candidates.size() == 1);
   CHECK(d.context.candidates[0].nodes == g.north);
@@ -400,13 +400,13 @@ TEST_CASE("spillback: no way into a saturated edge off the plan; the plan's own 
   navigate::TrackedVehicle& w = g.tracker.control(w_name, {});
   navigate::DueDecision e = g.due(w_name, w, g.south);  // already bound through s1: it may stay
   e.now = 40;
-  g.builder.build(e, g.worker, g.no_delay);
+  g.builder.build(e, g.query, g.no_delay);
   CHECK(e.context.candidates.size() == 2);
   CHECK(e.left_out.saturated == 0);
   g.options.saturation = 0.9;  // below the threshold: both offered
   navigate::DueDecision f = g.due(name, v, g.north);
   f.now = 40;
-  g.builder.build(f, g.worker, g.no_delay);
+  g.builder.build(f, g.query, g.no_delay);
   CHECK(f.context.candidates.size() == 2);
 }
 
@@ -428,7 +428,7 @@ TEST_CASE("queued: a vehicle on a filled edge changes no lanes for another turn"
     navigate::DueDecision d = g.due(names.back(), v, plan);
     d.at.lane = lane;
     d.now = now + 10;
-    g.builder.build(d, g.worker, g.no_delay);
+    g.builder.build(d, g.query, g.no_delay);
     return d;
   };
   // Lane 1 of "in" leads into n1 only, lane 0 into s1 only. In the lane of its plan's turn a
@@ -476,7 +476,7 @@ TEST_CASE("queued: a vehicle on a filled edge changes no lanes for another turn"
   navigate::DueDecision twice = g.due(names.back(), spent, g.north);
   twice.at.lane = 1;
   twice.now = only.now;
-  g.builder.build(twice, g.worker, g.no_delay);
+  g.builder.build(twice, g.query, g.no_delay);
   REQUIRE(twice.context.candidates.size() == 1);
   CHECK(twice.context.candidates[0].nodes == g.north);
   for (const double bad : {-0.1, std::numeric_limits<double>::infinity(), std::nan("")}) {
@@ -501,7 +501,7 @@ TEST_CASE("queued: a lane that leads into both turns keeps both") {
   navigate::DueDecision d = g.due(name, v, g.north);
   d.at.lane = 1;
   d.now = 40;
-  g.builder.build(d, g.worker, g.no_delay);
+  g.builder.build(d, g.query, g.no_delay);
   CHECK(d.context.candidates.size() == 2);
   CHECK(d.left_out.turning == 0);
 }
@@ -532,7 +532,7 @@ TEST_CASE("queued and looping at once: each alternative counted once, the plan k
     navigate::DueDecision d = g.due(names.back(), v, g.north);
     d.at.lane = lane;
     d.now = now + 10;
-    g.builder.build(d, g.worker, g.no_delay);
+    g.builder.build(d, g.query, g.no_delay);
     return d;
   };
   // Lane 1, queued: the U-turn would need a lane change (turning), counted once.

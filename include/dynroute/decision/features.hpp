@@ -1,7 +1,7 @@
 // From routes in the turn graph to decision candidates: every feature a policy looks at.
 //
 // Contract
-//   make_candidate(net, tg, model, predictor, nodes, prefs, options): a route given as turn-graph
+//   make_candidate(net, tg, model, markov, nodes, prefs, options): a route given as turn-graph
 //   nodes (its SUMO edges, the vehicle's current edge first) becomes a Candidate. The vehicle
 //   leaves its current edge options.start_offset seconds after the end of the latest interval the
 //   Markov model observed.
@@ -9,13 +9,12 @@
 //     expected_time  junction times, signal waits (the model's expected waits, or
 //                    options.signal_waits where given) and turn queues (TravelTimeModel::
 //                    turn_queue) of the turns, plus the Markov prediction of
-//                    each later edge at the time the vehicle reaches it (the predictor's, a
-//                    traffic::PathPredictor whose arrival clock counts those junction times and
-//                    waits; give the candidates of one decision one predictor);
+//                    each later edge at the time the vehicle reaches it (MarkovEdgeStates::
+//                    predict_path, whose arrival clock counts those junction times and waits);
 //                    without a Markov model, the TravelTimeModel's current times;
 //     variance       the Markov prediction's (0 without one);
-//     time_samples   options.samples draws of that time from the Markov model (PathPredictor::
-//                    predict, common random numbers: candidates built with the same
+//     time_samples   options.samples draws of that time from the Markov model (MarkovEdgeStates::
+//                    predict_path, common random numbers: candidates built with the same
 //                    options.seed share the draws of their shared edges; give each decision its
 //                    own seed); none without a Markov model;
 //     static_cost    free-flow time of the turns (for the Bayesian prior);
@@ -33,7 +32,7 @@
 
 #include "dynroute/decision/context.hpp"
 #include "dynroute/road/turn_graph.hpp"
-#include "dynroute/traffic/path_predictor.hpp"
+#include "dynroute/traffic/markov.hpp"
 #include "dynroute/traffic/travel_time.hpp"
 
 namespace dynroute::decision {
@@ -52,8 +51,9 @@ struct CandidateOptions {
 
 inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGraph& tg,
                                 const traffic::TravelTimeModel& model,
-                                traffic::PathPredictor* predictor, const std::vector<NodeId>& nodes,
-                                const Preferences& prefs, const CandidateOptions& options = {}) {
+                                const traffic::MarkovEdgeStates* markov,
+                                const std::vector<NodeId>& nodes, const Preferences& prefs,
+                                const CandidateOptions& options = {}) {
   if (nodes.empty()) throw InvalidArgument("make_candidate: the route has no edges");
   if (!options.signal_waits.empty() && options.signal_waits.size() + 1 != nodes.size()) {
     throw InvalidArgument("make_candidate: " + std::to_string(options.signal_waits.size()) +
@@ -81,10 +81,10 @@ inline Candidate make_candidate(const road::RoadNetwork& net, const road::TurnGr
     c.length += conn.via_length + model.length(nodes[i + 1]);
     c.traffic_lights += model.signalised(turn) ? 1 : 0;
   }
-  if (predictor != nullptr) {
+  if (markov != nullptr) {
     c.time_samples.resize(options.samples);
     const auto p =
-        predictor->predict(later, delays, options.start_offset, c.time_samples, options.seed);
+        markov->predict_path(later, delays, options.start_offset, c.time_samples, options.seed);
     c.expected_time = p.mean;
     c.variance = p.variance;
   } else {

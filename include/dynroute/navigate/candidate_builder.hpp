@@ -1,7 +1,7 @@
 // CandidateBuilder: phase a of a decision, the candidates a vehicle is offered at its junction.
 //
 // Contract
-//   build(d, worker, search_delay) fills d (a DueDecision whose vehicle, position, clock, seed and
+//   build(d, query, search_delay) fills d (a DueDecision whose vehicle, position, clock, seed and
 //   target are set):
 //     - up to k alternatives (ESX, theta) from the vehicle's edge to its target, avoiding its
 //       avoided edges, on the current travel times plus search_delay[head] per turn (the
@@ -39,8 +39,7 @@
 //   build_batch(batch, coordinator, now): the coordinator's snapshot at `now`, then build() of
 //   every due decision on options.threads threads (an exception is kept in its d.error).
 //   build() reads only the travel times, the Markov chain and d: it is safe on several threads at
-//   once, each with its own worker (alternatives query and route predictor), while nothing
-//   observes.
+//   once, each with its own query, while nothing observes.
 //   Complexity: one alternatives query, then O(k * route) plus make_candidate's draws.
 #pragma once
 
@@ -105,11 +104,6 @@ struct LoadedTimes {
 class CandidateBuilder {
  public:
   using Query = AlternativesQuery<StaticDigraph, double>;
-  // What one thread's decisions reuse: the alternatives query and the route predictor.
-  struct Worker {
-    Query query;
-    traffic::PathPredictor predictor;
-  };
 
   CandidateBuilder(const road::RoadNetwork& net, const road::TurnGraph& tg,
                    const TrafficState& traffic, const RouteTiming& timing,
@@ -121,11 +115,10 @@ class CandidateBuilder {
         o_(&options),
         search_delay_(tg.graph.num_nodes(), 0.0),
         turn_lanes_(road::turn_lanes(net, tg)) {
-    for (std::size_t w = 0; w < options.threads; ++w) workers_.push_back(worker());
+    for (std::size_t w = 0; w < options.threads; ++w) queries_.push_back(Query(tg.graph));
   }
 
-  Worker worker() const { return {Query(tg_->graph), traffic::PathPredictor(traffic_->markov())}; }
-  void build(DueDecision& d, Worker& worker, const NodeArray<double>& search_delay) const;
+  void build(DueDecision& d, Query& query, const NodeArray<double>& search_delay) const;
   void build_batch(std::vector<DueDecision>& batch, const Coordinator& coordinator, double now);
 
  private:
@@ -138,11 +131,9 @@ class CandidateBuilder {
   // than its plan's (`own`); never if the simulator does not say its lane.
   bool needs_lane_change(const DueDecision& d, std::span<const NodeId> own,
                          std::span<const NodeId> path) const;
-  void add_alternatives(DueDecision& d, const AlternativesView<double>& paths,
-                        traffic::PathPredictor& predictor) const;
-  void add(DueDecision& d, const std::vector<NodeId>& nodes,
-           traffic::PathPredictor& predictor) const;
-  void add_plan_candidate(DueDecision& d, traffic::PathPredictor& predictor) const;
+  void add_alternatives(DueDecision& d, const AlternativesView<double>& paths) const;
+  void add(DueDecision& d, const std::vector<NodeId>& nodes) const;
+  void add_plan_candidate(DueDecision& d) const;
   // The plan's own way from the vehicle's edge to the target (empty: it is off its plan).
   static std::span<const NodeId> own_way(const DueDecision& d);
   void limit_detours(DueDecision& d) const;
@@ -157,13 +148,13 @@ class CandidateBuilder {
   const NavigatorOptions* o_;
   NodeArray<double> search_delay_;      // the batch's snapshot of each edge's peak load delay
   ArcArray<std::uint64_t> turn_lanes_;  // the lanes of each turn's from-edge that lead into it
-  std::vector<Worker> workers_;         // one per thread
+  std::vector<Query> queries_;          // one per thread
 };
 
 // ---------------------------------------------------------------------------------------------
 // Implementation
 
-inline void CandidateBuilder::build(DueDecision& d, Worker& worker,
+inline void CandidateBuilder::build(DueDecision& d, Query& query,
                                     const NodeArray<double>& search_delay) const {
   AlternativesOptions alt;
   alt.k = o_->k;
@@ -171,11 +162,11 @@ inline void CandidateBuilder::build(DueDecision& d, Worker& worker,
   const traffic::TravelTimeModel& times = traffic_->current();
   const detail::LoadedTimes loaded{&times, &search_delay};
   const AlternativesView<double> paths =
-      worker.query.run(loaded, times, d.at.edge, d.target, alt, AllowAll{}, allowed_by(*d.vehicle));
+      query.run(loaded, times, d.at.edge, d.target, alt, AllowAll{}, allowed_by(*d.vehicle));
   if (paths.size() == 0) return;  // d.paths == 0: the target is cut off
   d.context = context(d);
-  add_alternatives(d, paths, worker.predictor);
-  add_plan_candidate(d, worker.predictor);
+  add_alternatives(d, paths);
+  add_plan_candidate(d);
   d.paths = d.context.candidates.size();
   if (d.paths < 2) return;
   limit_detours(d);  // (the vehicle's detours change only with its own decision, in phase b)
@@ -185,10 +176,10 @@ inline void CandidateBuilder::build(DueDecision& d, Worker& worker,
 inline void CandidateBuilder::build_batch(std::vector<DueDecision>& batch,
                                           const Coordinator& coordinator, double now) {
   coordinator.snapshot(now, search_delay_);
-  dynroute::detail::for_each_on_threads(batch.size(), workers_.size(),
+  dynroute::detail::for_each_on_threads(batch.size(), queries_.size(),
                                         [&](std::size_t i, std::size_t w) {
                                           try {
-                                            build(batch[i], workers_[w], search_delay_);
+                                            build(batch[i], queries_[w], search_delay_);
                                           } catch (...) {
                                             batch[i].error = std::current_exception();
                                           }
@@ -242,8 +233,7 @@ inline bool CandidateBuilder::needs_lane_change(const DueDecision& d, std::span<
 }
 
 inline void CandidateBuilder::add_alternatives(DueDecision& d,
-                                               const AlternativesView<double>& paths,
-                                               traffic::PathPredictor& predictor) const {
+                                               const AlternativesView<double>& paths) const {
   const std::span<const NodeId> own = own_way(d);
   const bool keep_turn = in_queue(d, own);
   const auto turns_off = [&](std::span<const NodeId> path) {
@@ -262,23 +252,23 @@ inline void CandidateBuilder::add_alternatives(DueDecision& d,
   for (std::size_t i = 0; i < paths.size(); ++i) {
     const std::span<const NodeId> path = paths[i].nodes;
     if (turns_off(path) || ((simple > 0 || plan_only) && loops_back(path))) continue;
-    add(d, std::vector<NodeId>(path.begin(), path.end()), predictor);
+    add(d, std::vector<NodeId>(path.begin(), path.end()));
     ++kept;
   }
   d.left_out.turning = turning;
   d.left_out.looping = paths.size() - turning - kept;
-  if (plan_only) add(d, std::vector<NodeId>(own.begin(), own.end()), predictor);
+  if (plan_only) add(d, std::vector<NodeId>(own.begin(), own.end()));
 }
 
-inline void CandidateBuilder::add(DueDecision& d, const std::vector<NodeId>& nodes,
-                                  traffic::PathPredictor& predictor) const {
+inline void CandidateBuilder::add(DueDecision& d, const std::vector<NodeId>& nodes) const {
   const double to_edge_end = timing_->seconds_to_edge_end(d.at);
   Timeline times = timing_->timeline(nodes, d.now + to_edge_end);
   decision::CandidateOptions options{traffic_->since_observation(d.now) + to_edge_end, o_->samples,
                                      d.seed};
   options.signal_waits = times.waits;
-  d.context.candidates.push_back(decision::make_candidate(
-      *net_, *tg_, traffic_->current(), &predictor, nodes, d.context.preferences, options));
+  d.context.candidates.push_back(decision::make_candidate(*net_, *tg_, traffic_->current(),
+                                                          &traffic_->markov(), nodes,
+                                                          d.context.preferences, options));
   d.entry_times.push_back(std::move(times.entries));
 }
 
@@ -290,14 +280,13 @@ inline std::span<const NodeId> CandidateBuilder::own_way(const DueDecision& d) {
   return {here, to + 1};
 }
 
-inline void CandidateBuilder::add_plan_candidate(DueDecision& d,
-                                                 traffic::PathPredictor& predictor) const {
+inline void CandidateBuilder::add_plan_candidate(DueDecision& d) const {
   const std::span<const NodeId> way = own_way(d);
   if (way.empty()) return;
   const std::vector<NodeId> own(way.begin(), way.end());
   d.plan_time = timing_->route_time(own);
   if (o_->hold_gain > 0 || o_->hold_share > 0) {
-    add(d, own, predictor);  // built as the others are, then kept aside
+    add(d, own);  // built as the others are, then kept aside
     d.plan_way = std::move(d.context.candidates.back());
     d.context.candidates.pop_back();
     d.entry_times.pop_back();
@@ -306,7 +295,7 @@ inline void CandidateBuilder::add_plan_candidate(DueDecision& d,
   auto& candidates = d.context.candidates;
   const bool listed = std::any_of(candidates.begin(), candidates.end(),
                                   [&](const decision::Candidate& c) { return c.nodes == own; });
-  if (!listed) add(d, own, predictor);
+  if (!listed) add(d, own);
 }
 
 // Keeps the candidates (with their entry times) for which keep(candidate) holds; returns how

@@ -27,18 +27,23 @@
 //     (0: the median). The median minimises the mean absolute error; when the law is spread over
 //     distant states the window's centre lands where most of it is, which keeps the typical
 //     (median) error small as well (docs/prediction.md).
-//     outlook(v, h): both from one prediction; a route's prediction, edge by edge at the time
-//     the vehicle reaches it, is PathPredictor's (traffic/path_predictor.hpp).
+//     outlook(v, h): both from one prediction.
+//   predict_path(edges, delays, start): arrival-time aware, the clock starting at the end of the
+//   latest observed interval. The vehicle enters edge i after start + sum over earlier edges of
+//   (delay + predicted mean) + delay_i, where delay_i is the junction time and signal wait of the
+//   turn into edge i; at elapsed time t the edge lies in the future interval 1 + floor(t /
+//   interval), its horizon. Returns the sum of delays and means, and the sum of variances (edges
+//   taken as independent); optionally route draws (common random numbers, see the declaration).
 //   Self-calibration of the spreads: before a sample joins the laws it is scored: was it inside
 //   the 80 % interval forecast one interval ago? Every spread widens by a step of
 //   calibration_rate on the log scale while more than 20 % fall outside, narrows while fewer do.
-//   version() changes with every observe and set_state.
 //   Edge classes are the caller's (default: one class); edge_classes(net, tg) groups edges by speed
 //   limit, lane count and whether a traffic light ends them.
 //   Checked (InvalidArgument): 2 <= K <= 8, thresholds finite and increasing, alpha finite and > 0,
 //   beta finite and >= 0, interval finite and > 0, min_edge_samples >= 1, calibration_rate and
 //   point_window finite and >= 0, free-flow times finite and > 0, class ids matching the edges,
-//   node ids, states, h >= 0, observation values finite.
+//   node ids, states, h >= 0, observation values finite; predict_path's delays matching the edges,
+//   finite and >= 0, and its start offset finite and >= 0 (horizons are capped at 10^6 intervals).
 //   Complexity: observe O(K) (one transition row and K Laplace CDFs for the calibration);
 //   expected_time O(K^3 log h); forecast adds three 48-step bisections over K components; K x K
 //   matrices on the stack (no allocation per prediction).
@@ -99,10 +104,14 @@ class MarkovEdgeStates {
   // Mean and variance of the travel time in one state of the edge (with the class fallback).
   EdgePrediction state_time(NodeId v, int state) const;
 
-  // An edge's moments and law h intervals ahead, from one prediction (what PathPredictor keeps).
+  // An edge's moments and law h intervals ahead, from one prediction.
   EdgeOutlook outlook(NodeId v, int h) const;
-  // Changes with every observation and set_state: what was predicted before may differ now.
-  std::uint64_t version() const noexcept { return version_; }
+  // draws, if not empty, receives draws[s] = one draw of the route's time (delays plus edges, each
+  // edge at its horizon). Common random numbers: draw s of edge v depends on (v, s, seed) only,
+  // so routes sharing an edge share its draws and their difference is not blurred by it.
+  EdgePrediction predict_path(std::span<const NodeId> edges, std::span<const double> delays,
+                              double start_offset = 0, std::span<double> draws = {},
+                              std::uint64_t seed = 0) const;
 
   std::size_t num_edges() const noexcept { return free_time_.size(); }
   int num_states() const noexcept { return k_; }
@@ -137,7 +146,6 @@ class MarkovEdgeStates {
   }
   std::size_t checked(NodeId v, const char* where) const;
   void check_state(int state, const char* where) const;
-  void check_options() const;
   StateLaw law(std::size_t edge, int state) const;
   LogLaw log_law(std::size_t edge, int state) const;
   double unseen_location(int state) const;
@@ -172,7 +180,6 @@ class MarkovEdgeStates {
   double log_widening_ = 0;                  // of every spread, learnt by calibrate_spread
   double widening_ = 1;                      // exp(log_widening_)
   double widen_up_ = 1, widen_down_ = 1;     // its factors after a sample outside / inside
-  std::uint64_t version_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -195,7 +202,7 @@ inline MarkovEdgeStates::MarkovEdgeStates(std::vector<double> free_time,
       k_(static_cast<int>(o_.thresholds.size()) + 1),
       free_time_(std::move(free_time)),
       class_of_(std::move(edge_class)) {
-  check_options();
+  check(o_);
   if (class_of_.size() != free_time_.size()) {
     throw InvalidArgument("MarkovEdgeStates: " + std::to_string(free_time_.size()) + " edges but " +
                           std::to_string(class_of_.size()) + " class ids");
@@ -216,42 +223,6 @@ inline MarkovEdgeStates::MarkovEdgeStates(std::vector<double> free_time,
   class_moments_.assign(classes_ * static_cast<std::size_t>(k_), {});
   widen_up_ = std::exp(0.8 * o_.calibration_rate);
   widen_down_ = std::exp(-0.2 * o_.calibration_rate);
-}
-
-inline void MarkovEdgeStates::check_options() const {
-  if (k_ < 2 || k_ > max_markov_states) {
-    throw InvalidArgument("MarkovEdgeStates: " + std::to_string(o_.thresholds.size()) +
-                          " thresholds give " + std::to_string(k_) + " states, outside [2, " +
-                          std::to_string(max_markov_states) + "]");
-  }
-  for (std::size_t i = 0; i < o_.thresholds.size(); ++i) {
-    const double t = o_.thresholds[i];
-    if (!std::isfinite(t) || (i > 0 && !(t > o_.thresholds[i - 1]))) {
-      throw InvalidArgument("MarkovEdgeStates: threshold " + std::to_string(i) + " is " +
-                            std::to_string(t) + "; thresholds must be finite and increase");
-    }
-  }
-  if (!(o_.alpha > 0) || !std::isfinite(o_.alpha)) {
-    throw InvalidArgument("MarkovEdgeStates: alpha must be finite and > 0");
-  }
-  if (!(o_.beta >= 0) || !std::isfinite(o_.beta)) {
-    throw InvalidArgument("MarkovEdgeStates: beta must be finite and >= 0");
-  }
-  if (!(o_.interval > 0) || !std::isfinite(o_.interval)) {
-    throw InvalidArgument("MarkovEdgeStates: interval " + std::to_string(o_.interval) +
-                          " must be finite and > 0");
-  }
-  if (!(o_.min_edge_samples >= 1)) {
-    throw InvalidArgument("MarkovEdgeStates: min_edge_samples must be >= 1");
-  }
-  if (!(o_.point_window >= 0) || !std::isfinite(o_.point_window)) {
-    throw InvalidArgument("MarkovEdgeStates: point_window " + std::to_string(o_.point_window) +
-                          " must be finite and >= 0");
-  }
-  if (!(o_.calibration_rate >= 0) || !std::isfinite(o_.calibration_rate)) {
-    throw InvalidArgument("MarkovEdgeStates: calibration_rate " +
-                          std::to_string(o_.calibration_rate) + " must be finite and >= 0");
-  }
 }
 
 inline std::size_t MarkovEdgeStates::checked(NodeId v, const char* where) const {
@@ -279,7 +250,6 @@ inline void MarkovEdgeStates::set_state(NodeId v, int state) {
   const std::size_t e = checked(v, "set_state");
   check_state(state, "set_state");
   current_[e] = state;
-  ++version_;
 }
 
 inline int MarkovEdgeStates::state(NodeId v) const { return current_[checked(v, "state")]; }
@@ -287,7 +257,6 @@ inline int MarkovEdgeStates::state(NodeId v) const { return current_[checked(v, 
 inline void MarkovEdgeStates::observe(NodeId v, const EdgeObservation& obs) {
   const std::size_t e = checked(v, "observe");
   check_observation(obs, "MarkovEdgeStates::observe", v);
-  ++version_;
   const bool measured = obs.travel_time > 0;
   const double log_ratio = measured ? std::log(obs.travel_time / free_time_[e]) : 0.0;
   const int next = measured ? state_of(log_ratio) : 0;
@@ -478,6 +447,45 @@ inline EdgeForecast MarkovEdgeStates::forecast(NodeId v, int h) const {
   const double median = l.quantile(0.5);
   return {o_.point_window > 0 ? l.densest(o_.point_window, median) : median, median,
           l.quantile(0.1), l.quantile(0.9)};
+}
+
+inline EdgePrediction MarkovEdgeStates::predict_path(std::span<const NodeId> edges,
+                                                     std::span<const double> delays,
+                                                     double start_offset, std::span<double> draws,
+                                                     std::uint64_t seed) const {
+  if (!delays.empty() && delays.size() != edges.size()) {
+    throw InvalidArgument("MarkovEdgeStates::predict_path: " + std::to_string(edges.size()) +
+                          " edges but " + std::to_string(delays.size()) + " delays");
+  }
+  if (!std::isfinite(start_offset) || start_offset < 0) {
+    throw InvalidArgument("MarkovEdgeStates::predict_path: start offset " +
+                          std::to_string(start_offset) + " must be finite and >= 0");
+  }
+  for (std::size_t i = 0; i < delays.size(); ++i) {
+    if (!std::isfinite(delays[i]) || delays[i] < 0) {
+      throw InvalidArgument("MarkovEdgeStates::predict_path: delay " + std::to_string(i) + " is " +
+                            std::to_string(delays[i]) + "; delays must be finite and >= 0");
+    }
+  }
+  std::fill(draws.begin(), draws.end(), 0.0);
+  EdgePrediction total;
+  double elapsed = start_offset;
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    checked(edges[i], "predict_path");
+    const double delay = delays.empty() ? 0.0 : delays[i];
+    elapsed += delay;
+    constexpr double farthest = 1e6;  // intervals: a horizon that fits an int, P^h long mixed
+    const int h = 1 + static_cast<int>(std::min(elapsed / o_.interval, farthest));
+    const EdgeOutlook edge = outlook(edges[i], h);
+    total.mean += delay + edge.moments.mean;
+    total.variance += edge.moments.variance;
+    elapsed += edge.moments.mean;
+    if (draws.empty()) continue;
+    const std::uint64_t key =
+        dynroute::detail::splitmix64(seed ^ dynroute::detail::splitmix64(edges[i].value()));
+    edge.law.add_samples(key, delay, draws);
+  }
+  return total;
 }
 
 }  // namespace dynroute::traffic

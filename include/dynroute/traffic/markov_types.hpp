@@ -4,9 +4,12 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "dynroute/core/error.hpp"
 #include "dynroute/traffic/edge_law.hpp"
 
 namespace dynroute::traffic {
@@ -46,5 +49,43 @@ struct EdgeForecast {
   double lower = 0;   // s, 10 % quantile
   double upper = 0;   // s, 90 % quantile
 };
+
+// Throws InvalidArgument naming the first option out of its range (markov.hpp's contract).
+inline void check(const MarkovOptions& o) {
+  const int k = static_cast<int>(o.thresholds.size()) + 1;
+  if (k < 2 || k > max_markov_states) {
+    throw InvalidArgument("MarkovEdgeStates: " + std::to_string(o.thresholds.size()) +
+                          " thresholds give " + std::to_string(k) + " states, outside [2, " +
+                          std::to_string(max_markov_states) + "]");
+  }
+  for (std::size_t i = 0; i < o.thresholds.size(); ++i) {
+    const double t = o.thresholds[i];
+    if (!std::isfinite(t) || (i > 0 && !(t > o.thresholds[i - 1]))) {
+      throw InvalidArgument("MarkovEdgeStates: threshold " + std::to_string(i) + " is " +
+                            std::to_string(t) + "; thresholds must be finite and increase");
+    }
+  }
+  if (!(o.alpha > 0) || !std::isfinite(o.alpha)) {
+    throw InvalidArgument("MarkovEdgeStates: alpha must be finite and > 0");
+  }
+  if (!(o.beta >= 0) || !std::isfinite(o.beta)) {
+    throw InvalidArgument("MarkovEdgeStates: beta must be finite and >= 0");
+  }
+  if (!(o.interval > 0) || !std::isfinite(o.interval)) {
+    throw InvalidArgument("MarkovEdgeStates: interval " + std::to_string(o.interval) +
+                          " must be finite and > 0");
+  }
+  if (!(o.min_edge_samples >= 1)) {
+    throw InvalidArgument("MarkovEdgeStates: min_edge_samples must be >= 1");
+  }
+  if (!(o.point_window >= 0) || !std::isfinite(o.point_window)) {
+    throw InvalidArgument("MarkovEdgeStates: point_window " + std::to_string(o.point_window) +
+                          " must be finite and >= 0");
+  }
+  if (!(o.calibration_rate >= 0) || !std::isfinite(o.calibration_rate)) {
+    throw InvalidArgument("MarkovEdgeStates: calibration_rate " +
+                          std::to_string(o.calibration_rate) + " must be finite and >= 0");
+  }
+}
 
 }  // namespace dynroute::traffic
