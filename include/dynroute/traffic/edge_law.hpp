@@ -70,7 +70,7 @@ inline float exp_float(float x) {
   const float r2 = r * r;  // Estrin's scheme: shorter dependency chains than Horner's
   const float low = (1.0f + r) + r2 * (0.5f + r * (1.0f / 6));
   const float high = (1.0f / 24 + r * (1.0f / 120)) + r2 * (1.0f / 720 + r * (1.0f / 5040));
-  return (low + (r2 * r2) * high) * std::bit_cast<float>((n + 127) << 23);
+  return (low + (r2 * r2) * high) * std::bit_cast<float>(static_cast<std::uint32_t>(n + 127) << 23);
 }
 
 // The standard Laplace law's CDF at z (to within 1e-7: exp_float).
