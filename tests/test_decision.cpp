@@ -270,7 +270,7 @@ TEST_CASE("add_samples adds, draw by draw, what sample gives for the same bits")
     std::vector<double> draws(n, 5.0);
     law.add_samples(77, 2.5, draws);
     for (std::size_t s = 0; s < n; ++s) {
-      CHECK(draws[s] == 5.0 + 2.5 + law.sample(dynroute::detail::splitmix64(77 + s)));
+      CHECK(draws[s] == 5.0 + (2.5 + law.sample(dynroute::detail::splitmix64(77 + s))));
       CHECK(std::isfinite(draws[s]));
     }
   }

@@ -36,13 +36,13 @@ struct EdgePrediction {
   double variance = 0;  // s^2
 };
 
-// The predictive distribution of one edge's travel time, summarised.
 // One edge's prediction h intervals ahead: what sums along a route, and the law draws come from.
 struct EdgeOutlook {
   EdgePrediction moments;
   EdgeLaw law;
 };
 
+// The predictive distribution of one edge's travel time, summarised.
 struct EdgeForecast {
   double point = 0;   // s, the centre of the densest window (MarkovOptions::point_window)
   double median = 0;  // s
