@@ -247,6 +247,37 @@ TEST_CASE("forecast's point is the densest window's centre of a split law, or it
   CHECK(g.point == g.median);
 }
 
+TEST_CASE("outlook(v, h) is expected_time and edge_law from one prediction") {
+  MarkovOptions o = four_states();
+  MarkovEdgeStates est(std::vector<double>{6.0, 9.0}, o);
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<int> band(0, 3);
+  for (int i = 0; i < 300; ++i) {
+    est.observe(NodeId(0), measured(band_time(6.0, band(rng))));
+    if (i % 3 == 0) est.observe(NodeId(1), measured(band_time(9.0, band(rng))));
+  }
+  for (std::uint32_t v : {0u, 1u}) {
+    for (int h : {0, 1, 4, 40}) {
+      CAPTURE(v);
+      CAPTURE(h);
+      const EdgeOutlook out = est.outlook(NodeId(v), h);
+      const EdgePrediction moments = est.expected_time(NodeId(v), h);
+      const EdgeLaw law = est.edge_law(NodeId(v), h);
+      CHECK(out.moments.mean == moments.mean);
+      CHECK(out.moments.variance == moments.variance);
+      REQUIRE(out.law.states == law.states);
+      for (int i = 0; i < law.states; ++i) {
+        CHECK(out.law.weight[i] == law.weight[i]);
+        CHECK(out.law.location[i] == law.location[i]);
+        CHECK(out.law.spread[i] == law.spread[i]);
+      }
+    }
+  }
+  CHECK_THROWS_WITH_AS(est.outlook(NodeId(2), 1),
+                       "MarkovEdgeStates::outlook: edge 2 is out of range: 2 edges",
+                       InvalidArgument);
+}
+
 TEST_CASE("the draws' exponential: within 2e-7 of std::exp from -87 to 88") {
   double worst = 0;
   for (float x = -87.0f; x <= 88.0f; x += 0.0037f) {
