@@ -14,11 +14,11 @@ Every run is one independent command line:
                                                (GNU parallel, a Slurm job array), then run
     reproduce.py DATA_DIR --report-only        to write the doc from the runs' metrics.json
 
-The controller overhead is timed apart, after the tables' runs: on Ingolstadt21 (seed 1) static,
-bayes and bayes with coordination, one run at a time, three rounds in turn; each mode's fastest
-run against static's fastest. On this VM the same run took 8 to 24 s within an hour, also two
-runs side by side (one per core) differed by 2 x either way; the fastest of a few runs is what
-the work costs. With --emit-jobs these runs go to FILE.serial, in order, to be run one at a
+The controller overhead is timed apart, after the tables' runs: on Ingolstadt21 (seed 1), at
+penetration 0.3 and 1.0, static, bayes and bayes with coordination one run at a time, five rounds
+in turn (static, bayes, bayes+coord, static, ...). Each round's run of a mode is divided by the
+same round's static run, and the median of those ratios is reported with their range: on this VM
+the same run took 8 to 24 s within an hour, and runs next to each other in time drift least. With --emit-jobs these runs go to FILE.serial, in order, to be run one at a
 time on an otherwise idle machine.
 
 A run whose DIR/metrics.json exists (complete) is not run again unless --force.
@@ -61,7 +61,10 @@ TABLE3_MODES = [("static", []), ("sumo-rerouting", []), ("argmin", []), ("rules"
                 ("bayes", []), ("bayes+coord", ["--coordination", "on"])]
 OVERHEAD_NET = "Ingolstadt21"
 OVERHEAD_MODES = [("static", []), ("bayes", []), ("bayes+coord", ["--coordination", "on"])]
-OVERHEAD_ROUNDS = 3
+OVERHEAD_ROUNDS = 5
+OVERHEAD_PENETRATIONS = [0.3, 1.0]
+# The speed issue's targets: a mode's median ratio to static, by penetration.
+OVERHEAD_TARGETS = {0.3: 1.15, 1.0: 1.5}
 TABLE5_MODES = [("static", []), ("sumo-rerouting", []), ("bayes", ["--coordination", "off"]),
                 ("bayes+coord", ["--coordination", "on"])]
 SHARES = [0.01, 0.05, 0.10, 0.15]
@@ -105,14 +108,16 @@ def plan_overhead(data_dir, runs_dir, sim, seed):
     net = next(n for n in NETWORKS if n["name"] == OVERHEAD_NET)
     base = [sim, "--sumocfg", os.path.join(data_dir, net["cfg"]), *net["extra"]]
     jobs = []
-    for round_ in range(1, OVERHEAD_ROUNDS + 1):
-        for mode, options in OVERHEAD_MODES:
-            out = os.path.join(runs_dir, "overhead", slug(net["name"]),
-                               f"{slug(mode)}-s{seed}-r{round_}")
-            jobs.append({"key": ("overhead", net["name"], mode, seed, round_), "out": out,
-                         "argv": [*base, "--policy", mode.split("+")[0], *options,
-                                  "--penetration", str(PENETRATION), "--seed", str(seed),
-                                  "--out", out]})
+    for penetration in OVERHEAD_PENETRATIONS:
+        for round_ in range(1, OVERHEAD_ROUNDS + 1):
+            for mode, options in OVERHEAD_MODES:
+                out = os.path.join(runs_dir, "overhead", slug(net["name"]),
+                                   f"{slug(mode)}-p{penetration:g}-s{seed}-r{round_}")
+                jobs.append({"key": ("overhead", net["name"], mode, seed, round_, penetration),
+                             "out": out,
+                             "argv": [*base, "--policy", mode.split("+")[0], *options,
+                                      "--penetration", str(penetration), "--seed", str(seed),
+                                      "--out", out]})
     return jobs
 
 
@@ -334,22 +339,46 @@ def headroom_lines(jobs, seeds):
     return lines if len(lines) > 2 else []
 
 
+def median(values):
+    ordered = sorted(values)
+    middle = len(ordered) // 2
+    return ordered[middle] if len(ordered) % 2 else (ordered[middle - 1] + ordered[middle]) / 2
+
+
+def overhead_walls(metrics, seed, penetration):
+    """{mode: {round: wall s}} of the overhead runs that finished."""
+    return {mode: {r: metrics[key]["timing"]["wall_s"] for r in range(1, OVERHEAD_ROUNDS + 1)
+                   if (key := ("overhead", OVERHEAD_NET, mode, seed, r, penetration)) in metrics}
+            for mode, _ in OVERHEAD_MODES}
+
+
 def overhead_lines(metrics, seed):
-    """Per mode, the wall time of each round's run, the fastest, and its ratio to static's."""
-    walls = {mode: [metrics[key]["timing"]["wall_s"] for r in range(1, OVERHEAD_ROUNDS + 1)
-                    if (key := ("overhead", OVERHEAD_NET, mode, seed, r)) in metrics]
-             for mode, _ in OVERHEAD_MODES}
-    if not walls["static"]:
-        return []
-    lines = ["| mode | wall s per round | fastest s | fastest / static's fastest | target "
-             "(<= 1.25 x) |", "|---" * 5 + "|"]
-    for mode, _ in OVERHEAD_MODES:
-        if not walls[mode]:
+    """Per penetration and mode: each round's wall time, the median, and the median and range of
+    the rounds' ratios to the same round's static run, against the target."""
+    lines = []
+    for penetration in OVERHEAD_PENETRATIONS:
+        walls = overhead_walls(metrics, seed, penetration)
+        if not walls["static"]:
             continue
-        ratio = min(walls[mode]) / min(walls["static"])
-        verdict = "" if mode == "static" else ("met" if ratio <= 1.25 else "missed")
-        lines.append(f"| {mode} | {', '.join(f'{w:.1f}' for w in walls[mode])} | "
-                     f"{min(walls[mode]):.1f} | {ratio:.2f} x | {verdict} |")
+        target = OVERHEAD_TARGETS[penetration]
+        if not lines:
+            lines = ["| penetration | mode | wall s per round | median s | ratio to static, "
+                     "median (range) | target |", "|---" * 6 + "|"]
+        for mode, _ in OVERHEAD_MODES:
+            rounds = walls[mode]
+            if not rounds:
+                continue
+            ratios = [rounds[r] / walls["static"][r] for r in rounds if r in walls["static"]]
+            cells = [f"{penetration:g}", mode, ", ".join(f"{rounds[r]:.1f}" for r in sorted(rounds)),
+                     f"{median(rounds.values()):.1f}"]
+            if mode == "static" or not ratios:
+                cells += ["1 x" if mode == "static" else "no paired round", ""]
+            else:
+                verdict = "met" if median(ratios) <= target else "missed"
+                rounds_text = f"{len(ratios)} round" + ("s" if len(ratios) != 1 else "")
+                cells += [f"{median(ratios):.2f} x ({min(ratios):.2f}-{max(ratios):.2f}, "
+                          f"{rounds_text})", f"<= {target:g} x: {verdict}"]
+            lines.append("| " + " | ".join(cells) + " |")
     return lines
 
 
@@ -492,11 +521,11 @@ def write_doc(metrics, seeds, args, jobs, path):
                 "with nothing gained elsewhere; and what bayes did for them.", ""] + headroom + [""]
     overhead = overhead_lines(metrics, seeds[0])
     if overhead:
-        out += ["## Controller overhead (Ingolstadt21, 30 % controlled)", "",
+        out += ["## Controller overhead (Ingolstadt21)", "",
                 f"Seed {seeds[0]}: static, bayes and bayes+coord one run at a time, "
-                f"{OVERHEAD_ROUNDS} rounds in turn, after the tables' runs; each mode's fastest run "
-                "against static's fastest (this VM's speed drifts, see the script's docstring).",
-                ""] + overhead + [""]
+                f"{OVERHEAD_ROUNDS} rounds in turn at each penetration, after the tables' runs; "
+                "each round's run against the same round's static run (this VM's speed drifts, "
+                "see the script's docstring).", ""] + overhead + [""]
     out += ["## Request experiment at 15 % (Table 5)", ""] + verdict5(metrics, seeds) + [""]
     out += ["What the figures mean, where a target is missed and what we learnt: "
             "[results-discussion.md](results-discussion.md).", ""]

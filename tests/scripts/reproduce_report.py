@@ -118,6 +118,7 @@ def main():
         os.remove(os.path.join(work, "Cologne3", f"bayes-s{seed}", "decisions.jsonl"))
     check(reproduce.headroom_lines(jobs, SEEDS) == [], "no rows left: the table must go")
     verdicts(reproduce)
+    overhead(reproduce)
     print("reproduce_report: ok")
 
 
@@ -129,6 +130,35 @@ def table3_run(loss, arrived, count=10, uncontrolled_arrived=20):
                        "all": group(arrived + uncontrolled_arrived, count + 20, 50)},
             "decisions": {"count": 7}, "timing": {"wall_s": 1.0},
             "released": {"by_cause": {"inconsistent": 1, "simulator": 0, "unroutable": 0}}}
+
+
+def overhead(reproduce):
+    """Ratios paired by round, worked out by hand. At 0.3, static 10, 20, 10, 10, 10 s (round 2
+    drifted slow) and bayes 11, 22, 12, 11.5, 13 s: ratios 1.1, 1.1, 1.2, 1.15, 1.3, median 1.15
+    (met, at the target), where min(bayes) / min(static) would say 1.1. bayes+coord lacks round 5:
+    ratios 1.0, 1.0, 1.3, 1.3, median 1.15 of 4 rounds. At 1.0 only rounds 1-2 ran: static 10, 10,
+    bayes 16, 14: median 1.5 (met); bayes+coord 20 in round 1 only: 2.0, missed."""
+    net, seed = reproduce.OVERHEAD_NET, 1
+    walls = {0.3: {"static": [10, 20, 10, 10, 10], "bayes": [11, 22, 12, 11.5, 13],
+                   "bayes+coord": [10, 20, 13, 13]},
+             1.0: {"static": [10, 10], "bayes": [16, 14], "bayes+coord": [20]}}
+    metrics = {("overhead", net, mode, seed, r + 1, p): {"timing": {"wall_s": w}}
+               for p, modes in walls.items() for mode, ws in modes.items()
+               for r, w in enumerate(ws)}
+    got = reproduce.overhead_lines(metrics, seed)[2:]
+    want = ["| 0.3 | static | 10.0, 20.0, 10.0, 10.0, 10.0 | 10.0 | 1 x |  |",
+            "| 0.3 | bayes | 11.0, 22.0, 12.0, 11.5, 13.0 | 12.0 | 1.15 x (1.10-1.30, 5 rounds) | "
+            "<= 1.15 x: met |",
+            "| 0.3 | bayes+coord | 10.0, 20.0, 13.0, 13.0 | 13.0 | 1.15 x (1.00-1.30, 4 rounds) | "
+            "<= 1.15 x: met |",
+            "| 1 | static | 10.0, 10.0 | 10.0 | 1 x |  |",
+            "| 1 | bayes | 16.0, 14.0 | 15.0 | 1.50 x (1.40-1.60, 2 rounds) | <= 1.5 x: met |",
+            "| 1 | bayes+coord | 20.0 | 20.0 | 2.00 x (2.00-2.00, 1 round) | <= 1.5 x: missed |"]
+    check(got == want, "overhead rows:\n" + "\n".join(got) + "\nwant\n" + "\n".join(want))
+    del walls[1.0]
+    metrics = {k: v for k, v in metrics.items() if k[5] == 0.3}
+    check(len(reproduce.overhead_lines(metrics, seed)) == 2 + 3, "one penetration: its rows only")
+    check(reproduce.overhead_lines({}, seed) == [], "no overhead runs: no table")
 
 
 def verdicts(reproduce):
