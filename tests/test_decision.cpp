@@ -131,6 +131,30 @@ TEST_CASE("sparse edges borrow their class matrix and laws (shrinkage)") {
   CHECK(est.state_time(NodeId(0), 3).mean == doctest::Approx(band_time(10.0, 3)));
   // A state nothing has shown: the centre of its r interval [1.0, 1.5), times free flow.
   CHECK(est.state_time(NodeId(2), 2).mean == doctest::Approx(20.0 * std::exp(1.25)));
+  // The laws on r (what draws and forecasts use) come from the same samples as the means: own,
+  // the class's, or the unseen state's interval (here no spread calibration: o's rate is 0.01,
+  // so a fresh estimator with rate 0 is compared).
+  o.calibration_rate = 0;
+  MarkovEdgeStates plain(std::vector<double>{10.0, 10.0, 20.0}, std::vector<std::uint32_t>{0, 0, 0},
+                         o);
+  for (int i = 0; i < 1000; ++i) plain.observe(NodeId(0), measured(band_time(10.0, i % 2 ? 0 : 3)));
+  for (std::uint32_t v = 0; v < 3; ++v) {
+    const EdgeLaw law = plain.edge_law(NodeId(v), 0);
+    for (int i = 0; i < 4; ++i) {
+      CAPTURE(v);
+      CAPTURE(i);
+      const double free = v == 2 ? 20.0 : 10.0;
+      const bool seen = i == 0 || i == 3;  // edge 0's states, which its class shares
+      if (!seen) {
+        CHECK(law.location[i] ==
+              doctest::Approx(std::log(plain.state_time(NodeId(v), i).mean / free)));
+        CHECK(law.spread[i] == 0.3);
+      } else {
+        CHECK(law.spread[i] == 0.02);  // one value per state: the smallest spread
+        CHECK(law.location[i] == doctest::Approx(0.25 + 0.5 * i));
+      }
+    }
+  }
 }
 
 TEST_CASE("forecasts: the quantiles of a known log-Laplace law, and 80 % coverage on new samples") {
@@ -289,22 +313,98 @@ TEST_CASE("the draws' exponential: within 2e-7 of std::exp from -87 to 88") {
   CHECK(traffic::detail::exp_float(0.0f) == 1.0f);
 }
 
+TEST_CASE("sample against a draw written out here, exponents clamped both ways") {
+  EdgeLaw law;
+  law.states = 3;
+  law.free_time = 12;
+  law.weight[0] = 0.5, law.weight[1] = 0.2, law.weight[2] = 0.3;
+  law.location[0] = 0.9, law.location[1] = 60.0, law.location[2] = -60.0;
+  law.spread[0] = 0.5, law.spread[1] = 9.0, law.spread[2] = 9.0;  // up past 88, down past -87
+  const auto& table = traffic::detail::standard_laplace_quantiles();
+  std::size_t high = 0, low = 0;
+  for (std::uint64_t s = 0; s < 4000; ++s) {
+    const std::uint64_t bits = dynroute::detail::splitmix64(s);
+    const double u = (static_cast<double>(bits >> 32) + 0.5) / 4294967296.0;
+    const int state = u < 0.5 ? 0 : u < 0.7 ? 1 : 2;
+    const double exponent = law.location[state] + law.spread[state] * table[bits & 4095];
+    high += exponent > 88 ? 1 : 0;
+    low += exponent < -87 ? 1 : 0;
+    // The exponent is rounded to a float before its exponential, as the draws always were.
+    const double want =
+        12 * std::exp(static_cast<double>(static_cast<float>(std::clamp(exponent, -87.0, 88.0))));
+    const double got = law.sample(bits);
+    CAPTURE(s);
+    CHECK(got > 0);
+    CHECK(std::abs(got - want) <= 2e-7 * want);
+  }
+  CHECK(high > 0);  // both clamps were reached
+  CHECK(low > 0);
+}
+
 TEST_CASE("add_samples adds, draw by draw, what sample gives for the same bits") {
   EdgeLaw law;
   law.states = 3;
   law.free_time = 12;
   law.weight[0] = 0.5, law.weight[1] = 0.2, law.weight[2] = 0.3;
-  law.location[0] = 0.0, law.location[1] = 0.9, law.location[2] = 60.0;  // the last one clamps
+  law.location[0] = 0.0, law.location[1] = 0.9, law.location[2] = 60.0;
   law.spread[0] = 0.1, law.spread[1] = 0.5, law.spread[2] = 9.0;
-  for (std::size_t n : {std::size_t{1}, std::size_t{64}, std::size_t{150}}) {
+  for (std::size_t n : {0, 1, 63, 64, 128, 150}) {
     CAPTURE(n);
     std::vector<double> draws(n, 5.0);
     law.add_samples(77, 2.5, draws);
     for (std::size_t s = 0; s < n; ++s) {
       CHECK(draws[s] == 5.0 + (2.5 + law.sample(dynroute::detail::splitmix64(77 + s))));
-      CHECK(std::isfinite(draws[s]));
     }
   }
+}
+
+TEST_CASE("the pieces of a draw: the state pick, the Laplace CDF, the exponential's ends") {
+  using traffic::detail::pick_state;
+  const double empty_first[] = {0.0, 0.0, 1.0};
+  CHECK(pick_state(empty_first, 3, 0) == 2);  // states of weight 0 are never picked
+  const double short_of_one[] = {0.3, 0.6, 0.9};
+  CHECK(pick_state(short_of_one, 3, ~std::uint64_t{0}) == 2);  // past the sum: the last state
+  CHECK(pick_state(short_of_one, 3, std::uint64_t{0x80000000} << 32) == 1);  // u = 0.5
+  using traffic::detail::laplace_cdf;
+  CHECK(laplace_cdf(0.0) == 0.5);
+  for (double z = -200; z <= 200; z += 0.37) {
+    const double exact = z < 0 ? 0.5 * std::exp(z) : 1.0 - 0.5 * std::exp(-z);
+    CHECK(std::abs(laplace_cdf(z) - exact) <= 1e-7);
+    CHECK(laplace_cdf(z) + laplace_cdf(-z) == doctest::Approx(1.0).epsilon(1e-7));
+  }
+  CHECK(traffic::detail::exp_float(88.0f) == doctest::Approx(std::exp(88.0)).epsilon(2e-7));
+  CHECK(traffic::detail::exp_float(-87.0f) == doctest::Approx(std::exp(-87.0)).epsilon(2e-7));
+}
+
+TEST_CASE("the spread calibration's widening, step by step, through both of its bounds") {
+  // No state ever has enough samples of its own or of its class: every law is its state's unseen
+  // one (locations 0, 0.75, 1.25, 2 on r; spread 0.3 times the widening), so edge 1, never
+  // observed, shows the widening exactly. Edge 0 first sees values far outside every state (the
+  // widening climbs to its bound e^2), then each state's own location in turn, a fixed cycle its
+  // chain learns (the widening falls to e^-1).
+  MarkovOptions o = four_states();
+  o.calibration_rate = 0.5;
+  o.min_edge_samples = 1e9;
+  MarkovEdgeStates est(std::vector<double>{10.0, 10.0}, std::vector<std::uint32_t>{0, 1}, o);
+  const double locations[] = {0.0, 0.75, 1.25, 2.0};
+  double log_widening = 0;
+  bool at_top = false, at_bottom = false;
+  for (int i = 0; i < 300; ++i) {
+    const double r = i < 40 ? (i % 2 ? 10.0 : -10.0) : locations[i % 4];
+    if (est.state(NodeId(0)) >= 0) {  // scored against the law forecast one interval before
+      const double u = est.edge_law(NodeId(0), 1).cdf_log_ratio(r);
+      const bool outside = u < 0.1 || u > 0.9;
+      log_widening = std::clamp(log_widening + 0.5 * (outside ? 0.8 : -0.2), -1.0, 2.0);
+    }
+    est.observe(NodeId(0), measured(10.0 * std::exp(r)));
+    at_top |= log_widening == 2.0;
+    at_bottom |= log_widening == -1.0;
+    CAPTURE(i);
+    REQUIRE(est.edge_law(NodeId(1), 1).spread[0] ==
+            doctest::Approx(0.3 * std::exp(log_widening)).epsilon(1e-12));
+  }
+  CHECK(at_top);
+  CHECK(at_bottom);
 }
 
 TEST_CASE("draws follow the edge's predictive law, and routes share the draws of shared edges") {

@@ -18,8 +18,9 @@ The controller overhead is timed apart, after the tables' runs: on Ingolstadt21 
 penetration 0.3 and 1.0, static, bayes and bayes with coordination one run at a time, five rounds
 in turn (static, bayes, bayes+coord, static, ...). Each round's run of a mode is divided by the
 same round's static run, and the median of those ratios is reported with their range: on this VM
-the same run took 8 to 24 s within an hour, and runs next to each other in time drift least. With --emit-jobs these runs go to FILE.serial, in order, to be run one at a
-time on an otherwise idle machine.
+the same run took 8 to 24 s within an hour, and runs next to each other in time drift least.
+With --emit-jobs these runs go to FILE.serial, in order, to be run one at a time on an otherwise
+idle machine.
 
 A run whose DIR/metrics.json exists (complete) is not run again unless --force.
 DATA_DIR is ../shared/data (the nets' folders as its README lists them).

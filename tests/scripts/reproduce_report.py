@@ -159,6 +159,23 @@ def overhead(reproduce):
     metrics = {k: v for k, v in metrics.items() if k[5] == 0.3}
     check(len(reproduce.overhead_lines(metrics, seed)) == 2 + 3, "one penetration: its rows only")
     check(reproduce.overhead_lines({}, seed) == [], "no overhead runs: no table")
+    # The planned runs carry the keys the report reads: every mode of every round at each
+    # penetration, in turn, each in its own directory, the penetration in the key and the argv.
+    jobs = reproduce.plan_overhead("DATA", "RUNS", "sim", seed)
+    modes = [m for m, _ in reproduce.OVERHEAD_MODES]
+    check(len(jobs) == len(reproduce.OVERHEAD_PENETRATIONS) * reproduce.OVERHEAD_ROUNDS * len(modes),
+          f"{len(jobs)} overhead jobs")
+    check(len({j["key"] for j in jobs}) == len(jobs) and len({j["out"] for j in jobs}) == len(jobs),
+          "overhead keys and directories are unique")
+    for i, job in enumerate(jobs):
+        argv = job["argv"]
+        check(job["key"][2] == modes[i % len(modes)], f"job {i} is out of turn: {job['key']}")
+        check(float(argv[argv.index("--penetration") + 1]) == job["key"][5],
+              f"job {i}'s penetration: {argv}")
+    planned = {j["key"]: {"timing": {"wall_s": 10.0}} for j in jobs}
+    rows = reproduce.overhead_lines(planned, seed)[2:]
+    check(len(rows) == len(reproduce.OVERHEAD_PENETRATIONS) * len(modes) and
+          all(" 1 x " in r or "1.00 x" in r for r in rows), "planned keys read back:\n" + "\n".join(rows))
 
 
 def verdicts(reproduce):
