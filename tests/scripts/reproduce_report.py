@@ -159,6 +159,13 @@ def overhead(reproduce):
     metrics = {k: v for k, v in metrics.items() if k[5] == 0.3}
     check(len(reproduce.overhead_lines(metrics, seed)) == 2 + 3, "one penetration: its rows only")
     check(reproduce.overhead_lines({}, seed) == [], "no overhead runs: no table")
+    # bayes only in a round static lacks: nothing to pair it with, said so; the header has the
+    # rows' six columns.
+    lonely = {("overhead", net, "static", seed, 1, 0.3): {"timing": {"wall_s": 10.0}},
+              ("overhead", net, "bayes", seed, 2, 0.3): {"timing": {"wall_s": 12.0}}}
+    lines = reproduce.overhead_lines(lonely, seed)
+    check(lines[3] == "| 0.3 | bayes | 12.0 | 12.0 | no paired round |  |", f"unpaired: {lines}")
+    check(all(line.count("|") == 7 for line in lines), f"columns: {lines}")
     # The planned runs carry the keys the report reads: every mode of every round at each
     # penetration, in turn, each in its own directory, the penetration in the key and the argv.
     jobs = reproduce.plan_overhead("DATA", "RUNS", "sim", seed)
