@@ -148,6 +148,7 @@ class MarkovEdgeStates {
   void check_state(int state, const char* where) const;
   StateLaw law(std::size_t edge, int state) const;
   LogLaw log_law(std::size_t edge, int state) const;
+  const StateMoments* law_source(std::size_t edge, int state, bool& own) const;
   double unseen_location(int state) const;
   void class_row(std::uint32_t c, int from, double* row) const;
   void transition_row(std::size_t edge, int from, double* row) const;
@@ -339,35 +340,38 @@ inline StateVector MarkovEdgeStates::predict(NodeId v, int h, int from) const {
   return pi;
 }
 
-inline MarkovEdgeStates::StateLaw MarkovEdgeStates::law(std::size_t e, int state) const {
-  const StateMoments& own = edge_moments_[slot(e, state)];
-  if (own.count >= o_.min_edge_samples) {
-    const double variance = own.count >= 2 ? own.m2 / (own.count - 1) : 0.0;
-    return {own.mean, variance, own.log_mean, std::max(own.log_spread, min_log_spread)};
-  }
-  const double free = free_time_[e];
+// The samples a state's law comes from: the edge's own, else its class's (ratios to free flow),
+// else none (nullptr); `own` says which.
+inline const MarkovEdgeStates::StateMoments* MarkovEdgeStates::law_source(std::size_t e, int state,
+                                                                          bool& own) const {
+  const StateMoments& edge = edge_moments_[slot(e, state)];
+  own = edge.count >= o_.min_edge_samples;
+  if (own) return &edge;
   const StateMoments& cls = class_moments_[slot(class_of_[e], state)];
-  if (cls.count >= o_.min_edge_samples) {
-    const double variance = cls.count >= 2 ? cls.m2 / (cls.count - 1) : 0.0;
-    return {free * cls.mean, free * free * variance, cls.log_mean,
-            std::max(cls.log_spread, min_log_spread)};
+  return cls.count >= o_.min_edge_samples ? &cls : nullptr;
+}
+
+inline MarkovEdgeStates::StateLaw MarkovEdgeStates::law(std::size_t e, int state) const {
+  bool own = false;
+  const StateMoments* m = law_source(e, state, own);
+  const double free = free_time_[e];
+  if (m == nullptr) {
+    const double location = unseen_location(state);
+    const double mean = free * std::exp(location);
+    return {mean, mean * mean * unseen_log_spread * unseen_log_spread, location, unseen_log_spread};
   }
-  const double location = unseen_location(state);
-  const double mean = free * std::exp(location);
-  return {mean, mean * mean * unseen_log_spread * unseen_log_spread, location, unseen_log_spread};
+  const double scale = own ? 1.0 : free;  // a class's samples are ratios to free flow
+  const double variance = m->count >= 2 ? m->m2 / (m->count - 1) : 0.0;
+  return {scale * m->mean, scale * scale * variance, m->log_mean,
+          std::max(m->log_spread, min_log_spread)};
 }
 
 // law(edge, state)'s location and spread on r, without its moments in seconds.
 inline MarkovEdgeStates::LogLaw MarkovEdgeStates::log_law(std::size_t e, int state) const {
-  const StateMoments& own = edge_moments_[slot(e, state)];
-  if (own.count >= o_.min_edge_samples) {
-    return {own.log_mean, std::max(own.log_spread, min_log_spread)};
-  }
-  const StateMoments& cls = class_moments_[slot(class_of_[e], state)];
-  if (cls.count >= o_.min_edge_samples) {
-    return {cls.log_mean, std::max(cls.log_spread, min_log_spread)};
-  }
-  return {unseen_location(state), unseen_log_spread};
+  bool own = false;
+  const StateMoments* m = law_source(e, state, own);
+  if (m == nullptr) return {unseen_location(state), unseen_log_spread};
+  return {m->log_mean, std::max(m->log_spread, min_log_spread)};
 }
 
 // A state nothing was seen in: the centre of its interval on r.
@@ -427,6 +431,8 @@ inline EdgeOutlook MarkovEdgeStates::outlook(NodeId v, int h) const {
 // Before a sample joins the laws: was it inside the 80 % interval forecast one interval ago?
 // Widens the spreads while more than 20 % fall outside, narrows them while fewer do.
 inline void MarkovEdgeStates::calibrate_spread(std::size_t e, double log_ratio) {
+  // law_of(e, row).cdf_log_ratio(log_ratio), without building the law: this runs for every
+  // sample of every observation (through law_of it cost 25 % more in BM_MarkovUpdateAllEdges).
   double weight[max_markov_states];
   transition_row(e, current_[e], weight);
   double u = 0;
