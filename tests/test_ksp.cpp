@@ -179,6 +179,54 @@ TEST_CASE("grid 100x100 agrees with textbook Yen for k = 12") {
   CHECK(fast.costs.front() == 45952);
 }
 
+TEST_CASE("floating-point weights with ties: cost lists equal brute-force enumeration") {
+  // Weights in steps of 0.1: equal-cost paths whose sums round differently, the case where a
+  // guided reverse tree's keys and the bounds of lazily resolved sidetracks meet rounding.
+  std::mt19937_64 rng(1618);
+  std::size_t long_lists = 0;
+  for (int round = 0; round < 600; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {3, 8, 3.0, 3});
+    ArcArray<double> w(wg.graph.num_arcs());
+    for (std::uint32_t a = 0; a < wg.graph.num_arcs(); ++a) {
+      w[ArcId(a)] = 0.1 * static_cast<double>(wg.weight[ArcId(a)]);
+    }
+    const NodeId s(0), t(static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    std::vector<double> want;
+    for (const auto& [c, arcs] :
+         dynroute::testing::all_simple_paths(wg, s, t, AllowAll{}, AllowAll{})) {
+      double sum = 0;
+      for (ArcId a : arcs) sum += w[a];
+      want.push_back(sum);
+    }
+    std::sort(want.begin(), want.end());
+    const std::size_t k = 12;
+    want.resize(std::min(want.size(), k));
+    const auto got = k_shortest_paths(wg.graph, w, s, t, k);
+    REQUIRE(got.costs.size() == want.size());
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      CHECK(got.costs[i] == doctest::Approx(want[i]).epsilon(1e-9));
+      const auto& nodes = got.paths[i].nodes;
+      CHECK(std::set<NodeId>(nodes.begin(), nodes.end()).size() == nodes.size());
+    }
+    long_lists += want.size() >= 10;
+  }
+  CHECK(long_lists > 50);
+}
+
+TEST_CASE("the reverse tree stays on the corridor: a grid query settles few of its nodes") {
+  // Work counters, not time: the forward search settles the grid (corner to corner), the tree
+  // guided by it only the nodes near the k cheapest paths.
+  const auto wg = io::make_grid(100, 100);
+  KShortestPathsQuery<StaticDigraph, std::int64_t> query(wg.graph);
+  const auto r = query.run(wg.weight, NodeId(0), NodeId(9999), 10);
+  REQUIRE(r.size() == 10);
+  const auto& stats = query.stats();
+  MESSAGE("forward " << stats.forward_nodes << ", tree " << stats.tree_nodes << ", searches "
+                     << stats.resolved_by_search << " touching " << stats.search_nodes);
+  CHECK(stats.forward_nodes > 9000);
+  CHECK(stats.tree_nodes < 1000);
+}
+
 TEST_CASE("mandatory arcs: exactly the simple paths using them in order, against enumeration") {
   std::mt19937_64 rng(777);
   std::size_t nonempty = 0;

@@ -145,6 +145,86 @@ TEST_CASE("full trees and reverse trees match Bellman-Ford and Floyd-Warshall") 
   }
 }
 
+TEST_CASE("a reverse tree guided by forward distances: exact where settled, bounded elsewhere") {
+  // The k-shortest-paths use: potential p(v) = min(dist(s, v), dist(s, t)), grown until s is
+  // settled, then to key limits. Settled distances must stay exact, max(0, radius - p(v)) must
+  // bound every other node's distance, and a key limit must settle every node under it.
+  std::mt19937_64 rng(11);
+  std::size_t settled = 0, reachable = 0;
+  for (int round = 0; round < graphs_per_test; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {2, 12, 2.5, 9});
+    const StaticDigraph& g = wg.graph;
+    const auto oracle = dynroute::testing::floyd_warshall(g, wg.weight, AllowAll{}, AllowAll{});
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(g.num_nodes() - 1));
+    const NodeId s(pick(rng)), t(pick(rng));
+    if (oracle[s.index()][t.index()] == unreachable) continue;
+    Dijkstra<StaticDigraph, std::int64_t> forward(g);
+    forward.grow_tree(wg.weight, s);
+    const std::int64_t d_st = forward.distance(t);
+    auto p = [&](NodeId v) { return std::min(forward.distance(v), d_st); };
+    ReverseShortestPathTree<StaticDigraph, std::int64_t> tree(g);
+    tree.start(wg.weight, t, AllowAll{}, AllowAll{}, p);
+    REQUIRE(tree.settle(wg.weight, s, AllowAll{}, AllowAll{}, p));
+    for (const std::int64_t extra : {0, 3, 9}) {
+      const std::int64_t limit = d_st + extra;
+      if (extra > 0) tree.settle(wg.weight, NodeId::invalid(), AllowAll{}, AllowAll{}, p, limit);
+      CHECK((tree.complete() || tree.radius() > limit || extra == 0));
+      for (std::uint32_t v = 0; v < g.num_nodes(); ++v) {
+        const NodeId V(v);
+        const std::int64_t d = oracle[v][t.index()];
+        if (tree.settled(V)) {
+          REQUIRE(d != unreachable);
+          CHECK(tree.distance_to_target(V) == d);
+          check_path(g, wg.weight, tree.path_from(V), V, t);
+        } else if (d != unreachable) {
+          CHECK(std::max<std::int64_t>(0, tree.radius() - p(V)) <= d);
+          if (extra > 0) CHECK(d + p(V) > limit);  // under the limit means settled
+        }
+      }
+    }
+    for (std::uint32_t v = 0; v < g.num_nodes(); ++v) {
+      settled += tree.settled(NodeId(v));
+      reachable += oracle[v][t.index()] != unreachable;
+    }
+  }
+  MESSAGE(settled << " of " << reachable << " nodes that reach t settled");
+  CHECK(settled < reachable);  // the guidance leaves nodes off the corridor alone
+}
+
+TEST_CASE("a guided reverse tree on tied floating-point weights stays a tree") {
+  // Weights in steps of 0.1, so equal-cost paths round differently: a settled node must keep
+  // its arc (no cycles), and distances agree with Bellman-Ford to rounding.
+  std::mt19937_64 rng(12);
+  for (int round = 0; round < 500; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {2, 12, 3.0, 4});
+    const StaticDigraph& g = wg.graph;
+    ArcArray<double> w(g.num_arcs());
+    for (std::size_t a = 0; a < g.num_arcs(); ++a)
+      w[ArcId(static_cast<std::uint32_t>(a))] =
+          0.1 * static_cast<double>(wg.weight[ArcId(static_cast<std::uint32_t>(a))]) + 0.1;
+    const NodeId s(0), t(static_cast<std::uint32_t>(g.num_nodes() - 1));
+    Dijkstra<StaticDigraph, double> forward(g), backward_check(g);
+    forward.grow_tree(w, s);
+    if (!forward.reached(t)) continue;
+    auto p = [&](NodeId v) { return std::min(forward.distance(v), forward.distance(t)); };
+    ReverseShortestPathTree<StaticDigraph, double> tree(g), plain(g);
+    tree.start(w, t, AllowAll{}, AllowAll{}, p);
+    tree.settle(w, NodeId::invalid(), AllowAll{}, AllowAll{}, p);
+    plain.build(w, t);
+    for (std::uint32_t v = 0; v < g.num_nodes(); ++v) {
+      const NodeId V(v);
+      REQUIRE(tree.settled(V) == plain.settled(V));
+      if (!tree.settled(V)) continue;
+      CHECK(tree.distance_to_target(V) ==
+            doctest::Approx(plain.distance_to_target(V)).epsilon(1e-12));
+      const auto path = tree.path_from(V);  // would not end on a cycle
+      CHECK(path.nodes.size() <= g.num_nodes());
+      CHECK(path.nodes.back() == t);
+    }
+  }
+}
+
 TEST_CASE("arc and node filters are honoured by every search") {
   std::mt19937_64 rng(99);
   int checked = 0;

@@ -26,21 +26,27 @@
 //   Checked (InvalidArgument): k >= 1; ids in range; offsets; weights >= 0 and not NaN (every arc
 //   a search reads).
 //   Method (our own implementation of published ideas):
-//     1. a backward Dijkstra from t gives d(v) = dist(v, t) and a shortest tree path for every v
-//        it settles (Martins & Pascoal 2003; the reverse SPT of SB/SB* by Kurz & Mutzel 2016). It
-//        runs only until s is settled, so local queries stay local: beyond it the search radius
-//        bounds every node's distance;
+//     1. a forward Dijkstra from s to t gives d_s(v) for the nodes it settles and D = dist(s, t);
+//        then a backward search from t, A* on the transpose with the potential min(d_s(v), D),
+//        gives d(v) = dist(v, t) and a shortest tree path for every v it settles (the reverse
+//        SPT of Martins & Pascoal 2003 and of SB/SB* by Kurz & Mutzel 2016). Guided so, it
+//        settles nodes in order of d_s(v) + d(v), the cost of the best s-t path through v: only
+//        the corridor of nearly shortest paths, not the ball of radius D around t (which on road
+//        graphs can hold most of the network). It runs until s is settled and grows on demand;
+//        for a node it has not settled, its frontier key minus the potential bounds d(v);
 //     2. Lawler's partition (1972): after accepting path Q that deviated from its parent at
 //        position d, the unseen paths of Q's class are split by their first divergence from Q at a
 //        position i > d and the arc a taken there. Each part is a *sidetrack* (Q, i, a) entered in
-//        a heap with the lower bound cost(Q[0..i]) + w(a) + d(head(a)), in O(1), without a search;
-//     3. a sidetrack is resolved only when its bound reaches the top (SB*'s laziness): if the tree
-//        path from head(a) avoids Q[0..i], the bound is exact and the path is assembled; otherwise
-//        (and if head(a) lies beyond the tree) an A* search with the potential d() inside the tree
-//        and the radius outside (consistent together) finds the shortest continuation that
-//        avoids Q[0..i], usually touching only a few nodes around the blocked prefix.
-//   Complexity: at most one Dijkstra, plus O(len) heap entries per accepted path, plus the
-//   resolutions.
+//        a heap with the lower bound cost(Q[0..i]) + w(a) + d(head(a)) (or its bound), in O(1);
+//     3. a sidetrack is resolved only when its bound reaches the top (SB*'s laziness). If the tree
+//        has not settled head(a), it first grows the tree until it has or until the bound passes
+//        the next contender (then the sidetrack goes back in the heap). If the tree path from
+//        head(a) avoids Q[0..i], the bound is exact and the path is assembled; otherwise an A*
+//        search with the potential d() (the bound where not settled; consistent together) finds
+//        the shortest continuation that avoids Q[0..i], giving up once it cannot beat the next
+//        contender (the sidetrack goes back with the bound the search proved).
+//   Complexity: one forward Dijkstra, plus the corridor the tree settles, plus O(len) heap entries
+//   per accepted path, plus the resolving searches (bounded by the next contender).
 #pragma once
 
 #include <optional>

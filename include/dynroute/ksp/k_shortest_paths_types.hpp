@@ -54,8 +54,9 @@ struct KShortestPathsStats {
   std::size_t sidetracks = 0;        // entered in the heap
   std::size_t resolved_by_tree = 0;  // exact without a search
   std::size_t resolved_by_search = 0;
-  std::size_t search_nodes = 0;  // nodes labelled by the resolving searches
-  std::size_t tree_nodes = 0;    // nodes the reverse tree settled
+  std::size_t search_nodes = 0;   // nodes labelled by the resolving searches
+  std::size_t tree_nodes = 0;     // nodes the reverse tree settled
+  std::size_t forward_nodes = 0;  // nodes the first (forward) search labelled
 };
 
 }  // namespace dynroute

@@ -42,6 +42,7 @@ class AStar {
   bool run(const W& w, const H& h, NodeId s, NodeId t, const AF& arc_ok = {},
            const NF& node_ok = {}, Dist bound = detail::infinity<Dist>()) {
     target_ = NodeId::invalid();
+    stopped_at_ = detail::infinity<Dist>();
     detail::check_node(s, g_->num_nodes(), "source");
     detail::check_node(t, g_->num_nodes(), "target");
     detail::begin_search(*g_, labels_, heap_);
@@ -49,7 +50,10 @@ class AStar {
     heap_.push(static_cast<Dist>(h(s)), s);
     bool found = false;
     detail::settle_until(*g_, labels_, heap_, w, arc_ok, node_ok, h, [&](NodeId u, Dist du) {
-      if (du + static_cast<Dist>(h(u)) > bound) return true;  // every path left costs more
+      if (du + static_cast<Dist>(h(u)) > bound) {  // every path left costs more
+        stopped_at_ = du + static_cast<Dist>(h(u));
+        return true;
+      }
       found = u == t;
       return found;
     });
@@ -72,10 +76,14 @@ class AStar {
 
   // Nodes the last query labelled (a measure of how well h directs the search).
   std::size_t touched_count() const noexcept { return labels_.touched().size(); }
+  // After a run() that gave up at its bound: a lower bound (above the bound) on the cost of
+  // every s-t path; infinity if the last run did not stop at its bound.
+  Dist stopped_at() const noexcept { return stopped_at_; }
 
  private:
   const G* g_;
   NodeId target_ = NodeId::invalid();
+  Dist stopped_at_ = detail::infinity<Dist>();
   detail::Labels<Dist> labels_;
   detail::LazyHeap<Dist> heap_;
 };

@@ -16,11 +16,19 @@
 //   shortest v-t path (Dijkstra's tie rule decides which); path_from(v) is that path in forward
 //   orientation (every node on it is settled too). radius() is a lower bound on the distance of
 //   every node not settled yet (infinity once the search is complete).
+//   Guided growth (A* on the transpose): start and settle may take a potential p with p(v) a
+//   lower bound on dist(s, v) from some fixed node s that is consistent (p(u) <= p(x) + w(x,u) for
+//   every arc x->u); pass the same one to every call. Nodes are then settled in order of
+//   distance + p, so the tree grows along the cheap s-t corridor first, distances of settled nodes
+//   are still exact, and radius() bounds distance + p of every node not settled (so
+//   max(0, radius() - p(v)) bounds v's distance). settle(..., key_limit) also stops once every
+//   node left has distance + p above key_limit.
 //   Same checks as Dijkstra on the reverse graph; reset costs O(nodes touched).
 #pragma once
 
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "dynroute/graph/reverse_view.hpp"
@@ -46,12 +54,13 @@ class ReverseShortestPathTree {
   }
 
   // Begins a search toward t that settle() grows on demand.
-  template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
-  void start(const W&, NodeId t, const AF& = {}, const NF& = {}) {
+  template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll,
+            class P = detail::ZeroPotential>
+  void start(const W&, NodeId t, const AF& = {}, const NF& = {}, const P& potential = {}) {
     detail::check_node(t, g_->num_nodes(), "target");
     begin();
     labels_.set(t, Dist(0), ArcId::invalid());
-    heap_.push(Dist(0), t);
+    heap_.push(static_cast<Dist>(potential(t)), t);
     target_ = t;
   }
 
@@ -68,9 +77,12 @@ class ReverseShortestPathTree {
     target_ = targets.empty() ? NodeId::invalid() : targets.front().node;
   }
 
-  // Grows the search until v is settled (v invalid: until it is complete). Returns settled(v).
-  template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
-  bool settle(const W& w, NodeId v, const AF& arc_ok = {}, const NF& node_ok = {});
+  // Grows the search until v is settled (v invalid: until it is complete), or until the next
+  // node's distance + potential exceeds key_limit. Returns settled(v).
+  template <ArcWeights W, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll,
+            class P = detail::ZeroPotential>
+  bool settle(const W& w, NodeId v, const AF& arc_ok = {}, const NF& node_ok = {},
+              const P& potential = {}, Dist key_limit = detail::infinity<Dist>());
 
   // The (first) target of the last start().
   NodeId target() const noexcept { return target_; }
@@ -119,17 +131,30 @@ class ReverseShortestPathTree {
 // Implementation
 
 template <BidirectionalDigraph G, class Dist>
-template <ArcWeights W, ArcFilter AF, NodeFilter NF>
+template <ArcWeights W, ArcFilter AF, NodeFilter NF, class P>
 bool ReverseShortestPathTree<G, Dist>::settle(const W& w, NodeId v, const AF& arc_ok,
-                                              const NF& node_ok) {
+                                              const NF& node_ok, const P& potential,
+                                              Dist key_limit) {
   if (v.valid()) detail::check_node(v, g_->num_nodes(), "node");
-  while (!heap_.empty() && !(v.valid() && settled(v))) {
+  // key(x) = distance + potential; without a potential no addition (x + 0.0 is not free).
+  auto key_of = [&](NodeId x, Dist dx) {
+    if constexpr (std::is_same_v<P, detail::ZeroPotential>) {
+      return dx;
+    } else {
+      return dx + static_cast<Dist>(potential(x));
+    }
+  };
+  while (!heap_.empty() && !(v.valid() && settled(v)) && !(heap_.top().key > key_limit)) {
     const auto [key, u] = heap_.pop();
-    if (settled(u) || key > labels_.dist(u)) continue;  // stale entry
+    const Dist du = labels_.dist(u);
+    if (settled(u) || key > key_of(u, du)) continue;  // stale entry
     settled_[u.index()] = 1;
     ++settled_count_;
-    detail::relax_out_arcs(rev_, u, key, w, arc_ok, node_ok, labels_,
-                           [&](NodeId x, Dist dx) { heap_.push(dx, x); });
+    // A settled label is final; with a potential, rounding could otherwise lower one by an ulp
+    // on an equal-cost path and redirect its arc into a cycle.
+    auto open = [&](NodeId x) { return !settled(x) && node_ok(x); };
+    detail::relax_out_arcs(rev_, u, du, w, arc_ok, open, labels_,
+                           [&](NodeId x, Dist dx) { heap_.push(key_of(x, dx), x); });
   }
   return v.valid() && settled(v);
 }

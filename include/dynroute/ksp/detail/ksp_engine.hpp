@@ -38,7 +38,12 @@ class KspEngine {
   using Index = std::uint32_t;
 
   KspEngine(const G& g, Key key, std::size_t key_count)
-      : g_(&g), key_(std::move(key)), tree_(g), mark_(key_count, 0), pos_(key_count, 0) {}
+      : g_(&g),
+        key_(std::move(key)),
+        forward_(g),
+        tree_(g),
+        mark_(key_count, 0),
+        pos_(key_count, 0) {}
 
   // Begins a new enumeration from s to t; O(what the previous one touched).
   void reset(NodeId s, NodeId t) {
@@ -62,6 +67,7 @@ class KspEngine {
   const PathPool<Dist>& pool() const noexcept { return pool_; }
   const KShortestPathsStats& stats() const noexcept {
     stats_.tree_nodes = tree_.settled_count();
+    stats_.forward_nodes = started_ && s_ != t_ ? forward_.touched_nodes().size() : 0;
     return stats_;
   }
 
@@ -78,8 +84,29 @@ class KspEngine {
   std::optional<Index> first(const KspInputs<W, AF, NF>& in);
   template <class W, class AF, class NF>
   void accept(const KspInputs<W, AF, NF>& in, Index p);
+  // The best path of a sidetrack's part (none: it has none), or `deferred` when every path of
+  // the part costs more than `rival`: then st.bound is raised above the rival.
+  static constexpr Index deferred = none - 1;
   template <class W, class AF, class NF>
-  std::optional<Index> resolve(const KspInputs<W, AF, NF>& in, const Sidetrack& st);
+  Index resolve(const KspInputs<W, AF, NF>& in, Sidetrack& st, Dist rival);
+  template <class W, class AF, class NF>
+  bool tighten(const KspInputs<W, AF, NF>& in, Sidetrack& st, Dist rival);
+  // The tree's potential: the forward distance from s, capped at d(s, t) (the minimum of two
+  // consistent potentials is consistent). It steers the tree along the s-t corridor.
+  auto forward_potential() const {
+    return [this](NodeId v) {
+      const Dist d = forward_.distance(v);
+      return d < forward_cost_ ? d : forward_cost_;
+    };
+  }
+  // A lower bound on dist(v, t): exact where the tree is settled, else what the guided tree's
+  // frontier implies (infinity once the tree is complete: v cannot reach t).
+  Dist distance_bound(NodeId v) const noexcept {
+    if (tree_.settled(v)) return tree_.distance_to_target(v);
+    if (tree_.complete()) return infinity<Dist>();
+    const Dist frontier = tree_.radius(), p = forward_potential()(v);
+    return frontier > p ? frontier - p : Dist(0);
+  }
   // The tree's node filter: the source is exempt, also when the tree reaches it from t's side.
   template <class NF>
   auto tree_filter(const NF& node_ok) const {
@@ -108,6 +135,8 @@ class KspEngine {
   NodeId s_, t_;
   bool started_ = false;
   bool finished_ = false;
+  Dijkstra<G, Dist> forward_;  // s to t first: its distances guide the tree
+  Dist forward_cost_{};
   ReverseShortestPathTree<G, Dist> tree_;
   std::optional<AStar<G, Dist>> astar_;  // made on the first search: many queries need none
   Path<Dist> tail_;                      // the A* continuation, its memory reused
@@ -191,12 +220,11 @@ void KspEngine<G, Dist, Key>::accept(const KspInputs<W, AF, NF>& in, Index p) {
       if (a == arcs[i] || !in.arc_ok(a)) continue;
       const NodeId v = g_->head(a);
       if (in_prefix(v, static_cast<std::uint32_t>(i)) || !in.node_ok(v)) continue;
-      // A head outside the tree is bounded by the tree's radius.
-      const bool known = tree_.settled(v);
-      if (!known && tree_.complete()) continue;  // v cannot reach t
+      // A head outside the tree is bounded by the tree's frontier.
+      const Dist rest = distance_bound(v);
+      if (rest == infinity<Dist>()) continue;  // v cannot reach t
       const auto wa = in.w(a);
       check_weight(a, wa);
-      const Dist rest = known ? tree_.distance_to_target(v) : tree_.radius();
       push_sidetrack(
           {pool_.prefix(p, i) + static_cast<Dist>(wa) + rest, p, static_cast<std::uint32_t>(i), a});
       ++stats_.sidetracks;
@@ -206,8 +234,8 @@ void KspEngine<G, Dist, Key>::accept(const KspInputs<W, AF, NF>& in, Index p) {
 
 template <BidirectionalDigraph G, class Dist, class Key>
 template <class W, class AF, class NF>
-std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::resolve(
-    const KspInputs<W, AF, NF>& in, const Sidetrack& st) {
+typename KspEngine<G, Dist, Key>::Index KspEngine<G, Dist, Key>::resolve(
+    const KspInputs<W, AF, NF>& in, Sidetrack& st, Dist rival) {
   load_marks(st.path);
   const NodeId v = g_->head(st.arc);
   const Dist head_cost = pool_.prefix(st.path, st.position) + static_cast<Dist>(in.w(st.arc));
@@ -226,22 +254,27 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
     append_tree_path(in.w, v);
     return pool_.close(head_cost + tree_.distance_to_target(v), st.position);
   }
-  // 2. A* from v with the exact potential, never entering the prefix.
+  // 2. A* from v, never entering the prefix, given up once it cannot beat the rival.
   ++stats_.resolved_by_search;
-  // Potential: d(x) where settled, else the radius (a lower bound there). Both are consistent
-  // together: a settled node's d is at most the radius, an unsettled one's at least.
+  // Potential: distance_bound(), consistent: d(x) where settled, and where not the frontier
+  // minus the forward potential, which is consistent itself and at most d(x) on settled nodes.
   const bool complete = tree_.complete();
-  const Dist radius = tree_.radius();
   auto node_ok = [&](NodeId x) {
     return !in_prefix(x, st.position) && (tree_.settled(x) || !complete) && in.node_ok(x);
   };
-  auto potential = [&](NodeId x) {
-    return tree_.settled(x) ? tree_.distance_to_target(x) : radius;
-  };
+  auto potential = [&](NodeId x) { return distance_bound(x); };
   if (!astar_) astar_.emplace(*g_);
-  const bool found = astar_->run(in.w, potential, v, t_, in.arc_ok, node_ok);
+  const Dist limit = rival == infinity<Dist>() ? rival : rival - std::min(rival, head_cost);
+  bool found = astar_->run(in.w, potential, v, t_, in.arc_ok, node_ok, limit);
   stats_.search_nodes += astar_->touched_count();
-  if (!found) return std::nullopt;
+  if (!found && astar_->stopped_at() != infinity<Dist>()) {
+    st.bound = head_cost + astar_->stopped_at();
+    if (rival < st.bound) return deferred;
+    // Rounding made the raised bound no higher than the rival: search to the end instead.
+    found = astar_->run(in.w, potential, v, t_, in.arc_ok, node_ok);
+    stats_.search_nodes += astar_->touched_count();
+  }
+  if (!found) return none;
   astar_->path(tail_);
   pool_.start_with_prefix(st.path, st.position + 1);
   pool_.extend(st.arc, static_cast<Dist>(in.w(st.arc)), v);
@@ -253,6 +286,23 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
 
 template <BidirectionalDigraph G, class Dist, class Key>
 template <class W, class AF, class NF>
+bool KspEngine<G, Dist, Key>::tighten(const KspInputs<W, AF, NF>& in, Sidetrack& st, Dist rival) {
+  const NodeId v = g_->head(st.arc);
+  const Dist head_cost = pool_.prefix(st.path, st.position) + static_cast<Dist>(in.w(st.arc));
+  if (!tree_.settled(v)) {
+    // The bound head_cost + frontier - p(v) passes the rival once the frontier passes this.
+    const auto potential = forward_potential();
+    const Dist key_limit =
+        rival == infinity<Dist>() ? rival : rival - std::min(rival, head_cost) + potential(v);
+    tree_.settle(in.w, v, in.arc_ok, tree_filter(in.node_ok), potential, key_limit);
+    if (!tree_.settled(v) && tree_.complete()) return false;  // v cannot reach t
+  }
+  st.bound = head_cost + distance_bound(v);
+  return true;
+}
+
+template <BidirectionalDigraph G, class Dist, class Key>
+template <class W, class AF, class NF>
 std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::first(
     const KspInputs<W, AF, NF>& in) {
   if (s_ == t_) {
@@ -260,12 +310,16 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
     pool_.start(s_);
     return pool_.close(Dist(0), -1);
   }
-  // The reverse tree grows only until s is settled; sidetracks grow it further on demand.
-  tree_.start(in.w, t_, in.arc_ok, tree_filter(in.node_ok));
-  if (!in.node_ok(t_) || !tree_.settle(in.w, s_, in.arc_ok, tree_filter(in.node_ok))) {
+  // One forward search from s to t, then the reverse tree guided by its distances: it grows
+  // only along the s-t corridor until s is settled, and sidetracks grow it further on demand.
+  if (!in.node_ok(t_) || !forward_.run(in.w, s_, t_, in.arc_ok, in.node_ok)) {
     finished_ = true;
     return std::nullopt;
   }
+  forward_cost_ = forward_.target_cost();
+  const auto potential = forward_potential();
+  tree_.start(in.w, t_, in.arc_ok, tree_filter(in.node_ok), potential);
+  tree_.settle(in.w, s_, in.arc_ok, tree_filter(in.node_ok), potential);
   pool_.start(s_);
   append_tree_path(in.w, s_);
   const Index p = pool_.close(tree_.distance_to_target(s_), -1);
@@ -288,10 +342,20 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
   while (!sidetracks_.empty() &&
          (ready_.empty() || !(pool_.cost(ready_.front()) < sidetracks_.front().bound))) {
     std::pop_heap(sidetracks_.begin(), sidetracks_.end(), later_bound);
-    const Sidetrack st = sidetracks_.back();
+    Sidetrack st = sidetracks_.back();
     sidetracks_.pop_back();
-    if (const auto p = resolve(in, st)) {
-      ready_.push_back(*p);
+    const Dist rival = std::min(sidetracks_.empty() ? infinity<Dist>() : sidetracks_.front().bound,
+                                ready_.empty() ? infinity<Dist>() : pool_.cost(ready_.front()));
+    if (!tighten(in, st, rival)) continue;
+    if (rival < st.bound) {  // no longer the best: back in the heap with its tighter bound
+      push_sidetrack(st);
+      continue;
+    }
+    const Index p = resolve(in, st, rival);
+    if (p == deferred) {
+      push_sidetrack(st);
+    } else if (p != none) {
+      ready_.push_back(p);
       std::push_heap(ready_.begin(), ready_.end(), ready_later);
     }
   }
