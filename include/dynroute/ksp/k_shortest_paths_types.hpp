@@ -52,6 +52,7 @@ struct SameNode {
 // Counters for benchmarks and tuning.
 struct KShortestPathsStats {
   std::size_t sidetracks = 0;        // entered in the heap
+  std::size_t requeued = 0;          // put back in the heap with a tighter bound
   std::size_t resolved_by_tree = 0;  // exact without a search
   std::size_t resolved_by_search = 0;
   std::size_t search_nodes = 0;   // nodes labelled by the resolving searches

@@ -99,6 +99,17 @@ class KspEngine {
       return d < forward_cost_ ? d : forward_cost_;
     };
   }
+  // How far the tree grows when a sidetrack needs its frontier at `needed`: to D plus
+  // tree_growth times the detour needed - D, so that a sidetrack rarely goes back in the heap more
+  // than once. Factors 1, 2, 4, 9, 17 and 65 were measured on grid_50, Ingolstadt21, Bad
+  // Hersfeld and the DIMACS graphs: 9 halves the requeues of 1 and keeps the tree small.
+  static constexpr Dist tree_growth = 9;
+  Dist growth_limit(Dist needed) const noexcept {
+    if (needed == infinity<Dist>() || !(needed > forward_cost_)) return needed;
+    const Dist excess = needed - forward_cost_;
+    const Dist room = infinity<Dist>() - needed;  // integer metrics: no overflow
+    return excess < room / tree_growth ? forward_cost_ + tree_growth * excess : needed;
+  }
   // A lower bound on dist(v, t): exact where the tree is settled, else what the guided tree's
   // frontier implies (infinity once the tree is complete: v cannot reach t).
   Dist distance_bound(NodeId v) const noexcept {
@@ -125,9 +136,13 @@ class KspEngine {
   }
   void push_sidetrack(const Sidetrack& st) {
     sidetracks_.push_back(st);
-    std::push_heap(sidetracks_.begin(), sidetracks_.end(), later_bound);
+    std::push_heap(sidetracks_.begin(), sidetracks_.end(), by_later_bound);
   }
   static bool later_bound(const Sidetrack& a, const Sidetrack& b) noexcept;
+  // later_bound as an object, so that the heap algorithms inline it.
+  static constexpr auto by_later_bound = [](const Sidetrack& a, const Sidetrack& b) noexcept {
+    return later_bound(a, b);
+  };
   bool later_ready(Index a, Index b) const noexcept;
 
   const G* g_;
@@ -290,11 +305,11 @@ bool KspEngine<G, Dist, Key>::tighten(const KspInputs<W, AF, NF>& in, Sidetrack&
   const NodeId v = g_->head(st.arc);
   const Dist head_cost = pool_.prefix(st.path, st.position) + static_cast<Dist>(in.w(st.arc));
   if (!tree_.settled(v)) {
-    // The bound head_cost + frontier - p(v) passes the rival once the frontier passes this.
+    // The bound head_cost + frontier - p(v) passes the rival once the frontier passes `needed`.
     const auto potential = forward_potential();
-    const Dist key_limit =
+    const Dist needed =
         rival == infinity<Dist>() ? rival : rival - std::min(rival, head_cost) + potential(v);
-    tree_.settle(in.w, v, in.arc_ok, tree_filter(in.node_ok), potential, key_limit);
+    tree_.settle(in.w, v, in.arc_ok, tree_filter(in.node_ok), potential, growth_limit(needed));
     if (!tree_.settled(v) && tree_.complete()) return false;  // v cannot reach t
   }
   st.bound = head_cost + distance_bound(v);
@@ -341,18 +356,20 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
   // unresolved part can hold a cheaper path.
   while (!sidetracks_.empty() &&
          (ready_.empty() || !(pool_.cost(ready_.front()) < sidetracks_.front().bound))) {
-    std::pop_heap(sidetracks_.begin(), sidetracks_.end(), later_bound);
+    std::pop_heap(sidetracks_.begin(), sidetracks_.end(), by_later_bound);
     Sidetrack st = sidetracks_.back();
     sidetracks_.pop_back();
     const Dist rival = std::min(sidetracks_.empty() ? infinity<Dist>() : sidetracks_.front().bound,
                                 ready_.empty() ? infinity<Dist>() : pool_.cost(ready_.front()));
     if (!tighten(in, st, rival)) continue;
     if (rival < st.bound) {  // no longer the best: back in the heap with its tighter bound
+      ++stats_.requeued;
       push_sidetrack(st);
       continue;
     }
     const Index p = resolve(in, st, rival);
     if (p == deferred) {
+      ++stats_.requeued;
       push_sidetrack(st);
     } else if (p != none) {
       ready_.push_back(p);
