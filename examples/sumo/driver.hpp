@@ -73,10 +73,12 @@ struct DriveResult {
   navigate::NavigatorStats stats;
   std::vector<navigate::VehicleError> errors;
   std::vector<double> latency_us;  // per decision (an update's time shared by its decisions)
+  std::vector<double> update_us;   // per step: the navigator's update, decisions included
   std::size_t refused_routes = 0;
   double end_time = 0, wall_s = 0;
-  double step_s = 0, navigator_s = 0;  // wall time in SUMO's steps (with the adapter's
-                                       // observations) and in the navigator's updates
+  // Wall time in SUMO's steps (with the adapter's observations, observe_s of it) and in the
+  // navigator's updates.
+  double step_s = 0, observe_s = 0, navigator_s = 0;
   bool complete = true;
   std::string failure;  // why the run stopped early, if it did: "SUMO: ..." or "dynroute: ..."
   std::string sumo_version;
@@ -204,6 +206,7 @@ void step_once(SumoSimulator<Api>& sim, Nav* nav, const DriveOptions& o, DriveRe
     driver_kit::control_and_update(*nav, taken, [](const std::string&) { return true; });
     const double us = 1e6 * seconds_since(start);
     result.navigator_s += us / 1e6;
+    result.update_us.push_back(us);
     const std::size_t made = nav->stats().decisions - before;
     for (std::size_t i = 0; i < made; ++i) result.latency_us.push_back(us / made);
   }
@@ -244,6 +247,7 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
     if (!nav) return;
     result.stats = nav->stats();
     result.errors = nav->errors();
+    result.observe_s = sim.observe_seconds();
   };
   Progress progress(sim.time(), o.end, terminal);
   double next_sample = sim.time() + o.sample_period;

@@ -31,6 +31,7 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -120,6 +121,8 @@ class SumoSimulator {
   std::string version() const { return Api::Simulation::getVersion().second; }
 
   std::size_t refused_routes() const noexcept { return refused_; }
+  // Wall time step() spent reading the edges and lanes for the navigator (inside SUMO's API).
+  double observe_seconds() const noexcept { return observe_s_; }
   std::size_t running() const { return running_; }
   std::size_t arrived_total() const noexcept { return arrived_total_; }
 
@@ -137,6 +140,7 @@ class SumoSimulator {
   const road::TurnGraph* tg_;
   double period_;
   bool observing_;
+  double observe_s_ = 0;
   bool started_ = false;
   double now_ = 0, step_length_ = 1, next_close_ = 0;
   std::size_t running_ = 0;
@@ -225,11 +229,13 @@ void SumoSimulator<Api>::step() {
   const std::size_t in_net = running_ + departed_.size();
   running_ = in_net - std::min(in_net, arrived_.size());
   if (!observing_) return;
+  const auto start = std::chrono::steady_clock::now();
   accumulate_edges();
   if (now_ + 1e-9 >= next_close_) {
     close_interval();
     while (next_close_ <= now_ + 1e-9) next_close_ += period_;
   }
+  observe_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 template <class Api>
