@@ -3,7 +3,7 @@
 // predictions (64 draws each), the posterior, the Bayesian policy's choice and rationale, and the
 // spliced route set in the simulator. BM_DecisionPoint times one vehicle per update() (with the
 // default horizon of 300 s and without one; p50_us and p95_us are over the single updates that
-// decided);
+// decided; nodes_p50 and nodes_p95 count the nodes their alternatives searches touched);
 // BM_DecisionPointCity the same on Bad Hersfeld (4,057 car edges);
 // BM_DecisionBatch 100 vehicles due in the same update(), with and without coordination, on 1 and
 // 2 threads. The simulator is staged: each iteration moves every vehicle to the next edge of its
@@ -152,21 +152,28 @@ void run_decisions(benchmark::State& state, std::size_t vehicles, bool coordinat
     nav.update();
   }
   std::vector<double> latency;  // us per update() that decided exactly once
+  std::vector<double> touched;  // nodes its alternatives searches touched
   for (auto _ : state) {
     for (const std::string& name : sim.departed()) nav.control(name);
-    const std::size_t before = nav.stats().decisions;
+    const std::size_t before = nav.stats().decisions, nodes_before = nav.stats().search_nodes;
     const auto start = std::chrono::steady_clock::now();
     nav.update();
     const auto stop = std::chrono::steady_clock::now();
     if (vehicles == 1 && nav.stats().decisions == before + 1) {
       latency.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+      touched.push_back(static_cast<double>(nav.stats().search_nodes - nodes_before));
     }
     sim.restage();
   }
+  auto at = [](std::vector<double>& v, std::size_t percent) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() * percent / 100];
+  };
   if (!latency.empty()) {
-    std::sort(latency.begin(), latency.end());
-    state.counters["p50_us"] = latency[latency.size() / 2];
-    state.counters["p95_us"] = latency[latency.size() * 95 / 100];
+    state.counters["p50_us"] = at(latency, 50);
+    state.counters["p95_us"] = at(latency, 95);
+    state.counters["nodes_p50"] = at(touched, 50);
+    state.counters["nodes_p95"] = at(touched, 95);
   }
   const double decisions = static_cast<double>(nav.stats().decisions);
   state.counters["decisions_per_update"] =

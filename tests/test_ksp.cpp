@@ -349,6 +349,29 @@ TEST_CASE("alternatives: every method returns valid, dissimilar paths with stret
   }
 }
 
+TEST_CASE("alternatives report their work: the nodes their searches touched") {
+  // At least every node of the paths returned (each was settled or labelled by some search), at
+  // most every node once per search plus the tree.
+  const auto wg = io::make_grid(12, 12);
+  AlternativesQuery<StaticDigraph, std::int64_t> query(wg.graph);
+  for (auto method :
+       {AlternativesMethod::exact_filter, AlternativesMethod::esx, AlternativesMethod::penalty}) {
+    CAPTURE(to_string(method));
+    AlternativesOptions o;
+    o.method = method;
+    o.k = 3;
+    o.max_examined = 20000;
+    const auto got = query.run(wg.weight, wg.weight, NodeId(0), NodeId(143), o);
+    REQUIRE(got.size() >= 2);
+    std::set<NodeId> on_paths;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      on_paths.insert(got[i].nodes.begin(), got[i].nodes.end());
+    }
+    CHECK(got.nodes_touched() >= on_paths.size());
+    CHECK(got.nodes_touched() <= (got.searches() + 3) * wg.graph.num_nodes());
+  }
+}
+
 TEST_CASE("alternatives: bad options throw, naming the value") {
   const auto wg = io::make_grid(3, 3);
   AlternativesOptions o;

@@ -210,6 +210,8 @@ TEST_CASE("navigated vehicles on Grid 4x4: legal routes to their destinations, a
   CHECK(st.controlled == controlled.size());
   CHECK(st.arrived == controlled.size());
   CHECK(st.decisions > 100);
+  // Every decision's alternatives search touched at least the nodes of two candidates.
+  CHECK(st.search_nodes >= 4 * st.decisions);
   // The grid has no turnarounds; round-the-block alternatives are left out only by no_revisits.
   CHECK((st.left_out.looping > 0) == (options.loops == navigate::Loops::no_revisits));
   CHECK(decisions == st.decisions);

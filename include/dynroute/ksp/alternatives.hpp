@@ -103,7 +103,8 @@ class AlternativesQuery {
                                      typename detail::PooledPaths<Dist>::TrimFn trim) {
     return AlternativesView<Dist>(
         detail::PooledPaths<Dist>(&kept.pool(), kept.ids(), context, trim), kept.stretch(),
-        kept.similarity(), kept.stride(), engine.searches(), engine.budget_exhausted());
+        kept.similarity(), kept.stride(), engine.searches(), engine.budget_exhausted(),
+        engine.nodes_touched());
   }
 
   const G* g_;

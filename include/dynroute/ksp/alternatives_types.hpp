@@ -49,12 +49,13 @@ class AlternativesView {
  public:
   AlternativesView(detail::PooledPaths<Dist> paths, std::span<const double> stretch,
                    std::span<const double> similarity, std::size_t stride, std::size_t searches,
-                   bool budget_exhausted)
+                   bool budget_exhausted, std::size_t nodes_touched = 0)
       : paths_(paths),
         stretch_(stretch),
         similarity_(similarity),
         stride_(stride),
         searches_(searches),
+        nodes_touched_(nodes_touched),
         budget_exhausted_(budget_exhausted) {}
 
   std::size_t size() const noexcept { return paths_.size(); }
@@ -66,6 +67,9 @@ class AlternativesView {
   }
   std::size_t searches() const noexcept { return searches_; }
   bool budget_exhausted() const noexcept { return budget_exhausted_; }
+  // The work of the query: nodes its searches touched (settled by its tree, labelled by its A*
+  // searches), for benchmarks and tuning.
+  std::size_t nodes_touched() const noexcept { return nodes_touched_; }
   Alternatives<Dist> to_owned() const;
 
  private:
@@ -74,6 +78,7 @@ class AlternativesView {
   std::span<const double> similarity_;
   std::size_t stride_;
   std::size_t searches_;
+  std::size_t nodes_touched_;
   bool budget_exhausted_;
 };
 

@@ -78,7 +78,8 @@ struct DueDecision {
   std::uint64_t seed = 0;
   NodeId target;
   std::size_t paths = 0;
-  double plan_time = INFINITY;  // of the plan's own way to the target (infinite: off its plan)
+  std::size_t search_nodes = 0;  // nodes the alternatives query touched
+  double plan_time = INFINITY;   // of the plan's own way to the target (infinite: off its plan)
   // With the do-no-harm rule (options.hold_*): that way as a candidate (its expected time and
   // draws, the decision's common random numbers); no nodes when off or off the plan.
   decision::Candidate plan_way;
@@ -163,6 +164,7 @@ inline void CandidateBuilder::build(DueDecision& d, Query& query,
   const detail::LoadedTimes loaded{&times, &search_delay};
   const AlternativesView<double> paths =
       query.run(loaded, times, d.at.edge, d.target, alt, AllowAll{}, allowed_by(*d.vehicle));
+  d.search_nodes = paths.nodes_touched();
   if (paths.size() == 0) return;  // d.paths == 0: the target is cut off
   d.context = context(d);
   add_alternatives(d, paths);

@@ -39,7 +39,6 @@
 //   with coordination O(nodes) for the snapshot.
 #pragma once
 
-#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -248,6 +247,7 @@ void Navigator<S, P>::conclude(DueDecision& d) {
   if (d.error) std::rethrow_exception(d.error);
   TrackedVehicle& v = *d.vehicle;
   stats_.left_out += d.left_out;
+  stats_.search_nodes += d.search_nodes;
   if (d.paths == 0) return unroutable(*d.name, v, {d.at.edge, d.target}, "its route");
   if (d.paths < 2) {
     ++stats_.single_route;

@@ -155,7 +155,8 @@ struct NavigatorStats {
   std::size_t one_way_on = 0;  // junctions passed undecided: one way on
   std::size_t unchanged = 0;   // junctions passed undecided: no new observation, same target
   std::array<std::size_t, release_cause_count> released{};  // by ReleaseCause (unroutable too)
-  std::size_t held = 0;  // decisions whose choice did not beat the plan enough (hold_*)
+  std::size_t held = 0;          // decisions whose choice did not beat the plan enough (hold_*)
+  std::size_t search_nodes = 0;  // nodes the decision points' alternatives searches touched
   CandidatesLeftOut left_out;
 };
 

@@ -36,6 +36,9 @@ class AlternativesEngine {
   const KeptPaths<Dist>& run(const In& in, NodeId s, NodeId t, const AlternativesOptions& o);
   std::size_t searches() const noexcept { return searches_; }
   bool budget_exhausted() const noexcept { return budget_exhausted_; }
+  // Nodes the last run's searches touched: the reverse tree's settled nodes plus the nodes every
+  // A* search labelled (exact filter: its k-shortest-paths engine's counts).
+  std::size_t nodes_touched() const noexcept { return nodes_touched_; }
 
  private:
   enum ArcState : std::uint8_t { usable, excluded, kept_for_good };
@@ -110,6 +113,7 @@ class AlternativesEngine {
   std::uint32_t visit_stamp_ = 0;
   std::vector<NodeId> stack_;  // penalty: path hash, times found
   std::size_t searches_ = 0;
+  std::size_t nodes_touched_ = 0;
   bool budget_exhausted_ = false;
 };
 
@@ -121,6 +125,7 @@ void AlternativesEngine<G, Dist>::clear_scratch() {
   penalised_.clear();
   last_batch_.clear();
   searches_ = 0;
+  nodes_touched_ = 0;
   budget_exhausted_ = false;
 }
 
@@ -164,6 +169,8 @@ void AlternativesEngine<G, Dist>::exact_filter(const In& in, NodeId s, NodeId t,
       return;
     }
     const auto p = ksp_->next(ksp_in);
+    const KShortestPathsStats& work = ksp_->stats();
+    nodes_touched_ = work.forward_nodes + work.tree_nodes + work.search_nodes;
     if (!p) return;
     ++searches_;
     const PathView<Dist> path = ksp_->pool().view(*p);
@@ -178,7 +185,9 @@ bool AlternativesEngine<G, Dist>::offer_tree_path(const In& in, NodeId s, NodeId
   ++searches_;
   tree_.start(in.w, t, in.arc_ok, tree_filter(in, s));
   if (!in.node_ok(t) && s != t) return false;
-  if (!tree_.settle(in.w, s, in.arc_ok, tree_filter(in, s))) return false;
+  const bool reached = tree_.settle(in.w, s, in.arc_ok, tree_filter(in, s));
+  nodes_touched_ += tree_.settled_count();
+  if (!reached) return false;
   tree_.path_from(s, candidate_);
   kept_.offer({candidate_.nodes, candidate_.arcs, candidate_.cost}, in.length);
   return true;
@@ -319,9 +328,10 @@ void AlternativesEngine<G, Dist>::esx(const In& in, NodeId s, NodeId t,
     if (!exclude_keeping_connected(in, p, s, t, o.esx_batch)) break;
     ++searches_;
     // s and t are connected, so a search fails only at the stretch bound: nothing left within it.
-    if (!astar_->run(in.w, potential<Dist>(), s, t, arc_ok, reachable(in), kept_.stretch_bound())) {
-      break;
-    }
+    const bool found =
+        astar_->run(in.w, potential<Dist>(), s, t, arc_ok, reachable(in), kept_.stretch_bound());
+    nodes_touched_ += astar_->touched_count();
+    if (!found) break;
     astar_->path(candidate_);
     p = {candidate_.nodes, candidate_.arcs, candidate_.cost};
     if (kept_.offer(p, in.length).kept && !kept_.done()) kept_.move_away_from_last();
@@ -361,7 +371,10 @@ void AlternativesEngine<G, Dist>::penalty(const In& in, NodeId s, NodeId t,
   found_again(candidate_.arcs);
   while (!kept_.done() && searches_ < o.max_iterations) {
     ++searches_;
-    if (!penalised_astar_->run(weight, potential<double>(), s, t, in.arc_ok, reachable(in))) break;
+    const bool found =
+        penalised_astar_->run(weight, potential<double>(), s, t, in.arc_ok, reachable(in));
+    nodes_touched_ += penalised_astar_->touched_count();
+    if (!found) break;
     penalised_astar_->path(penalised_candidate_);
     const auto& arcs = penalised_candidate_.arcs;
     if (found_again(arcs)) break;
