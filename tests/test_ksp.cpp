@@ -135,6 +135,80 @@ TEST_CASE("forbidden arcs and nodes are honoured") {
   }
 }
 
+TEST_CASE("filters that cut the unfiltered shortest path: integer and float weights") {
+  // The first search and the tree must apply the same filters (the source exempt from the node
+  // filter), or the tree's potential would not fit the filtered graph. Each round forbids an
+  // interior node or an arc of the unfiltered shortest path, and the source every third round.
+  std::mt19937_64 rng(4242);
+  std::size_t detours = 0;
+  for (int round = 0; round < 900; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {3, 8, 3.0, 6});
+    const NodeId s(0), t(static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    const auto best = shortest_path(wg.graph, wg.weight, s, t);
+    if (!best || best->arcs.empty()) continue;
+    std::vector<bool> arc_allowed(wg.graph.num_arcs(), true),
+        node_allowed(wg.graph.num_nodes(), true);
+    std::uniform_int_distribution<std::size_t> on_path(0, best->arcs.size() - 1);
+    const std::size_t cut = on_path(rng);
+    if (round % 2 == 0 && cut > 0) {
+      node_allowed[best->nodes[cut].index()] = false;
+    } else {
+      arc_allowed[best->arcs[cut].index()] = false;
+    }
+    if (round % 3 == 0) node_allowed[s.index()] = false;
+    auto arc_ok = [&](ArcId a) { return static_cast<bool>(arc_allowed[a.index()]); };
+    auto node_ok = [&](NodeId v) { return static_cast<bool>(node_allowed[v.index()]); };
+    const auto got = k_shortest_paths(wg.graph, wg.weight, s, t, 12, arc_ok, node_ok);
+    check_paths(wg, s, t, got, 12, arc_ok, node_ok);
+    ArcArray<double> w(wg.graph.num_arcs());
+    for (std::uint32_t a = 0; a < wg.graph.num_arcs(); ++a) {
+      w[ArcId(a)] = 0.1 * static_cast<double>(wg.weight[ArcId(a)]);
+    }
+    const auto real = k_shortest_paths(wg.graph, w, s, t, 12, arc_ok, node_ok);
+    REQUIRE(real.costs.size() == got.costs.size());
+    for (std::size_t i = 0; i < got.costs.size(); ++i) {
+      CHECK(real.costs[i] == doctest::Approx(0.1 * static_cast<double>(got.costs[i])));
+    }
+    detours += !got.costs.empty() && got.costs[0] > best->cost;
+  }
+  CHECK(detours > 100);  // the cut forced a longer first path in many rounds
+}
+
+TEST_CASE("weights near the integer limit: no overflow in bounds or growth") {
+  // Path costs just below INT64_MAX (the "unreached" marker is the maximum): the growth limit
+  // and the bound of a head that cannot reach t must not wrap (UBSan checks in CI).
+  std::mt19937_64 rng(77);
+  for (int round = 0; round < 300; ++round) {
+    const auto small = dynroute::testing::random_graph(rng, {3, 7, 2.5, 3});
+    WeightedGraph<std::int64_t> wg = small;
+    for (auto& x : wg.weight) x = x * 250'000'000'000'000'000LL + 1;  // 2.5e17 per unit
+    const NodeId s(0), t(static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+    const auto got = k_shortest_paths(wg.graph, wg.weight, s, t, 8);
+    check_paths(wg, s, t, got, 8);
+  }
+}
+
+TEST_CASE("an enumeration runs to the end: every simple path of a 5 x 5 grid, then none") {
+  const auto grid = io::make_grid(5, 5);
+  WeightedGraph<std::int64_t> wg{grid.graph, ArcArray<std::int64_t>(grid.graph.num_arcs())};
+  for (std::uint32_t a = 0; a < grid.graph.num_arcs(); ++a)
+    wg.weight[ArcId(a)] = grid.weight[ArcId(a)];
+  const std::size_t all =
+      dynroute::testing::all_simple_paths(wg, NodeId(0), NodeId(24), AllowAll{}, AllowAll{}).size();
+  KShortestPathsQuery<StaticDigraph, std::int64_t> query(wg.graph);
+  auto paths = query.enumerate(wg.weight, NodeId(0), NodeId(24));
+  std::size_t count = 0;
+  std::int64_t last = 0;
+  while (const auto p = paths.next()) {
+    CHECK(p->cost >= last);
+    last = p->cost;
+    ++count;
+  }
+  CHECK(count == all);
+  CHECK(all > 8000);
+  CHECK_FALSE(paths.next().has_value());
+}
+
 TEST_CASE("output is deterministic and ties follow the documented order") {
   // Four equal-cost routes through a diamond chain: the first is the tree path, then ready paths
   // in lexicographic node order.

@@ -225,6 +225,46 @@ TEST_CASE("a guided reverse tree on tied floating-point weights stays a tree") {
   }
 }
 
+TEST_CASE("a guided reverse tree grown in steps never rewrites a settled label") {
+  // As the k-shortest-paths engine grows it: to s, then to key limits step by step. With weights
+  // in steps of 0.3, an equal-cost path found later can round an ulp lower; a settled node must
+  // keep its distance and its arc (else its arc could close a cycle).
+  std::mt19937_64 rng(1000);
+  std::size_t steps_checked = 0;
+  for (int round = 0; round < 20000; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {3, 12, 3.0, 9});
+    const StaticDigraph& g = wg.graph;
+    ArcArray<double> w(g.num_arcs());
+    for (std::uint32_t a = 0; a < g.num_arcs(); ++a) {
+      w[ArcId(a)] = 0.3 * static_cast<double>(wg.weight[ArcId(a)]);
+    }
+    const NodeId s(0), t(static_cast<std::uint32_t>(g.num_nodes() - 1));
+    Dijkstra<StaticDigraph, double> forward(g);
+    forward.grow_tree(w, s);
+    if (!forward.reached(t)) continue;
+    const double d_st = forward.distance(t);
+    auto p = [&](NodeId v) { return std::min(forward.distance(v), d_st); };
+    ReverseShortestPathTree<StaticDigraph, double> tree(g);
+    tree.start(w, t, AllowAll{}, AllowAll{}, p);
+    tree.settle(w, s, AllowAll{}, AllowAll{}, p);
+    std::vector<std::pair<double, ArcId>> kept(g.num_nodes(), {-1.0, ArcId::invalid()});
+    for (int step = 1; step <= 12; ++step) {
+      for (std::uint32_t v = 0; v < g.num_nodes(); ++v) {
+        const NodeId V(v);
+        if (!tree.settled(V)) continue;
+        if (kept[v].first >= 0) {
+          CHECK(tree.distance_to_target(V) == kept[v].first);
+          CHECK(tree.next_arc(V) == kept[v].second);
+          ++steps_checked;
+        }
+        kept[v] = {tree.distance_to_target(V), tree.next_arc(V)};
+      }
+      tree.settle(w, NodeId::invalid(), AllowAll{}, AllowAll{}, p, d_st + 0.3 * step);
+    }
+  }
+  CHECK(steps_checked > 10000);
+}
+
 TEST_CASE("arc and node filters are honoured by every search") {
   std::mt19937_64 rng(99);
   int checked = 0;

@@ -334,7 +334,10 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
   forward_cost_ = forward_.target_cost();
   const auto potential = forward_potential();
   tree_.start(in.w, t_, in.arc_ok, tree_filter(in.node_ok), potential);
-  tree_.settle(in.w, s_, in.arc_ok, tree_filter(in.node_ok), potential);
+  if (!tree_.settle(in.w, s_, in.arc_ok, tree_filter(in.node_ok), potential)) {
+    finished_ = true;  // (the first search found a path, so the tree reaches s: defensive)
+    return std::nullopt;
+  }
   pool_.start(s_);
   append_tree_path(in.w, s_);
   const Index p = pool_.close(tree_.distance_to_target(s_), -1);
