@@ -30,6 +30,11 @@ struct Scripted {
   std::map<std::string, double> edge_speed;
   std::vector<std::string> departed, arrived;
   int edge_reads = 0, lane_reads = 0;
+  // One vehicle: its route (SUMO's id and edges), where it is, and the routes set on it.
+  std::string route_id = "r0";
+  std::vector<std::string> route;
+  int route_index = 0;
+  std::vector<std::vector<std::string>> routes_set;
 };
 Scripted scripted;
 
@@ -47,7 +52,22 @@ struct FakeApi {
     static std::vector<std::string> getArrivedIDList() { return scripted.arrived; }
     static std::vector<std::string> getStartingTeleportIDList() { return {}; }
   };
-  struct Vehicle {};
+  struct Vehicle {
+    static int getRouteIndex(const std::string&) { return scripted.route_index; }
+    static std::string getRoadID(const std::string&) {
+      return scripted.route[static_cast<std::size_t>(scripted.route_index)];
+    }
+    static std::string getRouteID(const std::string&) { return scripted.route_id; }
+    static std::vector<std::string> getRoute(const std::string&) { return scripted.route; }
+    static std::string getLaneID(const std::string& v) { return getRoadID(v) + "_0"; }
+    static double getLanePosition(const std::string&) { return 10.0; }
+    static void setRoute(const std::string&, const std::vector<std::string>& edges) {
+      scripted.routes_set.push_back(edges);
+      scripted.route = edges;
+      scripted.route_index = 0;
+      scripted.route_id += "+";
+    }
+  };
   struct Edge {
     static int getLastStepVehicleNumber(const std::string& id) {
       ++scripted.edge_reads;
@@ -56,6 +76,7 @@ struct FakeApi {
     static double getLastStepMeanSpeed(const std::string& id) { return scripted.edge_speed[id]; }
   };
   struct Lane {
+    static double getLength(const std::string&) { return 100.0; }
     static int getLastStepHaltingNumber(const std::string& id) {
       ++scripted.lane_reads;
       return scripted.lane_halting[id];
@@ -222,6 +243,32 @@ TEST_CASE("teleports by cause from SUMO's warnings, summed per group beside TraC
   const std::map<std::string, long> expected = {
       {"jam", 2}, {"yield", 1}, {"wrong_lane", 1}, {"collision", 0}, {"other", 0}};
   CHECK(*g.teleports_by_cause == expected);
+}
+
+TEST_CASE("a route the vehicle drives already is not set again; another one is") {
+  const Fork f;
+  scripted = {};
+  scripted.route = {"E0", "E1"};
+  sumo_driver::SumoSimulator<FakeApi> sim(f.net, f.tg, 10);
+  sim.start({"sumo"});
+  const auto at = sim.position("v");
+  REQUIRE(at.has_value());
+  CHECK(at->edge == f.edge("E0"));
+  const std::vector<NodeId> same = {f.edge("E0"), f.edge("E1")};
+  const std::vector<NodeId> other = {f.edge("E0"), f.edge("E2")};
+  CHECK(sim.set_route("v", same));  // taken as set: SUMO has it
+  CHECK(scripted.routes_set.empty());
+  CHECK(sim.set_route("v", other));
+  REQUIRE(scripted.routes_set.size() == 1);
+  CHECK(scripted.routes_set[0] == std::vector<std::string>{"E0", "E2"});
+  // Read again after a route was set: the new one is what the vehicle drives.
+  const auto again = sim.position("v");
+  REQUIRE(again.has_value());
+  CHECK(again->route == other);
+  CHECK(sim.set_route("v", other));
+  CHECK(scripted.routes_set.size() == 1);
+  CHECK(sim.set_route("v", same));  // back to E1: set
+  CHECK(scripted.routes_set.size() == 2);
 }
 
 TEST_CASE("a lane's index from SUMO's lane id") {

@@ -24,7 +24,9 @@
 //   vehicles in the car lanes of the edges it observes (those holding vehicles), closed with the
 //   same interval. signal_wait(turn): 0 while the turn's link shows green, else the seconds to the
 //   light's next switch (a lower bound); nothing for an unsignalised turn. set_route(v, route):
-//   SUMO's setRoute; false (nothing changed) when SUMO refuses it (counted in refused_routes()).
+//   SUMO's setRoute, skipped (true) when the route is the rest of the one position() last read
+//   (a decision that keeps the plan; the same outcomes, a Grid 4x4 and an Ingolstadt21 run
+//   compared); false (nothing changed) when SUMO refuses it (counted in refused_routes()).
 //   Checked: a SUMO error while starting or stepping propagates as libsumo::TraCIException or
 //   libsumo::FatalTraCIError (the caller reports it); an edge id SUMO reports that the net does not
 //   have throws dynroute::UnknownId.
@@ -129,8 +131,8 @@ class SumoSimulator {
  private:
   NodeId node_of(const std::string& edge) const;
   struct CachedRoute;
-  const CachedRoute& route_of(const std::string& vehicle, NodeId edge,
-                              std::size_t sumo_index) const;
+  CachedRoute& route_of(const std::string& vehicle, NodeId edge, std::size_t sumo_index) const;
+  bool drives_already(const std::string& vehicle, std::span<const NodeId> route) const;
   double lane_length(const std::string& lane) const;
   void accumulate_edges();
   void accumulate_lanes(std::size_t edge);
@@ -159,6 +161,7 @@ class SumoSimulator {
     std::vector<std::size_t> ours;  // by SUMO's route index: the index in nodes (internal edges:
                                     // of the next normal edge)
     std::string id;
+    std::size_t last_index = 0;  // in nodes, where position() last found the vehicle
     std::size_t index_of(std::size_t sumo_index) const {
       return sumo_index < ours.size() ? ours[sumo_index] : sumo_index;
     }
@@ -306,9 +309,10 @@ std::optional<navigate::VehiclePosition> SumoSimulator<Api>::position(
     const std::string road = Api::Vehicle::getRoadID(vehicle);
     const bool on_edge = !road.empty() && road.front() != ':';  // else teleporting or in a junction
     if (on_edge) at.edge = node_of(road);
-    const CachedRoute& route = route_of(vehicle, at.edge, static_cast<std::size_t>(index));
+    CachedRoute& route = route_of(vehicle, at.edge, static_cast<std::size_t>(index));
     at.route = route.nodes;
     at.route_index = route.index_of(static_cast<std::size_t>(index));
+    route.last_index = at.route_index;
     // On another edge than its route index holds, even with the route read afresh: it overtakes
     // on the opposite direction's lane. Reported as between edges until it is back.
     if (on_edge && (at.route_index >= at.route.size() || at.route[at.route_index] != at.edge)) {
@@ -327,7 +331,7 @@ std::optional<navigate::VehiclePosition> SumoSimulator<Api>::position(
 
 template <class Api>
 auto SumoSimulator<Api>::route_of(const std::string& vehicle, NodeId edge,
-                                  std::size_t sumo_index) const -> const CachedRoute& {
+                                  std::size_t sumo_index) const -> CachedRoute& {
   CachedRoute& cached = routes_[vehicle];
   std::string id = Api::Vehicle::getRouteID(vehicle);  // a new id for every route SUMO sets
   const std::size_t index = cached.index_of(sumo_index);
@@ -356,8 +360,21 @@ std::optional<double> SumoSimulator<Api>::signal_wait(ArcId turn) const {
   return std::max(0.0, Api::TrafficLight::getNextSwitch(light) - now_);
 }
 
+// Whether the route asked for is the rest of the vehicle's route as position() last read it.
+template <class Api>
+bool SumoSimulator<Api>::drives_already(const std::string& vehicle,
+                                        std::span<const NodeId> route) const {
+  const auto it = routes_.find(vehicle);
+  if (it == routes_.end()) return false;
+  const CachedRoute& cached = it->second;
+  if (cached.last_index > cached.nodes.size()) return false;
+  const auto rest = std::span<const NodeId>(cached.nodes).subspan(cached.last_index);
+  return std::equal(rest.begin(), rest.end(), route.begin(), route.end());
+}
+
 template <class Api>
 bool SumoSimulator<Api>::set_route(const std::string& vehicle, std::span<const NodeId> route) {
+  if (drives_already(vehicle, route)) return true;
   std::vector<std::string> edges;
   edges.reserve(route.size());
   for (NodeId v : route) {
