@@ -79,6 +79,7 @@ struct DriveResult {
   // Wall time in SUMO's steps (with the adapter's observations, observe_s of it) and in the
   // navigator's updates.
   double step_s = 0, observe_s = 0, navigator_s = 0;
+  double record_s = 0;  // of navigator_s: writing decisions.jsonl (and the SFT records)
   bool complete = true;
   std::string failure;  // why the run stopped early, if it did: "SUMO: ..." or "dynroute: ..."
   std::string sumo_version;
@@ -238,8 +239,10 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
   if (!decisions) throw dynroute::Error("cannot write " + o.decisions_path);
   if (policy != nullptr) {
     nav.emplace(net, tg, sim, *policy, o.navigator, [&](const navigate::DecisionRecord& r) {
+      const auto start = std::chrono::steady_clock::now();
       decisions << driver_kit::decision_json(r).dump() << "\n";
       if (o.export_sft) result.sft.add(r);
+      result.record_s += seconds_since(start);
     });
   }
   // What the navigator counted stays in the result also when SUMO fails mid-run.

@@ -85,7 +85,8 @@ def manhattan(sim, out):
     check(t1["backend"] == "libsumo" and t3["backend"] == "libtraci", "backends not as asked")
     # The wall time's parts: SUMO's steps, the adapter's edge reads, the navigator's updates.
     parts = t1["sumo_steps_s"] + t1["observe_s"] + t1["navigator_s"]
-    check(t1["observe_s"] > 0 and t1["navigator_step_us"]["max"] > 0 and parts <= t1["wall_s"],
+    check(t1["observe_s"] > 0 and t1["navigator_step_us"]["max"] > 0 and parts <= t1["wall_s"]
+          and 0 < t1["record_s"] < t1["navigator_s"],
           f"manhattan: timing parts do not add up: {t1}")
     check(os.path.getsize(os.path.join(first, "tripinfo.xml")) > 0, "no tripinfo.xml")
     rerouting = os.path.join(out, "sumo-rerouting")
