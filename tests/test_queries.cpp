@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -488,7 +489,13 @@ TEST_CASE("the penalty method stops once a path keeps coming back; A* stops at i
   AStar<StaticDigraph, std::int64_t> astar(chain.graph);
   auto zero = [](NodeId) { return 0; };
   CHECK_FALSE(astar.run(chain.weight, zero, NodeId(0), NodeId(9), AllowAll{}, AllowAll{}, 26));
+  CHECK(astar.stopped_at() == 27);  // the first key over the bound: node 9 at 27
   CHECK(astar.run(chain.weight, zero, NodeId(0), NodeId(9), AllowAll{}, AllowAll{}, 27));
+  CHECK(astar.stopped_at() == std::numeric_limits<std::int64_t>::max());  // did not give up
+  CHECK_FALSE(astar.run(chain.weight, zero, NodeId(0), NodeId(9), AllowAll{}, AllowAll{}, 13));
+  CHECK(astar.stopped_at() == 15);  // node 5 at 15 was the first over 13
+  CHECK_FALSE(astar.run(chain.weight, zero, NodeId(9), NodeId(0)));  // unreachable, no bound
+  CHECK(astar.stopped_at() == std::numeric_limits<std::int64_t>::max());
 }
 
 TEST_CASE("ESX never excludes its way into a cut: a bridge stays, every path crosses it") {
