@@ -3,8 +3,8 @@
 // same binary, for the ratio of the two: exact/ reuses one KShortestPathsQuery (its arrays
 // allocated once, as a navigator or any repeated caller holds it; the first query is run before the
 // clock), exact_fresh/ calls the one-off k_shortest_paths(), which makes a query object per call.
-// The label holds the cost list, for the cross-check of run_ksp_comparison.py. Median of 5
-// repetitions.
+// The label holds the cost list, for the cross-check of run_ksp_comparison.py; exact/ also counts
+// the nodes each part of one query touched. Median of 5 repetitions.
 #include <benchmark/benchmark.h>
 
 #include <type_traits>
@@ -28,6 +28,12 @@ void exact(benchmark::State& state, const dynroute::bench::KspInstance& inst) {
         query.run(w, s, t, k);  // the arrays grow to this query's size once
         for (auto _ : state) benchmark::DoNotOptimize(query.run(w, s, t, k).cost(0));
         set_cost_label(state, query.run(w, s, t, k));
+        // The work of one query: nodes the forward search labelled, the guided tree settled, the
+        // resolving searches labelled.
+        const dynroute::KShortestPathsStats& work = query.stats();
+        state.counters["forward_nodes"] = static_cast<double>(work.forward_nodes);
+        state.counters["tree_nodes"] = static_cast<double>(work.tree_nodes);
+        state.counters["search_nodes"] = static_cast<double>(work.search_nodes);
       });
 }
 
