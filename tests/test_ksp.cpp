@@ -431,10 +431,7 @@ TEST_CASE("alternatives report their work: the nodes their searches touched") {
   for (auto method :
        {AlternativesMethod::exact_filter, AlternativesMethod::esx, AlternativesMethod::penalty}) {
     CAPTURE(to_string(method));
-    AlternativesOptions o;
-    o.method = method;
-    o.k = 3;
-    o.max_examined = 20000;
+    const AlternativesOptions o{.method = method, .k = 3, .max_examined = 20000};
     const auto got = query.run(wg.weight, wg.weight, NodeId(0), NodeId(143), o);
     REQUIRE(got.size() >= 2);
     std::set<NodeId> on_paths;
