@@ -16,11 +16,12 @@
 //   shortest v-t path (Dijkstra's tie rule decides which); path_from(v) is that path in forward
 //   orientation (every node on it is settled too). radius() is a lower bound on the distance of
 //   every node not settled yet (infinity once the search is complete).
-//   Guided growth (A* on the transpose): start and settle may take a potential p with p(v) a
-//   lower bound on dist(s, v) from some fixed node s that is consistent (p(u) <= p(x) + w(x,u) for
-//   every arc x->u); pass the same one to every call. Nodes are then settled in order of
-//   distance + p, so the tree grows along the cheap s-t corridor first, distances of settled nodes
-//   are still exact, and radius() bounds distance + p of every node not settled (so
+//   Guided growth (A* on the transpose): start(w, t, ...) and settle may take a potential p with
+//   p(v) a lower bound on dist(s, v) from some fixed node s that is consistent (p(u) <= p(x) +
+//   w(x,u) for every arc x->u); pass the same one to every call. Nodes are then settled in order
+//   of distance + p, so the tree grows along the cheap s-t corridor first, distances of settled
+//   nodes are still exact (floating-point metrics: up to rounding; a settled label is never
+//   rewritten), and radius() bounds distance + p of every node not settled (so
 //   max(0, radius() - p(v)) bounds v's distance). settle(..., key_limit) also stops once every
 //   node left has distance + p above key_limit.
 //   Same checks as Dijkstra on the reverse graph; reset costs O(nodes touched).
