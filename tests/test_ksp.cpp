@@ -299,6 +299,11 @@ TEST_CASE("the reverse tree stays on the corridor: a grid query settles few of i
                      << stats.resolved_by_search << " touching " << stats.search_nodes);
   CHECK(stats.forward_nodes > 9000);
   CHECK(stats.tree_nodes < 1000);
+  // A query with a forbidden target searches nothing, and says so (not the last query's work).
+  auto not_t = [](NodeId v) { return v != NodeId(9999); };
+  CHECK(query.run(wg.weight, NodeId(0), NodeId(9999), 10, AllowAll{}, not_t).size() == 0);
+  CHECK(query.stats().forward_nodes == 0);
+  CHECK(query.stats().tree_nodes == 0);
 }
 
 TEST_CASE("mandatory arcs: exactly the simple paths using them in order, against enumeration") {

@@ -51,7 +51,7 @@ class KspEngine {
     check_node(t, g_->num_nodes(), "target");
     s_ = s;
     t_ = t;
-    started_ = finished_ = false;
+    started_ = finished_ = tree_started_ = false;
     pool_.clear();
     sidetracks_.clear();
     ready_.clear();
@@ -66,8 +66,7 @@ class KspEngine {
 
   const PathPool<Dist>& pool() const noexcept { return pool_; }
   const KShortestPathsStats& stats() const noexcept {
-    stats_.tree_nodes = tree_.settled_count();
-    stats_.forward_nodes = started_ && s_ != t_ ? forward_.touched_nodes().size() : 0;
+    stats_.tree_nodes = tree_started_ ? tree_.settled_count() : 0;
     return stats_;
   }
 
@@ -149,6 +148,7 @@ class KspEngine {
   Key key_;
   NodeId s_, t_;
   bool started_ = false;
+  bool tree_started_ = false;  // this enumeration's tree (stats() reads its count)
   bool finished_ = false;
   Dijkstra<G, Dist> forward_;  // s to t first: its distances guide the tree
   Dist forward_cost_{};
@@ -327,13 +327,20 @@ std::optional<typename KspEngine<G, Dist, Key>::Index> KspEngine<G, Dist, Key>::
   }
   // One forward search from s to t, then the reverse tree guided by its distances: it grows
   // only along the s-t corridor until s is settled, and sidetracks grow it further on demand.
-  if (!in.node_ok(t_) || !forward_.run(in.w, s_, t_, in.arc_ok, in.node_ok)) {
+  if (!in.node_ok(t_)) {
+    finished_ = true;
+    return std::nullopt;
+  }
+  const bool reached = forward_.run(in.w, s_, t_, in.arc_ok, in.node_ok);
+  stats_.forward_nodes = forward_.touched_nodes().size();
+  if (!reached) {
     finished_ = true;
     return std::nullopt;
   }
   forward_cost_ = forward_.target_cost();
   const auto potential = forward_potential();
   tree_.start(in.w, t_, in.arc_ok, tree_filter(in.node_ok), potential);
+  tree_started_ = true;
   if (!tree_.settle(in.w, s_, in.arc_ok, tree_filter(in.node_ok), potential)) {
     finished_ = true;  // (the first search found a path, so the tree reaches s: defensive)
     return std::nullopt;
