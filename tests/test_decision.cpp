@@ -376,6 +376,23 @@ TEST_CASE("the pieces of a draw: the state pick, the Laplace CDF, the exponentia
   CHECK(traffic::detail::exp_float(-87.0f) == doctest::Approx(std::exp(-87.0)).epsilon(2e-7));
 }
 
+TEST_CASE("a mixture's Laplace CDF is the sum of its components' CDFs, term for term") {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> z_of(-120.0, 120.0), w_of(0.0, 1.0);
+  for (int states = 1; states <= traffic::max_markov_states; ++states) {
+    for (int trial = 0; trial < 200; ++trial) {
+      double weight[traffic::max_markov_states], z[traffic::max_markov_states];
+      double expected = 0;
+      for (int i = 0; i < states; ++i) {
+        weight[i] = w_of(rng);
+        z[i] = trial % 7 == 0 ? 0.0 : z_of(rng) / (1 + trial % 5 * 10);
+        expected += weight[i] * traffic::detail::laplace_cdf(z[i]);
+      }
+      CHECK(traffic::detail::laplace_mixture_cdf(weight, z, states) == expected);
+    }
+  }
+}
+
 TEST_CASE("the spread calibration's widening, step by step, through both of its bounds") {
   // No state ever has enough samples of its own or of its class: every law is its state's unseen
   // one (locations 0, 0.75, 1.25, 2 on r; spread 0.3 times the widening), so edge 1, never

@@ -79,6 +79,24 @@ inline double laplace_cdf(double z) {
   return z < 0 ? half_tail : 1.0 - half_tail;
 }
 
+// sum_i weight[i] laplace_cdf(z[i]) over i < states, the same terms in the same order, with the
+// exponentials in one fixed-width loop that vectorises (a mixture's CDF is on the path of every
+// observation's calibration and of every quantile's bisection step).
+inline double laplace_mixture_cdf(const double* weight, const double* z, int states) {
+  float argument[max_markov_states];
+  for (int i = 0; i < max_markov_states; ++i) {
+    argument[i] = i < states ? static_cast<float>(std::max(-std::abs(z[i]), -87.0)) : 0.0f;
+  }
+  float tail[max_markov_states];
+  for (int i = 0; i < max_markov_states; ++i) tail[i] = exp_float(argument[i]);
+  double total = 0;
+  for (int i = 0; i < states; ++i) {
+    const double half_tail = 0.5 * tail[i];
+    total += weight[i] * (z[i] < 0 ? half_tail : 1.0 - half_tail);
+  }
+  return total;
+}
+
 inline constexpr int laplace_levels = 4096;
 
 // Quantiles of the standard Laplace law at (k + 1/2) / 4096, k = 0 ... 4095.
@@ -112,11 +130,9 @@ inline int pick_state(const double* cumulative, int states, std::uint64_t bits) 
 }  // namespace detail
 
 inline double EdgeLaw::cdf_log_ratio(double log_ratio) const {
-  double total = 0;
-  for (int i = 0; i < states; ++i) {
-    total += weight[i] * detail::laplace_cdf((log_ratio - location[i]) / spread[i]);
-  }
-  return total;
+  double z[max_markov_states];
+  for (int i = 0; i < states; ++i) z[i] = (log_ratio - location[i]) / spread[i];
+  return detail::laplace_mixture_cdf(weight, z, states);
 }
 
 inline double EdgeLaw::quantile(double p) const {

@@ -435,11 +435,12 @@ inline void MarkovEdgeStates::calibrate_spread(std::size_t e, double log_ratio) 
   // sample of every observation (through law_of it cost 25 % more in BM_MarkovUpdateAllEdges).
   double weight[max_markov_states];
   transition_row(e, current_[e], weight);
-  double u = 0;
+  double z[max_markov_states];
   for (int i = 0; i < k_; ++i) {
     const LogLaw l = log_law(e, i);
-    u += weight[i] * detail::laplace_cdf((log_ratio - l.location) / (l.spread * widening_));
+    z[i] = (log_ratio - l.location) / (l.spread * widening_);
   }
+  const double u = detail::laplace_mixture_cdf(weight, z, k_);
   const bool outside = u < 0.1 || u > 0.9;
   const double next =
       std::clamp(log_widening_ + o_.calibration_rate * (outside ? 0.8 : -0.2), -1.0, 2.0);
