@@ -34,6 +34,7 @@ endfunction()
 
 dynroute_add_test(test_graph_io SOURCES test_graph_io.cpp)
 dynroute_add_test(test_search SOURCES test_search.cpp)
+dynroute_add_test(test_landmarks SOURCES test_landmarks.cpp)
 dynroute_add_test(test_sumo_parse SOURCES test_sumo_parse.cpp LIBS dynroute::sumo)
 dynroute_add_test(test_sumo_nets SHARED SOURCES test_sumo_nets.cpp LIBS dynroute::sumo dynroute::gzip)
 target_compile_definitions(test_sumo_nets PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")

@@ -41,6 +41,7 @@
 #include "dynroute/search/astar.hpp"
 #include "dynroute/search/bidirectional.hpp"
 #include "dynroute/search/dijkstra.hpp"
+#include "dynroute/search/landmarks.hpp"
 #include "dynroute/search/path.hpp"
 #include "dynroute/search/random_pairs.hpp"
 #include "dynroute/search/reverse_tree.hpp"
