@@ -1,6 +1,7 @@
 // Single-pair shortest paths on splitmix grids (corner to corner) and on the NY road topology:
-// dynroute's Dijkstra, bidirectional Dijkstra and reverse tree beside a plain hand-written CSR
-// Dijkstra and Boost.Graph's dijkstra_shortest_paths, in the same binary. Every peer's cost is
+// dynroute's Dijkstra, bidirectional Dijkstra, reverse tree and A* with 16 landmarks (ALT, built
+// before timing; its build is timed apart) beside a plain hand-written CSR Dijkstra and
+// Boost.Graph's dijkstra_shortest_paths, in the same binary. Every peer's cost is
 // checked against dynroute's before timing.
 #include <benchmark/benchmark.h>
 
@@ -55,6 +56,18 @@ void BM_ReverseTreeFull(benchmark::State& state) {
     q.build(wg.weight, t);
     return q.distance_to_target(s);
   });
+}
+
+constexpr std::size_t bench_landmarks = 16;
+
+void BM_AStarLandmarks(benchmark::State& state) {
+  const auto& wg = grid(static_cast<std::size_t>(state.range(0)));
+  const NodeId s(0), t(static_cast<std::uint32_t>(wg.graph.num_nodes() - 1));
+  const Landmarks<StaticDigraph, std::int64_t> lm(wg.graph, wg.weight, bench_landmarks);
+  AStar<StaticDigraph, std::int64_t> q(wg.graph);
+  time_query(state, ours(wg, s, t),
+             [&] { return q.shortest_path(wg.weight, lm.potential(t), s, t)->cost; });
+  state.counters["touched"] = static_cast<double>(q.touched_count());
 }
 
 void BM_PlainCsrDijkstra(benchmark::State& state) {
@@ -121,6 +134,17 @@ void BM_NewYork(benchmark::State& state, int which) {
   } else if (which == 1) {
     BidirectionalDijkstra<StaticDigraph, std::int64_t> q(wg.graph);
     time_query(state, 294715, [&] { return q.shortest_path(wg.weight, s, t)->cost; });
+  } else if (which == 3) {
+    const Landmarks<StaticDigraph, std::int64_t> lm(wg.graph, wg.weight, bench_landmarks);
+    AStar<StaticDigraph, std::int64_t> q(wg.graph);
+    time_query(state, 294715,
+               [&] { return q.shortest_path(wg.weight, lm.potential(t), s, t)->cost; });
+    state.counters["touched"] = static_cast<double>(q.touched_count());
+  } else if (which == 4) {  // the landmarks' build: 2 x 16 + 1 full searches
+    for (auto _ : state) {
+      const Landmarks<StaticDigraph, std::int64_t> lm(wg.graph, wg.weight, bench_landmarks);
+      benchmark::DoNotOptimize(lm.count());
+    }
   } else {
     const auto plain = dynroute::bench::to_plain(wg);
     dynroute::bench::PlainDijkstra q(plain);
@@ -136,8 +160,11 @@ BENCHMARK(BM_PlainCsrDijkstra)->GRID_SWEEP;
 BENCHMARK(BM_BoostDijkstra)->GRID_SWEEP;
 BENCHMARK(BM_BidirectionalDijkstra)->GRID_SWEEP;
 BENCHMARK(BM_ReverseTreeFull)->GRID_SWEEP;
+BENCHMARK(BM_AStarLandmarks)->GRID_SWEEP;
 BENCHMARK_CAPTURE(BM_NewYork, dijkstra, 0)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_NewYork, bidirectional, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NewYork, astar_landmarks, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NewYork, landmarks_build, 4)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_CAPTURE(BM_NewYork, plain_csr_dijkstra, 2)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
