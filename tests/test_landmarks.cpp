@@ -42,16 +42,32 @@ TEST_CASE("landmark bounds are at most the distances, tight at the landmarks, an
       for (std::int64_t d : row) longest = d == unreachable ? longest : std::max(longest, d);
     }
     const std::size_t count = 1 + static_cast<std::size_t>(rng() % std::min<std::size_t>(n, 4));
-    const Landmarks<StaticDigraph, std::int64_t> lm(g, wg.weight, count,
-                                                    NodeId(static_cast<std::uint32_t>(rng() % n)));
-    REQUIRE(lm.count() >= 1);
-    REQUIRE(lm.count() <= count);
-    // At a landmark L reached from v, the bound toward L is d(v, L) itself.
+    const std::uint32_t first = static_cast<std::uint32_t>(rng() % n);
+    const Landmarks<StaticDigraph, std::int64_t> lm(g, wg.weight, count, NodeId(first));
+    // Distinct landmarks from first's strongly connected component, as many as it allows.
+    std::size_t component = 0;
+    for (std::uint32_t v = 0; v < n; ++v) {
+      component += lower[first][v] != unreachable && lower[v][first] != unreachable ? 1 : 0;
+    }
+    CHECK(lm.count() == std::min(count, component));
+    for (std::size_t i = 0; i < lm.count(); ++i) {
+      const NodeId l = lm.nodes()[i];
+      CHECK(lower[first][l.index()] != unreachable);
+      CHECK(lower[l.index()][first] != unreachable);
+      for (std::size_t j = 0; j < i; ++j) CHECK(lm.nodes()[j] != l);
+    }
+    // Toward a landmark L the bound from v is d(v, L) itself, and from L toward v, d(L, v): each
+    // of the two terms is tight at the landmarks.
     for (NodeId l : lm.nodes()) {
       for (std::uint32_t v = 0; v < n; ++v) {
-        if (lower[v][l.index()] == unreachable) continue;
-        CHECK(lm.lower_bound(NodeId(v), l) == lower[v][l.index()]);
-        ++tight;
+        if (lower[v][l.index()] != unreachable) {
+          CHECK(lm.lower_bound(NodeId(v), l) == lower[v][l.index()]);
+          ++tight;
+        }
+        if (lower[l.index()][v] != unreachable) {
+          CHECK(lm.lower_bound(l, NodeId(v)) == lower[l.index()][v]);
+          ++tight;
+        }
       }
     }
     for (std::uint32_t t = 0; t < n; ++t) {
@@ -127,6 +143,22 @@ TEST_CASE("on a grid, landmark A* settles a fraction of what Dijkstra settles") 
   CHECK(a->cost == d->cost);
   MESSAGE("A* touched " << astar.touched_count() << " of 1600 nodes");
   CHECK(astar.touched_count() < 800);
+  // Random pairs, not only corner to corner: the landmarks must be spread, not eight copies.
+  std::mt19937_64 rng(3);
+  std::size_t touched = 0, reached = 0;
+  for (int pair = 0; pair < 200; ++pair) {
+    const NodeId from(static_cast<std::uint32_t>(rng() % 1600));
+    const NodeId to(static_cast<std::uint32_t>(rng() % 1600));
+    const auto want = dij.shortest_path(wg.weight, from, to);
+    for (std::uint32_t v = 0; v < 1600; ++v) reached += dij.reached(NodeId(v)) ? 1 : 0;
+    const auto got = astar.shortest_path(wg.weight, lm.potential(to), from, to);
+    REQUIRE(want.has_value());
+    REQUIRE(got.has_value());
+    CHECK(got->cost == want->cost);
+    touched += astar.touched_count();
+  }
+  MESSAGE("200 random pairs: A* touched " << touched << " nodes, Dijkstra reached " << reached);
+  CHECK(touched * 4 < reached);
 }
 
 TEST_CASE("Landmarks refuses a bad count, node or weight, naming it") {
@@ -138,9 +170,13 @@ TEST_CASE("Landmarks refuses a bad count, node or weight, naming it") {
   CHECK_THROWS_WITH_AS(L(wg.graph, wg.weight, 10),
                        "Landmarks: count 10 is outside [1, 9], the number of nodes",
                        InvalidArgument);
-  CHECK_THROWS_AS(L(wg.graph, wg.weight, 2, NodeId(9)), InvalidArgument);
+  CHECK_THROWS_WITH_AS(L(wg.graph, wg.weight, 2, NodeId(9)),
+                       "first landmark search node 9 is out of range: the graph has 9 nodes",
+                       InvalidArgument);
   const L lm(wg.graph, wg.weight, 2);
-  CHECK_THROWS_AS(lm.potential(NodeId(42)), InvalidArgument);
+  CHECK_THROWS_WITH_AS(lm.potential(NodeId(42)),
+                       "target node 42 is out of range: the graph has 9 nodes", InvalidArgument);
+  CHECK_THROWS_AS(lm.lower_bound(NodeId::invalid(), NodeId(0)), InvalidArgument);
   ArcArray<double> negative(wg.graph.num_arcs(), 1.0);
   negative[ArcId(3)] = -1;
   CHECK_THROWS_AS((Landmarks<StaticDigraph, double>(wg.graph, negative, 2)), InvalidArgument);

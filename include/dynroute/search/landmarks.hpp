@@ -4,9 +4,11 @@
 //
 // Contract
 //   Landmarks<G, Dist>(g, lower, count, first) picks `count` landmarks by the farthest rule: the
-//   first is the node farthest from `first` (by d(first, v) + d(v, first) over the nodes reached
-//   both ways), each next one the node whose nearest landmark is farthest (same measure); a node
-//   that no landmark search reached both ways is never picked. For each landmark L it stores
+//   first is the node farthest from `first` by d(first, v) + d(v, first), each next one the node
+//   whose nearest landmark is farthest by the same measure (ties: the lowest id), never one
+//   picked before. Only nodes reached both ways from `first` and every landmark are candidates:
+//   landmarks come from first's strongly connected component, and fewer than `count` are picked
+//   when it has fewer nodes (count() says how many). For each landmark L it stores
 //   d(L, v) and d(v, L) on the metric `lower` for every node (a forward Dijkstra and a reverse
 //   tree: 2 count full searches, plus one from `first`).
 //   lower_bound(v, t) = max(0, max over L of d(v, L) - d(t, L) and d(L, t) - d(L, v)), the terms
@@ -16,19 +18,21 @@
 //   may get any finite bound: no s-t path passes them. So A* with potential(t) is exact for such
 //   w; how much it prunes depends on how close w stays to `lower` (on a travel-time metric, use
 //   free-flow times at the highest speed a vehicle may drive).
-//   Checked (InvalidArgument): 1 <= count <= number of nodes, first in range, the weights (as
-//   Dijkstra checks them). Fewer landmarks than asked are picked when the graph has fewer nodes
-//   reached both ways; count() says how many.
-//   Memory: 2 count distances per node, stored by node (one node's distances are adjacent, so a
-//   bound reads one or two cache lines). Complexity: lower_bound O(count).
-//   Reference: A. V. Goldberg, C. Harrelson, "Computing the shortest path: A* search meets graph
-//   theory", SODA 2005.
+//   Dist is signed or floating (a difference of distances must be able to go below 0); with
+//   floating distances the bounds hold up to rounding.
+//   Checked (InvalidArgument): 1 <= count <= number of nodes, first, v and t in range, the
+//   weights (as Dijkstra checks them); a potential's own calls are not checked (noexcept).
+//   Memory: 2 count distances per node (plus one Dijkstra's and one reverse tree's scratch), stored
+//   by node (one node's distances are adjacent, so a bound reads one or two cache lines).
+//   Complexity: lower_bound O(count). Reference: A. V. Goldberg, C. Harrelson, "Computing the
+//   shortest path: A* search meets graph theory", SODA 2005.
 #pragma once
 
 #include <algorithm>
 #include <cstddef>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "dynroute/core/error.hpp"
@@ -39,13 +43,19 @@ namespace dynroute {
 
 template <BidirectionalDigraph G, class Dist = double>
 class Landmarks {
+  static_assert(std::is_signed_v<Dist> || std::is_floating_point_v<Dist>,
+                "Landmarks: Dist must be signed or floating: bounds are differences of distances");
+
  public:
   template <ArcWeights W>
   Landmarks(const G& g, const W& lower, std::size_t count, NodeId first = NodeId(0));
 
   std::size_t count() const noexcept { return landmarks_.size(); }
   std::span<const NodeId> nodes() const noexcept { return landmarks_; }
-  Dist lower_bound(NodeId v, NodeId t) const { return potential(t)(v); }
+  Dist lower_bound(NodeId v, NodeId t) const {
+    detail::check_node(v, g_->num_nodes(), "node");
+    return potential(t)(v);
+  }
 
   // A consistent A* heuristic toward t (see the contract); valid while this object lives.
   class Potential {
@@ -66,8 +76,16 @@ class Landmarks {
   template <ArcWeights W>
   void measure_from(const W& lower, NodeId l, std::vector<Dist>& forward,
                     std::vector<Dist>& backward);
-  // The node whose nearest landmark (by there and back) is farthest; invalid if none is reached.
-  NodeId farthest(const std::vector<Dist>& nearest) const;
+  // The candidate whose nearest landmark (by there and back) is farthest; invalid if none is left.
+  static NodeId farthest(const std::vector<Dist>& nearest);
+  // a + b, or unreached if either is or the sum would not fit.
+  static Dist round_trip(Dist a, Dist b) noexcept {
+    if (a == unreached || b == unreached) return unreached;
+    if constexpr (std::is_integral_v<Dist>) {
+      if (a > unreached - b) return unreached;
+    }
+    return a + b;
+  }
 
   const G* g_;
   std::size_t stride_ = 0;  // landmarks asked for: the arrays' row length
@@ -96,9 +114,7 @@ Landmarks<G, Dist>::Landmarks(const G& g, const W& lower, std::size_t count, Nod
   // nearest[v]: d(L, v) + d(v, L) to v's nearest landmark so far (from `first` at the start).
   std::vector<Dist> nearest(n, unreached), forward(n), backward(n);
   measure_from(lower, first, forward, backward);
-  for (std::size_t v = 0; v < n; ++v) {
-    if (forward[v] != unreached && backward[v] != unreached) nearest[v] = forward[v] + backward[v];
-  }
+  for (std::size_t v = 0; v < n; ++v) nearest[v] = round_trip(forward[v], backward[v]);
   while (landmarks_.size() < count) {
     const NodeId l = farthest(nearest);
     if (!l.valid()) break;
@@ -108,11 +124,12 @@ Landmarks<G, Dist>::Landmarks(const G& g, const W& lower, std::size_t count, Nod
     for (std::size_t v = 0; v < n; ++v) {
       from_[v * stride_ + column] = forward[v];
       to_[v * stride_ + column] = backward[v];
-      const bool both = forward[v] != unreached && backward[v] != unreached;
-      nearest[v] = !both || nearest[v] == unreached
-                       ? unreached  // never again a candidate
-                       : std::min(nearest[v], forward[v] + backward[v]);
+      const Dist there_and_back = round_trip(forward[v], backward[v]);
+      nearest[v] = there_and_back == unreached || nearest[v] == unreached
+                       ? unreached  // no longer a candidate
+                       : std::min(nearest[v], there_and_back);
     }
+    nearest[l.index()] = unreached;  // never picked twice
   }
 }
 
@@ -130,18 +147,13 @@ void Landmarks<G, Dist>::measure_from(const W& lower, NodeId l, std::vector<Dist
 }
 
 template <BidirectionalDigraph G, class Dist>
-NodeId Landmarks<G, Dist>::farthest(const std::vector<Dist>& nearest) const {
+NodeId Landmarks<G, Dist>::farthest(const std::vector<Dist>& nearest) {
   NodeId best = NodeId::invalid();
   for (std::size_t v = 0; v < nearest.size(); ++v) {
     if (nearest[v] == unreached) continue;
     if (!best.valid() || nearest[v] > nearest[best.index()]) {
       best = NodeId(static_cast<std::uint32_t>(v));
     }
-  }
-  // A node already a landmark has distance 0 to it: picked again only when nothing is farther.
-  if (best.valid() && nearest[best.index()] == Dist(0) &&
-      std::find(landmarks_.begin(), landmarks_.end(), best) != landmarks_.end()) {
-    return NodeId::invalid();
   }
   return best;
 }
