@@ -28,6 +28,9 @@ struct Scripted {
   double time = 0;
   std::map<std::string, int> edge_vehicles, lane_halting;
   std::map<std::string, double> edge_speed;
+  // Vehicles by id and the road SUMO names for each, beside one vehicle "on:EDGE" for every
+  // edge edge_vehicles gives vehicles.
+  std::map<std::string, std::string> vehicle_roads;
   std::vector<std::string> departed, arrived;
   int edge_reads = 0, lane_reads = 0;
   // One vehicle: its route (SUMO's id and edges), where it is, and the routes set on it.
@@ -53,8 +56,18 @@ struct FakeApi {
     static std::vector<std::string> getStartingTeleportIDList() { return {}; }
   };
   struct Vehicle {
+    static std::vector<std::string> getIDList() {
+      std::vector<std::string> ids;
+      for (const auto& [edge, count] : scripted.edge_vehicles) {
+        if (count > 0) ids.push_back("on:" + edge);
+      }
+      for (const auto& [id, road] : scripted.vehicle_roads) ids.push_back(id);
+      return ids;
+    }
     static int getRouteIndex(const std::string&) { return scripted.route_index; }
-    static std::string getRoadID(const std::string&) {
+    static std::string getRoadID(const std::string& v) {
+      if (scripted.vehicle_roads.contains(v)) return scripted.vehicle_roads[v];
+      if (v.starts_with("on:")) return v.substr(3);
       return scripted.route[static_cast<std::size_t>(scripted.route_index)];
     }
     static std::string getRouteID(const std::string&) { return scripted.route_id; }
@@ -200,6 +213,35 @@ TEST_CASE("without a navigator the adapter reads nothing; running counts departu
   scripted.arrived = {"a", "ghost"};
   observing.step();
   CHECK(observing.running() == 0);
+}
+
+TEST_CASE("only the edges SUMO's vehicles are on are read, each once a step") {
+  const Fork f;
+  scripted = {};
+  sumo_driver::SumoSimulator<FakeApi> sim(f.net, f.tg, 10);
+  sim.start({"sumo"});
+  // Two vehicles name E0 (its count is 3), one is parked on E1 (which counts none), one is in a
+  // junction, one teleports (no road), one is on an edge the turn graph does not have. E2 holds
+  // nobody.
+  scripted.vehicle_roads = {
+      {"a", "E0"}, {"p", "E1"}, {"j", ":J1_0_0"}, {"t", ""}, {"x", "walkway"}};
+  for (int step = 0; step < 10; ++step) {
+    scripted.edge_vehicles = {{"E0", 3}, {"E1", 0}};
+    scripted.edge_speed = {{"E0", 2.0}};
+    sim.step();
+    CHECK(scripted.edge_reads == 2 * (step + 1));  // E0 and E1, each once
+  }
+  const traffic::EdgeObservation e0 = sim.observe(f.edge("E0"));
+  CHECK(e0.vehicles == doctest::Approx(3.0));  // read once a step, not once a vehicle
+  CHECK(e0.mean_speed == doctest::Approx(2.0));
+  CHECK(sim.observe(f.edge("E1")).vehicles == doctest::Approx(0.0));
+  CHECK(sim.observe(f.edge("E1")).mean_speed < 0);  // no vehicle drove it: unknown
+  CHECK(sim.observe(f.edge("E2")).mean_speed < 0);
+  // A step where SUMO's vehicles are all elsewhere reads no edge.
+  scripted.vehicle_roads = {{"j", ":J1_0_0"}};
+  scripted.edge_vehicles = {};
+  sim.step();
+  CHECK(scripted.edge_reads == 20);
 }
 
 TEST_CASE("teleports by cause from SUMO's warnings, summed per group beside TraCI's count") {

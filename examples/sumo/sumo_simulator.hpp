@@ -17,7 +17,7 @@
 //   route). running(): vehicles departed and not arrived yet (those in a teleport included).
 //   observe(edge), unless constructed with observing = false (no navigator: nothing is read,
 //   observe() stays unknown): every step the adapter accumulates each edge's vehicle-weighted mean
-//   speed; at each observation_period it closes an interval (mean speed, mean vehicles, travel time
+//   speed (reading only the edges SUMO's vehicles are on: the others hold none); at each observation_period it closes an interval (mean speed, mean vehicles, travel time
 //   = length / mean speed where there were vehicles, the speed at least kCrawl), and observe()
 //   returns the latest closed interval (negative: unknown). observe_turn(turn): the library's
 //   traffic::TurnQueueEstimator (traffic/turn_queues.hpp), fed every step with SUMO's halting
@@ -134,6 +134,7 @@ class SumoSimulator {
   CachedRoute& route_of(const std::string& vehicle, NodeId edge, std::size_t sumo_index) const;
   bool drives_already(const std::string& vehicle, std::span<const NodeId> route) const;
   double lane_length(const std::string& lane) const;
+  void find_occupied();
   void accumulate_edges();
   void accumulate_lanes(std::size_t edge);
   void close_interval();
@@ -167,6 +168,9 @@ class SumoSimulator {
     }
   };
   mutable std::unordered_map<std::string, CachedRoute> routes_;
+  std::vector<std::uint32_t> occupied_;  // this step's nodes holding a vehicle, ascending
+  std::vector<std::uint32_t> occupied_mark_;  // by node: the stamp of the step that listed it
+  std::uint32_t occupied_stamp_ = 1;
   std::vector<double> speed_time_, vehicle_steps_;  // of the open interval, by node
   double interval_steps_ = 0;
   std::vector<traffic::EdgeObservation> closed_;
@@ -192,6 +196,7 @@ SumoSimulator<Api>::SumoSimulator(const road::RoadNetwork& net, const road::Turn
   }
   speed_time_.assign(n, 0.0);
   vehicle_steps_.assign(n, 0.0);
+  occupied_mark_.assign(n, 0);
   closed_.assign(n, traffic::EdgeObservation{-1, -1, -1, -1});
   lane_ids_.resize(n);
   for (std::uint32_t v = 0; v < n; ++v) {
@@ -241,14 +246,37 @@ void SumoSimulator<Api>::step() {
   observe_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The edges that hold a vehicle, in node order: SUMO counts a vehicle on the edge its front lane
+// belongs to, which is the edge Vehicle::getRoadID names, so an edge no vehicle names holds none.
+// One lookup a vehicle instead of one an edge (Bad Hersfeld: 4,057 edges, a few hundred vehicles).
+template <class Api>
+void SumoSimulator<Api>::find_occupied() {
+  occupied_.clear();
+  for (const std::string& vehicle : Api::Vehicle::getIDList()) {
+    const std::string road = Api::Vehicle::getRoadID(vehicle);
+    const auto it = node_by_edge_.find(road);  // internal edges and "" (teleporting) are none
+    if (it == node_by_edge_.end()) continue;
+    const std::uint32_t v = it->second.index();
+    if (occupied_mark_[v] == occupied_stamp_) continue;
+    occupied_mark_[v] = occupied_stamp_;
+    occupied_.push_back(v);
+  }
+  if (++occupied_stamp_ == 0) {  // wrapped: no mark may match a later step's stamp
+    std::fill(occupied_mark_.begin(), occupied_mark_.end(), 0);
+    occupied_stamp_ = 1;
+  }
+  std::sort(occupied_.begin(), occupied_.end());
+}
+
 template <class Api>
 void SumoSimulator<Api>::accumulate_edges() {
-  for (std::size_t v = 0; v < edge_ids_.size(); ++v) {
+  find_occupied();
+  for (const std::uint32_t v : occupied_) {
     const int vehicles = Api::Edge::getLastStepVehicleNumber(edge_ids_[v]);
     if (vehicles <= 0) continue;
     speed_time_[v] += vehicles * Api::Edge::getLastStepMeanSpeed(edge_ids_[v]);
     vehicle_steps_[v] += vehicles;
-    if (queues_.observed(NodeId(static_cast<std::uint32_t>(v)))) accumulate_lanes(v);
+    if (queues_.observed(NodeId(v))) accumulate_lanes(v);
   }
   interval_steps_ += 1;
   queues_.end_step();
