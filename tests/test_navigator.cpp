@@ -7,12 +7,14 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dynroute/decision/policy.hpp"
@@ -268,6 +270,41 @@ TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls bac
   CHECK(nav.stats().vanished == 1);
   CHECK(nav.stats().arrived + nav.stats().vanished == demand.size());
   CHECK_THROWS_AS(nav.control(demand[1].id), InvalidArgument);  // controlled twice
+}
+
+// The Bayesian policy, slowed by 2 ms on every other call.
+struct SlowEveryOther {
+  decision::BayesianPolicy bayes;
+  std::size_t calls = 0;
+  decision::Decision decide(const decision::DecisionContext& context) {
+    if (calls++ % 2 == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return bayes.decide(context);
+  }
+};
+
+TEST_CASE("a decision's latency is its own: a slow policy shows in it, a slow sink does not") {
+  const Grid g;
+  std::vector<io::Demand> demand(g.demand.begin(), g.demand.begin() + 60);
+  sim::QueueSimulator queue(g.net, g.tg, demand);
+  SlowEveryOther policy;
+  std::vector<double> latency_us;
+  navigate::Navigator nav(g.net, g.tg, queue, policy, {}, [&](const navigate::DecisionRecord& r) {
+    latency_us.push_back(r.latency_us);
+    std::this_thread::sleep_for(std::chrono::milliseconds(4));  // a sink writing slowly
+  });
+  while (!queue.finished() && queue.time() < 20000 && latency_us.size() < 40) {
+    queue.step();
+    for (const std::string& name : queue.departed()) nav.control(name);
+    nav.update();
+  }
+  REQUIRE(latency_us.size() >= 20);
+  REQUIRE(latency_us.size() == policy.calls);  // one record for each call of the policy
+  for (std::size_t i = 0; i < latency_us.size(); ++i) {
+    CAPTURE(i);
+    CHECK(latency_us[i] > 0);
+    if (i % 2 == 1) CHECK(latency_us[i] >= 2000);  // the policy's sleep is the decision's time
+    if (i % 2 == 0) CHECK(latency_us[i] < 2000);   // and neither it nor the sink's leaks over
+  }
 }
 
 TEST_CASE("a vehicle the simulator loses before its plan is set is counted, the others arrive") {

@@ -72,7 +72,7 @@ struct DriveResult {
   std::unordered_map<std::string, int> teleports;  // by vehicle: teleports started
   navigate::NavigatorStats stats;
   std::vector<navigate::VehicleError> errors;
-  std::vector<double> latency_us;  // per decision (an update's time shared by its decisions)
+  std::vector<double> latency_us;  // per decision, its own time (DecisionRecord::latency_us)
   std::vector<double> update_us;   // per step: the navigator's update, decisions included
   std::size_t refused_routes = 0;
   double end_time = 0, wall_s = 0;
@@ -202,14 +202,11 @@ void step_once(SumoSimulator<Api>& sim, Nav* nav, const DriveOptions& o, DriveRe
     }
   }
   if (nav != nullptr) {
-    const std::size_t before = nav->stats().decisions;
     const auto start = std::chrono::steady_clock::now();
     driver_kit::control_and_update(*nav, taken, [](const std::string&) { return true; });
     const double us = 1e6 * seconds_since(start);
     result.navigator_s += us / 1e6;
     result.update_us.push_back(us);
-    const std::size_t made = nav->stats().decisions - before;
-    for (std::size_t i = 0; i < made; ++i) result.latency_us.push_back(us / made);
   }
 }
 
@@ -240,6 +237,7 @@ void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoS
   if (policy != nullptr) {
     nav.emplace(net, tg, sim, *policy, o.navigator, [&](const navigate::DecisionRecord& r) {
       const auto start = std::chrono::steady_clock::now();
+      result.latency_us.push_back(r.latency_us);
       decisions << driver_kit::decision_json(r).dump() << "\n";
       if (o.export_sft) result.sft.add(r);
       result.record_s += seconds_since(start);

@@ -91,7 +91,7 @@ def section(command, metrics, wall, failures):
             "", f"{metrics['decisions']['count']} decisions, {controlled['arrived']} of "
             f"{controlled['count']} controlled vehicles arrived, wall time {wall:.1f} s. "
             "Samples every 15 simulated minutes (the driver's own process; decision latency is "
-            "the navigator's update time shared by the decisions it made):", ""] + rows + [
+            "each decision's own time, phases a and b, the sink left out):", ""] + rows + [
             "", f"Verdict: {verdict_text}.", "", END]
 
 

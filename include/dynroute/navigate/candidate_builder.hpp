@@ -44,6 +44,7 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <exception>
@@ -87,6 +88,8 @@ struct DueDecision {
   decision::DecisionContext context;
   std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
   std::exception_ptr error;
+  double build_seconds = 0;  // phase a's wall time for this decision
+  std::chrono::steady_clock::time_point concluding;  // when phase b began it
 };
 
 namespace detail {
@@ -180,11 +183,16 @@ inline void CandidateBuilder::build_batch(std::vector<DueDecision>& batch,
   coordinator.snapshot(now, search_delay_);
   dynroute::detail::for_each_on_threads(batch.size(), queries_.size(),
                                         [&](std::size_t i, std::size_t w) {
+                                          const auto start = std::chrono::steady_clock::now();
                                           try {
                                             build(batch[i], queries_[w], search_delay_);
                                           } catch (...) {
                                             batch[i].error = std::current_exception();
                                           }
+                                          batch[i].build_seconds =
+                                              std::chrono::duration<double>(
+                                                  std::chrono::steady_clock::now() - start)
+                                                  .count();
                                         });
 }
 

@@ -22,7 +22,8 @@
 //        as they stand now added, the policy decides, the route becomes the chosen candidate and
 //        the plan beyond the target (VehicleTracker::splice), is set and booked unless the
 //        do-no-harm rule keeps the plan (keeps_plan: held), and the sink (if any) gets the
-//        context, the decision and whether the simulator took the route. Phase a
+//        context, the decision, whether the simulator took the route and the decision's own
+//        time (DecisionRecord::latency_us: its share of phases a and b, not the sink). Phase a
 //        calls no simulator member and phase b runs in a fixed order: the decisions are the same
 //        for any thread count.
 //   Routes set are turn-graph paths from the vehicle's edge to its destination; a refused route
@@ -39,6 +40,7 @@
 //   with coordination O(nodes) for the snapshot.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -244,6 +246,7 @@ void Navigator<S, P>::prefetch(const std::vector<DueDecision>& batch) {
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::conclude(DueDecision& d) {
+  d.concluding = std::chrono::steady_clock::now();
   if (d.error) std::rethrow_exception(d.error);
   TrackedVehicle& v = *d.vehicle;
   stats_.left_out += d.left_out;
@@ -293,7 +296,11 @@ void Navigator<S, P>::apply(DueDecision& d, const decision::Decision& choice) {
     coordinator_->restore(v.booking);
   }
   ++stats_.decisions;  // (counted once set_route returned: a throw there records no decision)
-  if (sink_) sink_(DecisionRecord{*d.name, sim_->time(), d.context, choice, applied});
+  if (!sink_) return;
+  const double latency_us =
+      1e6 * (d.build_seconds +
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - d.concluding).count());
+  sink_(DecisionRecord{*d.name, sim_->time(), d.context, choice, applied, latency_us});
 }
 
 }  // namespace dynroute::navigate

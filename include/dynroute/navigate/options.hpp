@@ -105,6 +105,9 @@ struct DecisionRecord {
   const decision::DecisionContext& context;
   const decision::Decision& decision;
   bool applied;  // the simulator took the route
+  // The decision's own time, us: its candidates (search, prediction, features) in phase a, then
+  // its load delays, the policy, the splice and set_route in phase b; not the sink's.
+  double latency_us;
 };
 
 // Why the navigator released a vehicle from control before it arrived.
