@@ -305,6 +305,45 @@ TEST_CASE("arc and node filters are honoured by every search") {
   CHECK(checked > 5000);
 }
 
+TEST_CASE("ReachCheck agrees with Floyd-Warshall under filters, whatever the hint") {
+  std::mt19937_64 rng(2718);
+  dynroute::detail::ReachCheck<StaticDigraph> check;  // one for all: its marks must not carry over
+  std::size_t reached = 0, cut = 0;
+  for (int round = 0; round < graphs_per_test; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng, {1, 12, 1.6, 9});
+    const StaticDigraph& g = wg.graph;
+    const RandomFilters f = random_filters(rng, g, 0.3, 0.2);
+    auto arc_ok = [&](ArcId a) { return f.arc(a); };
+    auto node_ok = [&](NodeId v) { return f.node(v); };
+    const auto oracle = dynroute::testing::floyd_warshall(g, wg.weight, arc_ok, node_ok);
+    // A hint by node: one of its out-arcs, an arc elsewhere in the graph (to be ignored) or none.
+    std::vector<ArcId> hint(g.num_nodes(), ArcId::invalid());
+    std::uniform_int_distribution<std::uint32_t> any_arc(
+        0, std::max<std::uint32_t>(1, g.num_arcs()) - 1);
+    for (std::uint32_t v = 0; v < g.num_nodes(); ++v) {
+      const auto out = g.out_arcs(NodeId(v));
+      const std::uint32_t kind = any_arc(rng) % 3;
+      if (kind == 0 && !out.empty()) hint[v] = *out.begin();
+      if (kind == 1 && g.num_arcs() > 0) hint[v] = ArcId(any_arc(rng));
+    }
+    auto first_arc = [&](NodeId v) { return hint[v.index()]; };
+    for (std::uint32_t s = 0; s < g.num_nodes(); ++s) {
+      for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
+        const NodeId S(s), T(t);
+        const bool want = s == t || (f.node(T) && oracle[s][t] != unreachable);
+        CAPTURE(round);
+        CAPTURE(s);
+        CAPTURE(t);
+        CHECK(check.reaches(g, S, T, arc_ok, node_ok, first_arc) == want);
+        (want ? reached : cut) += s == t ? 0 : 1;
+      }
+    }
+  }
+  MESSAGE(reached << " pairs reachable, " << cut << " cut apart");
+  CHECK(reached > 5000);
+  CHECK(cut > 5000);
+}
+
 TEST_CASE("query objects reset between queries: interleaved queries equal fresh ones") {
   std::mt19937_64 rng(5);
   for (int round = 0; round < 300; ++round) {

@@ -14,6 +14,7 @@
 #include "dynroute/ksp/detail/kept_paths.hpp"
 #include "dynroute/ksp/k_shortest_paths.hpp"
 #include "dynroute/search/astar.hpp"
+#include "dynroute/search/detail/reach_check.hpp"
 #include "dynroute/search/reverse_tree.hpp"
 
 namespace dynroute::detail {
@@ -85,7 +86,7 @@ class AlternativesEngine {
   template <class In>
   bool exclude_keeping_connected(const In& in, PathView<Dist> p, NodeId s, NodeId t,
                                  std::size_t batch);
-  // Whether t is reachable from s without the excluded arcs (depth first, tree arcs first).
+  // Whether t is reachable from s without the excluded arcs (ReachCheck, the tree's arcs first).
   template <class In>
   bool still_connected(const In& in, NodeId s, NodeId t);
   void set_state(ArcId a, ArcState s) {
@@ -108,10 +109,8 @@ class AlternativesEngine {
   std::vector<std::pair<double, std::uint32_t>> by_length_;  // (length, position in the path)
   std::vector<double> factor_;                               // penalty: weight factor by arc
   std::vector<ArcId> penalised_;
-  std::vector<std::pair<std::uint64_t, std::size_t>> found_;
-  std::vector<std::uint32_t> visit_;  // esx: == visit_stamp_ if the connectivity check saw it
-  std::uint32_t visit_stamp_ = 0;
-  std::vector<NodeId> stack_;  // penalty: path hash, times found
+  std::vector<std::pair<std::uint64_t, std::size_t>> found_;  // penalty: path hash, times found
+  ReachCheck<G> reach_;  // esx: the connectivity check's scratch
   std::size_t searches_ = 0;
   std::size_t nodes_touched_ = 0;
   bool budget_exhausted_ = false;
@@ -265,35 +264,11 @@ void AlternativesEngine<G, Dist>::protect_forced_arcs(const In& in, NodeId s, No
 template <BidirectionalDigraph G, class Dist>
 template <class In>
 bool AlternativesEngine<G, Dist>::still_connected(const In& in, NodeId s, NodeId t) {
-  if (visit_.size() < g_->num_nodes()) visit_.resize(g_->num_nodes(), 0);
-  if (++visit_stamp_ == 0) {  // wrapped: clear and start again
-    std::fill(visit_.begin(), visit_.end(), 0);
-    visit_stamp_ = 1;
-  }
-  auto enter = [&](ArcId a) {
-    const NodeId x = g_->head(a);
-    if (state_[a.index()] == excluded || !in.arc_ok(a) || visit_[x.index()] == visit_stamp_ ||
-        !in.node_ok(x)) {
-      return;
-    }
-    visit_[x.index()] = visit_stamp_;
-    stack_.push_back(x);
+  const auto arc_ok = [&](ArcId a) { return state_[a.index()] != excluded && in.arc_ok(a); };
+  const auto tree_arc = [&](NodeId x) {
+    return tree_.settled(x) ? tree_.next_arc(x) : ArcId::invalid();
   };
-  stack_.clear();
-  stack_.push_back(s);
-  visit_[s.index()] = visit_stamp_;
-  while (!stack_.empty()) {
-    const NodeId x = stack_.back();
-    stack_.pop_back();
-    if (x == t) return true;
-    // Depth first, the tree's arc last so that it is taken first: usually straight to t.
-    const ArcId tree_arc = tree_.settled(x) ? tree_.next_arc(x) : ArcId::invalid();
-    for (ArcId a : g_->out_arcs(x)) {
-      if (a != tree_arc) enter(a);
-    }
-    if (tree_arc.valid()) enter(tree_arc);
-  }
-  return false;
+  return reach_.reaches(*g_, s, t, arc_ok, in.node_ok, tree_arc);
 }
 
 template <BidirectionalDigraph G, class Dist>
