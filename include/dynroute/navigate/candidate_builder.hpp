@@ -88,8 +88,15 @@ struct DueDecision {
   decision::DecisionContext context;
   std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
   std::exception_ptr error;
-  double build_seconds = 0;  // phase a's wall time for this decision
+  double build_seconds = 0;                          // phase a's wall time for this decision
   std::chrono::steady_clock::time_point concluding;  // when phase b began it
+
+  void begin_phase_b() { concluding = std::chrono::steady_clock::now(); }
+  // The decision's own time so far, us: phase a's and phase b's since begin_phase_b().
+  double own_us() const {
+    const std::chrono::duration<double> b = std::chrono::steady_clock::now() - concluding;
+    return 1e6 * (build_seconds + b.count());
+  }
 };
 
 namespace detail {
@@ -181,19 +188,17 @@ inline void CandidateBuilder::build(DueDecision& d, Query& query,
 inline void CandidateBuilder::build_batch(std::vector<DueDecision>& batch,
                                           const Coordinator& coordinator, double now) {
   coordinator.snapshot(now, search_delay_);
-  dynroute::detail::for_each_on_threads(batch.size(), queries_.size(),
-                                        [&](std::size_t i, std::size_t w) {
-                                          const auto start = std::chrono::steady_clock::now();
-                                          try {
-                                            build(batch[i], queries_[w], search_delay_);
-                                          } catch (...) {
-                                            batch[i].error = std::current_exception();
-                                          }
-                                          batch[i].build_seconds =
-                                              std::chrono::duration<double>(
-                                                  std::chrono::steady_clock::now() - start)
-                                                  .count();
-                                        });
+  dynroute::detail::for_each_on_threads(
+      batch.size(), queries_.size(), [&](std::size_t i, std::size_t w) {
+        const auto start = std::chrono::steady_clock::now();
+        try {
+          build(batch[i], queries_[w], search_delay_);
+        } catch (...) {
+          batch[i].error = std::current_exception();
+        }
+        batch[i].build_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      });
 }
 
 inline decision::DecisionContext CandidateBuilder::context(const DueDecision& d) const {

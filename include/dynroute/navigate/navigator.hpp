@@ -23,16 +23,14 @@
 //        the plan beyond the target (VehicleTracker::splice), is set and booked unless the
 //        do-no-harm rule keeps the plan (keeps_plan: held), and the sink (if any) gets the
 //        context, the decision, whether the simulator took the route and the decision's own
-//        time (DecisionRecord::latency_us: its share of phases a and b, not the sink). Phase a
-//        calls no simulator member and phase b runs in a fixed order: the decisions are the same
-//        for any thread count.
+//        time (latency_us: phases a and b, not the sink). Phase a calls no simulator member and
+//        phase b runs in a fixed order: the decisions are the same for any thread count.
 //   Routes set are turn-graph paths from the vehicle's edge to its destination; a refused route
 //   leaves the vehicle on its own (refused); a vehicle the simulator no longer knows, or lists as
-//   vanished, is dropped (vanished). A choice predicted slower than the plan counts a detour. The
-//   core writes no files.
+//   vanished, is dropped (vanished). A choice predicted slower than the plan counts a detour.
 //   No run ends for one vehicle: a position is read through VehicleTracker::position, which
 //   releases a vehicle whose reports stay inconsistent (errors(), counted by cause in
-//   stats().released, unroutable ones too); it keeps its route.
+//   stats().released, unroutable ones too); it keeps its route. The core writes no files.
 //   Checked (InvalidArgument): the options (navigate/options.hpp and the ledger's), control() of a
 //   vehicle twice, the clock (TrafficState::update). An exception from the policy or a
 //   prediction propagates from update() (FallbackChain turns a PolicyFailure into a fallback).
@@ -40,7 +38,6 @@
 //   with coordination O(nodes) for the snapshot.
 #pragma once
 
-#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -246,7 +243,7 @@ void Navigator<S, P>::prefetch(const std::vector<DueDecision>& batch) {
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
 void Navigator<S, P>::conclude(DueDecision& d) {
-  d.concluding = std::chrono::steady_clock::now();
+  d.begin_phase_b();
   if (d.error) std::rethrow_exception(d.error);
   TrackedVehicle& v = *d.vehicle;
   stats_.left_out += d.left_out;
@@ -296,11 +293,7 @@ void Navigator<S, P>::apply(DueDecision& d, const decision::Decision& choice) {
     coordinator_->restore(v.booking);
   }
   ++stats_.decisions;  // (counted once set_route returned: a throw there records no decision)
-  if (!sink_) return;
-  const double latency_us =
-      1e6 * (d.build_seconds +
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - d.concluding).count());
-  sink_(DecisionRecord{*d.name, sim_->time(), d.context, choice, applied, latency_us});
+  if (sink_) sink_(DecisionRecord{*d.name, sim_->time(), d.context, choice, applied, d.own_us()});
 }
 
 }  // namespace dynroute::navigate
