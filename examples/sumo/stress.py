@@ -16,7 +16,8 @@ coordination.
 The verdict of a scenario (its seeds paired with the device's): every run complete; vehicles
 released fewer than 0.1 % of the controlled; controlled arrivals at least the device's; controlled
 mean time loss at most the device's; uncontrolled at most +2 %. Robustness-only scenarios are
-judged on the first two.
+judged on the first two. A miss is "within the seeds' spread" where each criterion missed is still
+met by some seed on its own, "beyond" it (a plain miss) where every seed misses one.
 """
 import argparse
 import os
@@ -115,15 +116,33 @@ def plan(corpus, runs_dir, sim, seeds, only):
     return jobs
 
 
+def seed_changes(pairs, group):
+    """Per seed pair (ours, device): the group's time-loss change, % (nan: no such vehicles)."""
+    return [change(a["groups"][group]["time_loss"], b["groups"][group]["time_loss"])
+            for a, b in pairs]
+
+
+def judged(pairs, c_change, u_change):
+    """The route-choice criteria's verdicts: for each, (met by the seeds together, met by at least
+    one seed on its own): controlled arrivals, controlled time loss, uncontrolled time loss."""
+    arrived = [a["groups"]["controlled"]["arrived"] >= b["groups"]["controlled"]["arrived"]
+               for a, b in pairs]
+    within = lambda x: x != x or x <= MAX_UNCONTROLLED_CHANGE  # (nan: none uncontrolled)
+    return [(all(arrived), any(arrived)),
+            (c_change <= 0, any(x <= 0 for x in seed_changes(pairs, "controlled"))),
+            (within(u_change), any(within(x) for x in seed_changes(pairs, "uncontrolled")))]
+
+
 def verdict(metrics, name, penetration, seeds, route_choice, mode="bayes"):
-    """(row cells, met) of one scenario at one penetration, bayes against the device."""
+    """(row cells, verdict) of one scenario at one penetration, bayes against the device. The
+    verdict is "met", "missed" or, where every criterion missed is met by at least one seed on its
+    own, "within spread" (the miss is inside the seeds' spread)."""
     runs = {m: [metrics.get((name, m, penetration, s)) for s in seeds] for m, _ in MODES}
     complete = sum(1 for m in runs for r in runs[m] if r and r.get("complete"))
     planned = len(MODES) * len(seeds)
     ours, device = runs[mode], runs["sumo-rerouting"]
     released = sum(released_total(r) for m in runs for r in runs[m] if r)
     controlled = sum(r["groups"]["controlled"]["count"] for m in runs for r in runs[m] if r)
-    released_ok = released <= MAX_RELEASED_SHARE * max(1, controlled)
     pairs = [(a, b) for a, b in zip(ours, device) if a and b]
     arrivals = lambda rs, g: sum(r["groups"][g]["arrived"] for r in rs)
     counts = lambda rs, g: sum(r["groups"][g]["count"] for r in rs)
@@ -131,38 +150,52 @@ def verdict(metrics, name, penetration, seeds, route_choice, mode="bayes"):
     loss = lambda rs, g: mean(r["groups"][g]["time_loss"] for r in rs)
     c_change = change(loss(a_runs, "controlled"), loss(d_runs, "controlled"))
     u_change = change(loss(a_runs, "uncontrolled"), loss(d_runs, "uncontrolled"))
-    per_seed = [change(a["groups"]["controlled"]["time_loss"], b["groups"]["controlled"]["time_loss"])
-                for a, b in pairs]
-    arrived_ok = all(a["groups"]["controlled"]["arrived"] >= b["groups"]["controlled"]["arrived"]
-                     for a, b in pairs)
-    met = complete == planned and released_ok
-    if route_choice:
-        met = met and len(pairs) == len(seeds) and arrived_ok and c_change <= 0 and (
-            u_change != u_change or u_change <= MAX_UNCONTROLLED_CHANGE)  # (nan: none uncontrolled)
+    result = "met"
+    if complete != planned or released > MAX_RELEASED_SHARE * max(1, controlled):
+        result = "missed"
+    elif route_choice and len(pairs) != len(seeds):
+        result = "missed"
+    elif route_choice:
+        criteria = judged(pairs, c_change, u_change)
+        if not all(together for together, _ in criteria):
+            spread = all(together or alone for together, alone in criteria)
+            result = "within spread" if spread else "missed"
+    per_seed = lambda group: ", ".join(f"{x:+.0f}" for x in seed_changes(pairs, group))
+    shown = {"met": "met", "missed": "missed", "within spread": "missed, within the seeds' spread"}
     cells = [f"{complete}/{planned}", f"{released} of {controlled}",
              f"{arrivals(a_runs, 'controlled')}/{counts(a_runs, 'controlled')} "
              f"({arrivals(d_runs, 'controlled')}/{counts(d_runs, 'controlled')})",
-             f"{c_change:+.1f} % ({', '.join(f'{x:+.0f}' for x in per_seed)})",
-             "none" if u_change != u_change else f"{u_change:+.1f} %",
-             ("met" if met else "missed") + ("" if route_choice else
-                                                                  " (robustness only)")]
-    return cells, met
+             f"{c_change:+.1f} % ({per_seed('controlled')})",
+             "none" if u_change != u_change else f"{u_change:+.1f} % ({per_seed('uncontrolled')})",
+             shown[result] + ("" if route_choice else " (robustness only)")]
+    return cells, result
 
 
 def table(metrics, corpus, seeds):
-    """The rows of the stress table, and whether every scenario met its verdict."""
+    """The rows of the stress table, and the verdicts of its rows by scenario and penetration."""
     rows = ["| scenario | penetration | runs complete | released (of controlled) | bayes controlled "
             "arrived (device) | controlled time loss vs device (per seed) | uncontrolled vs device "
-            "| verdict |", "|---" * 8 + "|"]
-    met_all = True
+            "(per seed) | verdict |", "|---" * 8 + "|"]
+    verdicts = {}
     for name, _, _, route_choice in corpus:
         for penetration in PENETRATIONS:
             if not any((name, m, penetration, s) in metrics for m, _ in MODES for s in seeds):
                 continue
-            cells, met = verdict(metrics, name, penetration, seeds, route_choice)
-            met_all = met_all and met
+            cells, verdicts[(name, penetration)] = verdict(metrics, name, penetration, seeds,
+                                                           route_choice)
             rows.append(f"| {name} | {penetration:g} | " + " | ".join(cells) + " |")
-    return rows, met_all
+    return rows, verdicts
+
+
+def overall(verdicts):
+    """The section's one-line verdict."""
+    missed = [f"{name} at {p:g}" for (name, p), v in verdicts.items() if v == "missed"]
+    spread = [f"{name} at {p:g}" for (name, p), v in verdicts.items() if v == "within spread"]
+    if missed:
+        return "missed beyond the seeds' spread: " + "; ".join(missed)
+    if spread:
+        return "every miss is within the seeds' spread: " + "; ".join(spread)
+    return "every scenario shown met"
 
 
 def group_cells(runs, group):
@@ -206,7 +239,7 @@ def harm_table(metrics, corpus, seeds):
 
 
 def section(metrics, corpus, seeds):
-    rows, met_all = table(metrics, corpus, seeds)
+    rows, verdicts = table(metrics, corpus, seeds)
     missing = [name for name, _, _, _ in corpus
                if not any(key[0] == name for key in metrics)]
     demand = [" ".join(c) for level, period, seed in DEMAND_LEVELS for c in bad_hersfeld_commands(
@@ -221,8 +254,10 @@ def section(metrics, corpus, seeds):
             "paired; arrivals are sums over the seeds. The verdict needs every run complete, "
             f"released vehicles under {100 * MAX_RELEASED_SHARE:g} % of the controlled, at least "
             "the device's controlled arrivals, at most its controlled time loss and uncontrolled "
-            f"at most +{MAX_UNCONTROLLED_CHANGE:g} %.", ""] + rows + [
-            "", f"Verdict: {'every scenario shown met' if met_all else 'missed (see the rows)'}"
+            f"at most +{MAX_UNCONTROLLED_CHANGE:g} %. A miss is within the seeds' spread where "
+            "each criterion it misses is met by at least one seed on its own (the per-seed "
+            "figures straddle the limit); beyond it where every seed misses one.", ""] + rows + [
+            "", f"Verdict: {overall(verdicts)}"
             + (f"; not run yet: {', '.join(missing)}." if missing else "."), "",
             "### Where the vehicles ended, every mode", "",
             "Summed over the seeds: vehicles arrived of those in the demand, those still on the "

@@ -5,7 +5,8 @@ without it, failed under CI=true).
 
 A scenario meets its verdict with every run complete, at least the device's controlled arrivals,
 no more controlled time loss and uncontrolled within +2 %; it misses with one vehicle fewer
-arrived, with more released than 0.1 % of the controlled, or with a run incomplete; a
+arrived, with more released than 0.1 % of the controlled, or with a run incomplete; a miss that
+some seed does not share is "within the seeds' spread", one every seed shares is not; a
 robustness-only scenario is judged on completeness and releases alone.
 
     stress_report.py STRESS_PY SIM WORK_DIR SHARED_DIR
@@ -43,19 +44,42 @@ def fixture(stress, bayes_loss=80, **bayes):
 
 def verdicts(stress):
     met = lambda metrics, choice=True: stress.verdict(metrics, "X", 0.3, SEEDS, choice)
-    cells, ok = met(fixture(stress))
-    check(ok and cells[0] == "12/12" and cells[2] == "30/30 (30/30)" and cells[3].startswith("-20.0 %"),
+    cells, verdict = met(fixture(stress))
+    check(verdict == "met" and cells[0] == "12/12" and cells[2] == "30/30 (30/30)" and
+          cells[3] == "-20.0 % (-20, -20, -20)" and cells[4] == "+0.0 % (+0, +0, +0)",
           f"a clear gain must meet: {cells}")
+    check(cells[5] == "met", f"its verdict cell: {cells[5]}")
     metrics = fixture(stress)
     metrics[("X", "bayes", 0.3, 2)] = run_metrics(80, arrived=9)
-    check(not met(metrics)[1], "one vehicle fewer arrived must miss")
-    check(not met(fixture(stress, uncontrolled_loss=52))[1], "uncontrolled +4 % must miss")
-    check(not met(fixture(stress, bayes_loss=101))[1], "more controlled time loss must miss")
-    check(not met(fixture(stress, released=1))[1], "3 of 120 controlled released must miss")
+    cells, verdict = met(metrics)
+    check(verdict == "within spread" and cells[5] == "missed, within the seeds' spread",
+          f"one vehicle fewer arrived in one seed must miss within the spread: {verdict}")
+    check(met(fixture(stress, arrived=9))[1] == "missed", "fewer arrived in every seed must miss")
+    check(met(fixture(stress, uncontrolled_loss=52))[1] == "missed",
+          "uncontrolled +4 % in every seed must miss")
+    check(met(fixture(stress, bayes_loss=101))[1] == "missed",
+          "more controlled time loss in every seed must miss")
+    # Controlled time loss -20 %, +10 %, +30 % against the device: +6.7 % together, one seed
+    # gains. Then the uncontrolled +60 % in every seed.
+    metrics = fixture(stress)
+    metrics[("X", "bayes", 0.3, 2)] = run_metrics(110)
+    metrics[("X", "bayes", 0.3, 3)] = run_metrics(130)
+    check(met(metrics)[1] == "within spread", "a loss some seed does not share is in the spread")
+    for seed in SEEDS:
+        metrics[("X", "bayes", 0.3, seed)]["groups"]["uncontrolled"]["time_loss"] = 80
+    check(met(metrics)[1] == "missed", "no seed within +2 % for the uncontrolled must miss")
+    check(met(fixture(stress, released=1))[1] == "missed", "3 of 120 controlled released must miss")
     metrics = fixture(stress, bayes_loss=150)
-    check(met(metrics, choice=False)[1], "robustness only: time loss does not count")
+    check(met(metrics, choice=False)[1] == "met", "robustness only: time loss does not count")
     metrics[("X", "static", 0.3, 1)]["complete"] = False
-    check(not met(metrics, choice=False)[1], "robustness only: an incomplete run must miss")
+    check(met(metrics, choice=False)[1] == "missed", "robustness only: an incomplete run must miss")
+    both = {("X", 0.3): "within spread", ("Y", 1.0): "met"}
+    check(stress.overall(both) == "every miss is within the seeds' spread: X at 0.3",
+          f"the section's verdict: {stress.overall(both)}")
+    both[("Y", 1.0)] = "missed"
+    check(stress.overall(both) == "missed beyond the seeds' spread: Y at 1",
+          f"the section's verdict: {stress.overall(both)}")
+    check(stress.overall({("X", 0.3): "met"}) == "every scenario shown met", "all met")
     metrics = fixture(stress)
     metrics[("X", "bayes", 0.3, 2)] = run_metrics(80, arrived=7)
     metrics[("X", "bayes", 0.3, 2)]["groups"]["controlled"].update(
