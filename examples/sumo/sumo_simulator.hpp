@@ -17,9 +17,10 @@
 //   route). running(): vehicles departed and not arrived yet (those in a teleport included).
 //   observe(edge), unless constructed with observing = false (no navigator: nothing is read,
 //   observe() stays unknown): every step the adapter accumulates each edge's vehicle-weighted mean
-//   speed (reading only the edges SUMO's vehicles are on: the others hold none); at each observation_period it closes an interval (mean speed, mean vehicles, travel time
-//   = length / mean speed where there were vehicles, the speed at least kCrawl), and observe()
-//   returns the latest closed interval (negative: unknown). observe_turn(turn): the library's
+//   speed (reading only the edges SUMO's vehicles are on: the others hold none); at each
+//   observation_period it closes an interval (mean speed, mean vehicles, travel time = length /
+//   mean speed where there were vehicles, the speed at least kCrawl), and observe() returns the
+//   latest closed interval (negative: unknown). observe_turn(turn): the library's
 //   traffic::TurnQueueEstimator (traffic/turn_queues.hpp), fed every step with SUMO's halting
 //   vehicles in the car lanes of the edges it observes (those holding vehicles), closed with the
 //   same interval. signal_wait(turn): 0 while the turn's link shows green, else the seconds to the
@@ -168,7 +169,7 @@ class SumoSimulator {
     }
   };
   mutable std::unordered_map<std::string, CachedRoute> routes_;
-  std::vector<std::uint32_t> occupied_;  // this step's nodes holding a vehicle, ascending
+  std::vector<std::uint32_t> occupied_;       // this step's nodes holding a vehicle, ascending
   std::vector<std::uint32_t> occupied_mark_;  // by node: the stamp of the step that listed it
   std::uint32_t occupied_stamp_ = 1;
   std::vector<double> speed_time_, vehicle_steps_;  // of the open interval, by node
