@@ -12,6 +12,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -272,39 +273,88 @@ TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls bac
   CHECK_THROWS_AS(nav.control(demand[1].id), InvalidArgument);  // controlled twice
 }
 
-// The Bayesian policy, slowed by 2 ms on every other call.
+// The Bayesian policy, slowed by 20 ms on every other call.
 struct SlowEveryOther {
   decision::BayesianPolicy bayes;
   std::size_t calls = 0;
   decision::Decision decide(const decision::DecisionContext& context) {
-    if (calls++ % 2 == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (calls++ % 2 == 1) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     return bayes.decide(context);
   }
 };
 
-TEST_CASE("a decision's latency is its own: a slow policy shows in it, a slow sink does not") {
+// A batch policy whose prefetch takes 8 ms for each context it is given.
+struct SlowPrefetch {
+  decision::BayesianPolicy bayes;
+  std::size_t prefetched = 0;
+  void prefetch(std::span<const decision::DecisionContext* const> batch) {
+    prefetched += batch.size();
+    std::this_thread::sleep_for(std::chrono::milliseconds(8) * batch.size());
+  }
+  decision::Decision decide(const decision::DecisionContext& context) {
+    return bayes.decide(context);
+  }
+};
+
+// The latencies of the first 40 decisions of a Grid 4x4 run, with a sink that takes 40 ms.
+template <class Policy>
+std::vector<double> first_latencies(Policy& policy, navigate::NavigatorStats& stats) {
   const Grid g;
-  std::vector<io::Demand> demand(g.demand.begin(), g.demand.begin() + 60);
+  std::vector<io::Demand> demand(g.demand.begin(), g.demand.begin() + 120);
   sim::QueueSimulator queue(g.net, g.tg, demand);
-  SlowEveryOther policy;
   std::vector<double> latency_us;
   navigate::Navigator nav(g.net, g.tg, queue, policy, {}, [&](const navigate::DecisionRecord& r) {
     latency_us.push_back(r.latency_us);
-    std::this_thread::sleep_for(std::chrono::milliseconds(4));  // a sink writing slowly
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));  // a sink writing slowly
   });
   while (!queue.finished() && queue.time() < 20000 && latency_us.size() < 40) {
     queue.step();
     for (const std::string& name : queue.departed()) nav.control(name);
     nav.update();
   }
-  REQUIRE(latency_us.size() >= 20);
-  REQUIRE(latency_us.size() == policy.calls);  // one record for each call of the policy
-  for (std::size_t i = 0; i < latency_us.size(); ++i) {
-    CAPTURE(i);
-    CHECK(latency_us[i] > 0);
-    if (i % 2 == 1) CHECK(latency_us[i] >= 2000);  // the policy's sleep is the decision's time
-    if (i % 2 == 0) CHECK(latency_us[i] < 2000);   // and neither it nor the sink's leaks over
+  stats = nav.stats();
+  return latency_us;
+}
+
+TEST_CASE("a decision's latency is its own: a slow policy shows in it, a slow sink does not") {
+  SUBCASE("a policy slow on every other call") {
+    SlowEveryOther policy;
+    navigate::NavigatorStats stats;
+    const std::vector<double> latency_us = first_latencies(policy, stats);
+    REQUIRE(latency_us.size() >= 20);
+    REQUIRE(latency_us.size() == policy.calls);  // one record for each call of the policy
+    // Batches of several decisions: phase b of one must not count the others' policy or sink.
+    CHECK(stats.batches < stats.decisions);
+    for (std::size_t i = 0; i < latency_us.size(); ++i) {
+      CAPTURE(i);
+      if (i % 2 == 1) CHECK(latency_us[i] >= 20000);  // the policy's sleep is the decision's time
+      if (i % 2 == 0) CHECK(latency_us[i] < 10000);   // and neither it nor the sink's leaks over
+    }
   }
+  SUBCASE("a batch policy's prefetch is shared out among the decisions it prepared") {
+    SlowPrefetch policy;
+    navigate::NavigatorStats stats;
+    const std::vector<double> latency_us = first_latencies(policy, stats);
+    REQUIRE(latency_us.size() >= 20);
+    CHECK(policy.prefetched >= latency_us.size());
+    for (const double us : latency_us) {
+      CHECK(us >= 8000);         // its share: 8 ms a context
+      CHECK(us < 8000 + 10000);  // not the sink's 40 ms
+    }
+  }
+}
+
+TEST_CASE("a due decision's own time: phase a's, then phase b's from its start") {
+  const std::string name = "v";
+  navigate::TrackedVehicle vehicle;
+  navigate::DueDecision d(name, vehicle, navigate::VehiclePosition{}, NodeId(0));
+  d.build_seconds = 0.003;
+  d.begin_phase_b();
+  const double right_away = d.own_us();
+  CHECK(right_away >= 3000);
+  CHECK(right_away < 3000 + 5000);
+  std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  CHECK(d.own_us() >= 3000 + 10000);
 }
 
 TEST_CASE("a vehicle the simulator loses before its plan is set is counted, the others arrive") {

@@ -37,7 +37,10 @@
 //   The context carries SUMO ids (vehicle, edges, next junction, mandatory edges still ahead,
 //   avoided edges).
 //   build_batch(batch, coordinator, now): the coordinator's snapshot at `now`, then build() of
-//   every due decision on options.threads threads (an exception is kept in its d.error).
+//   every due decision on options.threads threads (an exception is kept in its d.error), each
+//   timed (d.build_seconds). prefetch(policy, batch): a BatchDecisionPolicy's prefetch of the
+//   contexts with two candidates or more, its time shared equally among them (build_seconds);
+//   DueDecision::own_us() is phase a's time plus phase b's since begin_phase_b().
 //   build() reads only the travel times, the Markov chain and d: it is safe on several threads at
 //   once, each with its own query, while nothing observes.
 //   Complexity: one alternatives query, then O(k * route) plus make_candidate's draws.
@@ -56,6 +59,7 @@
 #include "dynroute/core/threads.hpp"
 #include "dynroute/decision/context.hpp"
 #include "dynroute/decision/features.hpp"
+#include "dynroute/decision/policy.hpp"
 #include "dynroute/ksp/alternatives.hpp"
 #include "dynroute/navigate/coordinator.hpp"
 #include "dynroute/navigate/options.hpp"
@@ -98,6 +102,27 @@ struct DueDecision {
     return 1e6 * (build_seconds + b.count());
   }
 };
+
+// A BatchDecisionPolicy gets every context of the batch with two candidates or more at once
+// (e.g. a language model's requests sent concurrently); its time is shared out equally among
+// them as part of their phase a. Nothing for other policies.
+template <class P>
+void prefetch(P& policy, std::vector<DueDecision>& batch) {
+  if constexpr (decision::BatchDecisionPolicy<P>) {
+    std::vector<const decision::DecisionContext*> contexts;
+    std::vector<DueDecision*> sent;
+    for (DueDecision& d : batch) {
+      if (d.error || d.context.candidates.size() < 2) continue;
+      contexts.push_back(&d.context);
+      sent.push_back(&d);
+    }
+    if (contexts.empty()) return;
+    const auto start = std::chrono::steady_clock::now();
+    policy.prefetch(contexts);
+    const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+    for (DueDecision* d : sent) d->build_seconds += took.count() / static_cast<double>(sent.size());
+  }
+}
 
 namespace detail {
 

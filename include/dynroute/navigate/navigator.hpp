@@ -100,7 +100,6 @@ class Navigator {
   }
   std::optional<DueDecision> due(const std::string& name, TrackedVehicle& v);
   void decide_batch(std::vector<DueDecision>& batch);
-  void prefetch(const std::vector<DueDecision>& batch);
   void conclude(DueDecision& d);
   void apply(DueDecision& d, const decision::Decision& choice);
 
@@ -226,19 +225,8 @@ void Navigator<S, P>::decide_batch(std::vector<DueDecision>& batch) {
     d.seed = ++decision_number_;
   }
   builder_.build_batch(batch, *coordinator_, sim_->time());
-  prefetch(batch);
+  prefetch(*policy_, batch);
   for (DueDecision& d : batch) conclude(d);
-}
-
-template <TrafficSimulator S, decision::DecisionPolicy P>
-void Navigator<S, P>::prefetch(const std::vector<DueDecision>& batch) {
-  if constexpr (decision::BatchDecisionPolicy<P>) {
-    std::vector<const decision::DecisionContext*> contexts;
-    for (const DueDecision& d : batch) {
-      if (!d.error && d.context.candidates.size() >= 2) contexts.push_back(&d.context);
-    }
-    if (!contexts.empty()) policy_->prefetch(contexts);
-  }
 }
 
 template <TrafficSimulator S, decision::DecisionPolicy P>
