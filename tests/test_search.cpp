@@ -344,6 +344,45 @@ TEST_CASE("ReachCheck agrees with Floyd-Warshall under filters, whatever the hin
   CHECK(cut > 5000);
 }
 
+TEST_CASE("ReachCheck's work: a cut seen from its small side, a hinted path followed first") {
+  dynroute::detail::ReachCheck<StaticDigraph> check;
+  auto no_hint = [](NodeId) { return ArcId::invalid(); };
+  auto any_node = [](NodeId) { return true; };
+  SUBCASE("s on a cycle of 500 nodes, t reached only from a node nothing reaches") {
+    std::vector<ArcEnds> arcs;
+    for (std::uint32_t v = 0; v < 500; ++v) arcs.push_back({NodeId(v), NodeId((v + 1) % 500)});
+    arcs.push_back({NodeId(500), NodeId(501)});  // t = 501, its one way in from 500
+    const StaticDigraph g(502, arcs);
+    std::size_t asked = 0;
+    auto arc_ok = [&](ArcId) { return ++asked, true; };
+    CHECK_FALSE(check.reaches(g, NodeId(0), NodeId(501), arc_ok, any_node, no_hint));
+    CHECK(asked <= 8);  // the backward side runs out after node 500; not 500 forward steps
+  }
+  SUBCASE("the forward side takes the hinted arc first, wherever it is listed") {
+    // s = 0 has arcs to 3 (listed first), 1 and 2, which all lead to 4; t = 9 has its one way
+    // in from 8, which nothing reaches. Forward from 0, then backward from 9, then forward from
+    // the node the first forward step put on top.
+    const std::vector<ArcEnds> arcs = {{NodeId(0), NodeId(3)}, {NodeId(0), NodeId(1)},
+                                       {NodeId(0), NodeId(2)}, {NodeId(1), NodeId(4)},
+                                       {NodeId(2), NodeId(4)}, {NodeId(3), NodeId(4)},
+                                       {NodeId(8), NodeId(9)}};
+    const StaticDigraph g(10, arcs);
+    std::vector<std::uint32_t> tails;  // of the arcs asked, in order
+    auto arc_ok = [&](ArcId a) { return tails.push_back(g.tail(a).value()), true; };
+    const ArcId to_3 = *g.out_arcs(NodeId(0)).begin();
+    REQUIRE(g.head(to_3) == NodeId(3));
+    auto hint = [&](NodeId v) { return v == NodeId(0) ? to_3 : ArcId::invalid(); };
+    CHECK_FALSE(check.reaches(g, NodeId(0), NodeId(9), arc_ok, any_node, hint));
+    REQUIRE(tails.size() >= 5);
+    CHECK(tails[3] == 8);  // the backward side's turn
+    CHECK(tails[4] == 3);  // then 3, the hinted arc's head
+    tails.clear();
+    CHECK_FALSE(check.reaches(g, NodeId(0), NodeId(9), arc_ok, any_node, no_hint));
+    REQUIRE(tails.size() >= 5);
+    CHECK(tails[4] == 2);  // unhinted, the arc listed last is on top
+  }
+}
+
 TEST_CASE("query objects reset between queries: interleaved queries equal fresh ones") {
   std::mt19937_64 rng(5);
   for (int round = 0; round < 300; ++round) {
