@@ -28,9 +28,12 @@ struct Scripted {
   double time = 0;
   std::map<std::string, int> edge_vehicles, lane_halting;
   std::map<std::string, double> edge_speed;
-  // Vehicles by id and the road SUMO names for each, beside one vehicle "on:EDGE" for every
-  // edge edge_vehicles gives vehicles.
+  // Vehicles by id and the road SUMO names for each, beside (if auto_vehicles) one vehicle
+  // "on:EDGE" for every edge edge_vehicles gives vehicles.
   std::map<std::string, std::string> vehicle_roads;
+  bool auto_vehicles = true;
+  int id_lists = 0, road_reads = 0;
+  std::map<std::string, int> edge_reads_by_id;
   std::vector<std::string> departed, arrived;
   int edge_reads = 0, lane_reads = 0;
   // One vehicle: its route (SUMO's id and edges), where it is, and the routes set on it.
@@ -57,15 +60,17 @@ struct FakeApi {
   };
   struct Vehicle {
     static std::vector<std::string> getIDList() {
+      ++scripted.id_lists;
       std::vector<std::string> ids;
       for (const auto& [edge, count] : scripted.edge_vehicles) {
-        if (count > 0) ids.push_back("on:" + edge);
+        if (count > 0 && scripted.auto_vehicles) ids.push_back("on:" + edge);
       }
       for (const auto& [id, road] : scripted.vehicle_roads) ids.push_back(id);
       return ids;
     }
     static int getRouteIndex(const std::string&) { return scripted.route_index; }
     static std::string getRoadID(const std::string& v) {
+      ++scripted.road_reads;
       if (scripted.vehicle_roads.contains(v)) return scripted.vehicle_roads[v];
       if (v.starts_with("on:")) return v.substr(3);
       return scripted.route[static_cast<std::size_t>(scripted.route_index)];
@@ -84,6 +89,7 @@ struct FakeApi {
   struct Edge {
     static int getLastStepVehicleNumber(const std::string& id) {
       ++scripted.edge_reads;
+      ++scripted.edge_reads_by_id[id];
       return scripted.edge_vehicles[id];
     }
     static double getLastStepMeanSpeed(const std::string& id) { return scripted.edge_speed[id]; }
@@ -200,6 +206,8 @@ TEST_CASE("without a navigator the adapter reads nothing; running counts departu
   for (int step = 0; step < 20; ++step) sim.step();
   CHECK(scripted.edge_reads == 0);
   CHECK(scripted.lane_reads == 0);
+  CHECK(scripted.id_lists == 0);  // not even the list of vehicles
+  CHECK(scripted.road_reads == 0);
   CHECK(sim.observe(f.edge("E0")).mean_speed < 0);  // unknown
   CHECK_FALSE(sim.observe_turn(f.turn("E0", "E1")).has_value());
   // Observing, the count is the same; an arrival never seen departing does not wrap it round.
@@ -228,18 +236,27 @@ TEST_CASE("only the edges SUMO's vehicles are on are read, each once a step") {
   for (int step = 0; step < 10; ++step) {
     scripted.edge_vehicles = {{"E0", 3}, {"E1", 0}};
     scripted.edge_speed = {{"E0", 2.0}};
+    scripted.edge_reads_by_id.clear();
+    scripted.id_lists = scripted.road_reads = 0;
     sim.step();
-    CHECK(scripted.edge_reads == 2 * (step + 1));  // E0 and E1, each once
+    // E0 and E1 once each; one list of SUMO's vehicles and one road read for each of its six.
+    CHECK(scripted.edge_reads_by_id == std::map<std::string, int>{{"E0", 1}, {"E1", 1}});
+    CHECK(scripted.id_lists == 1);
+    CHECK(scripted.road_reads == 6);
   }
+  CHECK(scripted.edge_reads == 20);
   const traffic::EdgeObservation e0 = sim.observe(f.edge("E0"));
   CHECK(e0.vehicles == doctest::Approx(3.0));  // read once a step, not once a vehicle
   CHECK(e0.mean_speed == doctest::Approx(2.0));
   CHECK(sim.observe(f.edge("E1")).vehicles == doctest::Approx(0.0));
   CHECK(sim.observe(f.edge("E1")).mean_speed < 0);  // no vehicle drove it: unknown
   CHECK(sim.observe(f.edge("E2")).mean_speed < 0);
-  // A step where SUMO's vehicles are all elsewhere reads no edge.
+  // A step where SUMO's vehicles are all elsewhere reads no edge, whatever an edge would say:
+  // the rule trusts that SUMO's count follows its vehicles' roads (checked against whole runs,
+  // docs/design-notes.md), so E2's count of 5 with no vehicle on it is not asked for.
   scripted.vehicle_roads = {{"j", ":J1_0_0"}};
-  scripted.edge_vehicles = {};
+  scripted.auto_vehicles = false;
+  scripted.edge_vehicles = {{"E2", 5}};
   sim.step();
   CHECK(scripted.edge_reads == 20);
 }
