@@ -17,7 +17,8 @@ The verdict of a scenario (its seeds paired with the device's): every run comple
 released fewer than 0.1 % of the controlled; controlled arrivals at least the device's; controlled
 mean time loss at most the device's; uncontrolled at most +2 %. Robustness-only scenarios are
 judged on the first two. A miss is "within the seeds' spread" where each criterion missed is still
-met by some seed on its own, "beyond" it (a plain miss) where every seed misses one.
+met by some seed on its own (not necessarily the same seed for each), "beyond" it (a plain miss)
+where every seed misses the same criterion.
 """
 import argparse
 import os
@@ -256,7 +257,8 @@ def section(metrics, corpus, seeds):
             "the device's controlled arrivals, at most its controlled time loss and uncontrolled "
             f"at most +{MAX_UNCONTROLLED_CHANGE:g} %. A miss is within the seeds' spread where "
             "each criterion it misses is met by at least one seed on its own (the per-seed "
-            "figures straddle the limit); beyond it where every seed misses one.", ""] + rows + [
+            "figures straddle the limit); beyond it where every seed misses the same "
+            "one.", ""] + rows + [
             "", f"Verdict: {overall(verdicts)}"
             + (f"; not run yet: {', '.join(missing)}." if missing else "."), "",
             "### Where the vehicles ended, every mode", "",

@@ -68,6 +68,17 @@ def verdicts(stress):
     for seed in SEEDS:
         metrics[("X", "bayes", 0.3, seed)]["groups"]["uncontrolled"]["time_loss"] = 80
     check(met(metrics)[1] == "missed", "no seed within +2 % for the uncontrolled must miss")
+    # Each seed misses a different criterion (one fewer arrived; controlled +30 %; uncontrolled
+    # +20 %): each criterion is still met by two seeds, so the miss is within the spread.
+    metrics = fixture(stress)
+    metrics[("X", "bayes", 0.3, 1)] = run_metrics(80, arrived=9)
+    metrics[("X", "bayes", 0.3, 2)] = run_metrics(130)
+    metrics[("X", "bayes", 0.3, 3)] = run_metrics(80, uncontrolled_loss=60)
+    check(met(metrics)[1] == "within spread", "criteria are judged one by one over the seeds")
+    # The controlled time loss is judged on the seeds' mean: -20, -20, +10 % is met.
+    metrics = fixture(stress)
+    metrics[("X", "bayes", 0.3, 3)] = run_metrics(110)
+    check(met(metrics)[1] == "met", "a mean gain with one seed worse is met")
     check(met(fixture(stress, released=1))[1] == "missed", "3 of 120 controlled released must miss")
     metrics = fixture(stress, bayes_loss=150)
     check(met(metrics, choice=False)[1] == "met", "robustness only: time loss does not count")
