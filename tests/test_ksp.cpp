@@ -428,6 +428,30 @@ TEST_CASE("alternatives: every method returns valid, dissimilar paths with stret
   }
 }
 
+TEST_CASE("ESX puts back a batch that would cut s from t and excludes the next arcs instead") {
+  // 0 -> {1, 2} -> 3 -> 4 -> {5, 6} -> 7: every way passes the bridge 3 -> 4, the longest arc,
+  // which ESX's first batch would exclude. Weights (= lengths) 3, the bridge 10, the arcs 0 -> 2
+  // and 4 -> 6 4.
+  const std::vector<ArcEnds> arcs = {
+      {NodeId(0), NodeId(1)}, {NodeId(0), NodeId(2)}, {NodeId(1), NodeId(3)},
+      {NodeId(2), NodeId(3)}, {NodeId(3), NodeId(4)}, {NodeId(4), NodeId(5)},
+      {NodeId(4), NodeId(6)}, {NodeId(5), NodeId(7)}, {NodeId(6), NodeId(7)}};
+  const std::vector<std::int64_t> w = {3, 4, 3, 3, 10, 3, 4, 3, 3};
+  const auto wg = make_weighted_graph<std::int64_t>(8, arcs, w);
+  AlternativesOptions o;
+  o.method = AlternativesMethod::esx;
+  o.k = 3;
+  o.theta = 0.8;
+  const auto got = alternatives(wg.graph, wg.weight, NodeId(0), NodeId(7), o);
+  // The shortest (22, by 1 and 5); then, the bridge put back, one by 2 (23: it shares 16 of 22).
+  REQUIRE(got.paths.size() >= 2);
+  CHECK(got.costs[0] == 22);
+  CHECK(got.paths[0].nodes ==
+        std::vector<NodeId>{NodeId(0), NodeId(1), NodeId(3), NodeId(4), NodeId(5), NodeId(7)});
+  CHECK(got.costs[1] == 23);
+  CHECK(got.paths[1].nodes[1] == NodeId(2));
+}
+
 TEST_CASE("alternatives report their work: the nodes their searches touched") {
   // At least every node of the paths returned (each was settled or labelled by some search), at
   // most every node once per search plus the tree.
