@@ -92,7 +92,7 @@ struct DueDecision {
   decision::DecisionContext context;
   std::vector<std::vector<double>> entry_times;  // per candidate, of its later edges
   std::exception_ptr error;
-  double build_seconds = 0;                          // phase a's wall time for this decision
+  double build_seconds = 0;  // phase a's wall time for this decision, its prefetch share too
   std::chrono::steady_clock::time_point concluding;  // when phase b began it
 
   void begin_phase_b() { concluding = std::chrono::steady_clock::now(); }
