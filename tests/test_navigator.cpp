@@ -3,7 +3,8 @@
 // start at the vehicle's edge, are paths, end at its destination, pass its mandatory edges and
 // avoid its avoided ones; every controlled vehicle arrives; a vehicle that vanishes is skipped and
 // counted; a policy that always fails falls back; the same run decides the same twice and on
-// 1 or 2 threads; on Ingolstadt21, no decision is made on an edge with one way on.
+// 1 or 2 threads; each decision's latency is its own (a slow policy or prefetch shows in it, a
+// slow sink does not); on Ingolstadt21, no decision is made on an edge with one way on.
 #include <doctest/doctest.h>
 
 #include <algorithm>
