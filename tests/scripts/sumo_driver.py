@@ -2,8 +2,8 @@
 """dynroute-sumo end to end in SUMO. On the generated Manhattan (no data files): every controlled
 vehicle arrives, SUMO took every route, decisions were made with rationales naming candidates,
 two runs with the same seed write identical metrics.json (outside "timing" and "provenance", which
-names the commit, SUMO's version and the command) and decisions.jsonl,
-libtraci gives what libsumo gives, the sumo-rerouting mode equips exactly the controlled vehicles,
+names the commit, SUMO's version and the command) and decisions.jsonl, the timing's parts add up
+and each decision's own latency lies inside its step's update, libtraci gives what libsumo gives, the sumo-rerouting mode equips exactly the controlled vehicles,
 and `compare` prints the modes and writes a PNG; --request rewrites the drawn share of the demand;
 SUMO killed mid-run (libtraci) ends the run with exit 3, a message saying so and the metrics
 gathered so far, marked "complete": false. On Grid 4x4 (../shared; skipped without it, failed
@@ -88,6 +88,10 @@ def manhattan(sim, out):
     check(t1["observe_s"] > 0 and t1["navigator_step_us"]["max"] > 0 and parts <= t1["wall_s"]
           and 0 < t1["record_s"] < t1["navigator_s"],
           f"manhattan: timing parts do not add up: {t1}")
+    # Each decision's own time lies inside its step's update.
+    latency, step = t1["latency_us"], t1["navigator_step_us"]
+    check(0 < latency["p50"] <= latency["max"] <= step["max"],
+          f"manhattan: decision latency not inside the updates: {latency} against {step}")
     check(os.path.getsize(os.path.join(first, "tripinfo.xml")) > 0, "no tripinfo.xml")
     rerouting = os.path.join(out, "sumo-rerouting")
     run(sim, "--scenario", "manhattan", "--policy", "sumo-rerouting", "--seed", "3", "--out", rerouting)
