@@ -152,9 +152,8 @@ def verdict(metrics, name, penetration, seeds, route_choice, mode="bayes"):
     c_change = change(loss(a_runs, "controlled"), loss(d_runs, "controlled"))
     u_change = change(loss(a_runs, "uncontrolled"), loss(d_runs, "uncontrolled"))
     result = "met"
-    if complete != planned or released > MAX_RELEASED_SHARE * max(1, controlled):
-        result = "missed"
-    elif route_choice and len(pairs) != len(seeds):
+    if (complete != planned or released > MAX_RELEASED_SHARE * max(1, controlled)
+            or (route_choice and len(pairs) != len(seeds))):
         result = "missed"
     elif route_choice:
         criteria = judged(pairs, c_change, u_change)
@@ -162,13 +161,13 @@ def verdict(metrics, name, penetration, seeds, route_choice, mode="bayes"):
             spread = all(together or alone for together, alone in criteria)
             result = "within spread" if spread else "missed"
     per_seed = lambda group: ", ".join(f"{x:+.0f}" for x in seed_changes(pairs, group))
-    shown = {"met": "met", "missed": "missed", "within spread": "missed, within the seeds' spread"}
     cells = [f"{complete}/{planned}", f"{released} of {controlled}",
              f"{arrivals(a_runs, 'controlled')}/{counts(a_runs, 'controlled')} "
              f"({arrivals(d_runs, 'controlled')}/{counts(d_runs, 'controlled')})",
              f"{c_change:+.1f} % ({per_seed('controlled')})",
              "none" if u_change != u_change else f"{u_change:+.1f} % ({per_seed('uncontrolled')})",
-             shown[result] + ("" if route_choice else " (robustness only)")]
+             ("missed, within the seeds' spread" if result == "within spread" else result)
+             + ("" if route_choice else " (robustness only)")]
     return cells, result
 
 
