@@ -169,7 +169,7 @@ class SumoSimulator {
     }
   };
   mutable std::unordered_map<std::string, CachedRoute> routes_;
-  std::vector<std::uint32_t> occupied_;       // this step's nodes holding a vehicle, ascending
+  std::vector<std::uint32_t> occupied_;       // this step's nodes holding a vehicle
   std::vector<std::uint32_t> occupied_mark_;  // by node: the stamp of the step that listed it
   std::uint32_t occupied_stamp_ = 1;
   std::vector<double> speed_time_, vehicle_steps_;  // of the open interval, by node
@@ -247,7 +247,8 @@ void SumoSimulator<Api>::step() {
   observe_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// The edges that hold a vehicle, in node order: SUMO counts a vehicle on the edge its front lane
+// The edges that hold a vehicle, each once (in no particular order: every edge's sums are its
+// own): SUMO counts a vehicle on the edge its front lane
 // belongs to, which is the edge Vehicle::getRoadID names, so an edge no vehicle names holds none.
 // One lookup a vehicle instead of one an edge (Bad Hersfeld: 4,057 edges, a few hundred vehicles).
 template <class Api>
@@ -266,7 +267,6 @@ void SumoSimulator<Api>::find_occupied() {
     std::fill(occupied_mark_.begin(), occupied_mark_.end(), 0);
     occupied_stamp_ = 1;
   }
-  std::sort(occupied_.begin(), occupied_.end());
 }
 
 template <class Api>
