@@ -34,6 +34,7 @@ endfunction()
 
 dynroute_add_test(test_graph_io SOURCES test_graph_io.cpp)
 dynroute_add_test(test_search SOURCES test_search.cpp)
+dynroute_add_test(test_time_dependent SOURCES test_time_dependent.cpp)
 dynroute_add_test(test_landmarks SOURCES test_landmarks.cpp)
 dynroute_add_test(test_sumo_parse SOURCES test_sumo_parse.cpp LIBS dynroute::sumo)
 dynroute_add_test(test_sumo_nets SHARED SOURCES test_sumo_nets.cpp LIBS dynroute::sumo dynroute::gzip)
@@ -45,7 +46,8 @@ dynroute_add_test(test_roadgraphs SHARED SOURCES test_roadgraphs.cpp)
 # the sanitizer pass runs the rest.
 if(NOT DYNROUTE_SANITIZE)
 # Named concepts reject wrong types with a readable message (and the control compiles).
-foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights not_a_policy:DecisionPolicy
+foreach(case not_a_digraph:Digraph not_arc_weights:ArcWeights not_arc_durations:ArcDurations
+             not_a_policy:DecisionPolicy
              not_a_simulator:TrafficSimulator)
   string(REPLACE ":" ";" parts ${case})
   list(GET parts 0 file)

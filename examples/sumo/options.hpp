@@ -20,6 +20,7 @@ namespace sumo_driver {
 struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
+  std::string earliest_way = dynroute::navigate::NavigatorOptions{}.earliest_way ? "on" : "off";
   std::string request;                        // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
   std::string command;                        // the command line, for metrics.json's provenance
   double hold_gain = 0, hold_share = 0;       // the navigator's do-no-harm rule (0, 0: off)
@@ -98,6 +99,10 @@ inline void add_navigator_options(CLI::App& app, Options& o) {
   app.add_option("--signal-lookahead", o.signal_lookahead,
                  "s ahead within which candidates wait as the signal plans say (default 90)")
       ->check(driver_kit::non_negative());
+  app.add_option("--earliest-way", o.earliest_way,
+                 "on: the earliest way to the target by the signals' plans (a time-dependent "
+                 "search) is a candidate beside the alternatives (default off)")
+      ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--decision-distance", o.decision_distance,
                  "m before the end of its edge at which a vehicle decides (default 60)")
       ->check(driver_kit::non_negative());

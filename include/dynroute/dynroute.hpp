@@ -46,6 +46,7 @@
 #include "dynroute/search/random_pairs.hpp"
 #include "dynroute/search/reverse_tree.hpp"
 #include "dynroute/search/segment_graph.hpp"
+#include "dynroute/search/time_dependent.hpp"
 
 #include "dynroute/traffic/edge_law.hpp"
 #include "dynroute/traffic/markov.hpp"

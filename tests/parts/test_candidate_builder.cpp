@@ -560,4 +560,34 @@ TEST_CASE("queued and looping at once: each alternative counted once, the plan k
   CHECK(d.context.candidates[0].nodes == round);
 }
 
+TEST_CASE("candidate builder: the earliest way by the signals' plans joins the alternatives") {
+  Diamond g(testing::signal_choice_net);
+  g.options.k = 2;
+  const std::vector<NodeId> middle = g.route({"in", "m1", "m2", "out"});
+  const std::string name = "v";
+  navigate::TrackedVehicle& v = g.tracker.control(name, {});
+  const auto ways = [&](double now) {
+    navigate::DueDecision d = g.due(name, v, g.north);
+    d.now = now;
+    g.builder.build(d, g.query, g.no_delay);
+    REQUIRE_FALSE(d.error);
+    std::vector<std::vector<NodeId>> out;
+    for (const auto& c : d.context.candidates) out.push_back(c.nodes);
+    return out;
+  };
+  // By the average waits the two alternatives are north and middle.
+  CHECK(ways(12) == std::vector{g.north, middle});
+  g.options.earliest_way = true;
+  // At about 30 s only south's signal is green: the earliest way, added after them.
+  CHECK(ways(12) == std::vector{g.north, middle, g.south});
+  // At about 70 s north's is green and south's red: the earliest way is north, listed already.
+  CHECK(ways(52) == std::vector{g.north, middle});
+  // Through an avoided edge it is not offered.
+  navigate::TrackedVehicle& w = g.tracker.control("w", {.mandatory = {}, .avoid = {g["s2"]}});
+  navigate::DueDecision d = g.due("w", w, g.north);
+  g.builder.build(d, g.query, g.no_delay);
+  REQUIRE(d.context.candidates.size() == 2);
+  CHECK(d.context.candidates[1].nodes == middle);
+}
+
 }  // namespace candidate_builder_test

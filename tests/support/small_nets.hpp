@@ -126,4 +126,48 @@ inline const std::string signal_net = R"(<?xml version="1.0" encoding="UTF-8"?>
 </net>
 )";
 
+// Three ways from "in" to "out", each with a signal halfway: north n1, n2 (400 m) and middle
+// m1, m2 (405 m) red for the first 60 s of their 100 s cycles, south s1, s2 (410 m) green only
+// from 20 to 40 s. By the plans' average waits (18 s north and middle, 32 s south) south is the
+// slowest; a vehicle reaching the signals at about 30 s finds only south's green.
+inline const std::string signal_choice_net = R"(<net version="1.9">
+    <edge id="in" from="J0" to="J1"><lane id="in_0" index="0" speed="13.9" length="300"/></edge>
+    <edge id="n1" from="J1" to="J2"><lane id="n1_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="n2" from="J2" to="J4"><lane id="n2_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="m1" from="J1" to="J8"><lane id="m1_0" index="0" speed="13.9" length="205"/></edge>
+    <edge id="m2" from="J8" to="J4"><lane id="m2_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="s1" from="J1" to="J3"><lane id="s1_0" index="0" speed="13.9" length="210"/></edge>
+    <edge id="s2" from="J3" to="J4"><lane id="s2_0" index="0" speed="13.9" length="200"/></edge>
+    <edge id="out" from="J4" to="J5"><lane id="out_0" index="0" speed="13.9" length="100"/></edge>
+    <tlLogic id="J2" type="static" programID="0" offset="0">
+        <phase duration="60" state="r"/>
+        <phase duration="40" state="G"/>
+    </tlLogic>
+    <tlLogic id="J8" type="static" programID="0" offset="0">
+        <phase duration="60" state="r"/>
+        <phase duration="40" state="G"/>
+    </tlLogic>
+    <tlLogic id="J3" type="static" programID="0" offset="0">
+        <phase duration="20" state="r"/>
+        <phase duration="20" state="G"/>
+        <phase duration="60" state="r"/>
+    </tlLogic>
+    <junction id="J0" type="dead_end" x="0" y="0"/>
+    <junction id="J1" type="priority" x="300" y="0"/>
+    <junction id="J2" type="traffic_light" x="450" y="100"/>
+    <junction id="J8" type="traffic_light" x="450" y="0"/>
+    <junction id="J3" type="traffic_light" x="450" y="-100"/>
+    <junction id="J4" type="priority" x="600" y="0"/>
+    <junction id="J5" type="dead_end" x="700" y="0"/>
+    <connection from="in" to="n1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="in" to="m1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="in" to="s1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="n1" to="n2" fromLane="0" toLane="0" tl="J2" linkIndex="0" dir="s" state="O"/>
+    <connection from="m1" to="m2" fromLane="0" toLane="0" tl="J8" linkIndex="0" dir="s" state="O"/>
+    <connection from="s1" to="s2" fromLane="0" toLane="0" tl="J3" linkIndex="0" dir="s" state="O"/>
+    <connection from="n2" to="out" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="m2" to="out" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="s2" to="out" fromLane="0" toLane="0" dir="l" state="M"/>
+</net>)";
+
 }  // namespace dynroute::testing

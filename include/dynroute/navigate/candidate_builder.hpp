@@ -11,6 +11,10 @@
 //       any turnaround; no_revisits: a junction passed twice), while at least one alternative
 //       passes the rule; the plan's own way is never left out for it (counted in
 //       d.left_out.looping);
+//     - with options.earliest_way, the earliest way to the target on the candidates' timeline
+//       (TimeDependentDijkstra over RouteTiming::step plus search_delay[head]: each signal within
+//       the lookahead waits as its plan gives at the arrival the search predicts) is added
+//       after them, unless already listed or left out by the loop or lane rules below;
 //     - a vehicle on its plan whose edge is filled to at least options.keep_turn_occupancy of its
 //       storage changes no lanes: alternatives that leave the edge by a turn other than the
 //       plan's that its lane (d.at.lane) does not lead into are left out (counted in
@@ -43,7 +47,8 @@
 //   DueDecision::own_us() is phase a's time plus phase b's since begin_phase_b().
 //   build() reads only the travel times, the Markov chain and d: it is safe on several threads at
 //   once, each with its own query, while nothing observes.
-//   Complexity: one alternatives query, then O(k * route) plus make_candidate's draws.
+//   Complexity: one alternatives query (and one time-dependent search), then O(k * route) plus
+//   make_candidate's draws.
 #pragma once
 
 #include <algorithm>
@@ -66,6 +71,7 @@
 #include "dynroute/navigate/route_timing.hpp"
 #include "dynroute/navigate/traffic_state.hpp"
 #include "dynroute/navigate/vehicle_tracker.hpp"
+#include "dynroute/search/time_dependent.hpp"
 
 namespace dynroute::navigate {
 
@@ -135,11 +141,28 @@ struct LoadedTimes {
   }
 };
 
+// The metric of the earliest-way search: a turn reached at `clock` as the candidates' timeline
+// takes it (signals at their planned waits within the lookahead), plus its edge's load delay.
+struct TimedTurns {
+  const RouteTiming* timing;
+  const NodeArray<double>* delay;
+  const StaticDigraph* graph;
+  double start;  // when the vehicle leaves its edge
+  double operator()(ArcId a, double clock) const {
+    return timing->step(a, clock, start).leave - clock + (*delay)[graph->head(a)];
+  }
+};
+
 }  // namespace detail
 
 class CandidateBuilder {
  public:
-  using Query = AlternativesQuery<StaticDigraph, double>;
+  // A thread's searches: the alternatives, and the earliest way on the signals' timeline.
+  struct Query {
+    explicit Query(const StaticDigraph& g) : alternatives(g), earliest(g) {}
+    AlternativesQuery<StaticDigraph, double> alternatives;
+    TimeDependentDijkstra<StaticDigraph> earliest;
+  };
 
   CandidateBuilder(const road::RoadNetwork& net, const road::TurnGraph& tg,
                    const TrafficState& traffic, const RouteTiming& timing,
@@ -151,7 +174,7 @@ class CandidateBuilder {
         o_(&options),
         search_delay_(tg.graph.num_nodes(), 0.0),
         turn_lanes_(road::turn_lanes(net, tg)) {
-    for (std::size_t w = 0; w < options.threads; ++w) queries_.push_back(Query(tg.graph));
+    for (std::size_t w = 0; w < options.threads; ++w) queries_.emplace_back(tg.graph);
   }
 
   void build(DueDecision& d, Query& query, const NodeArray<double>& search_delay) const;
@@ -168,6 +191,10 @@ class CandidateBuilder {
   bool needs_lane_change(const DueDecision& d, std::span<const NodeId> own,
                          std::span<const NodeId> path) const;
   void add_alternatives(DueDecision& d, const AlternativesView<double>& paths) const;
+  // The earliest way to the target on the timeline (TimedTurns), unless listed or left out by
+  // the loop or lane rules.
+  void add_earliest_way(DueDecision& d, TimeDependentDijkstra<StaticDigraph>& query,
+                        const NodeArray<double>& search_delay) const;
   void add(DueDecision& d, const std::vector<NodeId>& nodes) const;
   void add_plan_candidate(DueDecision& d) const;
   // The plan's own way from the vehicle's edge to the target (empty: it is off its plan).
@@ -197,12 +224,13 @@ inline void CandidateBuilder::build(DueDecision& d, Query& query,
   alt.theta = o_->theta;
   const traffic::TravelTimeModel& times = traffic_->current();
   const detail::LoadedTimes loaded{&times, &search_delay};
-  const AlternativesView<double> paths =
-      query.run(loaded, times, d.at.edge, d.target, alt, AllowAll{}, allowed_by(*d.vehicle));
+  const AlternativesView<double> paths = query.alternatives.run(
+      loaded, times, d.at.edge, d.target, alt, AllowAll{}, allowed_by(*d.vehicle));
   d.search_nodes = paths.nodes_touched();
   if (paths.size() == 0) return;  // d.paths == 0: the target is cut off
   d.context = context(d);
   add_alternatives(d, paths);
+  if (o_->earliest_way) add_earliest_way(d, query.earliest, search_delay);
   add_plan_candidate(d);
   d.paths = d.context.candidates.size();
   if (d.paths < 2) return;
@@ -298,6 +326,26 @@ inline void CandidateBuilder::add_alternatives(DueDecision& d,
   d.left_out.turning = turning;
   d.left_out.looping = paths.size() - turning - kept;
   if (plan_only) add(d, std::vector<NodeId>(own.begin(), own.end()));
+}
+
+inline void CandidateBuilder::add_earliest_way(DueDecision& d,
+                                               TimeDependentDijkstra<StaticDigraph>& query,
+                                               const NodeArray<double>& search_delay) const {
+  const double start = d.now + timing_->seconds_to_edge_end(d.at);
+  const detail::TimedTurns turns{timing_, &search_delay, &tg_->graph, start};
+  const bool found =
+      query.run(turns, d.at.edge, d.target, start, AllowAll{}, allowed_by(*d.vehicle));
+  d.search_nodes += query.touched_nodes().size();
+  if (!found) return;
+  std::vector<NodeId> nodes = query.path().nodes;
+  const std::span<const NodeId> own = own_way(d);
+  const bool plan = std::ranges::equal(nodes, own);
+  if (!plan && (loops(nodes) || (in_queue(d, own) && needs_lane_change(d, own, nodes)))) return;
+  const auto& listed = d.context.candidates;
+  if (std::ranges::any_of(listed, [&](const decision::Candidate& c) { return c.nodes == nodes; })) {
+    return;
+  }
+  add(d, nodes);
 }
 
 inline void CandidateBuilder::add(DueDecision& d, const std::vector<NodeId>& nodes) const {

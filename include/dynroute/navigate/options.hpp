@@ -61,6 +61,10 @@ struct NavigatorOptions {
   // s ahead within which a signal's wait is the one its own plan gives at the predicted arrival
   // (exact for fixed-time programs); beyond, and with 0, the expected red wait.
   double signal_lookahead = 90;
+  // The earliest way to the target on that timeline (a time-dependent search: each turn's wait
+  // as the signal's plan gives it at the arrival the search predicts) is a candidate too, beside
+  // the k alternatives of the current travel times.
+  bool earliest_way = false;
   std::size_t threads = 1;  // for the candidates of a batch (results do not depend on it)
   // Decide again although neither the observations nor the target changed since the vehicle's
   // last decision (off: such a junction is passed undecided, counted as unchanged).

@@ -10,6 +10,8 @@
 //   within signal_lookahead seconds of `start` waits what its own plan gives at that moment
 //   (planned_wait), later ones, turns without a plan and phases that never turn green the
 //   expected red wait.
+//   step(turn, clock, start): one turn of such a timeline, reached at `clock`. FIFO (a later
+//   clock never leaves earlier) within the lookahead and beyond it, not across its end.
 //   seconds_to_edge_end(at): the time to drive at's distance_left at the edge's current speed
 //   (at least 0.1 m/s).
 //   route_time(route): the sum of its turns' current travel times.
@@ -30,6 +32,12 @@
 
 namespace dynroute::navigate {
 
+// One turn taken at `clock` (the vehicle at the end of the turn's from-edge): its signal wait,
+// when the vehicle enters the to-edge, and when it reaches that edge's end.
+struct TurnStep {
+  double wait, entry, leave;
+};
+
 // Per turn of a route: the signal wait, and the time the vehicle enters the next edge.
 struct Timeline {
   std::vector<double> waits, entries;
@@ -42,6 +50,8 @@ class RouteTiming {
       : net_(&net), tg_(&tg), times_(&times), lookahead_(signal_lookahead) {}
 
   Timeline timeline(std::span<const NodeId> route, double start) const;
+  // A turn reached at `clock` on a timeline that began at `start`, as timeline() takes it.
+  TurnStep step(ArcId turn, double clock, double start) const;
   double planned_wait(ArcId turn, double arrival) const;
   double seconds_to_edge_end(const VehiclePosition& at) const {
     const double speed = times_->length(at.edge) / times_->edge_time(at.edge);
@@ -72,15 +82,21 @@ inline Timeline RouteTiming::timeline(std::span<const NodeId> route, double star
       throw InvalidArgument("Navigator: no turn from edge '" + tg_->sumo_id(*net_, route[i]) +
                             "' to edge '" + tg_->sumo_id(*net_, route[i + 1]) + "'");
     }
-    const double edge = times_->edge_time(route[i + 1]);
-    const double turn_time = (*times_)(turn);
-    const double junction = turn_time - edge - times_->signal_wait(turn);
-    t.waits.push_back(clock - start <= lookahead_ ? planned_wait(turn, clock)
-                                                  : times_->signal_wait(turn));
-    t.entries.push_back(clock + junction + t.waits.back());
-    clock = t.entries.back() + edge;
+    const TurnStep step = this->step(turn, clock, start);
+    t.waits.push_back(step.wait);
+    t.entries.push_back(step.entry);
+    clock = step.leave;
   }
   return t;
+}
+
+inline TurnStep RouteTiming::step(ArcId turn, double clock, double start) const {
+  const double edge = times_->edge_time(tg_->graph.head(turn));
+  const double expected_wait = times_->signal_wait(turn);
+  const double junction = (*times_)(turn)-edge - expected_wait;
+  const double wait = clock - start <= lookahead_ ? planned_wait(turn, clock) : expected_wait;
+  const double entry = clock + junction + wait;
+  return {wait, entry, entry + edge};
 }
 
 inline double RouteTiming::planned_wait(ArcId turn, double arrival) const {

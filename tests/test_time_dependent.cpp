@@ -1,0 +1,264 @@
+// TimeDependentDijkstra against a brute-force oracle (every loopless path, its arrival worked out
+// arc by arc) on many small random multigraphs with fixed seeds, under FIFO signal-like durations
+// (exact) and under durations that are not FIFO (a real path, never earlier than the best).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "dynroute/dynroute.hpp"
+#include "support/random_graphs.hpp"
+
+using namespace dynroute;
+
+namespace {
+
+constexpr double never = std::numeric_limits<double>::infinity();
+
+// Each arc: a base time, then a signal at its end with a cycle, a green share and an offset; a
+// vehicle entering at x leaves at the next green after x + base. FIFO by construction.
+struct SignalDurations {
+  std::vector<double> base, cycle, green, offset;
+  double operator()(ArcId a, double x) const {
+    const std::size_t i = a.index();
+    const double at = x + base[i];
+    if (cycle[i] == 0) return base[i];
+    const double phase = std::fmod(at + offset[i], cycle[i]);
+    const double wait = phase < green[i] ? 0.0 : cycle[i] - phase;
+    return base[i] + wait;
+  }
+};
+
+// Not FIFO: an arc is fast only in a window (entering just before it ends beats entering earlier).
+struct WindowDurations {
+  std::vector<double> slow, fast, opens, closes;
+  double operator()(ArcId a, double x) const {
+    const std::size_t i = a.index();
+    return x >= opens[i] && x < closes[i] ? fast[i] : slow[i];
+  }
+};
+
+SignalDurations random_signals(std::mt19937_64& rng, const StaticDigraph& g) {
+  std::uniform_int_distribution<int> base(0, 9), cycle(0, 4), share(1, 9), offset(0, 59);
+  SignalDurations d;
+  for (std::size_t a = 0; a < g.num_arcs(); ++a) {
+    const int c = cycle(rng);
+    d.base.push_back(base(rng));
+    d.cycle.push_back(c == 0 ? 0.0 : 15.0 * c);  // a quarter of the arcs have no signal
+    d.green.push_back(d.cycle.back() * share(rng) / 10.0);
+    d.offset.push_back(offset(rng));
+  }
+  return d;
+}
+
+WindowDurations random_windows(std::mt19937_64& rng, const StaticDigraph& g) {
+  std::uniform_int_distribution<int> slow(5, 30), fast(0, 5), opens(0, 40), length(1, 20);
+  WindowDurations d;
+  for (std::size_t a = 0; a < g.num_arcs(); ++a) {
+    d.slow.push_back(slow(rng));
+    d.fast.push_back(fast(rng));
+    d.opens.push_back(opens(rng));
+    d.closes.push_back(d.opens.back() + length(rng));
+  }
+  return d;
+}
+
+// The arrival of a path's arcs applied in turn from `depart`.
+template <class D>
+double arrival_along(const std::vector<ArcId>& arcs, const D& duration, double depart) {
+  double clock = depart;
+  for (ArcId a : arcs) clock += duration(a, clock);
+  return clock;
+}
+
+// The earliest arrival at t over every loopless s-t path the filters allow (infinite: none).
+template <class D, class AF, class NF>
+double best_loopless(const StaticDigraph& g, const D& duration, NodeId s, NodeId t, double depart,
+                     const AF& arc_ok, const NF& node_ok) {
+  std::vector<bool> on_path(g.num_nodes(), false);
+  double best = never;
+  std::function<void(NodeId, double)> walk = [&](NodeId u, double clock) {
+    if (u == t) {
+      best = std::min(best, clock);
+      return;
+    }
+    on_path[u.index()] = true;
+    for (ArcId a : g.out_arcs(u)) {
+      const NodeId v = g.head(a);
+      if (!arc_ok(a) || !node_ok(v) || on_path[v.index()]) continue;
+      walk(v, clock + duration(a, clock));
+    }
+    on_path[u.index()] = false;
+  };
+  walk(s, depart);
+  return best;
+}
+
+// The returned path chains from s to t through allowed arcs and nodes, and arrives when it says.
+template <class D, class AF, class NF>
+void check_path(const StaticDigraph& g, const D& duration, const Path<double>& p, NodeId s,
+                NodeId t, double depart, double arrival, const AF& arc_ok, const NF& node_ok) {
+  REQUIRE(p.nodes.size() == p.arcs.size() + 1);
+  CHECK(p.nodes.front() == s);
+  CHECK(p.nodes.back() == t);
+  for (std::size_t i = 0; i < p.arcs.size(); ++i) {
+    CHECK(g.tail(p.arcs[i]) == p.nodes[i]);
+    CHECK(g.head(p.arcs[i]) == p.nodes[i + 1]);
+    CHECK(arc_ok(p.arcs[i]));
+    CHECK(node_ok(p.nodes[i + 1]));
+  }
+  CHECK(arrival_along(p.arcs, duration, depart) == doctest::Approx(arrival));
+  CHECK(p.cost == doctest::Approx(arrival - depart));
+}
+
+struct Filters {
+  std::vector<bool> arc_ok, node_ok;
+  bool arc(ArcId a) const { return arc_ok[a.index()]; }
+  bool node(NodeId v) const { return node_ok[v.index()]; }
+};
+
+Filters random_filters(std::mt19937_64& rng, const StaticDigraph& g) {
+  std::bernoulli_distribution drop(0.15);
+  Filters f;
+  for (std::size_t a = 0; a < g.num_arcs(); ++a) f.arc_ok.push_back(!drop(rng));
+  for (std::size_t v = 0; v < g.num_nodes(); ++v) f.node_ok.push_back(!drop(rng));
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("time-dependent Dijkstra: FIFO signals, the earliest arrival of every loopless path") {
+  std::mt19937_64 rng(20261221);
+  std::uniform_real_distribution<double> departure(0.0, 120.0);
+  int reachable = 0, unreachable = 0, waited = 0;
+  for (int round = 0; round < 800; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng);
+    const StaticDigraph& g = wg.graph;
+    const SignalDurations duration = random_signals(rng, g);
+    const Filters f = random_filters(rng, g);
+    const auto arc_ok = [&](ArcId a) { return f.arc(a); };
+    const auto node_ok = [&](NodeId v) { return f.node(v); };
+    TimeDependentDijkstra<StaticDigraph> q(g);  // reused across every pair of the graph
+    for (std::uint32_t s = 0; s < g.num_nodes(); ++s) {
+      for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
+        const double depart = departure(rng);
+        const double want =
+            best_loopless(g, duration, NodeId(s), NodeId(t), depart, arc_ok, node_ok);
+        const bool found = q.run(duration, NodeId(s), NodeId(t), depart, arc_ok, node_ok);
+        REQUIRE(found == std::isfinite(want));
+        if (!found) {
+          CHECK(q.arrival() == never);
+          ++unreachable;
+          continue;
+        }
+        ++reachable;
+        CHECK(q.arrival() == doctest::Approx(want));
+        const Path<double> p = q.path();
+        check_path(g, duration, p, NodeId(s), NodeId(t), depart, q.arrival(), arc_ok, node_ok);
+        double free = depart;
+        for (ArcId a : p.arcs) free += duration.base[a.index()];
+        waited += q.arrival() > free + 1e-9;
+      }
+    }
+  }
+  // The rounds cover both outcomes and paths that wait at a red.
+  CHECK(reachable > 5000);
+  CHECK(unreachable > 1000);
+  CHECK(waited > 1000);
+}
+
+TEST_CASE("time-dependent Dijkstra without FIFO: a real path, never earlier than the best") {
+  std::mt19937_64 rng(77);
+  int later = 0, pairs = 0;
+  for (int round = 0; round < 600; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng);
+    const StaticDigraph& g = wg.graph;
+    const WindowDurations duration = random_windows(rng, g);
+    TimeDependentDijkstra<StaticDigraph> q(g);
+    for (std::uint32_t s = 0; s < g.num_nodes(); ++s) {
+      for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
+        const double want =
+            best_loopless(g, duration, NodeId(s), NodeId(t), 0.0, AllowAll{}, AllowAll{});
+        const bool found = q.run(duration, NodeId(s), NodeId(t), 0.0);
+        REQUIRE(found == std::isfinite(want));
+        if (!found) continue;
+        ++pairs;
+        CHECK(q.arrival() >= want - 1e-9);
+        later += q.arrival() > want + 1e-9;
+        check_path(g, duration, q.path(), NodeId(s), NodeId(t), 0.0, q.arrival(), AllowAll{},
+                   AllowAll{});
+      }
+    }
+  }
+  CHECK(pairs > 3000);
+  CHECK(later > 0);  // the windows do break FIFO somewhere, so this case tests what it says
+}
+
+TEST_CASE("time-dependent Dijkstra: constant durations give Dijkstra's distances") {
+  std::mt19937_64 rng(5);
+  for (int round = 0; round < 300; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng);
+    const StaticDigraph& g = wg.graph;
+    const auto constant = [&](ArcId a, double) { return static_cast<double>(wg.weight[a]); };
+    TimeDependentDijkstra<StaticDigraph> td(g);
+    Dijkstra<StaticDigraph, std::int64_t> dij(g);
+    for (std::uint32_t s = 0; s < g.num_nodes(); ++s) {
+      for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
+        const bool found = td.run(constant, NodeId(s), NodeId(t), 1000.0);
+        REQUIRE(found == dij.run(wg.weight, NodeId(s), NodeId(t)));
+        if (found) CHECK(td.arrival() - 1000.0 == static_cast<double>(dij.target_cost()));
+      }
+    }
+  }
+}
+
+TEST_CASE("time-dependent Dijkstra: an arc timed +infinity is closed at that time only") {
+  // 0 -> 1 -> 3 is short but arc 1 -> 3 is closed before t = 50; 0 -> 2 -> 3 is long.
+  const std::vector<ArcEnds> arcs = {{NodeId(0), NodeId(1)},
+                                     {NodeId(1), NodeId(3)},
+                                     {NodeId(0), NodeId(2)},
+                                     {NodeId(2), NodeId(3)}};
+  const std::vector<double> unused(arcs.size(), 0.0);
+  const auto g = make_weighted_graph<double>(4, arcs, unused).graph;
+  const auto duration = [&g](ArcId a, double x) {
+    const bool short_way = g.tail(a) == NodeId(1) || g.head(a) == NodeId(1);
+    if (g.tail(a) == NodeId(1) && x < 50) return never;
+    return short_way ? 5.0 : 30.0;
+  };
+  TimeDependentDijkstra<StaticDigraph> q(g);
+  REQUIRE(q.run(duration, NodeId(0), NodeId(3), 0.0));
+  CHECK(q.arrival() == 60.0);
+  CHECK(q.path().nodes == std::vector<NodeId>{NodeId(0), NodeId(2), NodeId(3)});
+  REQUIRE(q.run(duration, NodeId(0), NodeId(3), 46.0));
+  CHECK(q.arrival() == 56.0);
+  CHECK(q.path().nodes == std::vector<NodeId>{NodeId(0), NodeId(1), NodeId(3)});
+  const auto closed = [](ArcId, double) { return never; };
+  CHECK_FALSE(q.run(closed, NodeId(0), NodeId(3), 0.0));
+  CHECK_THROWS_WITH_AS(q.path(), "the last search reached no target", InvalidArgument);
+}
+
+TEST_CASE("time-dependent Dijkstra: bad input throws, naming the value") {
+  const auto wg = io::make_grid(3, 3);
+  TimeDependentDijkstra<StaticDigraph> q(wg.graph);
+  const auto one = [](ArcId, double) { return 1.0; };
+  CHECK_THROWS_WITH_AS(q.run(one, NodeId(9), NodeId(0), 0.0),
+                       "source node 9 is out of range: the graph has 9 nodes", InvalidArgument);
+  CHECK_THROWS_WITH_AS(q.run(one, NodeId(0), NodeId(42), 0.0),
+                       "target node 42 is out of range: the graph has 9 nodes", InvalidArgument);
+  CHECK_THROWS_WITH_AS(q.run(one, NodeId(0), NodeId(8), NAN), "departure time NaN is not finite",
+                       InvalidArgument);
+  const auto negative = [](ArcId, double x) { return x > 1.5 ? -2.0 : 1.0; };
+  CHECK_THROWS_WITH_AS(
+      q.run(negative, NodeId(0), NodeId(8), 0.0),
+      doctest::Contains("entered at 2.000000 has duration -2.000000; durations must be >= 0"),
+      InvalidArgument);
+  const auto nan = [](ArcId, double) { return NAN; };
+  CHECK_THROWS_WITH_AS(q.run(nan, NodeId(0), NodeId(8), 0.0), doctest::Contains("has duration NaN"),
+                       InvalidArgument);
+  // The query stays usable after a throw.
+  REQUIRE(q.run(one, NodeId(0), NodeId(8), 0.0));
+  CHECK(q.arrival() == 4.0);
+}
