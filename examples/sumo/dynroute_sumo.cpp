@@ -261,6 +261,7 @@ DriveOptions drive_options(const Options& o, const Scenario& scenario, const Dem
   d.navigator.threads = o.threads;
   d.navigator.signal_lookahead = o.signal_lookahead;
   d.navigator.earliest_way = o.earliest_way == "on";
+  d.navigator.signal_arrival_spread = o.signal_arrival_spread;
   d.navigator.decision_distance = o.decision_distance;
   d.navigator.redecide_unchanged = o.redecide_unchanged;
   d.navigator.max_speed_factor = o.max_speed_factor;

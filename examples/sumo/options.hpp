@@ -36,6 +36,7 @@ struct Options {
   double penetration = 0.3, rerouting_period = 60;
   double end = 0;  // 0: see end_of
   double signal_lookahead = dynroute::navigate::NavigatorOptions{}.signal_lookahead;
+  double signal_arrival_spread = dynroute::navigate::NavigatorOptions{}.signal_arrival_spread;
   double decision_distance = dynroute::navigate::NavigatorOptions{}.decision_distance;
   std::size_t alternatives = dynroute::navigate::NavigatorOptions{}.k;
   double horizon = dynroute::navigate::NavigatorOptions{}.horizon;
@@ -99,9 +100,13 @@ inline void add_navigator_options(CLI::App& app, Options& o) {
   app.add_option("--signal-lookahead", o.signal_lookahead,
                  "s ahead within which candidates wait as the signal plans say (default 90)")
       ->check(driver_kit::non_negative());
+  app.add_option("--signal-arrival-spread", o.signal_arrival_spread,
+                 "a planned wait is the mean over arrivals within +- this share of the time "
+                 "ahead (default 0.15; 0: at the forecast arrival alone)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--earliest-way", o.earliest_way,
                  "on: the earliest way to the target by the signals' plans (a time-dependent "
-                 "search) is a candidate beside the alternatives (default off)")
+                 "search) is a candidate beside the alternatives (default on)")
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--decision-distance", o.decision_distance,
                  "m before the end of its edge at which a vehicle decides (default 60)")

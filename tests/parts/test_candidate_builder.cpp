@@ -575,7 +575,8 @@ TEST_CASE("candidate builder: the earliest way by the signals' plans joins the a
     for (const auto& c : d.context.candidates) out.push_back(c.nodes);
     return out;
   };
-  // By the average waits the two alternatives are north and middle.
+  // Off, the candidates are the two alternatives, by the average waits north and middle.
+  g.options.earliest_way = false;
   CHECK(ways(12) == std::vector{g.north, middle});
   g.options.earliest_way = true;
   // At about 30 s only south's signal is green: the earliest way, added after them.

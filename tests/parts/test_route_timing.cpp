@@ -2,9 +2,12 @@
 // straight-on links green from 0 to 30 s of each 60 s cycle, red from 30 to 60 s.
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "dynroute/io/sumo_net.hpp"
+#include "dynroute/navigate/options.hpp"
 #include "dynroute/navigate/route_timing.hpp"
 #include "support/small_nets.hpp"
 
@@ -74,6 +77,35 @@ TEST_CASE("route timing: a route with a missing turn names both edges") {
   const std::vector<NodeId> bad = {n.edge("E4"), n.edge("E1")};
   CHECK_THROWS_WITH_AS(timing.timeline(bad, 0),
                        doctest::Contains("no turn from edge 'E4' to edge 'E1'"), InvalidArgument);
+}
+
+TEST_CASE("route timing: with a spread, the mean wait of arrivals around the forecast") {
+  const Net n;
+  const std::vector<NodeId> route = {n.edge("E4"), n.edge("E0"), n.edge("E1")};
+  // Reach the end of E0 at 29 s, 1 s before the red: no wait at the forecast arrival.
+  const double start = 29 - n.times.edge_time(n.edge("E0")) - n.junction("E4", "E0");
+  const double ahead = 29 - start;
+  CHECK(navigate::RouteTiming(n.net, n.tg, n.times, 90).timeline(route, start).waits[1] ==
+        doctest::Approx(0));
+  // Spread +- 4 s: arrivals at 25, 27, 29, 31 and 33 s wait 0, 0, 0, 29 and 27 s.
+  const navigate::RouteTiming spread(n.net, n.tg, n.times, 90, 4 / ahead);
+  const navigate::Timeline t = spread.timeline(route, start);
+  CHECK(t.waits[0] == 0);  // no signal, whatever the spread
+  CHECK(t.waits[1] == doctest::Approx((29.0 + 27.0) / 5));
+  CHECK(t.entries[1] == doctest::Approx(29 + n.junction("E0", "E1") + t.waits[1]));
+  CHECK(spread.spread_wait(n.turn("E0", "E1"), 29, 4) == doctest::Approx(t.waits[1]));
+  // Deep in the red the spread changes nothing: 31 to 39 s wait 29 down to 21 s, 25 on average.
+  CHECK(spread.spread_wait(n.turn("E0", "E1"), 35, 4) == doctest::Approx(25));
+  // Beyond the lookahead the expected red wait still holds.
+  const navigate::RouteTiming none(n.net, n.tg, n.times, 0, 0.5);
+  CHECK(none.timeline(route, start).waits[1] == doctest::Approx(7.5));
+  navigate::NavigatorOptions o;
+  for (const double bad : {-0.1, 1.5, std::numeric_limits<double>::infinity(), std::nan("")}) {
+    o.signal_arrival_spread = bad;
+    CHECK_THROWS_WITH_AS(navigate::check(o),
+                         doctest::Contains("need signal_arrival_spread in [0, 1] (got"),
+                         InvalidArgument);
+  }
 }
 
 }  // namespace route_timing_test

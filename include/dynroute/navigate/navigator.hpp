@@ -127,7 +127,7 @@ Navigator<S, P>::Navigator(const road::RoadNetwork& net, const road::TurnGraph& 
       o_(options),
       sink_(std::move(sink)),
       traffic_(net, tg, o_.interval, sim.time()),
-      timing_(net, tg, traffic_.current(), o_.signal_lookahead),
+      timing_(net, tg, traffic_.current(), o_.signal_lookahead, o_.signal_arrival_spread),
       coordinator_(make_coordinator(net, tg, o_.coordination, timing_)),
       vehicles_(net, tg, o_, traffic_.free_flow(), *coordinator_),
       builder_(net, tg, traffic_, timing_, o_) {

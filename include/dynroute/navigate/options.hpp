@@ -3,6 +3,7 @@
 //
 // Contract
 //   check(options) throws InvalidArgument unless k >= 2, decision_distance >= 0, interval > 0,
+//   signal_arrival_spread finite and in [0, 1],
 //   threads >= 1, horizon >= 0, max_speed_factor is finite and >= 0, hold_gain is finite and
 //   >= 0, hold_share in [0, 1], saturation and keep_turn_occupancy finite and >= 0 (the
 //   coordination options are checked by the OccupancyLedger). loops_from_name(name) throws
@@ -61,10 +62,13 @@ struct NavigatorOptions {
   // s ahead within which a signal's wait is the one its own plan gives at the predicted arrival
   // (exact for fixed-time programs); beyond, and with 0, the expected red wait.
   double signal_lookahead = 90;
+  // Such a wait is the mean over arrivals within +- this share of the time ahead (five points):
+  // a forecast arrival is uncertain, and a way timed to catch each green exactly is fragile.
+  double signal_arrival_spread = 0.15;
   // The earliest way to the target on that timeline (a time-dependent search: each turn's wait
-  // as the signal's plan gives it at the arrival the search predicts) is a candidate too, beside
-  // the k alternatives of the current travel times.
-  bool earliest_way = false;
+  // as the signal's plan gives it around the arrival the search predicts) is a candidate too,
+  // beside the k alternatives of the current travel times. Measured in docs/design-notes.md.
+  bool earliest_way = true;
   std::size_t threads = 1;  // for the candidates of a batch (results do not depend on it)
   // Decide again although neither the observations nor the target changed since the vehicle's
   // last decision (off: such a junction is passed undecided, counted as unchanged).
@@ -179,6 +183,10 @@ inline void check(const NavigatorOptions& o) {
   if (!(o.keep_turn_occupancy >= 0) || !std::isfinite(o.keep_turn_occupancy)) {
     throw InvalidArgument("Navigator: need a finite keep_turn_occupancy >= 0 (got " +
                           dynroute::detail::number_to_string(o.keep_turn_occupancy) + ")");
+  }
+  if (!(o.signal_arrival_spread >= 0) || !(o.signal_arrival_spread <= 1)) {
+    throw InvalidArgument("Navigator: need signal_arrival_spread in [0, 1] (got " +
+                          dynroute::detail::number_to_string(o.signal_arrival_spread) + ")");
   }
   if (o.k < 2 || !(o.decision_distance >= 0) || !(o.interval > 0) || o.threads < 1 ||
       !(o.horizon >= 0) || !(o.max_speed_factor >= 0) || std::isinf(o.max_speed_factor)) {
