@@ -472,6 +472,42 @@ TEST_CASE("alternatives report their work: the nodes their searches touched") {
   }
 }
 
+TEST_CASE("alternatives expose their reverse tree: exact where settled, radius below the rest") {
+  std::mt19937_64 rng(1221);
+  std::size_t settled = 0, unsettled = 0;
+  for (int round = 0; round < 400; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng);
+    const StaticDigraph& g = wg.graph;
+    const auto d = dynroute::testing::floyd_warshall(g, wg.weight, AllowAll{}, AllowAll{});
+    AlternativesQuery<StaticDigraph, std::int64_t> query(g);
+    std::uniform_int_distribution<std::uint32_t> pick(
+        0, static_cast<std::uint32_t>(g.num_nodes() - 1));
+    const NodeId s(pick(rng)), t(pick(rng));
+    for (auto method : {AlternativesMethod::esx, AlternativesMethod::penalty}) {
+      const AlternativesOptions o{.method = method, .k = 3};
+      (void)query.run(wg.weight, wg.weight, s, t, o);
+      const auto* tree = query.reverse_tree();
+      REQUIRE(tree != nullptr);
+      CHECK(tree->target() == t);
+      for (std::uint32_t v = 0; v < g.num_nodes(); ++v) {
+        if (tree->settled(NodeId(v))) {
+          ++settled;
+          CHECK(tree->distance_to_target(NodeId(v)) == d[v][t.index()]);
+        } else {
+          ++unsettled;
+          CHECK(tree->radius() <= d[v][t.index()]);
+        }
+      }
+    }
+    // No tree of this query after the exact method.
+    (void)query.run(wg.weight, wg.weight, s, t,
+                    {.method = AlternativesMethod::exact_filter, .k = 2});
+    CHECK(query.reverse_tree() == nullptr);
+  }
+  CHECK(settled > 1000);
+  CHECK(unsettled > 100);
+}
+
 TEST_CASE("alternatives: bad options throw, naming the value") {
   const auto wg = io::make_grid(3, 3);
   AlternativesOptions o;

@@ -128,6 +128,26 @@ Filters random_filters(std::mt19937_64& rng, const StaticDigraph& g) {
   return f;
 }
 
+// All-pairs distances over the signals' base times (a lower bound on every duration), by
+// Floyd-Warshall.
+std::vector<std::vector<double>> base_distances(const StaticDigraph& g, const SignalDurations& d) {
+  const std::size_t n = g.num_nodes();
+  std::vector<std::vector<double>> dist(n, std::vector<double>(n, never));
+  for (std::size_t v = 0; v < n; ++v) dist[v][v] = 0;
+  for (std::size_t a = 0; a < g.num_arcs(); ++a) {
+    const ArcId arc(static_cast<std::uint32_t>(a));
+    double& uv = dist[g.tail(arc).index()][g.head(arc).index()];
+    uv = std::min(uv, d.base[a]);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < n; ++j)
+        dist[i][j] = std::min(dist[i][j], dist[i][k] + dist[k][j]);
+    }
+  }
+  return dist;
+}
+
 }  // namespace
 
 TEST_CASE("time-dependent Dijkstra: FIFO signals, the earliest arrival of every loopless path") {
@@ -168,6 +188,46 @@ TEST_CASE("time-dependent Dijkstra: FIFO signals, the earliest arrival of every 
   CHECK(reachable > 5000);
   CHECK(unreachable > 1000);
   CHECK(waited > 1000);
+}
+
+TEST_CASE("time-dependent Dijkstra with a bound: the same arrivals, fewer nodes") {
+  std::mt19937_64 rng(314);
+  std::uniform_real_distribution<double> departure(0.0, 120.0), switch_on(0.0, 150.0);
+  std::size_t plain_nodes = 0, bounded_nodes = 0, switched_nodes = 0;
+  for (int round = 0; round < 800; ++round) {
+    const auto wg = dynroute::testing::random_graph(rng);
+    const StaticDigraph& g = wg.graph;
+    const SignalDurations duration = random_signals(rng, g);
+    const auto lower = base_distances(g, duration);
+    TimeDependentDijkstra<StaticDigraph> plain(g), bounded(g), switched(g);
+    for (std::uint32_t s = 0; s < g.num_nodes(); ++s) {
+      for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
+        const double depart = departure(rng);
+        // Consistent: the base-time distance. Admissible but not consistent: 0 until a time,
+        // the base-time distance after it (a bound that is exact only late in the horizon).
+        const auto always = [&](NodeId v, double) { return lower[v.index()][t]; };
+        const double from = depart + switch_on(rng);
+        const auto late = [&](NodeId v, double x) { return x > from ? lower[v.index()][t] : 0.0; };
+        const bool found = plain.run(duration, NodeId(s), NodeId(t), depart);
+        REQUIRE(bounded.run(duration, NodeId(s), NodeId(t), depart, AllowAll{}, AllowAll{},
+                            always) == found);
+        REQUIRE(switched.run(duration, NodeId(s), NodeId(t), depart, AllowAll{}, AllowAll{},
+                             late) == found);
+        plain_nodes += plain.touched_nodes().size();
+        bounded_nodes += bounded.touched_nodes().size();
+        switched_nodes += switched.touched_nodes().size();
+        if (!found) continue;
+        CHECK(bounded.arrival() == doctest::Approx(plain.arrival()));
+        CHECK(switched.arrival() == doctest::Approx(plain.arrival()));
+        check_path(g, duration, bounded.path(), NodeId(s), NodeId(t), depart, bounded.arrival(),
+                   AllowAll{}, AllowAll{});
+        check_path(g, duration, switched.path(), NodeId(s), NodeId(t), depart, switched.arrival(),
+                   AllowAll{}, AllowAll{});
+      }
+    }
+  }
+  CHECK(bounded_nodes < plain_nodes);
+  CHECK(switched_nodes < plain_nodes);
 }
 
 TEST_CASE("time-dependent Dijkstra without FIFO: a real path, never earlier than the best") {

@@ -70,15 +70,19 @@ class AlternativesQuery {
   AlternativesView<Dist> run(const W& w, const L& length, NodeId s, NodeId t,
                              const AlternativesOptions& o, const AF& arc_ok = {},
                              const NF& node_ok = {}) {
+    last_plain_ = false;  // until this query has run through
     detail::check_alternatives_options(o);
     const detail::AlternativesInputs<W, L, AF, NF> in{w, length, arc_ok, node_ok};
-    return view(plain_, plain_.run(in, s, t, o), nullptr, nullptr);
+    const detail::KeptPaths<Dist>& kept = plain_.run(in, s, t, o);
+    last_plain_ = true;
+    return view(plain_, kept, nullptr, nullptr);
   }
 
   template <ArcWeights W, ArcWeights L, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
   AlternativesView<Dist> run(const W& w, const L& length, std::span<const Endpoint<Dist>> sources,
                              std::span<const Endpoint<Dist>> targets, const AlternativesOptions& o,
                              const AF& arc_ok = {}, const NF& node_ok = {}) {
+    last_plain_ = false;
     detail::check_alternatives_options(o);
     if (!segment_graph_) {
       segment_graph_.emplace(*g_);
@@ -96,6 +100,13 @@ class AlternativesQuery {
                 &detail::trim_segment<Dist, Segment>);
   }
 
+  // The reverse shortest-path tree that the last run(w, length, s, t, ...) grew from t on w (ESX
+  // and penalty; nullptr after exact_filter or the edge-to-segment form): exact distances to t
+  // for its settled nodes, radius() a lower bound on every other's. Valid until the next query.
+  const ReverseShortestPathTree<G, Dist>* reverse_tree() const noexcept {
+    return last_plain_ ? plain_.tree() : nullptr;
+  }
+
  private:
   template <class Engine>
   static AlternativesView<Dist> view(const Engine& engine, const detail::KeptPaths<Dist>& kept,
@@ -111,6 +122,7 @@ class AlternativesQuery {
   detail::AlternativesEngine<G, Dist> plain_;
   std::optional<Segment> segment_graph_;  // made on the first edge-to-segment query
   std::optional<detail::AlternativesEngine<Segment, Dist>> segment_;
+  bool last_plain_ = false;  // the last query was run(w, length, s, t, ...)
 };
 
 template <BidirectionalDigraph G, ArcWeights W, ArcWeights L>

@@ -153,6 +153,20 @@ struct TimedTurns {
   }
 };
 
+// A lower bound on the earliest way's time left from an edge reached at `clock`: 0 while a signal
+// ahead may still wait as planned (within the lookahead), then the alternatives' reverse tree's
+// distance on the loaded travel times (exact where it settled, its radius elsewhere), which is
+// what every turn from there on costs.
+struct TreeBound {
+  const ReverseShortestPathTree<StaticDigraph, double>* tree;  // none: no bound
+  double start, lookahead;
+  double operator()(NodeId v, double clock) const {
+    if (!tree || !(clock - start > lookahead)) return 0;
+    const double left = tree->settled(v) ? tree->distance_to_target(v) : tree->radius();
+    return left * (1 - 1e-9);  // the timeline sums its turns in another order: rounding
+  }
+};
+
 }  // namespace detail
 
 class CandidateBuilder {
@@ -193,8 +207,7 @@ class CandidateBuilder {
   void add_alternatives(DueDecision& d, const AlternativesView<double>& paths) const;
   // The earliest way to the target on the timeline (TimedTurns), unless listed or left out by
   // the loop or lane rules.
-  void add_earliest_way(DueDecision& d, TimeDependentDijkstra<StaticDigraph>& query,
-                        const NodeArray<double>& search_delay) const;
+  void add_earliest_way(DueDecision& d, Query& query, const NodeArray<double>& search_delay) const;
   void add(DueDecision& d, const std::vector<NodeId>& nodes) const;
   void add_plan_candidate(DueDecision& d) const;
   // The plan's own way from the vehicle's edge to the target (empty: it is off its plan).
@@ -230,7 +243,7 @@ inline void CandidateBuilder::build(DueDecision& d, Query& query,
   if (paths.size() == 0) return;  // d.paths == 0: the target is cut off
   d.context = context(d);
   add_alternatives(d, paths);
-  if (o_->earliest_way) add_earliest_way(d, query.earliest, search_delay);
+  if (o_->earliest_way) add_earliest_way(d, query, search_delay);
   add_plan_candidate(d);
   d.paths = d.context.candidates.size();
   if (d.paths < 2) return;
@@ -328,16 +341,16 @@ inline void CandidateBuilder::add_alternatives(DueDecision& d,
   if (plan_only) add(d, std::vector<NodeId>(own.begin(), own.end()));
 }
 
-inline void CandidateBuilder::add_earliest_way(DueDecision& d,
-                                               TimeDependentDijkstra<StaticDigraph>& query,
+inline void CandidateBuilder::add_earliest_way(DueDecision& d, Query& query,
                                                const NodeArray<double>& search_delay) const {
   const double start = d.now + timing_->seconds_to_edge_end(d.at);
   const detail::TimedTurns turns{timing_, &search_delay, &tg_->graph, start};
-  const bool found =
-      query.run(turns, d.at.edge, d.target, start, AllowAll{}, allowed_by(*d.vehicle));
-  d.search_nodes += query.touched_nodes().size();
+  const detail::TreeBound bound{query.alternatives.reverse_tree(), start, o_->signal_lookahead};
+  const bool found = query.earliest.run(turns, d.at.edge, d.target, start, AllowAll{},
+                                        allowed_by(*d.vehicle), bound);
+  d.search_nodes += query.earliest.touched_nodes().size();
   if (!found) return;
-  std::vector<NodeId> nodes = query.path().nodes;
+  std::vector<NodeId> nodes = query.earliest.path().nodes;
   const std::span<const NodeId> own = own_way(d);
   const bool plan = std::ranges::equal(nodes, own);
   if (!plan && (loops(nodes) || (in_queue(d, own) && needs_lane_change(d, own, nodes)))) return;

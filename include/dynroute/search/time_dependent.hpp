@@ -10,7 +10,12 @@
 //   gets one out earlier; a wait for the next green is FIFO). Then the search is Dijkstra's on
 //   arrival times and the earliest arrival needs only loopless paths. Where an arc is not FIFO
 //   the path returned is a real path with the arrival it reports, though maybe not the earliest.
-//   Same filters, tie rule (equal arrivals settle in increasing node id) and O(touched) reset as
+//   Goal direction: run(..., bound) takes bound(v, x), a lower bound on the time from v, reached
+//   at x, to t (0 at t). Nodes are taken in order of x + bound(v, x), and a node whose label
+//   improves after it was taken is taken again, so any admissible bound (never above the true
+//   remaining time) keeps the answer exact under FIFO; it may depend on x (e.g. exact static
+//   distances once x is past the part of the horizon where durations vary). Default: 0.
+//   Same filters, tie rule (equal keys are taken in increasing node id) and O(touched) reset as
 //   Dijkstra; the query object is bound to the topology and the metric is passed per query.
 //   Checked (InvalidArgument): ids in range; `depart` finite; every duration read >= 0 and not
 //   NaN (naming the arc, the entry time and the value). A duration of +infinity makes the arc
@@ -39,6 +44,16 @@ template <class D>
 concept ArcDurations = std::invocable<const D&, ArcId, double> &&
     std::is_arithmetic_v<std::remove_cvref_t<std::invoke_result_t<const D&, ArcId, double>>>;
 
+// A lower bound on the time left to the target from a node reached at a given time.
+template <class B>
+concept TimeBound = std::invocable<const B&, NodeId, double> &&
+    std::is_arithmetic_v<std::remove_cvref_t<std::invoke_result_t<const B&, NodeId, double>>>;
+
+// No goal direction.
+struct NoTimeBound {
+  constexpr double operator()(NodeId, double) const noexcept { return 0; }
+};
+
 template <Digraph G>
 class TimeDependentDijkstra {
  public:
@@ -49,9 +64,10 @@ class TimeDependentDijkstra {
   }
 
   // Searches from s (left at `depart`) until t is settled; returns whether t is reachable.
-  template <ArcDurations D, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll>
+  template <ArcDurations D, ArcFilter AF = AllowAll, NodeFilter NF = AllowAll,
+            TimeBound B = NoTimeBound>
   bool run(const D& duration, NodeId s, NodeId t, double depart, const AF& arc_ok = {},
-           const NF& node_ok = {}) {
+           const NF& node_ok = {}, const B& bound = {}) {
     target_ = NodeId::invalid();
     detail::check_node(s, g_->num_nodes(), "source");
     detail::check_node(t, g_->num_nodes(), "target");
@@ -62,14 +78,22 @@ class TimeDependentDijkstra {
     detail::begin_search(*g_, labels_, heap_);
     labels_.set(s, depart, ArcId::invalid());
     heap_.push(depart, s);
+    const auto key = [&](NodeId v, double at) {
+      if constexpr (std::is_same_v<B, NoTimeBound>) {
+        return at;
+      } else {
+        return v == t ? at : at + static_cast<double>(bound(v, at));
+      }
+    };
     while (!heap_.empty()) {
       const auto [popped, u] = heap_.pop();
-      if (popped > labels_.dist(u)) continue;  // stale entry
+      const double at = labels_.dist(u);
+      if (popped > key(u, at)) continue;  // stale entry
       if (u == t) {
         target_ = t;
         return true;
       }
-      relax(duration, u, popped, arc_ok, node_ok);
+      relax(duration, u, at, arc_ok, node_ok, key);
     }
     return false;
   }
@@ -101,8 +125,9 @@ class TimeDependentDijkstra {
  private:
   double departure() const noexcept { return labels_.dist(labels_.touched().front()); }
 
-  template <class D, class AF, class NF>
-  void relax(const D& duration, NodeId u, double at, const AF& arc_ok, const NF& node_ok) {
+  template <class D, class AF, class NF, class Key>
+  void relax(const D& duration, NodeId u, double at, const AF& arc_ok, const NF& node_ok,
+             const Key& key) {
     for (ArcId a : g_->out_arcs(u)) {
       if (!arc_ok(a)) continue;
       const NodeId v = g_->head(a);
@@ -117,7 +142,7 @@ class TimeDependentDijkstra {
       const double reach = at + took;
       if (reach < labels_.dist(v)) {
         labels_.set(v, reach, a);
-        heap_.push(reach, v);
+        heap_.push(key(v, reach), v);
       }
     }
   }

@@ -40,6 +40,10 @@ class AlternativesEngine {
   // Nodes the last run's searches touched: the reverse tree's settled nodes plus the nodes every
   // A* search labelled (exact filter: its k-shortest-paths engine's counts).
   std::size_t nodes_touched() const noexcept { return nodes_touched_; }
+  // The reverse tree the last run grew from t (ESX and penalty), or nullptr.
+  const ReverseShortestPathTree<G, Dist>* tree() const noexcept {
+    return tree_grown_ ? &tree_ : nullptr;
+  }
 
  private:
   enum ArcState : std::uint8_t { usable, excluded, kept_for_good };
@@ -113,6 +117,7 @@ class AlternativesEngine {
   ReachCheck<G> reach_;  // esx: the connectivity check's scratch
   std::size_t searches_ = 0;
   std::size_t nodes_touched_ = 0;
+  bool tree_grown_ = false;
   bool budget_exhausted_ = false;
 };
 
@@ -125,6 +130,7 @@ void AlternativesEngine<G, Dist>::clear_scratch() {
   last_batch_.clear();
   searches_ = 0;
   nodes_touched_ = 0;
+  tree_grown_ = false;
   budget_exhausted_ = false;
 }
 
@@ -183,6 +189,7 @@ template <class In>
 bool AlternativesEngine<G, Dist>::offer_tree_path(const In& in, NodeId s, NodeId t) {
   ++searches_;
   tree_.start(in.w, t, in.arc_ok, tree_filter(in, s));
+  tree_grown_ = true;
   if (!in.node_ok(t) && s != t) return false;
   const bool reached = tree_.settle(in.w, s, in.arc_ok, tree_filter(in, s));
   nodes_touched_ += tree_.settled_count();
