@@ -13,8 +13,9 @@
 //       d.left_out.looping);
 //     - with options.earliest_way, the earliest way to the target on the candidates' timeline
 //       (TimeDependentDijkstra over RouteTiming::step plus search_delay[head]: each signal within
-//       the lookahead waits as its plan gives at the arrival the search predicts) is added
-//       after them, unless already listed or left out by the loop or lane rules below;
+//       the lookahead waits as its plan gives around the arrival the search predicts; past the
+//       lookahead, A* on the alternatives' reverse tree, exact) is added after them, unless
+//       already listed or left out by the loop or lane rules below;
 //     - a vehicle on its plan whose edge is filled to at least options.keep_turn_occupancy of its
 //       storage changes no lanes: alternatives that leave the edge by a turn other than the
 //       plan's that its lane (d.at.lane) does not lead into are left out (counted in
