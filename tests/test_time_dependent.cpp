@@ -192,14 +192,17 @@ TEST_CASE("time-dependent Dijkstra: FIFO signals, the earliest arrival of every 
 
 TEST_CASE("time-dependent Dijkstra with a bound: the same arrivals, fewer nodes") {
   std::mt19937_64 rng(314);
-  std::uniform_real_distribution<double> departure(0.0, 120.0), switch_on(0.0, 150.0);
-  std::size_t plain_nodes = 0, bounded_nodes = 0, switched_nodes = 0;
+  std::uniform_real_distribution<double> departure(0.0, 120.0), switch_on(0.0, 150.0),
+      share(0.0, 1.0);
+  std::size_t plain_nodes = 0, bounded_nodes = 0, switched_nodes = 0, inconsistent = 0;
   for (int round = 0; round < 800; ++round) {
     const auto wg = dynroute::testing::random_graph(rng);
     const StaticDigraph& g = wg.graph;
     const SignalDurations duration = random_signals(rng, g);
     const auto lower = base_distances(g, duration);
-    TimeDependentDijkstra<StaticDigraph> plain(g), bounded(g), switched(g);
+    TimeDependentDijkstra<StaticDigraph> plain(g), bounded(g), switched(g), reopening(g);
+    std::vector<double> factor;
+    for (std::size_t v = 0; v < g.num_nodes(); ++v) factor.push_back(share(rng));
     for (std::uint32_t s = 0; s < g.num_nodes(); ++s) {
       for (std::uint32_t t = 0; t < g.num_nodes(); ++t) {
         const double depart = departure(rng);
@@ -208,17 +211,28 @@ TEST_CASE("time-dependent Dijkstra with a bound: the same arrivals, fewer nodes"
         const auto always = [&](NodeId v, double) { return lower[v.index()][t]; };
         const double from = depart + switch_on(rng);
         const auto late = [&](NodeId v, double x) { return x > from ? lower[v.index()][t] : 0.0; };
+        // Admissible and, node to node, inconsistent: labels improve after their node was taken.
+        const auto shaky = [&](NodeId v, double) {
+          return factor[v.index()] * lower[v.index()][t];
+        };
+        for (std::size_t a = 0; a < g.num_arcs(); ++a) {
+          const ArcId arc(static_cast<std::uint32_t>(a));
+          inconsistent += shaky(g.tail(arc), 0) > duration.base[a] + shaky(g.head(arc), 0) + 1e-9;
+        }
         const bool found = plain.run(duration, NodeId(s), NodeId(t), depart);
         REQUIRE(bounded.run(duration, NodeId(s), NodeId(t), depart, AllowAll{}, AllowAll{},
                             always) == found);
         REQUIRE(switched.run(duration, NodeId(s), NodeId(t), depart, AllowAll{}, AllowAll{},
                              late) == found);
+        REQUIRE(reopening.run(duration, NodeId(s), NodeId(t), depart, AllowAll{}, AllowAll{},
+                              shaky) == found);
         plain_nodes += plain.touched_nodes().size();
         bounded_nodes += bounded.touched_nodes().size();
         switched_nodes += switched.touched_nodes().size();
         if (!found) continue;
         CHECK(bounded.arrival() == doctest::Approx(plain.arrival()));
         CHECK(switched.arrival() == doctest::Approx(plain.arrival()));
+        CHECK(reopening.arrival() == doctest::Approx(plain.arrival()));
         check_path(g, duration, bounded.path(), NodeId(s), NodeId(t), depart, bounded.arrival(),
                    AllowAll{}, AllowAll{});
         check_path(g, duration, switched.path(), NodeId(s), NodeId(t), depart, switched.arrival(),
@@ -228,6 +242,7 @@ TEST_CASE("time-dependent Dijkstra with a bound: the same arrivals, fewer nodes"
   }
   CHECK(bounded_nodes < plain_nodes);
   CHECK(switched_nodes < plain_nodes);
+  CHECK(inconsistent > 1000);  // the shaky bound does make nodes be taken again somewhere
 }
 
 TEST_CASE("time-dependent Dijkstra without FIFO: a real path, never earlier than the best") {

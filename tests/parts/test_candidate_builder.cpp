@@ -591,4 +591,40 @@ TEST_CASE("candidate builder: the earliest way by the signals' plans joins the a
   CHECK(d.context.candidates[1].nodes == middle);
 }
 
+TEST_CASE("the earliest way's bound from the reverse tree keeps the search exact") {
+  // Past a 10 s lookahead the bound is on for most of each search; with load delays on the edges
+  // and the arrivals spread, the bounded search must arrive when the unbounded one does.
+  Diamond g(testing::signal_choice_net);
+  const navigate::RouteTiming timing(g.net, g.tg, g.traffic.current(), 10, 0.15);
+  const StaticDigraph& graph = g.tg.graph;
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> load(0.0, 20.0), clock(0.0, 300.0);
+  AlternativesQuery<StaticDigraph, double> alternatives(graph);
+  TimeDependentDijkstra<StaticDigraph> bounded(graph), plain(graph);
+  const AlternativesOptions o{.k = 2};
+  int bound_on = 0;
+  for (int round = 0; round < 200; ++round) {
+    NodeArray<double> delay(graph.num_nodes(), 0.0);
+    for (std::size_t v = 0; v < graph.num_nodes(); ++v)
+      delay[NodeId(static_cast<std::uint32_t>(v))] = load(rng);
+    const navigate::detail::LoadedTimes loaded{&g.traffic.current(), &delay};
+    (void)alternatives.run(loaded, g.traffic.current(), g["in"], g["out"], o);
+    const double start = clock(rng);
+    const navigate::detail::TimedTurns turns{&timing, &delay, &graph, start};
+    const navigate::detail::TreeBound bound{alternatives.reverse_tree(), start, timing.lookahead()};
+    REQUIRE(bound.tree != nullptr);
+    REQUIRE(plain.run(turns, g["in"], g["out"], start));
+    REQUIRE(bounded.run(turns, g["in"], g["out"], start, AllowAll{}, AllowAll{}, bound));
+    CHECK(bounded.arrival() == doctest::Approx(plain.arrival()).epsilon(1e-12));
+    bound_on += bound(g["n2"], start + 11) > 0;
+    // The bound never exceeds the time the search's own metric takes from there.
+    for (const char* edge : {"n1", "m1", "s1", "n2", "m2", "s2"}) {
+      const double at = start + 11;
+      REQUIRE(plain.run(turns, g[edge], g["out"], at));
+      CHECK(bound(g[edge], at) <= plain.arrival() - at);
+    }
+  }
+  CHECK(bound_on == 200);
+}
+
 }  // namespace candidate_builder_test

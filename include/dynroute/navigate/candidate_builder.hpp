@@ -14,8 +14,8 @@
 //     - with options.earliest_way, the earliest way to the target on the candidates' timeline
 //       (TimeDependentDijkstra over RouteTiming::step plus search_delay[head]: each signal within
 //       the lookahead waits as its plan gives around the arrival the search predicts; past the
-//       lookahead, A* on the alternatives' reverse tree, exact) is added after them, unless
-//       already listed or left out by the loop or lane rules below;
+//       lookahead, A* on the alternatives' reverse tree, an admissible bound) is added after them,
+//       unless already listed or left out by the loop or lane rules below;
 //     - a vehicle on its plan whose edge is filled to at least options.keep_turn_occupancy of its
 //       storage changes no lanes: alternatives that leave the edge by a turn other than the
 //       plan's that its lane (d.at.lane) does not lead into are left out (counted in
@@ -346,7 +346,7 @@ inline void CandidateBuilder::add_earliest_way(DueDecision& d, Query& query,
                                                const NodeArray<double>& search_delay) const {
   const double start = d.now + timing_->seconds_to_edge_end(d.at);
   const detail::TimedTurns turns{timing_, &search_delay, &tg_->graph, start};
-  const detail::TreeBound bound{query.alternatives.reverse_tree(), start, o_->signal_lookahead};
+  const detail::TreeBound bound{query.alternatives.reverse_tree(), start, timing_->lookahead()};
   const bool found = query.earliest.run(turns, d.at.edge, d.target, start, AllowAll{},
                                         allowed_by(*d.vehicle), bound);
   d.search_nodes += query.earliest.touched_nodes().size();

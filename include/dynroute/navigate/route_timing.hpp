@@ -61,6 +61,7 @@ class RouteTiming {
   // A turn reached at `clock` on a timeline that began at `start`, as timeline() takes it.
   TurnStep step(ArcId turn, double clock, double start) const;
   double planned_wait(ArcId turn, double arrival) const;
+  double lookahead() const noexcept { return lookahead_; }
   // The mean of planned_wait over arrival - spread, arrival - spread / 2, ..., arrival + spread.
   double spread_wait(ArcId turn, double arrival, double spread) const;
   double seconds_to_edge_end(const VehiclePosition& at) const {

@@ -9,7 +9,8 @@
 //   Exact when every arc is FIFO: x + duration(a, x) is non-decreasing in x (arriving later never
 //   gets one out earlier; a wait for the next green is FIFO). Then the search is Dijkstra's on
 //   arrival times and the earliest arrival needs only loopless paths. Where an arc is not FIFO
-//   the path returned is a real path with the arrival it reports, though maybe not the earliest.
+//   the path returned (without a bound, or with a consistent one) is a real path with the
+//   arrival it reports, though maybe not the earliest.
 //   Goal direction: run(..., bound) takes bound(v, x), a lower bound on the time from v, reached
 //   at x, to t (0 at t). Nodes are taken in order of x + bound(v, x), and a node whose label
 //   improves after it was taken is taken again, so any admissible bound (never above the true
