@@ -584,8 +584,9 @@ TEST_CASE("candidate builder: the earliest way by the signals' plans joins the a
   // At about 70 s north's is green and south's red: the earliest way is north, listed already.
   CHECK(ways(52) == std::vector{g.north, middle});
   // Through an avoided edge it is not offered.
-  navigate::TrackedVehicle& w = g.tracker.control("w", {.mandatory = {}, .avoid = {g["s2"]}});
-  navigate::DueDecision d = g.due("w", w, g.north);
+  const std::string avoiding = "w";  // DueDecision keeps a pointer to the name
+  navigate::TrackedVehicle& w = g.tracker.control(avoiding, {.mandatory = {}, .avoid = {g["s2"]}});
+  navigate::DueDecision d = g.due(avoiding, w, g.north);
   g.builder.build(d, g.query, g.no_delay);
   REQUIRE(d.context.candidates.size() == 2);
   CHECK(d.context.candidates[1].nodes == middle);
