@@ -313,6 +313,12 @@ TEST_CASE("time-dependent Dijkstra: an arc timed +infinity is closed at that tim
   const auto closed = [](ArcId, double) { return never; };
   CHECK_FALSE(q.run(closed, NodeId(0), NodeId(3), 0.0));
   CHECK_THROWS_WITH_AS(q.path(), "the last search reached no target", InvalidArgument);
+  // The one-call form: the path and its travel time, or nothing.
+  const auto late = q.earliest_path(duration, NodeId(0), NodeId(3), 46.0);
+  REQUIRE(late.has_value());
+  CHECK(late->nodes == std::vector<NodeId>{NodeId(0), NodeId(1), NodeId(3)});
+  CHECK(late->cost == 10.0);
+  CHECK_FALSE(q.earliest_path(closed, NodeId(0), NodeId(3), 0.0).has_value());
 }
 
 TEST_CASE("time-dependent Dijkstra: bad input throws, naming the value") {
