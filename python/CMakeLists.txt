@@ -1,0 +1,53 @@
+# The Python module `dynroute` (pybind11): built when Python 3 and pybind11 are found, importable
+# from <build>/python for the tests, installed into the interpreter's site-packages for the
+# install prefix. docs/python.md is its guide.
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(NOT Python3_FOUND OR NOT pybind11_FOUND OR NOT TARGET dynroute::sumo)
+  dynroute_skip("the Python module skipped: it needs Python 3, pybind11 and pugixml "
+                "(apt-get install python3-dev pybind11-dev libpugixml-dev)")
+  return()
+endif()
+
+pybind11_add_module(dynroute_python MODULE NO_EXTRAS
+  src/module.cpp src/bind_graph.cpp src/bind_search.cpp src/bind_road.cpp)
+set_target_properties(dynroute_python PROPERTIES
+  OUTPUT_NAME _dynroute
+  LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/dynroute")
+target_include_directories(dynroute_python PRIVATE src)
+target_link_libraries(dynroute_python PRIVATE dynroute::dynroute dynroute::sumo)
+if(TARGET dynroute::gzip)
+  target_link_libraries(dynroute_python PRIVATE dynroute::gzip)
+endif()
+if(TARGET dynroute_dev_flags)
+  target_link_libraries(dynroute_python PRIVATE dynroute_dev_flags)
+endif()
+target_compile_definitions(dynroute_python PRIVATE DYNROUTE_PYTHON_VERSION="${PROJECT_VERSION}")
+
+# The package's Python files beside the module in the build tree, copied at every build.
+file(GLOB DYNROUTE_PYTHON_FILES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/dynroute/*.py"
+     "${CMAKE_CURRENT_SOURCE_DIR}/dynroute/*.pyi" "${CMAKE_CURRENT_SOURCE_DIR}/dynroute/py.typed")
+add_custom_target(dynroute_python_files ALL
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${DYNROUTE_PYTHON_FILES}
+          "${CMAKE_CURRENT_BINARY_DIR}/dynroute"
+  DEPENDS dynroute_python
+  COMMENT "Copying the dynroute Python package into the build tree")
+set(DYNROUTE_PYTHON_BUILD_DIR "${CMAKE_CURRENT_BINARY_DIR}" PARENT_SCOPE)
+set(DYNROUTE_PYTHON_EXECUTABLE "${Python3_EXECUTABLE}" PARENT_SCOPE)
+
+# Where `cmake --install` puts the package: the interpreter's platlib for the install prefix
+# (on Debian, /usr/local/lib/python3.X/dist-packages for /usr/local), unless set.
+if(NOT DEFINED DYNROUTE_PYTHON_INSTALL_DIR)
+  execute_process(
+    COMMAND "${Python3_EXECUTABLE}" -c
+            "import sys, sysconfig; p = sys.argv[1]; print(sysconfig.get_path('platlib', vars={'base': p, 'platbase': p}))"
+            "${CMAKE_INSTALL_PREFIX}"
+    OUTPUT_VARIABLE _dynroute_platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(DYNROUTE_PYTHON_INSTALL_DIR "${_dynroute_platlib}" CACHE PATH
+      "where cmake --install puts the dynroute Python package")
+endif()
+if(DYNROUTE_INSTALL)
+  install(TARGETS dynroute_python LIBRARY DESTINATION "${DYNROUTE_PYTHON_INSTALL_DIR}/dynroute")
+  install(FILES ${DYNROUTE_PYTHON_FILES} DESTINATION "${DYNROUTE_PYTHON_INSTALL_DIR}/dynroute")
+endif()

@@ -1,0 +1,50 @@
+"""dynroute: dynamic route planning on road networks, from Python.
+
+Graphs and SUMO nets, shortest paths, exact k shortest paths and alternatives that differ, as
+reusable query objects over dynroute's C++ core. docs/python.md is the guide; help(dynroute.X)
+documents each name.
+
+>>> import dynroute
+>>> net = dynroute.read_sumo_net("grid.net.xml")          # doctest: +SKIP
+>>> [p.edges for p in dynroute.KShortestPaths(net).paths("A0B0", "C2C3", k=3)]  # doctest: +SKIP
+"""
+
+from ._dynroute import (
+    AlternativeSet,
+    Alternatives,
+    Error,
+    Graph,
+    InvalidArgument,
+    KShortestPaths,
+    ParseError,
+    Path,
+    ShortestPaths,
+    SumoNet,
+    UnknownId,
+    __version__,
+    grid,
+    random_reachable_pairs,
+    read_dimacs,
+    read_pace,
+    read_sumo_net,
+)
+
+__all__ = [
+    "AlternativeSet",
+    "Alternatives",
+    "Error",
+    "Graph",
+    "InvalidArgument",
+    "KShortestPaths",
+    "ParseError",
+    "Path",
+    "ShortestPaths",
+    "SumoNet",
+    "UnknownId",
+    "__version__",
+    "grid",
+    "random_reachable_pairs",
+    "read_dimacs",
+    "read_pace",
+    "read_sumo_net",
+]
