@@ -338,3 +338,20 @@ target_link_libraries(test_replay PRIVATE dynroute_example_predict)
 target_compile_definitions(test_replay PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 add_subdirectory(fuzz)
 dynroute_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS dynroute::sumo dynroute::gzip)
+
+# The Python module's tests (pytest, tests/python), against the module in the build tree. They
+# read ../shared where the C++ tests do, and skip (fail under CI=true) the same way.
+if(DEFINED DYNROUTE_PYTHON_BUILD_DIR)
+  execute_process(COMMAND "${DYNROUTE_PYTHON_EXECUTABLE}" -c "import numpy, pytest, sumolib"
+                  RESULT_VARIABLE _dynroute_pytest_ready OUTPUT_QUIET ERROR_QUIET)
+  if(_dynroute_pytest_ready EQUAL 0)
+    add_test(NAME python_pytest
+             COMMAND "${DYNROUTE_PYTHON_EXECUTABLE}" -m pytest -q -p no:cacheprovider
+                     "${CMAKE_CURRENT_SOURCE_DIR}/python")
+    set_tests_properties(python_pytest PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${DYNROUTE_PYTHON_BUILD_DIR};DYNROUTE_SHARED_DIR=${DYNROUTE_SHARED_DIR};SUMO_HOME=/usr/share/sumo")
+  else()
+    dynroute_skip("the Python tests skipped: ${DYNROUTE_PYTHON_EXECUTABLE} lacks numpy, pytest or "
+                  "sumolib (apt-get install python3-numpy python3-pytest sumo-tools)")
+  endif()
+endif()

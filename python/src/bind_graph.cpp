@@ -16,7 +16,8 @@ std::string describe_dtype(const py::array& a) { return py::str(a.dtype()).cast<
 
 // The array, one-dimensional with one value per arc, or InvalidArgument naming `what`.
 py::array per_arc_array(const Graph& g, const py::object& values, const char* what) {
-  if (!py::isinstance<py::array>(values) && !py::isinstance<py::sequence>(values)) {
+  const bool text = py::isinstance<py::str>(values) || py::isinstance<py::bytes>(values);
+  if (text || (!py::isinstance<py::array>(values) && !py::isinstance<py::sequence>(values))) {
     throw InvalidArgument(std::string(what) + ": expected a numpy array (or sequence) of " +
                           std::to_string(g.digraph().num_arcs()) + " numbers, got " +
                           py::str(py::type::of(values)).cast<std::string>());
@@ -71,8 +72,8 @@ NodeId node_arg(const Graph& g, const py::handle& value, const char* what) {
   const auto id = value.cast<long long>();
   const auto n = static_cast<long long>(g.digraph().num_nodes());
   if (id < 0 || id >= n) {
-    throw InvalidArgument(std::string(what) + " " + std::to_string(id) +
-                          " is out of range [0, " + std::to_string(n) + ")");
+    throw InvalidArgument(std::string(what) + " " + std::to_string(id) + " is out of range [0, " +
+                          std::to_string(n) + ")");
   }
   return NodeId(static_cast<std::uint32_t>(id));
 }
@@ -201,8 +202,8 @@ list: arc i of the input (tails[i] -> heads[i], weight weights[i], default 1.0) 
 arc_of_input[i].
 
 >>> g = dynroute.Graph(3, tails=[0, 1, 0], heads=[1, 2, 2], weights=[1.0, 1.0, 5.0])
->>> g.num_nodes, g.num_arcs
-(3, 3)
+>>> g.num_nodes, g.num_arcs, g.arc_of_input.tolist()
+(3, 3, [0, 2, 1])
 )doc")
       .def(py::init(&from_arcs), py::arg("num_nodes"), py::arg("tails"), py::arg("heads"),
            py::arg("weights") = py::none())
@@ -234,6 +235,11 @@ void bind_path_class(py::module_& m) {
   py::class_<PyPath>(m, "Path", R"doc(
 A path: its nodes and arcs (numpy uint32 arrays of ids), its cost, and on a SumoNet its SUMO edge
 ids (`edges`, else None). len(path) is its number of nodes.
+
+>>> g = dynroute.Graph(3, tails=[0, 1, 0], heads=[1, 2, 2], weights=[1.0, 1.0, 5.0])
+>>> p = dynroute.ShortestPaths(g).path(0, 2)
+>>> p.nodes.tolist(), p.arcs.tolist(), p.cost, len(p)
+([0, 1, 2], [0, 2], 2.0, 3)
 )doc")
       .def_readonly("nodes", &PyPath::nodes, "Node ids, source first, target last.")
       .def_readonly("arcs", &PyPath::arcs, "Arc ids; len(arcs) == len(nodes) - 1.")
@@ -252,29 +258,47 @@ void bind_graph(py::module_& m) {
   bind_graph_class(m);
   bind_path_class(m);
   m.def(
-      "read_dimacs", [](const std::string& path) { return from_text(path, true); },
-      py::arg("path"), R"doc(
+      "read_dimacs", [](const std::string& path) { return from_text(path, true); }, py::arg("path"),
+      R"doc(
 Reads a DIMACS shortest-path file (.gr, or .gr.gz): a Graph with uint32 weights and first_id 1.
 Raises ParseError (with source and line) for a malformed file.
+
+>>> g = dynroute.read_dimacs("two_islands.gr")   # c two components: 1-2 and 3
+>>> g.num_nodes, g.first_id, dynroute.ShortestPaths(g).path(0, 2) is None
+(3, 1, True)
 )doc");
   m.def(
-      "read_pace", [](const std::string& path) { return from_text(path, false); },
-      py::arg("path"), R"doc(
-Reads a PACE 2020 graph file (undirected; each edge becomes two arcs) with uint32 weights 1 and
-first_id 1. Raises ParseError (with source and line) for a malformed file.
+      "read_pace", [](const std::string& path) { return from_text(path, false); }, py::arg("path"),
+      R"doc(
+Reads a PACE graph file ("p tw n m", then "u v" lines; undirected, so each edge becomes two arcs):
+a Graph with first_id 1 and uint32 weights from the fixed hash of the ends that grid() uses.
+Raises ParseError (with source and line) for a malformed file.
+
+>>> g = dynroute.read_pace("triangle.pace")
+>>> g.num_nodes, g.num_arcs
+(3, 6)
 )doc");
   m.def(
       "grid",
-      [](std::size_t rows, std::size_t cols) { return from_weighted(io::make_grid(rows, cols), 0); },
+      [](std::size_t rows, std::size_t cols) {
+        return from_weighted(io::make_grid(rows, cols), 0);
+      },
       py::arg("rows"), py::arg("cols"), R"doc(
 The rows x cols grid of the benchmarks: node r * cols + c, arcs both ways between neighbours,
 uint32 weights from a fixed hash of the ends (the same graph as `dynroute-ksp --grid RxC`).
+
+>>> g = dynroute.grid(300, 300)
+>>> g.num_nodes, g.num_arcs, g.weights.dtype
+(90000, 358800, dtype('uint32'))
 )doc");
   m.def("random_reachable_pairs", &random_pairs, py::arg("graph"), py::arg("count"),
         py::arg("seed") = 0, py::arg("weights") = py::none(), R"doc(
 `count` (source, target) pairs, drawn uniformly with the seed and kept when the target is
 reachable: an array of shape (count, 2). The same pairs as `dynroute-ksp --repeat count
 --random-pairs seed` on the same graph.
+
+>>> dynroute.random_reachable_pairs(dynroute.grid(10, 10), 4, seed=1).shape
+(4, 2)
 )doc");
 }
 

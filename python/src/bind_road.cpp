@@ -72,22 +72,35 @@ std::string vclass_names(road::VehicleClasses classes) {
   return out;
 }
 
+py::array_t<double> edge_lengths(const SumoNet& net) {
+  std::vector<double> out;
+  for (std::uint32_t v = 0; v < net.digraph().num_nodes(); ++v) {
+    out.push_back(net.net().edge_length(net.turns().edge[NodeId(v)]));
+  }
+  return SumoNet::to_array(out);
+}
+
 std::string net_repr(const SumoNet& net) {
-  return "<dynroute.SumoNet '" + net.net().source + "': " +
-         std::to_string(net.digraph().num_nodes()) + " edges and " +
+  return "<dynroute.SumoNet '" + net.net().source +
+         "': " + std::to_string(net.digraph().num_nodes()) + " edges and " +
          std::to_string(net.digraph().num_arcs()) + " turns for " +
          vclass_names(net.turns().classes) + ">";
 }
 
-}  // namespace
-
-void bind_road(py::module_& m) {
+void bind_sumo_net_class(py::module_& m) {
   py::class_<SumoNet, Graph, std::shared_ptr<SumoNet>>(m, "SumoNet", R"doc(
 A SUMO network as a Graph: node i is the edge `edges[i]` (the normal edges with a lane the
 vehicle class may use), arcs are the turns SUMO allows between them, and the graph's weights are
 free-flow seconds per turn (the internal lanes, then the next edge at its speed limit). Every
 query object takes SUMO edge ids as sources and targets and gives each Path its `edges`, a route
 SUMO accepts. Made by read_sumo_net.
+
+>>> net = dynroute.read_sumo_net("tiny.net.xml")   # two edges, E0 then E1
+>>> net.edges, net.node("E1"), net.turn("E0", "E1"), net.vclass
+(['E0', 'E1'], 1, 0, 'passenger')
+>>> p = dynroute.ShortestPaths(net).path("E0", "E1")
+>>> p.edges, p.cost    # free-flow seconds after E0: 50 m at 10 m/s
+(['E0', 'E1'], 5.0)
 )doc")
       .def_property_readonly(
           "source", [](const SumoNet& n) { return n.net().source; }, "The file it was read from.")
@@ -96,12 +109,16 @@ SUMO accepts. Made by read_sumo_net.
           "vclass", [](const SumoNet& n) { return vclass_names(n.turns().classes); },
           "The vehicle class whose edges and turns the graph holds.")
       .def(
-          "node", [](const SumoNet& n, const std::string& id) { return node_arg(n, py::str(id), "SumoNet.node").value(); },
+          "node",
+          [](const SumoNet& n, const std::string& id) {
+            return node_arg(n, py::str(id), "SumoNet.node").value();
+          },
           py::arg("edge_id"),
           "The node id of a SUMO edge; UnknownId if the net lacks it, InvalidArgument if the "
           "vehicle class may not use it.")
       .def(
-          "edge", [](const SumoNet& n, const py::handle& v) {
+          "edge",
+          [](const SumoNet& n, const py::handle& v) {
             return n.turns().sumo_id(n.net(), node_arg(n, v, "SumoNet.edge"));
           },
           py::arg("node"), "The SUMO edge id of a node.")
@@ -120,21 +137,21 @@ SUMO accepts. Made by read_sumo_net.
             return SumoNet::to_array(road::turn_lengths(n.net(), n.turns()).vector());
           },
           "Metres per turn (internal lanes plus the next edge), by arc id.")
-      .def(
-          "edge_lengths",
-          [](const SumoNet& n) {
-            std::vector<double> out;
-            for (std::uint32_t v = 0; v < n.digraph().num_nodes(); ++v) {
-              out.push_back(n.net().edge_length(n.turns().edge[NodeId(v)]));
-            }
-            return SumoNet::to_array(out);
-          },
-          "Metres per edge, by node id.")
+      .def("edge_lengths", &edge_lengths, "Metres per edge, by node id.")
       .def("__repr__", &net_repr);
+}
+
+}  // namespace
+
+void bind_road(py::module_& m) {
+  bind_sumo_net_class(m);
   m.def("read_sumo_net", &read_net, py::arg("path"), py::arg("vclass") = "passenger", R"doc(
 Reads a SUMO .net.xml (or .net.xml.gz) into a SumoNet for the vehicle class (a SUMO vClass name,
 default "passenger"). Raises ParseError (with source and line) for a malformed file, InvalidArgument
 for an unknown class.
+
+>>> dynroute.read_sumo_net("tiny.net.xml", vclass="bus")
+<dynroute.SumoNet 'tiny.net.xml': 2 edges and 1 turns for bus>
 )doc");
 }
 

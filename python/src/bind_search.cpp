@@ -17,7 +17,8 @@ namespace {
 
 class ShortestPaths {
  public:
-  explicit ShortestPaths(GraphPtr g) : g_(std::move(g)) {}
+  explicit ShortestPaths(std::shared_ptr<Graph> g)
+      : g_(bound_graph(std::move(g), "ShortestPaths")) {}
 
   py::object path(const py::handle& source, const py::handle& target, const py::object& weights) {
     InUse in_use(busy_, "ShortestPaths.path");
@@ -79,7 +80,8 @@ py::list py_paths(const Graph& g, const View& view) {
 
 class KShortestPaths {
  public:
-  explicit KShortestPaths(GraphPtr g) : g_(std::move(g)) {}
+  explicit KShortestPaths(std::shared_ptr<Graph> g)
+      : g_(bound_graph(std::move(g), "KShortestPaths")) {}
 
   py::list paths(const py::handle& source, const py::handle& target, std::size_t k,
                  const py::object& weights) {
@@ -137,7 +139,8 @@ AlternativeSet to_alternative_set(const Graph& g, const AlternativesView<Dist>& 
 
 class AlternativePaths {
  public:
-  explicit AlternativePaths(GraphPtr g) : g_(std::move(g)) {}
+  explicit AlternativePaths(std::shared_ptr<Graph> g)
+      : g_(bound_graph(std::move(g), "Alternatives")) {}
 
   AlternativeSet paths(const py::handle& source, const py::handle& target, std::size_t k,
                        double theta, const std::string& method, double max_stretch,
@@ -162,7 +165,7 @@ class AlternativePaths {
  private:
   template <class W, class L>
   AlternativeSet paths_on(const W& w, const L& length, NodeId s, NodeId t,
-                       const AlternativesOptions& o) {
+                          const AlternativesOptions& o) {
     using Dist = distance_for_t<W>;
     auto& q = queries_.get<Dist>(g_->digraph());
     std::optional<AlternativesView<Dist>> view;
@@ -188,9 +191,12 @@ between queries and reset in proportion to what the last one touched).
 Sources and targets are node ids, or on a SumoNet SUMO edge ids. `weights` is a numpy array by arc
 id (uint32 or float64 arrays are read in place, others converted), None for the graph's own.
 
+>>> g = dynroute.Graph(3, tails=[0, 1, 0], heads=[1, 2, 2], weights=[1.0, 1.0, 5.0])
 >>> sp = dynroute.ShortestPaths(g)
->>> sp.path(0, 2).cost
-2.0
+>>> sp.path(0, 2).cost, sp.distances(0).tolist()
+(2.0, [0.0, 1.0, 2.0])
+>>> sp.path(0, 2, weights=np.array([1.0, 0.5, 9.0])).cost   # by arc id: 0->1, 0->2, 1->2
+0.5
 )doc")
       .def(py::init<std::shared_ptr<Graph>>(), py::arg("graph"))
       .def("path", &ShortestPaths::path, py::arg("source"), py::arg("target"),
@@ -206,6 +212,7 @@ void bind_k_shortest_paths(py::module_& m) {
 The k shortest simple (loopless) paths, exactly (Yen's problem; the method is in
 include/dynroute/ksp/k_shortest_paths.hpp), as a reusable query object bound to a graph.
 
+>>> g = dynroute.Graph(3, tails=[0, 1, 0], heads=[1, 2, 2], weights=[1.0, 1.0, 5.0])
 >>> ksp = dynroute.KShortestPaths(g)
 >>> [p.cost for p in ksp.paths(0, 2, k=2)]
 [2.0, 5.0]
@@ -221,7 +228,12 @@ void bind_alternatives(py::module_& m) {
   py::class_<AlternativeSet>(m, "AlternativeSet", R"doc(
 What Alternatives.paths returns: `paths` (the shortest first), `stretch` (each path's cost over the
 shortest's), `similarity` (pairwise, shared length over the shorter path's length, 1 on the
-diagonal), `searches` and `budget_exhausted`.
+diagonal), `searches` and `budget_exhausted`. len() is the number of paths.
+
+>>> g = dynroute.grid(8, 8)
+>>> found = dynroute.Alternatives(g).paths(0, 63, k=3, theta=0.5)
+>>> len(found), found.stretch[0], bool((found.similarity <= 1.0).all())
+(3, 1.0, True)
 )doc")
       .def_readonly("paths", &AlternativeSet::paths, "The paths, a list of Path, shortest first.")
       .def_readonly("stretch", &AlternativeSet::stretch, "cost[i] / cost[0], a float64 array.")
@@ -238,9 +250,12 @@ the shorter one's length) is at most theta and whose cost is at most max_stretch
 shortest's. Methods: "esx" (edge-subset exclusion, the default), "penalty", "exact_filter" (the
 exact answer by walking the k shortest paths). A reusable query object bound to a graph.
 
->>> alt = dynroute.Alternatives(g)
->>> len(alt.paths(0, 2, k=2, theta=0.5))
-2
+>>> g = dynroute.Graph(3, tails=[0, 1, 0], heads=[1, 2, 2], weights=[1.0, 1.0, 5.0])
+>>> found = dynroute.Alternatives(g).paths(0, 2, k=2, theta=0.5)
+>>> [p.nodes.tolist() for p in found.paths], found.stretch.tolist()
+([[0, 1, 2], [0, 2]], [1.0, 2.5])
+>>> found.similarity.tolist()
+[[1.0, 0.0], [0.0, 1.0]]
 )doc")
       .def(py::init<std::shared_ptr<Graph>>(), py::arg("graph"))
       .def("paths", &AlternativePaths::paths, py::arg("source"), py::arg("target"),

@@ -59,6 +59,12 @@ class Graph {
 
 using GraphPtr = std::shared_ptr<const Graph>;
 
+// The graph a query object binds to; pybind11 passes None as an empty pointer.
+inline GraphPtr bound_graph(std::shared_ptr<Graph> g, const char* who) {
+  if (!g) throw InvalidArgument(std::string(who) + ": graph is None; pass a Graph or SumoNet");
+  return g;
+}
+
 // An arc metric read in place from a numpy array's memory.
 template <class T>
 struct ArrayMetric {

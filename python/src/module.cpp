@@ -50,22 +50,38 @@ void translate(std::exception_ptr p) {
 void bind_errors(py::module_& m) {
   const py::handle runtime_error(PyExc_RuntimeError);
   const py::handle value_error(PyExc_ValueError);
-  error_types.error = new_error_type(m, "Error", "Base of every error dynroute raises.",
+  error_types.error = new_error_type(m, "Error",
+                                     "Base of every error dynroute raises (a RuntimeError).\n\n"
+                                     ">>> issubclass(dynroute.ParseError, dynroute.Error)\n"
+                                     "True\n",
                                      py::make_tuple(runtime_error));
   const py::handle error(error_types.error);
   error_types.invalid_argument = new_error_type(
       m, "InvalidArgument",
       "A value the function cannot accept (an id out of range, a negative weight, k = 0, ...). "
-      "Also a ValueError.",
+      "Also a ValueError.\n\n"
+      ">>> dynroute.grid(2, 2).out_arcs(4)\n"
+      "Traceback (most recent call last):\n"
+      "dynroute.InvalidArgument: out_arcs: node 4 is out of range [0, 4)\n",
       py::make_tuple(error, value_error));
   error_types.unknown_id = new_error_type(
       m, "UnknownId",
-      "A name (SUMO edge id, ...) the network does not hold; `kind` and `id` say which.",
+      "A name (SUMO edge id, ...) the network does not hold; `kind` and `id` say which.\n\n"
+      ">>> try:\n"
+      "...     dynroute.read_sumo_net('tiny.net.xml').node('E9')\n"
+      "... except dynroute.UnknownId as e:\n"
+      "...     print(e.kind, e.id, '|', e)\n"
+      "edge E9 | unknown edge id 'E9'\n",
       py::make_tuple(py::handle(error_types.invalid_argument)));
   error_types.parse_error = new_error_type(
       m, "ParseError",
       "A file that cannot be read or breaks its format; `source` is the file, `line` the 1-based "
-      "line (0 if the problem is the whole file).",
+      "line (0 if the problem is the whole file).\n\n"
+      ">>> try:\n"
+      "...     dynroute.read_dimacs('tiny.net.xml')\n"
+      "... except dynroute.ParseError as e:\n"
+      "...     print(e.source, e.line)\n"
+      "tiny.net.xml 1\n",
       py::make_tuple(error));
   py::register_exception_translator(&translate);
 }

@@ -2,7 +2,7 @@
 """The house's size limits, measured so that later work keeps them:
   - no header under include/ longer than 500 lines,
   - include/dynroute/navigate/navigator.hpp under 300 lines (the loop, not its parts),
-  - no C++ or Python function in include/ or examples/ longer than 60 lines, as universal-ctags
+  - no C++ or Python function in include/, examples/ or python/ longer than 60 lines, as universal-ctags
     measures it
     (from the line of its name to the line of its closing brace).
 Usage: check_sizes.py SOURCE_ROOT [CTAGS] [MIN_FUNCTIONS]. Prints every breach and exits 1 if there
@@ -32,7 +32,7 @@ def functions(root, ctags):
     fmt = "%{end}\t%{line}\t%{kind}\t%{name}\t%{input}"
     # C++ and Python only; examples/llm's npm packages are not ours.
     cmd = [ctags, "--fields=+ne", "-R", "-x", f"--_xformat={fmt}", "--languages=C++,Python",
-           "--exclude=node_modules", "include", "examples"]
+           "--exclude=node_modules", "include", "examples", "python"]
     listing = subprocess.run(cmd, cwd=root, check=True, capture_output=True, text=True).stdout
     for row in listing.splitlines():
         end, line, kind, name, path = row.split("\t")

@@ -1,0 +1,53 @@
+"""Fixtures of the Python tests: the package from the build tree, small SUMO nets, ../shared.
+
+Run by ctest (test `python_pytest`), which puts <build>/python first on sys.path; by hand:
+    PYTHONPATH=build/werror/python python3 -m pytest tests/python
+"""
+
+import os
+import pathlib
+import random
+import shutil
+import subprocess
+
+import pytest
+
+from oracle import SCRIPTS  # noqa: F401 (used by the tests)
+
+SHARED = pathlib.Path(
+    os.environ.get("DYNROUTE_SHARED_DIR", pathlib.Path(__file__).resolve().parents[3] / "shared")
+)
+
+
+def needs(what, available):
+    """Skips the test when `what` is missing; under CI=true (where everything must run) fails."""
+    if available:
+        return
+    if os.environ.get("CI") == "true":
+        pytest.fail(f"CI=true, but {what} is missing")
+    pytest.skip(f"{what} is missing")
+
+
+@pytest.fixture(scope="session")
+def shared():
+    """The shared data folder (../shared beside the clone, or $DYNROUTE_SHARED_DIR)."""
+    needs(f"the shared data folder {SHARED}", SHARED.is_dir())
+    return SHARED
+
+
+@pytest.fixture(scope="session")
+def grid_net_file(tmp_path_factory):
+    """A 4 x 4 SUMO grid (netgenerate, 200 m blocks, traffic lights), written once per run."""
+    needs("netgenerate (apt-get install sumo)", shutil.which("netgenerate") is not None)
+    out = tmp_path_factory.mktemp("grid") / "grid.net.xml"
+    subprocess.run(
+        ["netgenerate", "--grid", "--grid.number", "4", "--grid.length", "200",
+         "--default-junction-type", "traffic_light", "--no-turnarounds", "true",
+         "--output-file", str(out)],
+        check=True, capture_output=True)
+    return out
+
+
+@pytest.fixture
+def rng():
+    return random.Random(20261221)
