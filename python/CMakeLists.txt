@@ -10,8 +10,19 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND OR NOT TARGET dynroute::sumo)
   return()
 endif()
 
-pybind11_add_module(dynroute_python MODULE NO_EXTRAS
-  src/module.cpp src/bind_graph.cpp src/bind_search.cpp src/bind_road.cpp)
+# dynroute.sumo (the navigator in the user's TraCI loop) reuses dynroute-sumo's parts in examples/:
+# it needs what they need (CLI11, nlohmann_json).
+find_package(CLI11 CONFIG QUIET)
+find_package(nlohmann_json 3 CONFIG QUIET)
+set(DYNROUTE_PYTHON_SOURCES src/module.cpp src/bind_graph.cpp src/bind_search.cpp src/bind_road.cpp)
+if(TARGET CLI11::CLI11 AND TARGET nlohmann_json::nlohmann_json)
+  list(APPEND DYNROUTE_PYTHON_SOURCES src/bind_sumo.cpp)
+  set(DYNROUTE_PYTHON_SUMO ON)
+else()
+  dynroute_skip("dynroute.sumo skipped: it needs CLI11 and nlohmann_json "
+                "(apt-get install libcli11-dev nlohmann-json3-dev)")
+endif()
+pybind11_add_module(dynroute_python MODULE NO_EXTRAS ${DYNROUTE_PYTHON_SOURCES})
 set_target_properties(dynroute_python PROPERTIES
   OUTPUT_NAME _dynroute
   LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/dynroute")
@@ -24,6 +35,19 @@ if(TARGET dynroute_dev_flags)
   target_link_libraries(dynroute_python PRIVATE dynroute_dev_flags)
 endif()
 target_compile_definitions(dynroute_python PRIVATE DYNROUTE_PYTHON_VERSION="${PROJECT_VERSION}")
+if(DYNROUTE_PYTHON_SUMO)
+  # The commit at build time, for metrics.json's provenance (as dynroute-sumo has it).
+  set(_dynroute_commit_header "${CMAKE_CURRENT_BINARY_DIR}/generated/dynroute_git_commit.h")
+  add_custom_target(dynroute_python_git_commit
+    COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUT=${_dynroute_commit_header}
+            -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+    BYPRODUCTS ${_dynroute_commit_header})
+  add_dependencies(dynroute_python dynroute_python_git_commit)
+  target_include_directories(dynroute_python PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated"
+                             "${PROJECT_SOURCE_DIR}/examples")
+  target_link_libraries(dynroute_python PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_definitions(dynroute_python PRIVATE DYNROUTE_PYTHON_SUMO=1)
+endif()
 
 # The package's Python files beside the module in the build tree, copied at every build.
 file(GLOB DYNROUTE_PYTHON_FILES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/dynroute/*.py"

@@ -8,8 +8,10 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -226,73 +228,6 @@ void sample(const SumoSimulator<Api>& sim, DriveResult& result, std::size_t& win
   window_start = result.latency_us.size();
 }
 
-template <class Api, class Policy>
-void navigate_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
-                  Policy* policy, const DriveOptions& o, DriveResult& result, bool terminal) {
-  using Nav = navigate::Navigator<SumoSimulator<Api>, Policy>;
-  std::optional<Nav> nav;
-  // Streamed, not kept: a long run's decisions would otherwise grow the driver's memory.
-  std::ofstream decisions(o.decisions_path);
-  if (!decisions) throw dynroute::Error("cannot write " + o.decisions_path);
-  if (policy != nullptr) {
-    nav.emplace(net, tg, sim, *policy, o.navigator, [&](const navigate::DecisionRecord& r) {
-      const auto start = std::chrono::steady_clock::now();
-      result.latency_us.push_back(r.latency_us);
-      decisions << driver_kit::decision_json(r).dump() << "\n";
-      if (o.export_sft) result.sft.add(r);
-      result.record_s += seconds_since(start);
-    });
-  }
-  // What the navigator counted stays in the result also when SUMO fails mid-run.
-  const auto record = [&] {
-    if (!nav) return;
-    result.stats = nav->stats();
-    result.errors = nav->errors();
-    result.observe_s = sim.observe_seconds();
-  };
-  Progress progress(sim.time(), o.end, terminal);
-  double next_sample = sim.time() + o.sample_period;
-  std::size_t window_start = 0;  // the first decision latency of the current window
-  try {
-    while (!sim.finished() && sim.time() < o.end) {
-      step_once(sim, nav ? &*nav : nullptr, o, result);
-      progress.show(sim.time(), sim.running(), sim.arrived_total(), sim.expected());
-      if (sim.time() + 1e-9 >= next_sample) {
-        sample(sim, result, window_start);
-        next_sample += o.sample_period;
-      }
-    }
-  } catch (...) {
-    progress.done();
-    record();
-    throw;
-  }
-  progress.done();
-  record();
-}
-
-#if defined(DYNROUTE_SUMO_LLM)
-// The navigator with a language model's policy; its counts are kept also when SUMO fails mid-run.
-template <class Api>
-void llm_run(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
-             const DriveOptions& o, DriveResult& result, bool terminal) {
-  llm::OpenAiBackend backend(o.llm_server);
-  llm::LlmPolicy<llm::OpenAiBackend> model(backend, decision::RuleBasedPolicy{}, o.llm);
-  const auto record = [&] {
-    const llm::LlmStats stats = model.stats();
-    result.llm = llm_json(stats, o.llm_server);
-    result.llm_latency_ms = stats.latency_ms;
-  };
-  try {
-    navigate_run(net, tg, sim, &model, o, result, terminal);
-  } catch (...) {
-    record();
-    throw;
-  }
-  record();
-}
-#endif
-
 // The vehicles SUMO has not inserted yet, and which of them the rule would take.
 template <class Api>
 void note_pending(const SumoSimulator<Api>& sim, const DriveOptions& o, DriveResult& result) {
@@ -306,58 +241,253 @@ void note_pending(const SumoSimulator<Api>& sim, const DriveOptions& o, DriveRes
   }
 }
 
-// Runs SUMO to the end (or o.end) with the navigator for the controlled vehicles. A SUMO error
-// mid-run ends the run with complete = false and the reason; what was gathered stays.
+// The loop body of one run, stepped from outside: a SUMO step, the control rule, the navigator's
+// update (for a navigated policy) and what they measure. The policy and the navigator live here.
+class Stepper {
+ public:
+  virtual ~Stepper() = default;
+  virtual void step() = 0;
+  // Copies the navigator's counts into the result (also after a failure mid-run).
+  virtual void record() = 0;
+};
+
+template <class Api, class Policy>
+class NavigatedStepper : public Stepper {
+ public:
+  // navigating = false: SUMO's own modes (static, sumo-rerouting), no navigator. The policy is
+  // made in place from policy_args (the language model's cannot move).
+  template <class... PolicyArgs>
+  NavigatedStepper(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
+                   bool navigating, const DriveOptions& o, DriveResult& result,
+                   PolicyArgs&&... policy_args)
+      : sim_(sim), policy_(std::forward<PolicyArgs>(policy_args)...), o_(o), result_(result) {
+    // Streamed, not kept: a long run's decisions would otherwise grow the driver's memory.
+    decisions_.open(o.decisions_path);
+    if (!decisions_) throw dynroute::Error("cannot write " + o.decisions_path);
+    if (navigating) {
+      nav_.emplace(net, tg, sim, policy_, o.navigator,
+                   [this](const navigate::DecisionRecord& r) { keep(r); });
+    }
+  }
+  void step() override { step_once(sim_, nav_ ? &*nav_ : nullptr, o_, result_); }
+  void record() override {
+    if (!nav_) return;
+    result_.stats = nav_->stats();
+    result_.errors = nav_->errors();
+    result_.observe_s = sim_.observe_seconds();
+  }
+  Policy& policy() { return policy_; }
+
+ private:
+  void keep(const navigate::DecisionRecord& r) {
+    const auto start = std::chrono::steady_clock::now();
+    result_.latency_us.push_back(r.latency_us);
+    decisions_ << driver_kit::decision_json(r).dump() << "\n";
+    if (o_.export_sft) result_.sft.add(r);
+    result_.record_s += seconds_since(start);
+  }
+
+  SumoSimulator<Api>& sim_;
+  Policy policy_;
+  const DriveOptions& o_;
+  DriveResult& result_;
+  std::ofstream decisions_;
+  std::optional<navigate::Navigator<SumoSimulator<Api>, Policy>> nav_;
+};
+
+#if defined(DYNROUTE_SUMO_LLM)
+// The navigator with a language model's policy (and the rule-based one to fall back on); its
+// counts go into the result also when SUMO fails mid-run.
 template <class Api>
-DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const DriveOptions& o,
-                  bool terminal) {
-  DriveResult result;
-  const auto started = std::chrono::steady_clock::now();
-  // Without a navigator (static, sumo-rerouting) nothing reads the edges: their cost would
-  // inflate the baseline the controller's overhead is measured against.
-  SumoSimulator<Api> sim(net, tg, o.navigator.interval, navigated(o.policy));
+class LlmStepper : public Stepper {
+  using Model = llm::LlmPolicy<llm::OpenAiBackend>;
+
+ public:
+  LlmStepper(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
+             const DriveOptions& o, DriveResult& result)
+      : backend_(o.llm_server),
+        o_(o),
+        result_(result),
+        inner_(net, tg, sim, true, o, result, backend_, decision::RuleBasedPolicy{}, o.llm) {}
+  void step() override { inner_.step(); }
+  void record() override {
+    inner_.record();
+    const llm::LlmStats stats = inner_.policy().stats();
+    result_.llm = llm_json(stats, o_.llm_server);
+    result_.llm_latency_ms = stats.latency_ms;
+  }
+
+ private:
+  llm::OpenAiBackend backend_;
+  const DriveOptions& o_;
+  DriveResult& result_;
+  NavigatedStepper<Api, Model> inner_;
+};
+#endif
+
+// The stepper of the policy o.policy names.
+template <class Api>
+std::unique_ptr<Stepper> make_stepper(const road::RoadNetwork& net, const road::TurnGraph& tg,
+                                      SumoSimulator<Api>& sim, const DriveOptions& o,
+                                      DriveResult& result) {
+  std::unique_ptr<Stepper> out;
+  const auto with = [&](auto& policy) {
+    using Policy = std::decay_t<decltype(policy)>;
+    out = std::make_unique<NavigatedStepper<Api, Policy>>(net, tg, sim, true, o, result, policy);
+  };
+  if (driver_kit::with_library_policy(o.policy, with)) return out;
+#if defined(DYNROUTE_SUMO_LLM)
+  if (o.policy == "llm") return std::make_unique<LlmStepper<Api>>(net, tg, sim, o, result);
+#endif
+  return std::make_unique<NavigatedStepper<Api, decision::ArgminPolicy>>(net, tg, sim, false, o,
+                                                                         result);
+}
+
+// An Api may name exceptions that must pass through a run untouched (the Python binding's
+// KeyboardInterrupt and other Python errors): Api::Passthrough. None for libsumo and libtraci.
+template <class Api>
+struct PassthroughOf {
+  struct None {};
+  using type = None;
+};
+template <class Api>
+requires requires { typename Api::Passthrough; }
+struct PassthroughOf<Api> {
+  using type = typename Api::Passthrough;
+};
+
+// One run, stepped from outside: start(), then advance() while running(), then finish(). drive()
+// does exactly that; the Python binding lets its user's TraCI loop do the stepping. A SUMO or
+// dynroute error mid-run ends the run with complete = false and the reason; what was gathered
+// stays.
+template <class Api>
+class DriveSession {
+ public:
+  DriveSession(const road::RoadNetwork& net, const road::TurnGraph& tg, const DriveOptions& o,
+               bool terminal)
+      : net_(net),
+        tg_(tg),
+        o_(o),
+        terminal_(terminal),
+        started_at_(std::chrono::steady_clock::now()),
+        // Without a navigator (static, sumo-rerouting) nothing reads the edges: their cost would
+        // inflate the baseline the controller's overhead is measured against.
+        sim_(net, tg, o.navigator.interval, navigated(o.policy)) {}
+
+  // Starts SUMO (throws dynroute::Error if it does not start) and the policy's stepper.
+  void start();
+  // Whether another step is due: SUMO expects vehicles, the end is not reached, nothing failed.
+  bool running() const { return !failed_ && !sim_.finished() && sim_.time() < o_.end; }
+  // One step of the loop (SUMO's step, then the control rule and the navigator).
+  void advance();
+  // Ends the run: the pending vehicles (unless noted when the run ran out), SUMO closed.
+  DriveResult finish();
+  SumoSimulator<Api>& simulator() { return sim_; }
+
+ private:
+  template <class Body>
+  void guarded(const Body& body);
+  void stop_progress() {
+    if (progress_) progress_->done();
+    progress_.reset();
+    if (stepper_) stepper_->record();
+  }
+
+  const road::RoadNetwork& net_;
+  const road::TurnGraph& tg_;
+  const DriveOptions& o_;
+  bool terminal_;
+  std::chrono::steady_clock::time_point started_at_;
+  SumoSimulator<Api> sim_;
+  DriveResult result_;
+  std::unique_ptr<Stepper> stepper_;
+  std::optional<Progress> progress_;
+  double next_sample_ = 0;
+  std::size_t window_start_ = 0;  // the first decision latency of the current window
+  bool failed_ = false, pending_noted_ = false;
+};
+
+template <class Api>
+void DriveSession<Api>::start() {
   try {
-    sim.start(o.sumo_command);
+    sim_.start(o_.sumo_command);
   } catch (const std::exception& e) {  // libtraci's socket errors say nothing about SUMO
     throw dynroute::Error(std::string("SUMO did not start: ") + e.what());
   }
-  result.sumo_version = sim.version();
+  result_.sumo_version = sim_.version();
+  guarded([&] { stepper_ = make_stepper(net_, tg_, sim_, o_, result_); });
+  progress_.emplace(sim_.time(), o_.end, terminal_);
+  next_sample_ = sim_.time() + o_.sample_period;
+}
+
+// Runs body; a SUMO or dynroute error ends the run (failed_, result_.failure), keeping what the
+// navigator counted.
+template <class Api>
+template <class Body>
+void DriveSession<Api>::guarded(const Body& body) {
+  const auto fail = [&](const std::string& why) {
+    stop_progress();
+    failed_ = true;
+    result_.complete = false;
+    result_.failure = why;
+  };
   try {
-    const auto run_with = [&](auto& policy) {
-      navigate_run(net, tg, sim, &policy, o, result, terminal);
-    };
-    if (driver_kit::with_library_policy(o.policy, run_with)) {
-#if defined(DYNROUTE_SUMO_LLM)
-    } else if (o.policy == "llm") {
-      llm_run(net, tg, sim, o, result, terminal);
-#endif
-    } else {
-      navigate_run<Api, decision::ArgminPolicy>(net, tg, sim, nullptr, o, result, terminal);
-    }
+    body();
+  } catch (const typename PassthroughOf<Api>::type&) {
+    stop_progress();
+    throw;
   } catch (const dynroute::Error& e) {
-    result.complete = false;
-    result.failure = std::string("dynroute: ") + e.what();
+    fail(std::string("dynroute: ") + e.what());
   } catch (const typename Api::Error& e) {
-    result.complete = false;
-    result.failure = std::string("SUMO: ") + e.what();
+    fail(std::string("SUMO: ") + e.what());
   } catch (const typename Api::Fatal& e) {
-    result.complete = false;
-    result.failure = std::string("SUMO: ") + e.what();
+    fail(std::string("SUMO: ") + e.what());
   } catch (const std::exception& e) {  // (e.g. the connection to a SUMO server)
-    result.complete = false;
-    result.failure = std::string("SUMO or the connection to it: ") + e.what();
+    fail(std::string("SUMO or the connection to it: ") + e.what());
   }
-  result.end_time = sim.time();
-  note_pending(sim, o, result);
-  result.refused_routes = sim.refused_routes();
+}
+
+template <class Api>
+void DriveSession<Api>::advance() {
+  if (failed_) return;
+  guarded([&] {
+    stepper_->step();
+    progress_->show(sim_.time(), sim_.running(), sim_.arrived_total(), sim_.expected());
+    if (sim_.time() + 1e-9 >= next_sample_) {
+      sample(sim_, result_, window_start_);
+      next_sample_ += o_.sample_period;
+    }
+    if (!running() && !failed_) {  // the last step: SUMO still knows who waits to be inserted
+      note_pending(sim_, o_, result_);
+      pending_noted_ = true;
+    }
+  });
+}
+
+template <class Api>
+DriveResult DriveSession<Api>::finish() {
+  stop_progress();
+  result_.end_time = sim_.time();
+  if (!pending_noted_) note_pending(sim_, o_, result_);
+  result_.refused_routes = sim_.refused_routes();
   try {
-    sim.close();  // writes SUMO's outputs
+    sim_.close();  // writes SUMO's outputs
   } catch (const std::exception& e) {
-    if (result.complete) result.failure = std::string("SUMO, closing: ") + e.what();
-    result.complete = false;
+    if (result_.complete) result_.failure = std::string("SUMO, closing: ") + e.what();
+    result_.complete = false;
   }
-  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  return result;
+  result_.wall_s = seconds_since(started_at_);
+  return std::move(result_);
+}
+
+// Runs SUMO to the end (or o.end) with the navigator for the controlled vehicles.
+template <class Api>
+DriveResult drive(const road::RoadNetwork& net, const road::TurnGraph& tg, const DriveOptions& o,
+                  bool terminal) {
+  DriveSession<Api> session(net, tg, o, terminal);
+  session.start();
+  while (session.running()) session.advance();
+  return session.finish();
 }
 
 }  // namespace sumo_driver

@@ -1,7 +1,8 @@
 """dynroute: dynamic route planning on road networks, from Python.
 
 Graphs and SUMO nets, shortest paths, exact k shortest paths and alternatives that differ, as
-reusable query objects over dynroute's C++ core. docs/python.md is the guide; help(dynroute.X)
+reusable query objects over dynroute's C++ core; dynroute.sumo.Navigator, the navigator in your
+own TraCI loop. docs/python.md is the guide; help(dynroute.X)
 documents each name.
 
 >>> import dynroute
@@ -20,6 +21,7 @@ from ._dynroute import (
     Path,
     ShortestPaths,
     SumoNet,
+    SumoRun,
     UnknownId,
     __version__,
     grid,
@@ -40,6 +42,7 @@ __all__ = [
     "Path",
     "ShortestPaths",
     "SumoNet",
+    "SumoRun",
     "UnknownId",
     "__version__",
     "grid",
@@ -48,3 +51,5 @@ __all__ = [
     "read_pace",
     "read_sumo_net",
 ]
+
+from . import sumo  # noqa: E402 (the navigator in a TraCI loop; needs SumoRun above)

@@ -157,5 +157,6 @@ void bind_errors(py::module_& m);
 void bind_graph(py::module_& m);
 void bind_search(py::module_& m);
 void bind_road(py::module_& m);
+void bind_sumo(py::module_& m);  // when built with DYNROUTE_PYTHON_SUMO
 
 }  // namespace dynroute::python

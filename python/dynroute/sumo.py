@@ -1,0 +1,121 @@
+"""The dynroute navigator inside your own TraCI loop.
+
+dynroute.sumo.Navigator runs what `dynroute-sumo` runs: the same options, the same choice of
+controlled vehicles, the same adapter and decisions, the same decisions.jsonl and metrics.json.
+The loop is yours, and it goes through the module you pass, `traci` or `libsumo`:
+
+>>> import traci                                                   # doctest: +SKIP
+>>> nav = dynroute.sumo.Navigator(traci, "grid4x4.sumocfg", policy="bayes",
+...                               penetration=0.3, seed=1, out="runs/bayes")  # doctest: +SKIP
+>>> traci.start(["sumo"] + nav.sumo_args())                        # doctest: +SKIP
+>>> while not nav.finished:                                        # doctest: +SKIP
+...     traci.simulationStep()
+...     nav.step()
+>>> traci.close()                                                  # doctest: +SKIP
+>>> metrics = nav.close()                                          # doctest: +SKIP
+"""
+
+import json
+import os
+
+from . import _dynroute
+
+__all__ = ["Navigator"]
+
+
+def _flag(name):
+    return "--" + name.replace("_", "-")
+
+
+def _arguments(scenario, options):
+    """dynroute-sumo's argument list for a scenario and keyword options."""
+    args = []
+    if scenario == "manhattan":
+        args += ["--scenario", "manhattan"]
+    else:
+        args += ["--sumocfg", os.fspath(scenario)]
+    for name, value in options.items():
+        if value is None or value is False:
+            continue
+        if value is True:
+            args.append(_flag(name))
+        elif name == "sumo_args":
+            for arg in value:
+                args.append(_flag("sumo_arg") + "=" + str(arg))
+        else:
+            args += [_flag(name), str(value)]
+    return args
+
+
+class Navigator:
+    """The dynroute navigator for the vehicles of a SUMO run that your TraCI loop drives.
+
+    Navigator(module, scenario, *, policy="bayes", penetration=0.3, seed=1,
+    out="dynroute-sumo-out", **options)
+
+    `module` is `traci` or libsumo's Python module: every SUMO query goes through it, so the
+    navigator shares your connection (Debian's Python libsumo embeds its own SUMO: use that
+    module, not a second one). `scenario` is a .sumocfg file or "manhattan" (the built-in
+    scenario). `policy` is "bayes", "rules", "argmin", or "static" and "sumo-rerouting" for
+    SUMO's own routes and device. Every other option of `dynroute-sumo` is a keyword with
+    underscores for dashes (signal_lookahead=60, coordination="on", sumo_args=["--time-to-teleport",
+    "300"]); bad values raise dynroute.InvalidArgument with dynroute-sumo's message.
+
+    The lifecycle is explicit: start SUMO with `["sumo"] + nav.sumo_args()`; after each
+    simulationStep() call nav.step(); stop when nav.finished; close SUMO, then nav.close(), which
+    writes metrics.json (and prints dynroute-sumo's table) and returns it as a dict.
+    decisions.jsonl is written as the decisions are made. Your own subscriptions and other TraCI
+    clients are left alone: the navigator subscribes to nothing.
+
+    >>> dynroute.sumo.Navigator(object(), "manhattan", out="/tmp/x")
+    Traceback (most recent call last):
+    dynroute.InvalidArgument: the TraCI module has no simulation: pass the traci module or libsumo's Python module
+    """
+
+    def __init__(self, module, scenario, *, policy="bayes", penetration=0.3, seed=1,
+                 out="dynroute-sumo-out", **options):
+        self._args = _arguments(scenario, dict(policy=policy, penetration=penetration, seed=seed,
+                                                out=os.fspath(out), **options))
+        # SUMO validates its XML inputs against the schemas under SUMO_HOME; Debian's sumo package
+        # puts them in /usr/share/sumo but sets the variable for login shells only.
+        if "SUMO_HOME" not in os.environ and os.path.isdir("/usr/share/sumo"):
+            os.environ["SUMO_HOME"] = "/usr/share/sumo"
+        name = getattr(module, "__name__", type(module).__name__)
+        self._run = _dynroute.SumoRun(module, self._args, name)
+        self._metrics = None
+
+    @property
+    def args(self):
+        """The equivalent dynroute-sumo arguments (run `dynroute-sumo` with them for the same run)."""
+        return list(self._args)
+
+    @property
+    def out(self):
+        """The output folder: decisions.jsonl, tripinfo.xml, metrics.json."""
+        return self._run.out
+
+    def sumo_args(self):
+        """SUMO's options for this run: the scenario, the outputs the report reads, the seed and
+        the time window. Start SUMO with ["sumo"] + nav.sumo_args() (or "sumo-gui")."""
+        return self._run.sumo_args()
+
+    @property
+    def finished(self):
+        """True once SUMO expects no more vehicles, the run's end time is reached, or it failed."""
+        return self._run.finished
+
+    def step(self):
+        """The navigator's step: call it after each simulationStep()."""
+        self._run.step()
+
+    def close(self):
+        """After you closed SUMO: reads its outputs, writes metrics.json and returns it."""
+        self._run.close()
+        with open(os.path.join(self.out, "metrics.json")) as f:
+            self._metrics = json.load(f)
+        return self._metrics
+
+    @property
+    def failure(self):
+        """Why the run stopped early ("SUMO: ..." or "dynroute: ..."), or "" (after close)."""
+        return self._run.failure
