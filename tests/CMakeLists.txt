@@ -348,8 +348,12 @@ if(DEFINED DYNROUTE_PYTHON_BUILD_DIR)
     add_test(NAME python_pytest
              COMMAND "${DYNROUTE_PYTHON_EXECUTABLE}" -m pytest -q -p no:cacheprovider
                      "${CMAKE_CURRENT_SOURCE_DIR}/python")
-    set_tests_properties(python_pytest PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${DYNROUTE_PYTHON_BUILD_DIR};DYNROUTE_SHARED_DIR=${DYNROUTE_SHARED_DIR};SUMO_HOME=/usr/share/sumo")
+    set(_dynroute_pytest_env "PYTHONPATH=${DYNROUTE_PYTHON_BUILD_DIR}"
+        "DYNROUTE_SHARED_DIR=${DYNROUTE_SHARED_DIR}" "SUMO_HOME=/usr/share/sumo")
+    if(TARGET dynroute-sumo)  # the tool the navigator's Python loop is compared with
+      list(APPEND _dynroute_pytest_env "DYNROUTE_SUMO_TOOL=$<TARGET_FILE:dynroute-sumo>")
+    endif()
+    set_tests_properties(python_pytest PROPERTIES ENVIRONMENT "${_dynroute_pytest_env}")
   else()
     dynroute_skip("the Python tests skipped: ${DYNROUTE_PYTHON_EXECUTABLE} lacks numpy, pytest or "
                   "sumolib (apt-get install python3-numpy python3-pytest sumo-tools)")

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -86,7 +87,8 @@ struct DriveResult {
   std::string failure;  // why the run stopped early, if it did: "SUMO: ..." or "dynroute: ..."
   std::string sumo_version;
   driver_kit::SftExport sft;
-  nlohmann::json llm;  // policy "llm": what the model decided and why it did not
+  nlohmann::json llm;            // policy "llm": what the model decided and why it did not
+  nlohmann::json python_policy;  // a Python policy (the Python binding): the same counts
   std::vector<double> llm_latency_ms;
   // Every DriveOptions::sample_period s of simulated time: the process's memory and the decision
   // latency over the window (for long runs: does anything grow?).
@@ -374,8 +376,11 @@ class DriveSession {
         // inflate the baseline the controller's overhead is measured against.
         sim_(net, tg, o.navigator.interval, navigated(o.policy)) {}
 
-  // Starts SUMO (throws dynroute::Error if it does not start) and the policy's stepper.
-  void start();
+  // Makes the stepper of a policy the driver does not know by name (the Python binding's).
+  using StepperFactory = std::function<std::unique_ptr<Stepper>(SumoSimulator<Api>&, DriveResult&)>;
+  // Starts SUMO (throws dynroute::Error if it does not start) and the policy's stepper
+  // (make_stepper's, or make's if given).
+  void start(const StepperFactory& make = {});
   // Whether another step is due: SUMO expects vehicles, the end is not reached, nothing failed.
   bool running() const { return !failed_ && !sim_.finished() && sim_.time() < o_.end; }
   // One step of the loop (SUMO's step, then the control rule and the navigator).
@@ -408,14 +413,15 @@ class DriveSession {
 };
 
 template <class Api>
-void DriveSession<Api>::start() {
+void DriveSession<Api>::start(const StepperFactory& make) {
   try {
     sim_.start(o_.sumo_command);
   } catch (const std::exception& e) {  // libtraci's socket errors say nothing about SUMO
     throw dynroute::Error(std::string("SUMO did not start: ") + e.what());
   }
   result_.sumo_version = sim_.version();
-  guarded([&] { stepper_ = make_stepper(net_, tg_, sim_, o_, result_); });
+  guarded(
+      [&] { stepper_ = make ? make(sim_, result_) : make_stepper(net_, tg_, sim_, o_, result_); });
   progress_.emplace(sim_.time(), o_.end, terminal_);
   next_sample_ = sim_.time() + o_.sample_period;
 }

@@ -18,9 +18,11 @@ inline std::vector<std::string> run_policies() {
   return names;
 }
 
-// Whether the navigator runs (it reads SUMO's edges): the library's policies and the model's.
+// Whether the navigator runs (it reads SUMO's edges): the library's policies, the model's, and a
+// Python policy of the Python binding ("python:NAME").
 inline bool navigated(const std::string& policy) {
-  return driver_kit::is_library_policy(policy) || policy == "llm";
+  return driver_kit::is_library_policy(policy) || policy == "llm" ||
+         policy.rfind("python:", 0) == 0;
 }
 
 }  // namespace sumo_driver

@@ -156,6 +156,7 @@ inline nlohmann::json metrics_json(const Options& o, const Provenance& from, con
           {"decisions", driver_kit::decisions_json(r.stats)},
           {"released", driver_kit::released_json(r.stats, r.errors)},
           {"llm", r.llm},
+          {"python_policy", r.python_policy},
           {"sft", o.export_sft.empty()
                       ? nlohmann::json()
                       : nlohmann::json{{"file", o.export_sft}, {"records", r.sft.size()}}},

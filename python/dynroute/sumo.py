@@ -57,7 +57,12 @@ class Navigator:
     navigator shares your connection (Debian's Python libsumo embeds its own SUMO: use that
     module, not a second one). `scenario` is a .sumocfg file or "manhattan" (the built-in
     scenario). `policy` is "bayes", "rules", "argmin", or "static" and "sumo-rerouting" for
-    SUMO's own routes and device. Every other option of `dynroute-sumo` is a keyword with
+    SUMO's own routes and device, or a callable: your own policy. It is called at each decision
+    with a dynroute.PolicyInput (the candidates and their features, the Bayesian posterior, the
+    rankings, the admissible candidates) and returns an index, (index, reason) or
+    {"choice": index, "reason": text}. A policy that raises or returns an index out of range or
+    outside the admissible ones falls back to the rule-based policy; metrics.json's
+    "python_policy" counts each cause. Every other option of `dynroute-sumo` is a keyword with
     underscores for dashes (signal_lookahead=60, coordination="on", sumo_args=["--time-to-teleport",
     "300"]); bad values raise dynroute.InvalidArgument with dynroute-sumo's message.
 
@@ -74,14 +79,17 @@ class Navigator:
 
     def __init__(self, module, scenario, *, policy="bayes", penetration=0.3, seed=1,
                  out="dynroute-sumo-out", **options):
-        self._args = _arguments(scenario, dict(policy=policy, penetration=penetration, seed=seed,
+        python_policy = None if isinstance(policy, str) else policy
+        named = policy if python_policy is None else "bayes"  # (parsed, then replaced)
+        self._args = _arguments(scenario, dict(policy=named, penetration=penetration, seed=seed,
                                                 out=os.fspath(out), **options))
         # SUMO validates its XML inputs against the schemas under SUMO_HOME; Debian's sumo package
         # puts them in /usr/share/sumo but sets the variable for login shells only.
         if "SUMO_HOME" not in os.environ and os.path.isdir("/usr/share/sumo"):
             os.environ["SUMO_HOME"] = "/usr/share/sumo"
         name = getattr(module, "__name__", type(module).__name__)
-        self._run = _dynroute.SumoRun(module, self._args, name)
+        policy_name = getattr(python_policy, "__name__", type(python_policy).__name__)
+        self._run = _dynroute.SumoRun(module, self._args, name, python_policy, policy_name)
         self._metrics = None
 
     @property

@@ -14,6 +14,7 @@
 
 #include "dynroute_git_commit.h"
 #include "graph.hpp"
+#include "python_policy.hpp"
 #include "sumo/run.hpp"
 #include "traci_api.hpp"
 
@@ -43,11 +44,49 @@ sumo_driver::Options parse_options(const std::vector<std::string>& args) {
   return o;
 }
 
+// The navigator with a Python policy; its counts go into metrics.json ("python_policy").
+class PythonStepper : public sumo_driver::Stepper {
+ public:
+  PythonStepper(const sumo_driver::PreparedRun& p, sumo_driver::SumoSimulator<Api>& sim,
+                sumo_driver::DriveResult& result, py::object callable, std::string name)
+      : result_(result), inner_(p.net, p.tg, sim, true, p.drive, result, callable, name) {}
+  void step() override { inner_.step(); }
+  void record() override {
+    inner_.record();
+    const PythonPolicyStats& s = inner_.policy().stats();
+    nlohmann::json fallbacks;
+    std::size_t total = 0;
+    for (std::size_t i = 0; i < s.fallbacks.size(); ++i) {
+      fallbacks[failure_name(static_cast<PythonFailure>(i))] = s.fallbacks[i];
+      total += s.fallbacks[i];
+    }
+    result_.python_policy = {
+        {"name", inner_.policy().name()}, {"decisions", s.decisions},
+        {"by_policy", s.by_policy},       {"agree_with_bayes", s.agree_with_bayes},
+        {"fallbacks", fallbacks},         {"fallback_total", total}};
+  }
+
+ private:
+  sumo_driver::DriveResult& result_;
+  sumo_driver::NavigatedStepper<Api, PythonPolicy> inner_;
+};
+
 class SumoRun {
  public:
-  SumoRun(py::object module, const std::vector<std::string>& args, const std::string& module_name)
-      : module_(traci_api::load_module(std::move(module))), module_name_(module_name) {
+  // policy: None (the policy --policy names), or a callable deciding as a PythonPolicy.
+  SumoRun(py::object module, const std::vector<std::string>& args, const std::string& module_name,
+          py::object policy, const std::string& policy_name)
+      : module_(traci_api::load_module(std::move(module))),
+        module_name_(module_name),
+        policy_(std::move(policy)),
+        policy_name_(policy_name) {
     sumo_driver::Options o = parse_options(args);
+    if (!policy_.is_none()) {
+      if (!PyCallable_Check(policy_.ptr())) {
+        throw InvalidArgument("dynroute.sumo.Navigator: policy: expected a name or a callable");
+      }
+      o.policy = "python:" + policy_name_;
+    }
     o.command = "dynroute.sumo.Navigator(" + module_name;
     for (const std::string& a : args) o.command += " " + a;
     o.command += ")";
@@ -92,8 +131,14 @@ class SumoRun {
   // The session starts at the first call after the user started SUMO.
   void begin() {
     if (started_) return;
+    sumo_driver::DriveSession<Api>::StepperFactory make;
+    if (!policy_.is_none()) {
+      make = [this](sumo_driver::SumoSimulator<Api>& sim, sumo_driver::DriveResult& result) {
+        return std::make_unique<PythonStepper>(*prepared_, sim, result, policy_, policy_name_);
+      };
+    }
     try {
-      session_->start();
+      session_->start(make);
     } catch (const std::exception& e) {
       throw Error(std::string(e.what()) +
                   " (start SUMO first: traci.start(['sumo'] + nav.sumo_args()))");
@@ -103,6 +148,8 @@ class SumoRun {
 
   traci_api::Module module_;
   std::string module_name_;
+  py::object policy_;
+  std::string policy_name_;
   std::unique_ptr<sumo_driver::PreparedRun> prepared_;
   std::optional<sumo_driver::DriveSession<Api>> session_;
   std::string failure_;
@@ -117,12 +164,14 @@ The engine of dynroute.sumo.Navigator: a dynroute-sumo run (its options as an ar
 ["--sumocfg", "grid.sumocfg", "--policy", "bayes"]) stepped by the user's TraCI loop through
 `module` (traci, or libsumo's Python module). Use dynroute.sumo.Navigator.
 
->>> dynroute.SumoRun(object(), ["--policy", "bayes"], "traci")
+>>> dynroute.SumoRun(object(), ["--policy", "bayes"], "traci", None, "")
 Traceback (most recent call last):
 dynroute.InvalidArgument: the TraCI module has no simulation: pass the traci module or libsumo's Python module
 )doc")
-      .def(py::init<py::object, const std::vector<std::string>&, const std::string&>(),
-           py::arg("module"), py::arg("args"), py::arg("module_name"))
+      .def(py::init<py::object, const std::vector<std::string>&, const std::string&, py::object,
+                    const std::string&>(),
+           py::arg("module"), py::arg("args"), py::arg("module_name"),
+           py::arg("policy") = py::none(), py::arg("policy_name") = "")
       .def("sumo_args", &SumoRun::sumo_args,
            "SUMO's options for this run (start SUMO with 'sumo' and these).")
       .def_property_readonly("finished", &SumoRun::finished,

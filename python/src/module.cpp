@@ -99,5 +99,6 @@ PYBIND11_MODULE(_dynroute, m) {
   dynroute::python::bind_road(m);
 #if defined(DYNROUTE_PYTHON_SUMO)
   dynroute::python::bind_sumo(m);
+  dynroute::python::bind_decision(m);
 #endif
 }

@@ -131,8 +131,9 @@ R call(Fn f, Args&&... args) {
   try {
     result = m->functions[static_cast<std::size_t>(f)](std::forward<Args>(args)...);
   } catch (py::error_already_set& e) {
-    if (e.matches(m->fatal_error)) throw Fatal(e.what());
-    if (e.matches(m->traci_exception)) throw Error(e.what());
+    // The exception's own message, without the traceback what() appends.
+    if (e.matches(m->fatal_error)) throw Fatal(py::str(e.value()).cast<std::string>());
+    if (e.matches(m->traci_exception)) throw Error(py::str(e.value()).cast<std::string>());
     throw;
   }
   if constexpr (!std::is_void_v<R>) return result.cast<R>();

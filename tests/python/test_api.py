@@ -98,3 +98,18 @@ def test_version_is_the_projects():
              ("MAJOR", "MINOR", "PATCH")]
     assert dynroute.__version__ == ".".join(parts)
     assert os.path.basename(_dynroute.__file__).startswith("_dynroute")
+
+
+def test_the_sumo_modules_docstrings_and_examples():
+    import dynroute.sumo as sumo
+
+    assert sumo.__all__ == ["Navigator"]
+    for name, member in vars(sumo.Navigator).items():
+        if not name.startswith("_"):
+            assert (inspect.getdoc(member) or "").strip(), f"Navigator.{name} has no docstring"
+    finder = doctest.DocTestFinder()
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    for t in finder.find(sumo, "dynroute.sumo", globs={"dynroute": dynroute}):
+        runner.run(t)
+    result = runner.summarize(verbose=False)
+    assert result.attempted > 0 and result.failed == 0
