@@ -473,6 +473,7 @@ void DriveSession<Api>::advance() {
 template <class Api>
 DriveResult DriveSession<Api>::finish() {
   stop_progress();
+  stepper_.reset();  // the navigator and decisions.jsonl, written out and closed
   result_.end_time = sim_.time();
   if (!pending_noted_) note_pending(sim_, o_, result_);
   result_.refused_routes = sim_.refused_routes();

@@ -1,8 +1,8 @@
 """dynroute: dynamic route planning on road networks, from Python.
 
 Graphs and SUMO nets, shortest paths, exact k shortest paths and alternatives that differ, as
-reusable query objects over dynroute's C++ core; dynroute.sumo.Navigator, the navigator in your
-own TraCI loop. docs/python.md is the guide; help(dynroute.X)
+reusable query objects over dynroute's C++ core; the decision layer's policies and contexts, and
+your own policy (CallablePolicy); dynroute.sumo.Navigator, the navigator in your own TraCI loop. docs/python.md is the guide; help(dynroute.X)
 documents each name.
 
 >>> import dynroute
@@ -13,12 +13,23 @@ documents each name.
 from ._dynroute import (
     AlternativeSet,
     Alternatives,
+    ArgminPolicy,
+    BayesianPolicy,
+    CallablePolicy,
+    Candidate,
+    CriterionRanking,
+    Decision,
+    DecisionContext,
     Error,
     Graph,
     InvalidArgument,
+    Junction,
     KShortestPaths,
     ParseError,
     Path,
+    PolicyInput,
+    Preferences,
+    RuleBasedPolicy,
     ShortestPaths,
     SumoNet,
     SumoRun,
@@ -34,12 +45,23 @@ from ._dynroute import (
 __all__ = [
     "AlternativeSet",
     "Alternatives",
+    "ArgminPolicy",
+    "BayesianPolicy",
+    "CallablePolicy",
+    "Candidate",
+    "CriterionRanking",
+    "Decision",
+    "DecisionContext",
     "Error",
     "Graph",
     "InvalidArgument",
+    "Junction",
     "KShortestPaths",
     "ParseError",
     "Path",
+    "PolicyInput",
+    "Preferences",
+    "RuleBasedPolicy",
     "ShortestPaths",
     "SumoNet",
     "SumoRun",

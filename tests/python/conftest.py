@@ -9,6 +9,7 @@ import pathlib
 import random
 import shutil
 import subprocess
+import sys
 
 import pytest
 
@@ -51,3 +52,22 @@ def grid_net_file(tmp_path_factory):
 @pytest.fixture
 def rng():
     return random.Random(20261221)
+
+
+@pytest.fixture(scope="session")
+def scenario(tmp_path_factory, grid_net_file):
+    """The generated 4 x 4 grid with 10 minutes of random trips (SUMO's randomTrips.py, seed 7)."""
+    out = tmp_path_factory.mktemp("scenario")
+    trips = out / "trips.xml"
+    tool = pathlib.Path(os.environ.get("SUMO_HOME", "/usr/share/sumo")) / "tools" / "randomTrips.py"
+    needs(f"{tool} (apt-get install sumo-tools)", tool.exists())
+    subprocess.run([sys.executable, str(tool), "-n", str(grid_net_file), "-o", str(trips),
+                    "-e", "600", "-p", "1.5", "--seed", "7", "--min-distance", "300"],
+                   check=True, capture_output=True)
+    cfg = out / "grid.sumocfg"
+    cfg.write_text(f"""<configuration>
+  <input><net-file value="{grid_net_file}"/><route-files value="{trips}"/></input>
+  <time><begin value="0"/><end value="600"/></time>
+</configuration>
+""")
+    return cfg

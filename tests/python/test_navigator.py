@@ -19,25 +19,6 @@ EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples" / "python"
 TOOL = os.environ.get("DYNROUTE_SUMO_TOOL", "")
 
 
-@pytest.fixture(scope="session")
-def scenario(tmp_path_factory, grid_net_file):
-    """The generated 4 x 4 grid with 10 minutes of random trips (SUMO's randomTrips.py, seed 7)."""
-    out = tmp_path_factory.mktemp("scenario")
-    trips = out / "trips.xml"
-    tool = pathlib.Path(os.environ.get("SUMO_HOME", "/usr/share/sumo")) / "tools" / "randomTrips.py"
-    needs(f"{tool} (apt-get install sumo-tools)", tool.exists())
-    subprocess.run([sys.executable, str(tool), "-n", str(grid_net_file), "-o", str(trips),
-                    "-e", "600", "-p", "1.5", "--seed", "7", "--min-distance", "300"],
-                   check=True, capture_output=True)
-    cfg = out / "grid.sumocfg"
-    cfg.write_text(f"""<configuration>
-  <input><net-file value="{grid_net_file}"/><route-files value="{trips}"/></input>
-  <time><begin value="0"/><end value="600"/></time>
-</configuration>
-""")
-    return cfg
-
-
 def python_loop(cfg, out, module="libsumo", *extra):
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
     done = subprocess.run([sys.executable, str(EXAMPLES / "traci_loop.py"), str(cfg), "--module",
