@@ -6,6 +6,7 @@ DYNROUTE_DEBIAN_PACKAGES=(
   libcli11-dev nlohmann-json3-dev libcpp-httplib-dev libboost-graph-dev python3-matplotlib
   libigraph-dev libarpack2-dev libglpk-dev libplfit-dev libblas-dev liblapack-dev libgmp-dev
   sumo sumo-tools universal-ctags git pybind11-dev python3-dev python3-numpy python3-pytest
+  python3-venv python3-pip python3-setuptools
 )
 # The fuzzers' compiler and runtime (tests/fuzz/run_fuzzers.sh), not needed by the main job.
 DYNROUTE_FUZZ_PACKAGES=(clang libclang-rt-14-dev libfuzzer-14-dev)

@@ -61,11 +61,12 @@ set(DYNROUTE_PYTHON_BUILD_DIR "${CMAKE_CURRENT_BINARY_DIR}" PARENT_SCOPE)
 set(DYNROUTE_PYTHON_EXECUTABLE "${Python3_EXECUTABLE}" PARENT_SCOPE)
 
 # Where `cmake --install` puts the package: the interpreter's platlib for the install prefix
-# (on Debian, /usr/local/lib/python3.X/dist-packages for /usr/local), unless set.
+# (on Debian, lib/python3.X/dist-packages, so /usr/local/lib/python3.X/dist-packages for
+# /usr/local), relative to the prefix so that `cmake --install --prefix P` follows P; unless set.
 if(NOT DEFINED DYNROUTE_PYTHON_INSTALL_DIR)
   execute_process(
     COMMAND "${Python3_EXECUTABLE}" -c
-            "import sys, sysconfig; p = sys.argv[1]; print(sysconfig.get_path('platlib', vars={'base': p, 'platbase': p}))"
+            "import os, sys, sysconfig; p = sys.argv[1]; d = sysconfig.get_path('platlib', vars={'base': p, 'platbase': p}); print(os.path.relpath(d, p) if d.startswith(p) else d)"
             "${CMAKE_INSTALL_PREFIX}"
     OUTPUT_VARIABLE _dynroute_platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
   set(DYNROUTE_PYTHON_INSTALL_DIR "${_dynroute_platlib}" CACHE PATH

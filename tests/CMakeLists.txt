@@ -349,7 +349,8 @@ if(DEFINED DYNROUTE_PYTHON_BUILD_DIR)
              COMMAND "${DYNROUTE_PYTHON_EXECUTABLE}" -m pytest -q -p no:cacheprovider
                      "${CMAKE_CURRENT_SOURCE_DIR}/python")
     set(_dynroute_pytest_env "PYTHONPATH=${DYNROUTE_PYTHON_BUILD_DIR}"
-        "DYNROUTE_SHARED_DIR=${DYNROUTE_SHARED_DIR}" "SUMO_HOME=/usr/share/sumo")
+        "DYNROUTE_SHARED_DIR=${DYNROUTE_SHARED_DIR}" "SUMO_HOME=/usr/share/sumo"
+        "DYNROUTE_BUILD_DIR=${CMAKE_BINARY_DIR}")
     if(TARGET dynroute-sumo)  # the tool the navigator's Python loop is compared with
       list(APPEND _dynroute_pytest_env "DYNROUTE_SUMO_TOOL=$<TARGET_FILE:dynroute-sumo>")
     endif()
