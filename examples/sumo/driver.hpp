@@ -416,6 +416,8 @@ template <class Api>
 void DriveSession<Api>::start(const StepperFactory& make) {
   try {
     sim_.start(o_.sumo_command);
+  } catch (const typename PassthroughOf<Api>::type&) {
+    throw;
   } catch (const std::exception& e) {  // libtraci's socket errors say nothing about SUMO
     throw dynroute::Error(std::string("SUMO did not start: ") + e.what());
   }

@@ -64,18 +64,18 @@ NodeId node_arg(const Graph& g, const py::handle& value, const char* what) {
     }
     return g.road()->turns.node_of(g.road()->net, value.cast<std::string>());
   }
-  if (!py::isinstance<py::int_>(value) || py::isinstance<py::bool_>(value)) {
+  const std::optional<PyIndex> index = as_index(value);
+  if (!index) {
     throw InvalidArgument(std::string(what) + ": expected a node id (int)" +
                           (g.road() ? " or an edge id (str)" : "") + ", got " +
                           py::str(py::type::of(value)).cast<std::string>());
   }
-  const auto id = value.cast<long long>();
   const auto n = static_cast<long long>(g.digraph().num_nodes());
-  if (id < 0 || id >= n) {
-    throw InvalidArgument(std::string(what) + " " + std::to_string(id) + " is out of range [0, " +
-                          std::to_string(n) + ")");
+  if (!index->fits || index->value < 0 || index->value >= n) {
+    throw InvalidArgument(std::string(what) + " " + py::str(value).cast<std::string>() +
+                          " is out of range [0, " + std::to_string(n) + ")");
   }
-  return NodeId(static_cast<std::uint32_t>(id));
+  return NodeId(static_cast<std::uint32_t>(index->value));
 }
 
 py::object edge_names(const Graph& g, std::span<const NodeId> nodes) {
@@ -181,6 +181,14 @@ py::array_t<std::uint32_t> random_pairs(const Graph& g, std::size_t count, std::
   return out;
 }
 
+// A view of an array the graph keeps that Python code cannot write through (a metric changed in
+// place under the graph, or a broken arc mapping, would be silent).
+py::array read_only(const py::array& a) {
+  py::array view = a.attr("view")();
+  view.attr("setflags")(py::arg("write") = false);
+  return view;
+}
+
 std::string graph_repr(const Graph& g) {
   return "<dynroute.Graph: " + std::to_string(g.digraph().num_nodes()) + " nodes, " +
          std::to_string(g.digraph().num_arcs()) + " arcs, weights " + describe_dtype(g.weights()) +
@@ -212,9 +220,10 @@ arc_of_input[i].
       .def_property_readonly(
           "num_arcs", [](const Graph& g) { return g.digraph().num_arcs(); }, "Number of arcs.")
       .def_property_readonly(
-          "weights", [](const Graph& g) { return g.weights(); },
-          "The graph's own metric, by arc id: uint32 for DIMACS, PACE and grid graphs, float64 "
-          "otherwise (free-flow seconds for a SumoNet). Queries use it when weights=None.")
+          "weights", [](const Graph& g) { return read_only(g.weights()); },
+          "The graph's own metric, by arc id (a read-only view): uint32 for DIMACS, PACE and grid "
+          "graphs, float64 otherwise (free-flow seconds for a SumoNet). Queries use it when "
+          "weights=None; pass a changed copy as weights= to use another.")
       .def_property_readonly(
           "tails", [](const Graph& g) { return arc_ends(g, false); },
           "The tail of every arc, by arc id (a new array).")
@@ -225,8 +234,13 @@ arc_of_input[i].
           "first_id", &Graph::first_id,
           "The file's id of node 0 (1 for DIMACS and PACE files; 0 otherwise): file id = node + "
           "first_id.")
-      .def_readonly("arc_of_input", &Graph::arc_of_input,
-                    "For a graph built from an arc list, the arc id of each input arc; else None.")
+      .def_property_readonly(
+          "arc_of_input",
+          [](const Graph& g) -> py::object {
+            if (!g.arc_of_input) return py::none();
+            return read_only(*g.arc_of_input);
+          },
+          "For a graph built from an arc list, the arc id of each input arc; else None.")
       .def("out_arcs", &out_arcs, py::arg("node"), "The ids of the arcs leaving `node`.")
       .def("__repr__", &graph_repr);
 }
@@ -243,8 +257,10 @@ ids (`edges`, else None). len(path) is its number of nodes.
 )doc")
       .def_readonly("nodes", &PyPath::nodes, "Node ids, source first, target last.")
       .def_readonly("arcs", &PyPath::arcs, "Arc ids; len(arcs) == len(nodes) - 1.")
-      .def_readonly("cost", &PyPath::cost,
-                    "Sum of the metric over the arcs (int for an integer metric, else float).")
+      .def_readonly(
+          "cost", &PyPath::cost,
+          "Sum of the metric over the arcs: int for a uint32 metric (the integer graphs' own), "
+          "else float (other integer arrays are read as float64).")
       .def_readonly("edges", &PyPath::edges,
                     "On a SumoNet, the route as SUMO edge ids (what traci.vehicle.setRoute takes); "
                     "else None.")

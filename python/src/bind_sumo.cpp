@@ -33,6 +33,10 @@ sumo_driver::Options parse_options(const std::vector<std::string>& args) {
   try {
     app.parse(reversed);
     sumo_driver::check_run_options(o);
+  } catch (const CLI::CallForHelp&) {
+    throw InvalidArgument(
+        "dynroute.sumo.Navigator: help is no option here; the options are "
+        "dynroute-sumo's (dynroute-sumo --help lists them), as keywords");
   } catch (const CLI::Error& e) {
     throw InvalidArgument("dynroute.sumo.Navigator: " + std::string(e.what()));
   }
@@ -71,6 +75,27 @@ class PythonStepper : public sumo_driver::Stepper {
   sumo_driver::NavigatedStepper<Api, PythonPolicy> inner_;
 };
 
+// One call into a run at a time: a policy (or another thread, while the policy runs Python
+// code) that calls step(), close() or finished from inside the run's own step gets an error, not
+// a navigator torn down under its own update.
+class Busy {
+ public:
+  Busy(bool& flag, const char* what) : flag_(flag) {
+    if (flag_) {
+      throw InvalidArgument(std::string("Navigator.") + what +
+                            ": the run is inside its own step (called from a policy, or from "
+                            "another thread while the step runs)");
+    }
+    flag_ = true;
+  }
+  ~Busy() { flag_ = false; }
+  Busy(const Busy&) = delete;
+  Busy& operator=(const Busy&) = delete;
+
+ private:
+  bool& flag_;
+};
+
 class SumoRun {
  public:
   // policy: None (the policy --policy names), or a callable deciding as a PythonPolicy.
@@ -101,15 +126,18 @@ class SumoRun {
   }
 
   bool finished() {
+    if (closed_) return true;
+    const Busy busy(busy_, "finished");
     traci_api::Bind bound(module_);
     begin();
     return !session_->running();
   }
 
   void step() {
+    if (closed_) throw InvalidArgument("SumoRun.step: the run is closed");
+    const Busy busy(busy_, "step");
     traci_api::Bind bound(module_);
     begin();
-    if (closed_) throw InvalidArgument("SumoRun.step: the run is closed");
     session_->advance();
   }
 
@@ -117,6 +145,10 @@ class SumoRun {
   // the tool's exit status: 0, or 3 if the run stopped early.
   int close() {
     if (closed_) throw InvalidArgument("SumoRun.close: the run is closed already");
+    if (!started_) {
+      throw InvalidArgument("SumoRun.close: the run never started (start SUMO, then step it)");
+    }
+    const Busy busy(busy_, "close");
     traci_api::Bind bound(module_);
     closed_ = true;
     const sumo_driver::DriveResult r = session_->finish();
@@ -139,6 +171,8 @@ class SumoRun {
     }
     try {
       session_->start(make);
+    } catch (const py::error_already_set&) {
+      throw;  // the module's own Python errors (KeyboardInterrupt, a bug) pass through
     } catch (const std::exception& e) {
       throw Error(std::string(e.what()) +
                   " (start SUMO first: traci.start(['sumo'] + nav.sumo_args()))");
@@ -153,7 +187,7 @@ class SumoRun {
   std::unique_ptr<sumo_driver::PreparedRun> prepared_;
   std::optional<sumo_driver::DriveSession<Api>> session_;
   std::string failure_;
-  bool started_ = false, closed_ = false;
+  bool started_ = false, closed_ = false, busy_ = false;
 };
 
 }  // namespace

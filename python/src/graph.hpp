@@ -86,6 +86,21 @@ MetricArg metric_arg(const Graph& g, const py::object& weights, const char* what
 // As metric_arg, but always float64 (lengths of the alternatives' similarity).
 MetricArg real_metric_arg(const Graph& g, const py::object& values, const char* what);
 
+// An integer argument as Python code gives one: an int, or anything with __index__ (numpy's
+// integers); not a bool. `fits` is false for a value beyond 64 bits.
+struct PyIndex {
+  long long value = 0;
+  bool fits = true;
+};
+inline std::optional<PyIndex> as_index(const py::handle& h) {
+  if (py::isinstance<py::bool_>(h) || !PyIndex_Check(h.ptr())) return std::nullopt;
+  const py::object number = py::reinterpret_steal<py::object>(PyNumber_Index(h.ptr()));
+  if (!number) throw py::error_already_set();
+  int overflow = 0;
+  const long long value = PyLong_AsLongLongAndOverflow(number.ptr(), &overflow);
+  return PyIndex{value, overflow == 0};
+}
+
 // A node argument: an int in [0, num_nodes), or for a SumoNet an edge id (str).
 NodeId node_arg(const Graph& g, const py::handle& value, const char* what);
 

@@ -29,6 +29,7 @@
 
 #include "dynroute/decision/policy.hpp"
 #include "dynroute/decision/rationale.hpp"
+#include "graph.hpp"
 
 namespace dynroute::python {
 
@@ -69,7 +70,12 @@ struct PythonPolicyStats {
 class PythonPolicy {
  public:
   PythonPolicy(py::object callable, std::string name)
-      : callable_(std::move(callable)), name_("python:" + std::move(name)) {}
+      : callable_(std::move(callable)), name_("python:" + std::move(name)) {
+    if (!PyCallable_Check(callable_.ptr())) {
+      throw InvalidArgument("CallablePolicy: expected a callable, got " +
+                            py::str(py::type::of(callable_)).cast<std::string>());
+    }
+  }
 
   decision::Decision decide(const decision::DecisionContext& ctx);
   const PythonPolicyStats& stats() const noexcept { return stats_; }
@@ -102,11 +108,12 @@ static_assert(decision::DecisionPolicy<PythonPolicy>);
 
 inline PythonPolicy::Choice PythonPolicy::read_choice(const py::object& answer) {
   const auto index_of = [](const py::handle& h) -> std::optional<std::size_t> {
-    if (!py::isinstance<py::int_>(h) || py::isinstance<py::bool_>(h)) return std::nullopt;
-    const long long i = h.cast<long long>();
-    if (i < 0) return std::numeric_limits<std::size_t>::max();  // out of range, below
-    return static_cast<std::size_t>(i);
+    const std::optional<PyIndex> i = as_index(h);
+    if (!i) return std::nullopt;
+    if (!i->fits || i->value < 0) return std::numeric_limits<std::size_t>::max();  // out of range
+    return static_cast<std::size_t>(i->value);
   };
+
   if (py::isinstance<py::dict>(answer)) {
     const py::dict d = answer;
     if (!d.contains("choice")) return {};

@@ -4,13 +4,13 @@
 // its own SUMO, so the binding must never call a second libsumo: only the module it is given.
 //
 // Contract
-//   Bind bound(module) makes `module` the target of every call until `bound` ends (one navigator
-//   at a time; the GIL is held throughout). start, step and close are no-ops: the user's loop
-//   starts SUMO, steps it and closes it. The module's TraCIException becomes Api::Error and its
-//   FatalTraCIError Api::Fatal (the adapter's and the driver's catch clauses); any other Python
-//   exception (KeyboardInterrupt, a bug in a callback) passes through the run as
-//   py::error_already_set (Api::Passthrough). A module lacking one of the functions gives an
-//   InvalidArgument naming it, when it is bound.
+//   Bind bound(module) makes `module` the target of every call on this thread until `bound` ends
+//   (the GIL is held throughout; a navigator in another thread binds its own). start, step and
+//   close are no-ops: the user's loop starts SUMO, steps it and closes it. The module's
+//   TraCIException becomes Api::Error and its FatalTraCIError Api::Fatal (the adapter's and the
+//   driver's catch clauses); any other Python exception (KeyboardInterrupt, a bug in a callback)
+//   passes through the run as py::error_already_set (Api::Passthrough). A module lacking one of the
+//   functions gives an InvalidArgument naming it, when it is bound.
 #pragma once
 
 #include <pybind11/pybind11.h>
@@ -72,8 +72,10 @@ struct Module {
   py::object traci_exception, fatal_error;
 };
 
+// Per thread: two navigators in two threads (the GIL switches between them whenever Python code
+// runs) each call their own module.
 inline Module*& bound_module() {
-  static Module* current = nullptr;
+  thread_local Module* current = nullptr;
   return current;
 }
 
@@ -122,21 +124,33 @@ class Bind {
   Module* previous_;
 };
 
-// Calls a function of the bound module and converts its result to R.
+// Calls fn, a function of the bound module m, and converts its result to R; the module's TraCI
+// exceptions become Error and Fatal.
 template <class R, class... Args>
-R call(Fn f, Args&&... args) {
-  Module* m = bound_module();
-  if (m == nullptr) throw Fatal("no TraCI module is bound (a navigator call outside its run)");
+R invoke(const Module& m, const py::object& fn, Args&&... args) {
   py::object result;
   try {
-    result = m->functions[static_cast<std::size_t>(f)](std::forward<Args>(args)...);
+    result = fn(std::forward<Args>(args)...);
   } catch (py::error_already_set& e) {
     // The exception's own message, without the traceback what() appends.
-    if (e.matches(m->fatal_error)) throw Fatal(py::str(e.value()).cast<std::string>());
-    if (e.matches(m->traci_exception)) throw Error(py::str(e.value()).cast<std::string>());
+    if (e.matches(m.fatal_error)) throw Fatal(py::str(e.value()).cast<std::string>());
+    if (e.matches(m.traci_exception)) throw Error(py::str(e.value()).cast<std::string>());
     throw;
   }
   if constexpr (!std::is_void_v<R>) return result.cast<R>();
+}
+
+inline const Module& bound() {
+  const Module* m = bound_module();
+  if (m == nullptr) throw Fatal("no TraCI module is bound (a navigator call outside its run)");
+  return *m;
+}
+
+// Calls a function of the bound module's table.
+template <class R, class... Args>
+R call(Fn f, Args&&... args) {
+  const Module& m = bound();
+  return invoke<R>(m, m.functions[static_cast<std::size_t>(f)], std::forward<Args>(args)...);
 }
 
 struct Api {
@@ -160,7 +174,8 @@ struct Api {
       return call<std::vector<std::string>>(Fn::simulation_getPendingVehicles);
     }
     static std::pair<int, std::string> getVersion() {
-      return bound_module()->module.attr("getVersion")().cast<std::pair<int, std::string>>();
+      const Module& m = bound();
+      return invoke<std::pair<int, std::string>>(m, m.module.attr("getVersion"));
     }
   };
   struct Vehicle {

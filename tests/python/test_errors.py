@@ -55,15 +55,25 @@ GRAPH_CASES = [
      dynroute.InvalidArgument, "arc 0 has weight NaN"),
     (lambda g: dynroute.ShortestPaths(g).path(0, 2, weights="fast"), dynroute.InvalidArgument,
      "expected a numpy array (or sequence) of 3 numbers, got <class 'str'>"),
-    (lambda g: dynroute.KShortestPaths(g).paths(0, 2, 0), dynroute.InvalidArgument, "k"),
+    (lambda g: dynroute.KShortestPaths(g).paths(0, 2, 0), dynroute.InvalidArgument,
+     "k is 0; ask for at least one path"),
     (lambda g: dynroute.KShortestPaths(g).paths(0, 2, -1), TypeError, "incompatible"),
     (lambda g: dynroute.Alternatives(g).paths(0, 2, theta=1.5), dynroute.InvalidArgument,
-     "theta"),
-    (lambda g: dynroute.Alternatives(g).paths(0, 2, k=65), dynroute.InvalidArgument, "65"),
+     "theta 1.500000 is outside [0, 1]"),
+    (lambda g: dynroute.Alternatives(g).paths(0, 2, k=65), dynroute.InvalidArgument,
+     "k 65 exceeds the maximum of 64"),
     (lambda g: dynroute.Alternatives(g).paths(0, 2, method="fastest"),
      dynroute.InvalidArgument, "unknown alternatives method 'fastest'"),
     (lambda g: dynroute.Alternatives(g).paths(0, 2, max_stretch=0.5),
-     dynroute.InvalidArgument, "stretch"),
+     dynroute.InvalidArgument, "max_stretch 0.500000 is below 1"),
+    (lambda g: dynroute.ShortestPaths(g).path(2**70, 0), dynroute.InvalidArgument,
+     "source 1180591620717411303424 is out of range [0, 3)"),
+    (lambda g: dynroute.ShortestPaths(g).path(0, np.int64(-2)), dynroute.InvalidArgument,
+     "target -2 is out of range"),
+    (lambda g: dynroute.KShortestPaths(None), dynroute.InvalidArgument,
+     "KShortestPaths: graph is None"),
+    (lambda g: dynroute.CallablePolicy(3, "x"), dynroute.InvalidArgument,
+     "CallablePolicy: expected a callable, got <class 'int'>"),
     (lambda g: dynroute.Alternatives(g).paths(0, 2, lengths=[1.0]), dynroute.InvalidArgument,
      "Alternatives.paths: lengths: expected one value per arc"),
     (lambda g: dynroute.random_reachable_pairs(dynroute.Graph(1, [], []), 3),
@@ -106,6 +116,20 @@ def test_bad_sumo_arguments(tiny, call, exception, message):
     with pytest.raises(exception) as caught:
         call(tiny)
     assert message in str(caught.value)
+
+
+def test_numpy_integers_are_node_ids(triangle):
+    pairs = dynroute.random_reachable_pairs(triangle, 2, seed=1)
+    sp = dynroute.ShortestPaths(triangle)
+    assert sp.path(*pairs[0]).nodes[0] == pairs[0][0]
+    assert sp.path(np.int64(0), np.uint32(2)).cost == 2.0
+
+
+def test_the_graphs_own_arrays_are_read_only(triangle):
+    for array in (triangle.weights, triangle.arc_of_input):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 7
+    assert triangle.weights.tolist() == [1.0, 5.0, 1.0]
 
 
 def test_unknown_id_says_what_and_which(tiny):
@@ -151,27 +175,41 @@ def test_missing_file_is_a_parse_error_of_the_whole_file(tmp_path):
     assert "absent.net.xml" in str(caught.value)
 
 
-def test_a_query_object_used_from_two_threads_at_once_raises_not_races():
+LONG_QUERIES = {
+    "KShortestPaths.paths": (dynroute.KShortestPaths, lambda q, g: q.paths(0, g.num_nodes - 1, 50),
+                             lambda q: q.paths(0, 1, 1)),
+    "ShortestPaths.distances": (dynroute.ShortestPaths,
+                                lambda q, g: [q.distances(0) for _ in range(20)],
+                                lambda q: q.path(0, 1)),
+    "Alternatives.paths": (dynroute.Alternatives,
+                           lambda q, g: q.paths(0, g.num_nodes - 1, k=20, method="penalty"),
+                           lambda q: q.paths(0, 1, k=1)),
+}
+
+
+@pytest.mark.parametrize("name", sorted(LONG_QUERIES))
+def test_a_query_object_used_from_two_threads_at_once_raises_not_races(name):
+    make, long_call, short_call = LONG_QUERIES[name]
     g = dynroute.grid(400, 400)
-    ksp = dynroute.KShortestPaths(g)
+    query = make(g)
     errors, started = [], threading.Event()
 
     def long_query():
         started.set()
-        ksp.paths(0, g.num_nodes - 1, 50)
+        long_call(query, g)
 
     worker = threading.Thread(target=long_query)
     worker.start()
     started.wait()
     # While the worker runs (the GIL released), the same object refuses a second query; a
     # query object of its own works.
-    for _ in range(200):
+    for _ in range(2000):
         try:
-            ksp.paths(0, 1, 1)
+            short_call(query)
         except RuntimeError as e:
             errors.append(str(e))
             break
-    own = dynroute.KShortestPaths(g).paths(0, 1, 1)
+    own = short_call(make(g))
     worker.join()
-    assert own[0].nodes.tolist() == [0, 1]
+    assert own is not None
     assert errors and "running in another thread" in errors[0]

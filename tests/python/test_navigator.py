@@ -162,3 +162,123 @@ def test_stepping_before_sumo_runs_says_to_start_it(scenario, tmp_path):
         nav.finished
     with pytest.raises(dynroute.Error, match=r"start SUMO first"):
         nav.step()
+
+
+class FakeSumo:
+    """A TraCI-shaped module with no SUMO behind it: time 0, nothing expected (so the run is over
+    at once), every call logged with the module's name. getVersion may sleep or raise."""
+
+    class TraCIException(Exception):
+        pass
+
+    class FatalTraCIError(Exception):
+        pass
+
+    def __init__(self, name, log, version=None):
+        self.__name__ = name
+        self._version = version or (lambda: (21, "SUMO fake"))
+        answers = {"getTime": 0.0, "getDeltaT": 1.0, "getMinExpectedNumber": 0}
+
+        def domain(domain_name):
+            def call(fn):
+                def answer(*args):
+                    log.append((name, domain_name + "." + fn))
+                    return answers.get(fn, [])
+                return answer
+            return type(domain_name, (), {"__getattr__": lambda self, fn: call(fn)})()
+
+        for d in ("simulation", "vehicle", "edge", "lane", "trafficlight"):
+            setattr(self, d, domain(d))
+
+    def getVersion(self):
+        return self._version()
+
+
+def test_python_errors_at_start_pass_through(scenario, tmp_path):
+    def interrupted():
+        raise KeyboardInterrupt
+
+    nav = dynroute.sumo.Navigator(FakeSumo("fake", [], interrupted), scenario, out=tmp_path)
+    with pytest.raises(KeyboardInterrupt):
+        nav.finished
+
+
+def test_a_fatal_error_at_start_says_to_start_sumo(scenario, tmp_path):
+    def not_connected():
+        raise FakeSumo.FatalTraCIError("Not connected.")
+
+    nav = dynroute.sumo.Navigator(FakeSumo("fake", [], not_connected), scenario, out=tmp_path)
+    with pytest.raises(dynroute.Error, match=r"^Not connected\. \(start SUMO first"):
+        nav.finished
+
+
+def test_the_lifecycle_after_the_end(scenario, tmp_path):
+    nav = dynroute.sumo.Navigator(FakeSumo("fake", []), scenario, out=tmp_path)
+    with pytest.raises(dynroute.InvalidArgument, match="the run never started"):
+        nav.close()
+    assert nav.finished  # nothing expected: over at once
+    (tmp_path / "tripinfo.xml").write_text("<tripinfos/>\n")  # what SUMO would have written
+    metrics = nav.close()
+    assert metrics["complete"] and metrics["groups"]["all"]["count"] == 0
+    assert nav.finished
+    with pytest.raises(dynroute.InvalidArgument, match="the run is closed"):
+        nav.step()
+    with pytest.raises(dynroute.InvalidArgument, match="closed already"):
+        nav.close()
+
+
+def test_navigators_in_two_threads_call_their_own_modules(scenario, tmp_path):
+    import threading
+    import time as clock
+
+    log, results = [], {}
+
+    def slow_version():
+        clock.sleep(0.2)  # (releases the GIL: the other thread runs its navigator meanwhile)
+        return (21, "SUMO fake")
+
+    def run(name):
+        nav = dynroute.sumo.Navigator(FakeSumo(name, log, slow_version), scenario,
+                                      out=tmp_path / name)
+        results[name] = nav.finished
+
+    threads = [threading.Thread(target=run, args=(n,)) for n in ("one", "two")]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert results == {"one": True, "two": True}
+    assert {name for name, _ in log} == {"one", "two"}
+    # Each module saw the same calls: its own navigator's, none of the other's.
+    assert sorted(c for n, c in log if n == "one") == sorted(c for n, c in log if n == "two")
+
+
+def test_a_policy_calling_back_into_its_run_is_refused(scenario, tmp_path):
+    script = """
+import sys, libsumo, dynroute
+holder = {}
+def meddling(decision):
+    holder["nav"].close()  # from inside the run's own step
+nav = dynroute.sumo.Navigator(libsumo, sys.argv[1], policy=meddling, out=sys.argv[2], end=150)
+holder["nav"] = nav
+libsumo.start(["sumo"] + nav.sumo_args())
+while not nav.finished:
+    libsumo.simulationStep()
+    nav.step()
+libsumo.close()
+m = nav.close()
+print(m["python_policy"]["fallbacks"]["raised"], m["decisions"]["count"])
+"""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    done = subprocess.run([sys.executable, "-c", script, str(scenario), str(tmp_path)],
+                          capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    raised, count = map(int, done.stdout.split()[-2:])
+    assert raised == count > 0
+    lines = (tmp_path / "decisions.jsonl").read_text().splitlines()
+    assert all("the run is inside its own step" in line for line in lines)
+
+
+def test_help_is_not_an_option(scenario, tmp_path):
+    with pytest.raises(dynroute.InvalidArgument, match="dynroute-sumo --help lists them"):
+        dynroute.sumo.Navigator(traci, scenario, help=True, out=tmp_path)

@@ -8,12 +8,14 @@ import random
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import dynroute
 
 
 def random_context(rng):
+    # (vehicle "v", from E0 to E7 at time 0: the callable test checks them)
     edges = ["E%d" % i for i in range(8)]
     candidates = []
     for _ in range(rng.randint(1, 5)):
@@ -57,6 +59,7 @@ def test_library_policies_match_brute_force(seed):
     assert all(bayes.posterior[i] == 0 for i in outside)
     for c in ctx.candidates:
         assert c.forbidden_hit == [e for e in c.edges if e in ctx.preferences.avoid]
+        assert c.mandatory_covered == [e for e in c.edges if e in ctx.preferences.mandatory]
 
 
 @pytest.mark.parametrize("seed", range(30))
@@ -72,6 +75,8 @@ def test_a_callable_sees_the_bayesian_view_and_decides(seed):
     d = policy.decide(ctx)
     bayes = dynroute.BayesianPolicy().decide(ctx)
     (given,) = seen
+    assert (given.vehicle, given.current_edge, given.target_edge, given.time) == \
+        ("v", "E0", "E7", 0.0)
     assert given.admissible == brute_admissible(ctx)
     assert given.bayes_choice == bayes.chosen
     assert list(given.posterior) == pytest.approx(list(bayes.posterior))
@@ -96,6 +101,8 @@ def boom(_):
     (lambda d: {"reason": "no choice"}, "bad_return"),
     (lambda d: 7, "out_of_range"),
     (lambda d: -1, "out_of_range"),
+    (lambda d: 2**70, "out_of_range"),
+    (lambda d: np.int64(5), "out_of_range"),
     (lambda d: {"choice": 0, "reason": "forbidden but quick"}, "illegal"),
 ])
 def test_every_bad_answer_falls_back_to_the_rules_and_is_counted(answer, cause):
@@ -108,6 +115,14 @@ def test_every_bad_answer_falls_back_to_the_rules_and_is_counted(answer, cause):
     assert d.fallbacks[0].startswith(f"python: {cause}: ")
     assert policy.stats["fallbacks"][cause] == 1
     assert sum(policy.stats["fallbacks"].values()) == 1 and policy.stats["by_policy"] == 0
+
+
+def test_numpy_integers_are_choices():
+    ctx = dynroute.DecisionContext("v", "E0", "E9", [
+        dynroute.Candidate(["E0", "E5", "E9"], 60.0), dynroute.Candidate(["E0", "E7", "E9"], 75.0)])
+    pick = lambda d: np.argmax([c.expected_time for c in d.candidates])  # noqa: E731
+    d = dynroute.CallablePolicy(pick, "slowest").decide(ctx)
+    assert (d.chosen, d.policy, d.fallbacks) == (1, "python:slowest", [])
 
 
 def test_keyboard_interrupt_passes_through_a_policy():

@@ -165,6 +165,16 @@ def test_weights_are_read_in_place_not_copied():
     assert sp.path(0, 2, weights=np.array([3, 1, 3], dtype=np.int64)).cost == 1.0
 
 
+def test_uint32_weights_are_read_in_place_too():
+    g = dynroute.Graph(3, [0, 1, 0], [1, 2, 2], [1.0, 1.0, 5.0])
+    w = np.array([1, 5, 1], dtype=np.uint32)  # by arc id: 0->1, 0->2, 1->2
+    sp = dynroute.ShortestPaths(g)
+    first = sp.path(0, 2, weights=w)
+    assert (first.nodes.tolist(), first.cost) == ([0, 1, 2], 2)
+    w[1] = 1
+    assert sp.path(0, 2, weights=w).nodes.tolist() == [0, 2]
+
+
 def test_strided_weights_are_converted():
     g = dynroute.Graph(3, [0, 1, 0], [1, 2, 2], [1.0, 1.0, 5.0])
     strided = np.array([1.0, -1.0, 9.0, -1.0, 1.0, -1.0])[::2]  # 1, 9, 1: not contiguous

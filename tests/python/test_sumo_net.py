@@ -68,7 +68,7 @@ def test_k_shortest_routes_are_routes_sumo_accepts(grid_net_file):
         assert p.cost == pytest.approx(float(np.sum(times[p.arcs])))
         for u, v in zip(p.edges, p.edges[1:]):
             assert reference.getEdge(v) in reference.getEdge(u).getOutgoing()
-            assert net.turn(u, v) is not None
+        assert [net.turn(u, v) for u, v in zip(p.edges, p.edges[1:])] == p.arcs.tolist()
 
 
 def test_alternatives_on_a_sumo_net_use_edge_ids_and_lengths(grid_net_file):
