@@ -21,6 +21,7 @@ source "$root/cmake/debian_deps.sh"
 dynroute_install_fuzz_deps
 CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DDYNROUTE_BUILD_FUZZERS=ON -DDYNROUTE_BUILD_EXAMPLES=OFF -DDYNROUTE_BUILD_BENCHMARKS=OFF \
+  -DDYNROUTE_BUILD_PYTHON=OFF \
   -DDYNROUTE_INSTALL=OFF >/dev/null
 cmake --build "$build" --target dynroute_fuzzers -j "$(nproc)"
 
