@@ -14,7 +14,8 @@ endif()
 # it needs what they need (CLI11, nlohmann_json).
 find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3 CONFIG QUIET)
-set(DYNROUTE_PYTHON_SOURCES src/module.cpp src/bind_graph.cpp src/bind_search.cpp src/bind_road.cpp)
+set(DYNROUTE_PYTHON_SOURCES src/module.cpp src/bind_graph.cpp src/bind_search.cpp src/bind_road.cpp
+                            src/bind_traffic.cpp)
 if(TARGET CLI11::CLI11 AND TARGET nlohmann_json::nlohmann_json)
   list(APPEND DYNROUTE_PYTHON_SOURCES src/bind_sumo.cpp src/bind_decision.cpp)
   set(DYNROUTE_PYTHON_SUMO ON)

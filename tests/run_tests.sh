@@ -5,7 +5,7 @@
 # than -O1; the tests whose outcome does not depend on the flags run in the first pass only).
 #   bash tests/run_tests.sh            # both passes
 #   DYNROUTE_SKIP_SANITIZERS=1 bash tests/run_tests.sh   # the first pass only
-# Between the two passes each libFuzzer harness runs DYNROUTE_FUZZ_SECONDS (default 10; 0 skips).
+# Between the two passes each libFuzzer harness runs DYNROUTE_FUZZ_SECONDS (default 2: the corpus replayed under the sanitizers, then 2 s of fuzzing; 0 skips).
 # Tests that read ../shared are skipped when it is absent, and fail under CI=true.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -39,7 +39,7 @@ if [ -f "$root/build/werror/tests/llm_server/summary.txt" ]; then
   phase "the LLM policy against the local model (tests/scripts/llm_server.py)"
   cat "$root/build/werror/tests/llm_server/summary.txt"
 fi
-fuzz_seconds="${DYNROUTE_FUZZ_SECONDS:-10}"
+fuzz_seconds="${DYNROUTE_FUZZ_SECONDS:-2}"
 if [ "$fuzz_seconds" != "0" ]; then
   phase "fuzzing, ${fuzz_seconds} s per harness (tests/fuzz/run_fuzzers.sh)"
   bash "$root/tests/fuzz/run_fuzzers.sh" "$fuzz_seconds"

@@ -1,7 +1,8 @@
 """dynroute: dynamic route planning on road networks, from Python.
 
 Graphs and SUMO nets, shortest paths, exact k shortest paths and alternatives that differ, as
-reusable query objects over dynroute's C++ core; the decision layer's policies and contexts, and
+reusable query objects over dynroute's C++ core; the Markov travel-time predictor; the decision
+layer's policies and contexts, and
 your own policy (CallablePolicy); dynroute.sumo.Navigator, the navigator in your own TraCI loop. docs/python.md is the guide; help(dynroute.X)
 documents each name.
 
@@ -20,11 +21,13 @@ from ._dynroute import (
     CriterionRanking,
     Decision,
     DecisionContext,
+    EdgeForecast,
     Error,
     Graph,
     InvalidArgument,
     Junction,
     KShortestPaths,
+    MarkovPredictor,
     ParseError,
     Path,
     PolicyInput,
@@ -52,11 +55,13 @@ __all__ = [
     "CriterionRanking",
     "Decision",
     "DecisionContext",
+    "EdgeForecast",
     "Error",
     "Graph",
     "InvalidArgument",
     "Junction",
     "KShortestPaths",
+    "MarkovPredictor",
     "ParseError",
     "Path",
     "PolicyInput",

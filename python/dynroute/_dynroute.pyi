@@ -107,6 +107,61 @@ class Alternatives:
         lengths: Metric = None,
     ) -> AlternativeSet: ...
 
+class EdgeForecast:
+    @property
+    def point(self) -> float: ...
+    @property
+    def median(self) -> float: ...
+    @property
+    def lower(self) -> float: ...
+    @property
+    def upper(self) -> float: ...
+
+Edge = Union[int, str]  # an edge's node id, or with for_net a SUMO edge id
+
+class MarkovPredictor:
+    def __init__(
+        self,
+        free_times: Sequence[float],
+        edge_classes: Optional[Sequence[int]] = None,
+        *,
+        thresholds: Sequence[float] = ...,
+        alpha: float = 0.5,
+        beta: float = 3.0,
+        interval: float = 30.0,
+        min_edge_samples: float = 3.0,
+        calibration_rate: float = 0.01,
+        point_window: float = 0.15,
+    ) -> None: ...
+    @staticmethod
+    def for_net(
+        net: SumoNet, *, thresholds: Sequence[float] = ..., interval: float = 30.0
+    ) -> MarkovPredictor: ...
+    def observe(
+        self,
+        edge: Edge,
+        *,
+        travel_time: float = -1.0,
+        mean_speed: float = -1.0,
+        vehicles: float = -1.0,
+        entered: float = -1.0,
+    ) -> None: ...
+    def observe_all(
+        self, travel_times: npt.ArrayLike, entered: Optional[npt.ArrayLike] = None
+    ) -> None: ...
+    def state(self, edge: Edge) -> int: ...
+    def state_distribution(self, edge: Edge, h: int) -> npt.NDArray[np.float64]: ...
+    def transition_matrix(self, edge: Edge) -> npt.NDArray[np.float64]: ...
+    def expected_time(self, edge: Edge, h: int) -> tuple[float, float]: ...
+    def forecast(self, edge: Edge, h: int) -> EdgeForecast: ...
+    def predict_path(
+        self, edges: Sequence[Edge], delays: Optional[Sequence[float]] = None, start: float = 0.0
+    ) -> tuple[float, float]: ...
+    @property
+    def num_edges(self) -> int: ...
+    @property
+    def num_states(self) -> int: ...
+
 class Candidate:
     def __init__(
         self,

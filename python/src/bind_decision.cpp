@@ -12,12 +12,6 @@
 namespace dynroute::python {
 namespace {
 
-py::array_t<double> to_numpy(const std::vector<double>& values) {
-  py::array_t<double> out(static_cast<py::ssize_t>(values.size()));
-  std::copy(values.begin(), values.end(), out.mutable_data());
-  return out;
-}
-
 decision::Candidate make_candidate(std::vector<std::string> edges, double expected_time,
                                    double variance, double length, int traffic_lights,
                                    double static_cost, std::vector<double> time_samples) {
@@ -249,17 +243,8 @@ void bind_library_policy(py::module_& m, const char* name, const char* doc) {
           py::arg("context"), "The Decision for a context.");
 }
 
-py::dict python_policy_stats(const PythonPolicy& p) {
-  py::dict fallbacks;
-  for (std::size_t i = 0; i < p.stats().fallbacks.size(); ++i) {
-    fallbacks[failure_name(static_cast<PythonFailure>(i))] = p.stats().fallbacks[i];
-  }
-  py::dict out;
-  out["decisions"] = p.stats().decisions;
-  out["by_policy"] = p.stats().by_policy;
-  out["agree_with_bayes"] = p.stats().agree_with_bayes;
-  out["fallbacks"] = fallbacks;
-  return out;
+py::object python_policy_stats(const PythonPolicy& p) {
+  return py::module_::import("json").attr("loads")(stats_json(p).dump());
 }
 
 void bind_policies(py::module_& m) {

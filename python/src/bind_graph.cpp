@@ -87,15 +87,8 @@ py::object edge_names(const Graph& g, std::span<const NodeId> nodes) {
 
 namespace {
 
-template <class W>
-py::array_t<W> copy_array(const std::vector<W>& values) {
-  py::array_t<W> out(static_cast<py::ssize_t>(values.size()));
-  std::copy(values.begin(), values.end(), out.mutable_data());
-  return out;
-}
-
 std::shared_ptr<Graph> from_weighted(WeightedGraph<std::uint32_t> wg, std::uint32_t first_id) {
-  py::array weights = copy_array(wg.weight.vector());
+  py::array weights = to_numpy(wg.weight.vector());
   return std::make_shared<Graph>(std::move(wg.graph), std::move(weights), first_id);
 }
 
@@ -141,8 +134,8 @@ std::shared_ptr<Graph> from_arcs(std::size_t num_nodes, const std::vector<std::i
     if (weights) by_arc[arc_of_input[i].index()] = (*weights)[i];
     placed[i] = arc_of_input[i].value();
   }
-  auto g = std::make_shared<Graph>(std::move(digraph), copy_array(by_arc), 0);
-  g->arc_of_input = copy_array(placed);
+  auto g = std::make_shared<Graph>(std::move(digraph), to_numpy(by_arc), 0);
+  g->arc_of_input = to_numpy(placed);
   return g;
 }
 
@@ -160,7 +153,7 @@ py::array_t<std::uint32_t> out_arcs(const Graph& g, const py::handle& v) {
   const NodeId node = node_arg(g, v, "out_arcs: node");
   std::vector<std::uint32_t> ids;
   for (ArcId a : g.digraph().out_arcs(node)) ids.push_back(a.value());
-  return copy_array(ids);
+  return to_numpy(ids);
 }
 
 py::array_t<std::uint32_t> random_pairs(const Graph& g, std::size_t count, std::uint64_t seed,

@@ -15,16 +15,10 @@ namespace {
 class SumoNet : public Graph {
  public:
   explicit SumoNet(std::shared_ptr<const Road> road)
-      : Graph(road, to_array(road::free_flow_times(road->net, road->turns).vector())) {}
+      : Graph(road, to_numpy(road::free_flow_times(road->net, road->turns).vector())) {}
 
   const road::RoadNetwork& net() const { return road()->net; }
   const road::TurnGraph& turns() const { return road()->turns; }
-
-  static py::array_t<double> to_array(const std::vector<double>& values) {
-    py::array_t<double> out(static_cast<py::ssize_t>(values.size()));
-    std::copy(values.begin(), values.end(), out.mutable_data());
-    return out;
-  }
 };
 
 std::shared_ptr<SumoNet> read_net(const std::string& path, const std::string& vclass) {
@@ -77,7 +71,7 @@ py::array_t<double> edge_lengths(const SumoNet& net) {
   for (std::uint32_t v = 0; v < net.digraph().num_nodes(); ++v) {
     out.push_back(net.net().edge_length(net.turns().edge[NodeId(v)]));
   }
-  return SumoNet::to_array(out);
+  return to_numpy(out);
 }
 
 std::string net_repr(const SumoNet& net) {
@@ -128,13 +122,13 @@ SUMO accepts. Made by read_sumo_net.
       .def(
           "free_flow_times",
           [](const SumoNet& n) {
-            return SumoNet::to_array(road::free_flow_times(n.net(), n.turns()).vector());
+            return to_numpy(road::free_flow_times(n.net(), n.turns()).vector());
           },
           "Seconds per turn at the speed limits (the graph's own weights), by arc id.")
       .def(
           "turn_lengths",
           [](const SumoNet& n) {
-            return SumoNet::to_array(road::turn_lengths(n.net(), n.turns()).vector());
+            return to_numpy(road::turn_lengths(n.net(), n.turns()).vector());
           },
           "Metres per turn (internal lanes plus the next edge), by arc id.")
       .def("edge_lengths", &edge_lengths, "Metres per edge, by node id.")

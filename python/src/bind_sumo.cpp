@@ -57,17 +57,7 @@ class PythonStepper : public sumo_driver::Stepper {
   void step() override { inner_.step(); }
   void record() override {
     inner_.record();
-    const PythonPolicyStats& s = inner_.policy().stats();
-    nlohmann::json fallbacks;
-    std::size_t total = 0;
-    for (std::size_t i = 0; i < s.fallbacks.size(); ++i) {
-      fallbacks[failure_name(static_cast<PythonFailure>(i))] = s.fallbacks[i];
-      total += s.fallbacks[i];
-    }
-    result_.python_policy = {
-        {"name", inner_.policy().name()}, {"decisions", s.decisions},
-        {"by_policy", s.by_policy},       {"agree_with_bayes", s.agree_with_bayes},
-        {"fallbacks", fallbacks},         {"fallback_total", total}};
+    result_.python_policy = stats_json(inner_.policy());
   }
 
  private:

@@ -6,6 +6,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -113,6 +114,14 @@ struct PyPath {
   py::object edges;  // list[str] or None
 };
 
+// A numpy array (1-D) holding a copy of the values.
+template <class T>
+py::array_t<T> to_numpy(const std::vector<T>& values) {
+  py::array_t<T> out(static_cast<py::ssize_t>(values.size()));
+  std::copy(values.begin(), values.end(), out.mutable_data());
+  return out;
+}
+
 // A numpy array (1-D) holding a copy of the ids' values.
 template <class Id>
 py::array_t<std::uint32_t> id_array(std::span<const Id> ids) {
@@ -172,6 +181,7 @@ void bind_errors(py::module_& m);
 void bind_graph(py::module_& m);
 void bind_search(py::module_& m);
 void bind_road(py::module_& m);
+void bind_traffic(py::module_& m);
 void bind_sumo(py::module_& m);      // when built with DYNROUTE_PYTHON_SUMO
 void bind_decision(py::module_& m);  // (the Python policy's input: with dynroute.sumo)
 

@@ -97,6 +97,7 @@ PYBIND11_MODULE(_dynroute, m) {
   dynroute::python::bind_graph(m);
   dynroute::python::bind_search(m);
   dynroute::python::bind_road(m);
+  dynroute::python::bind_traffic(m);
 #if defined(DYNROUTE_PYTHON_SUMO)
   dynroute::python::bind_sumo(m);
   dynroute::python::bind_decision(m);

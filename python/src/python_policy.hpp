@@ -18,6 +18,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
@@ -102,6 +103,20 @@ class PythonPolicy {
 };
 
 static_assert(decision::DecisionPolicy<PythonPolicy>);
+
+// The policy's counts as metrics.json's "python_policy" holds them (and CallablePolicy.stats).
+inline nlohmann::json stats_json(const PythonPolicy& p) {
+  const PythonPolicyStats& s = p.stats();
+  nlohmann::json fallbacks;
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < s.fallbacks.size(); ++i) {
+    fallbacks[failure_name(static_cast<PythonFailure>(i))] = s.fallbacks[i];
+    total += s.fallbacks[i];
+  }
+  return {{"name", p.name()},         {"decisions", s.decisions},
+          {"by_policy", s.by_policy}, {"agree_with_bayes", s.agree_with_bayes},
+          {"fallbacks", fallbacks},   {"fallback_total", total}};
+}
 
 // ---------------------------------------------------------------------------------------------
 // Implementation

@@ -29,3 +29,15 @@ def test_k_shortest_paths_example(grid_net_file):
     assert routes == [p.edges for p in best]
     assert "3 alternatives sharing at most half their length" in out
     assert "pairwise similarity" in out
+
+
+def test_custom_policy_example(scenario, tmp_path):
+    out = run("custom_policy.py", scenario, "--out", tmp_path, "--end", "300")
+    metrics = __import__("json").loads((tmp_path / "metrics.json").read_text())
+    stats = metrics["python_policy"]
+    assert stats["name"] == "python:fewest_lights"
+    assert stats["by_policy"] == stats["decisions"] > 0 and stats["fallback_total"] == 0
+    assert f"python:fewest_lights: {stats['by_policy']} of {stats['decisions']} decisions" in out
+    lines = (tmp_path / "decisions.jsonl").read_text().splitlines()
+    assert all('"model_reason":"' in line and "traffic lights, within 10 %" in line
+               for line in lines)

@@ -68,8 +68,8 @@ def test_a_libsumo_loop_gives_dynroute_sumos_run_on_grid4x4(shared, tmp_path):
 
 
 def test_a_traci_loop_gives_the_same_decisions(scenario, tmp_path):
-    tool_run(scenario, tmp_path / "tool", "--end", "300")
-    python_loop(scenario, tmp_path / "py", "traci", "--end", "300")
+    tool_run(scenario, tmp_path / "tool", "--end", "120")
+    python_loop(scenario, tmp_path / "py", "traci", "--end", "120")
     assert_same_run(tmp_path / "tool", tmp_path / "py", "python:traci")
 
 

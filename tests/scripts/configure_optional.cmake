@@ -2,7 +2,8 @@
 # Installing as a user would, with only a compiler, CMake and Eigen: with every optional package
 # hidden (CMAKE_DISABLE_FIND_PACKAGE_<Name>) the default configure, build and install succeed and
 # say what they skipped; then each package hidden alone still configures.
-set(optional benchmark Boost igraph doctest CLI11 nlohmann_json pugixml ZLIB PkgConfig Python3)
+set(optional benchmark Boost igraph doctest CLI11 nlohmann_json pugixml ZLIB PkgConfig Python3
+    pybind11)
 file(REMOVE_RECURSE "${WORK}")
 function(configure dir)
   # Without CI=true: here missing packages are the point, not a CI machine set up wrong.
