@@ -86,6 +86,15 @@ class MarkovPredictor {
     return {p.mean, p.variance};
   }
 
+  int state(const py::handle& e) const { return markov_.state(edge(e, "MarkovPredictor.state")); }
+  std::pair<double, double> expected_time(const py::handle& e, int h) const {
+    const traffic::EdgePrediction r =
+        markov_.expected_time(edge(e, "MarkovPredictor.expected_time"), h);
+    return {r.mean, r.variance};
+  }
+  traffic::EdgeForecast forecast(const py::handle& e, int h) const {
+    return markov_.forecast(edge(e, "MarkovPredictor.forecast"), h);
+  }
   const traffic::MarkovEdgeStates& markov() const { return markov_; }
 
  private:
@@ -126,9 +135,7 @@ std::unique_ptr<MarkovPredictor> for_net(std::shared_ptr<Graph> net, traffic::Ma
                                            road::edge_classes(r.net, r.turns), std::move(o), net);
 }
 
-}  // namespace
-
-void bind_traffic(py::module_& m) {
+void bind_forecast(py::module_& m) {
   py::class_<traffic::EdgeForecast>(m, "EdgeForecast", R"doc(
 One edge's predicted travel time h intervals ahead, summarised: `point` (the centre of the
 densest window of the law), `median`, and the 80 % interval `lower` (10 %) to `upper` (90 %), in
@@ -142,7 +149,11 @@ True
       .def_readonly("median", &traffic::EdgeForecast::median, "s.")
       .def_readonly("lower", &traffic::EdgeForecast::lower, "s, the 10 % quantile.")
       .def_readonly("upper", &traffic::EdgeForecast::upper, "s, the 90 % quantile.");
-  py::class_<MarkovPredictor>(m, "MarkovPredictor", R"doc(
+}
+
+// The class: its construction (from free-flow times, or a SumoNet).
+py::class_<MarkovPredictor> bind_predictor(py::module_& m) {
+  return py::class_<MarkovPredictor>(m, "MarkovPredictor", R"doc(
 The Markov chain over each edge's congestion state (free, slowed, congested, jammed: the log ratio
 of travel time to free flow cut at 0.2, 0.7 and 1.6), learnt online from one observation per
 edge and interval, and the predictive law of each edge's travel time h intervals ahead
@@ -183,7 +194,14 @@ True
           },
           py::arg("net"), py::kw_only(), py::arg("thresholds") = std::vector<double>{0.2, 0.7, 1.6},
           py::arg("interval") = 30.0,
-          "The predictor of a SumoNet's edges (node ids or SUMO edge ids).")
+          "The predictor of a SumoNet's edges (node ids or SUMO edge ids).");
+}
+
+}  // namespace
+
+void bind_traffic(py::module_& m) {
+  bind_forecast(m);
+  bind_predictor(m)
       .def("observe", &MarkovPredictor::observe, py::arg("edge"), py::kw_only(),
            py::arg("travel_time") = -1.0, py::arg("mean_speed") = -1.0, py::arg("vehicles") = -1.0,
            py::arg("entered") = -1.0,
@@ -193,31 +211,16 @@ True
            py::arg("entered") = py::none(),
            "One interval for every edge: travel times by edge (negative: no vehicle), and the "
            "vehicles that entered each (optional).")
-      .def(
-          "state",
-          [](const MarkovPredictor& p, const py::handle& e) {
-            return p.markov().state(p.edge(e, "MarkovPredictor.state"));
-          },
-          py::arg("edge"), "The edge's current state (0 free .. K - 1), -1 if never observed.")
+      .def("state", &MarkovPredictor::state, py::arg("edge"),
+           "The edge's current state (0 free .. K - 1), -1 if never observed.")
       .def("state_distribution", &MarkovPredictor::state_distribution, py::arg("edge"),
            py::arg("h"), "The state's distribution h intervals ahead (a K-vector).")
       .def("transition_matrix", &MarkovPredictor::transition_matrix, py::arg("edge"),
            "The edge's K x K transition matrix (shrunk toward its class's).")
-      .def(
-          "expected_time",
-          [](const MarkovPredictor& p, const py::handle& e, int h) {
-            const traffic::EdgePrediction r =
-                p.markov().expected_time(p.edge(e, "MarkovPredictor.expected_time"), h);
-            return std::make_pair(r.mean, r.variance);
-          },
-          py::arg("edge"), py::arg("h"),
-          "(mean s, variance s^2) of the edge's travel time h intervals ahead.")
-      .def(
-          "forecast",
-          [](const MarkovPredictor& p, const py::handle& e, int h) {
-            return p.markov().forecast(p.edge(e, "MarkovPredictor.forecast"), h);
-          },
-          py::arg("edge"), py::arg("h"), "The EdgeForecast h intervals ahead.")
+      .def("expected_time", &MarkovPredictor::expected_time, py::arg("edge"), py::arg("h"),
+           "(mean s, variance s^2) of the edge's travel time h intervals ahead.")
+      .def("forecast", &MarkovPredictor::forecast, py::arg("edge"), py::arg("h"),
+           "The EdgeForecast h intervals ahead.")
       .def("predict_path", &MarkovPredictor::predict_path, py::arg("edges"),
            py::arg("delays") = py::none(), py::arg("start") = 0.0,
            "(mean s, variance s^2) of a route's time, each edge at the interval the vehicle "
