@@ -348,6 +348,13 @@ inline std::unique_ptr<PreparedRun> prepare_run(const Options& o) {
   auto p = std::make_unique<PreparedRun>();
   p->options = o;
   p->scenario = load_scenario(o);
+  if (o.end > 0 && o.end <= p->scenario.begin) {  // SUMO would refuse to start
+    throw dynroute::InvalidArgument("--end " + std::to_string(o.end) +
+                                    " is not after the scenario's begin " +
+                                    std::to_string(p->scenario.begin) +
+                                    " (SUMO's time is absolute: the end is begin + the "
+                                    "seconds to run)");
+  }
   p->net = dynroute::io::read_sumo_net(p->scenario.net.string());
   p->tg = dynroute::road::build_turn_graph(p->net);
   fs::create_directories(o.out);

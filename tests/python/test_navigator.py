@@ -282,3 +282,11 @@ print(m["python_policy"]["fallbacks"]["raised"], m["decisions"]["count"])
 def test_help_is_not_an_option(scenario, tmp_path):
     with pytest.raises(dynroute.InvalidArgument, match="dynroute-sumo --help lists them"):
         dynroute.sumo.Navigator(traci, scenario, help=True, out=tmp_path)
+
+
+def test_an_end_before_the_begin_is_named(scenario, tmp_path):
+    cfg = tmp_path / "late.sumocfg"
+    cfg.write_text(scenario.read_text().replace('<begin value="0"/>', '<begin value="1000"/>'))
+    with pytest.raises(dynroute.InvalidArgument,
+                       match=r"--end 900\.0+ is not after the scenario's begin 1000"):
+        dynroute.sumo.Navigator(traci, cfg, end=900, out=tmp_path / "run")
