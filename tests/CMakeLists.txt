@@ -28,6 +28,11 @@ function(dynroute_add_test name)
     target_link_libraries(${name} PRIVATE dynroute_test_main)
   endif()
   target_link_libraries(${name} PRIVATE dynroute::dynroute doctest::doctest dynroute_dev_flags ${T_LIBS})
+  # -O2, not Release's -O3, for the test suites: a fifth less compile time (the test command's
+  # budget), the same outcomes; the tools, benchmarks and the Python module keep -O3.
+  if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT DYNROUTE_SANITIZE)
+    target_compile_options(${name} PRIVATE -O2)
+  endif()
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
 endfunction()
