@@ -392,6 +392,8 @@ class DriveSession {
  private:
   template <class Body>
   void guarded(const Body& body);
+  // Ends the progress display and copies the navigator's counts into the result (on failure and
+  // at the end alike).
   void stop_progress() {
     if (progress_) progress_->done();
     progress_.reset();

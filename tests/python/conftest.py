@@ -13,8 +13,6 @@ import sys
 
 import pytest
 
-from oracle import SCRIPTS  # noqa: F401 (used by the tests)
-
 SHARED = pathlib.Path(
     os.environ.get("DYNROUTE_SHARED_DIR", pathlib.Path(__file__).resolve().parents[3] / "shared")
 )

@@ -40,7 +40,10 @@ def test_every_method_and_property_is_documented(name):
     for member, value in vars(obj).items():
         if member.startswith("_"):
             continue
-        assert (inspect.getdoc(value) or "").strip(), f"{name}.{member} has no docstring"
+        doc = (inspect.getdoc(value) or "").strip()
+        if callable(value):  # pybind11 writes the signature first: a doc must say more
+            doc = doc.split("\n", 1)[1].strip() if "\n" in doc else ""
+        assert doc, f"{name}.{member} has no docstring"
 
 
 @pytest.mark.parametrize("name", PUBLIC)
@@ -85,10 +88,12 @@ def test_the_stubs_name_what_the_module_defines():
         assert declared == defined, f"{cls}: stub {sorted(declared)} vs module {sorted(defined)}"
 
 
-def test_help_renders_for_every_name():
+def test_help_shows_each_names_own_text():
     for name in PUBLIC:
-        text = pydoc.render_doc(getattr(dynroute, name), renderer=pydoc.plaintext)
-        assert name in text
+        obj = getattr(dynroute, name)
+        text = " ".join(pydoc.render_doc(obj, renderer=pydoc.plaintext).split())
+        first = inspect.getdoc(obj).strip().splitlines()[0]
+        assert " ".join(first.split()) in text, f"help({name}) lacks its docstring"
 
 
 def test_version_is_the_projects():

@@ -192,24 +192,26 @@ def test_a_query_object_used_from_two_threads_at_once_raises_not_races(name):
     make, long_call, short_call = LONG_QUERIES[name]
     g = dynroute.grid(400, 400)
     query = make(g)
-    errors, started = [], threading.Event()
+    refusals, started = [], threading.Event()
 
     def long_query():
         started.set()
-        long_call(query, g)
+        try:
+            long_call(query, g)
+        except RuntimeError as e:  # the main thread got in first: the refusal came here
+            refusals.append(str(e))
 
     worker = threading.Thread(target=long_query)
     worker.start()
     started.wait()
-    # While the worker runs (the GIL released), the same object refuses a second query; a
-    # query object of its own works.
-    for _ in range(2000):
+    # While the worker runs (the GIL released), the same object refuses a second query in
+    # whichever thread comes second; a query object of its own works.
+    while worker.is_alive() and not refusals:
         try:
             short_call(query)
         except RuntimeError as e:
-            errors.append(str(e))
-            break
+            refusals.append(str(e))
     own = short_call(make(g))
     worker.join()
     assert own is not None
-    assert errors and "running in another thread" in errors[0]
+    assert refusals and "running in another thread" in refusals[0]
