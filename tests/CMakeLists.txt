@@ -334,7 +334,7 @@ dynroute_add_test(test_navigator SHARED SOURCES test_navigator.cpp LIBS dynroute
 dynroute_add_test(test_parts LIBS dynroute::sumo SOURCES
                   parts/test_turn_queues.cpp parts/test_route_timing.cpp parts/test_traffic_state.cpp
                   parts/test_vehicle_tracker.cpp parts/test_candidate_builder.cpp
-                  parts/test_coordinator.cpp parts/test_rationale.cpp)
+                  parts/test_coordinator.cpp parts/test_rationale.cpp parts/test_decision_outcomes.cpp)
 set_target_properties(test_parts PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 dynroute_add_test(test_sumo_adapter SOURCES test_sumo_adapter.cpp LIBS dynroute::sumo)
 target_link_libraries(test_sumo_adapter PRIVATE dynroute_example_sumo)

@@ -261,6 +261,43 @@ TEST_CASE("only the edges SUMO's vehicles are on are read, each once a step") {
   CHECK(scripted.edge_reads == 20);
 }
 
+TEST_CASE(
+    "the edge listener hears every vehicle's edge each step, from the road reads made anyway") {
+  const Fork f;
+  scripted = {};
+  scripted.auto_vehicles = false;
+  sumo_driver::SumoSimulator<FakeApi> sim(f.net, f.tg, 10);
+  sim.start({"sumo"});
+  std::vector<std::pair<std::string, NodeId>> heard;
+  std::vector<double> times;
+  sim.on_vehicle_edges([&](const std::string& vehicle, NodeId edge) {
+    heard.emplace_back(vehicle, edge);
+    times.push_back(sim.time());
+  });
+  // On an edge, in a junction, teleporting, on an edge outside the turn graph.
+  scripted.vehicle_roads = {{"a", "E0"}, {"j", ":J1_0_0"}, {"t", ""}, {"x", "walkway"}};
+  scripted.road_reads = 0;
+  sim.step();
+  CHECK(scripted.road_reads == 4);  // one read each, shared by the observation and the listener
+  using Heard = std::vector<std::pair<std::string, NodeId>>;
+  CHECK(heard == Heard{{"a", f.edge("E0")},
+                       {"j", NodeId::invalid()},
+                       {"t", NodeId::invalid()},
+                       {"x", NodeId::invalid()}});
+  CHECK(times == std::vector<double>(4, 1.0));  // the step's new time
+  heard.clear();
+  scripted.vehicle_roads = {{"a", "E2"}};
+  sim.step();
+  CHECK(heard == Heard{{"a", f.edge("E2")}});
+  // Without a navigator nothing is read, and nothing heard.
+  sumo_driver::SumoSimulator<FakeApi> quiet(f.net, f.tg, 10, false);
+  quiet.start({"sumo"});
+  bool called = false;
+  quiet.on_vehicle_edges([&](const std::string&, NodeId) { called = true; });
+  quiet.step();
+  CHECK_FALSE(called);
+}
+
 TEST_CASE("teleports by cause from SUMO's warnings, summed per group beside TraCI's count") {
   const std::filesystem::path log =
       std::filesystem::temp_directory_path() /

@@ -1,11 +1,12 @@
 // What the simulator drivers (dynroute-queue-sim, dynroute-sumo) share: the seeded choice of the
-// controlled vehicles, one decision as a JSON line, the navigator's counters as JSON, the
-// control-then-update step, and latency percentiles.
+// controlled vehicles, one decision and one decision's outcome as JSON lines, the navigator's
+// counters and the outcomes' summary as JSON, the control-then-update step, and percentiles.
 #pragma once
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "dynroute/core/random.hpp"
+#include "dynroute/navigate/decision_outcomes.hpp"
 #include "dynroute/navigate/options.hpp"
 
 namespace driver_kit {
@@ -68,6 +70,58 @@ inline nlohmann::json decision_json(const dynroute::navigate::DecisionRecord& r)
   return out;
 }
 
+// {"p50", "p95", "max"} of the samples (0 for none).
+inline nlohmann::json percentiles(std::vector<double> samples) {
+  if (samples.empty()) return {{"p50", 0}, {"p95", 0}, {"max", 0}};
+  std::sort(samples.begin(), samples.end());
+  const auto at = [&](double q) {
+    return samples[std::min(samples.size() - 1, static_cast<std::size_t>(q * samples.size()))];
+  };
+  return {{"p50", at(0.5)}, {"p95", at(0.95)}, {"max", samples.back()}};
+}
+
+// A number, or null where it is NaN (JSON has none).
+inline nlohmann::json number_or_null(double x) {
+  return std::isnan(x) ? nlohmann::json() : nlohmann::json(x);
+}
+
+// One decision's outcome, as a line of outcomes.jsonl ("decision" is its line in decisions.jsonl,
+// from 0).
+inline nlohmann::json outcome_json(const dynroute::navigate::DecisionOutcome& o,
+                                   const std::string& target_edge) {
+  return {{"decision", o.decision},
+          {"vehicle", o.vehicle},
+          {"target", target_edge},
+          {"status", dynroute::navigate::status_name(o.status)},
+          {"applied", o.applied},
+          {"decided_at", o.decided_at},
+          {"left_at", number_or_null(o.left_at)},
+          {"resolved_at", o.resolved_at},
+          {"realised_s", o.realised_s()},
+          {"travel_s", number_or_null(o.travel_s())},
+          {"expected_s", o.expected_s}};
+}
+
+// The outcomes' counts by status, and for the reached ones how far the time driven was from the
+// chosen candidate's expected time (travel_s - expected_s: its mean, its size's percentiles), as
+// metrics.json's "outcomes".
+inline nlohmann::json outcomes_json(const dynroute::navigate::OutcomeSummary& s) {
+  nlohmann::json by_status;
+  for (std::size_t i = 0; i < s.by_status.size(); ++i) {
+    by_status[dynroute::navigate::status_name(static_cast<dynroute::navigate::OutcomeStatus>(i))] =
+        s.by_status[i];
+  }
+  std::vector<double> absolute;
+  double sum = 0;
+  for (const double e : s.errors_s) {
+    absolute.push_back(std::abs(e));
+    sum += e;
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(1, s.errors_s.size()));
+  return {{"by_status", by_status},
+          {"travel_minus_expected_s", {{"mean", sum / n}, {"abs", percentiles(absolute)}}}};
+}
+
 // The navigator's counters, as metrics.json's "decisions" in every driver.
 inline nlohmann::json decisions_json(const dynroute::navigate::NavigatorStats& s) {
   return {{"count", s.decisions},
@@ -111,16 +165,6 @@ void control_and_update(Nav& nav, const Names& departed, const Controls& control
     if (controls(name)) nav.control(name);
   }
   nav.update();
-}
-
-// {"p50", "p95", "max"} of the samples (0 for none).
-inline nlohmann::json percentiles(std::vector<double> samples) {
-  if (samples.empty()) return {{"p50", 0}, {"p95", 0}, {"max", 0}};
-  std::sort(samples.begin(), samples.end());
-  const auto at = [&](double q) {
-    return samples[std::min(samples.size() - 1, static_cast<std::size_t>(q * samples.size()))];
-  };
-  return {{"p50", at(0.5)}, {"p95", at(0.95)}, {"max", samples.back()}};
 }
 
 }  // namespace driver_kit

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <unordered_map>
@@ -25,6 +26,7 @@
 #include "dynroute/llm/openai_backend.hpp"
 #include "dynroute/llm/policy.hpp"
 #endif
+#include "dynroute/navigate/decision_outcomes.hpp"
 #include "dynroute/navigate/navigator.hpp"
 #include "sumo/modes.hpp"
 #include "sumo/sumo_simulator.hpp"
@@ -57,6 +59,7 @@ struct DriveOptions {
   double rerouting_period = 0;
   double sample_period = 900;  // s of simulated time between DriveResult::samples
   std::string decisions_path;  // decisions.jsonl: one line per decision, written as it is made
+  std::string outcomes_path;   // outcomes.jsonl: one line per decision, written as it resolves
   navigate::NavigatorOptions navigator;
   bool export_sft = false;  // keep every decision as a fine-tuning record (DriveResult::sft)
 #if defined(DYNROUTE_SUMO_LLM)
@@ -75,8 +78,9 @@ struct DriveResult {
   std::unordered_map<std::string, int> teleports;  // by vehicle: teleports started
   navigate::NavigatorStats stats;
   std::vector<navigate::VehicleError> errors;
-  std::vector<double> latency_us;  // per decision, its own time (DecisionRecord::latency_us)
-  std::vector<double> update_us;   // per step: the navigator's update, decisions included
+  navigate::OutcomeSummary outcomes;  // what became of the decisions (DecisionOutcomes)
+  std::vector<double> latency_us;     // per decision, its own time (DecisionRecord::latency_us)
+  std::vector<double> update_us;      // per step: the navigator's update, decisions included
   std::size_t refused_routes = 0;
   double end_time = 0, wall_s = 0;
   // Wall time in SUMO's steps (with the adapter's observations, observe_s of it) and in the
@@ -243,14 +247,23 @@ void note_pending(const SumoSimulator<Api>& sim, const DriveOptions& o, DriveRes
   }
 }
 
+// One decision's outcome as a line of outcomes.jsonl, its target by SUMO's edge id.
+inline nlohmann::json outcome_json(const road::RoadNetwork& net, const road::TurnGraph& tg,
+                                   const navigate::DecisionOutcome& outcome) {
+  return driver_kit::outcome_json(outcome, tg.sumo_id(net, outcome.target));
+}
+
 // The loop body of one run, stepped from outside: a SUMO step, the control rule, the navigator's
 // update (for a navigated policy) and what they measure. The policy and the navigator live here.
 class Stepper {
  public:
   virtual ~Stepper() = default;
   virtual void step() = 0;
-  // Copies the navigator's counts into the result (also after a failure mid-run).
+  // Copies the navigator's counts into the result (also after a failure mid-run); the decisions
+  // still watched resolve as unfinished.
   virtual void record() = 0;
+  // The decisions' outcomes resolved in the last step (none without a navigator).
+  virtual std::span<const navigate::DecisionOutcome> resolved() const { return {}; }
 };
 
 template <class Api, class Policy>
@@ -262,38 +275,74 @@ class NavigatedStepper : public Stepper {
   NavigatedStepper(const road::RoadNetwork& net, const road::TurnGraph& tg, SumoSimulator<Api>& sim,
                    bool navigating, const DriveOptions& o, DriveResult& result,
                    PolicyArgs&&... policy_args)
-      : sim_(sim), policy_(std::forward<PolicyArgs>(policy_args)...), o_(o), result_(result) {
+      : sim_(sim),
+        tg_(tg),
+        net_(net),
+        policy_(std::forward<PolicyArgs>(policy_args)...),
+        o_(o),
+        result_(result) {
     // Streamed, not kept: a long run's decisions would otherwise grow the driver's memory.
-    decisions_.open(o.decisions_path);
-    if (!decisions_) throw dynroute::Error("cannot write " + o.decisions_path);
-    if (navigating) {
-      nav_.emplace(net, tg, sim, policy_, o.navigator,
-                   [this](const navigate::DecisionRecord& r) { keep(r); });
-    }
+    decisions_ = open_output(o.decisions_path);
+    if (!navigating) return;
+    outcomes_file_ = open_output(o.outcomes_path);
+    nav_.emplace(net, tg, sim, policy_, o.navigator,
+                 [this](const navigate::DecisionRecord& r) { keep(r); });
+    sim.on_vehicle_edges([this](const std::string& vehicle, NodeId edge) {
+      outcomes_.seen(vehicle, edge, sim_.time());
+    });
   }
-  void step() override { step_once(sim_, nav_ ? &*nav_ : nullptr, o_, result_); }
+  void step() override {
+    step_once(sim_, nav_ ? &*nav_ : nullptr, o_, result_);
+    if (!nav_) return;
+    for (const std::string& name : sim_.arrived()) outcomes_.arrived(name, sim_.time());
+    for (const std::string& name : sim_.vanished()) outcomes_.vanished(name, sim_.time());
+    outcomes_.end_step(sim_.time());  // (the adapter's listener names every vehicle SUMO runs)
+    write_resolved();
+  }
   void record() override {
     if (!nav_) return;
     result_.stats = nav_->stats();
     result_.errors = nav_->errors();
     result_.observe_s = sim_.observe_seconds();
+    outcomes_.finish(sim_.time());
+    write_resolved();
+    result_.outcomes = outcomes_.summary();
   }
+  std::span<const navigate::DecisionOutcome> resolved() const override { return resolved_; }
   Policy& policy() { return policy_; }
 
  private:
+  static std::ofstream open_output(const std::string& path) {
+    std::ofstream out(path);
+    if (!out) throw dynroute::Error("cannot write " + path);
+    return out;
+  }
   void keep(const navigate::DecisionRecord& r) {
     const auto start = std::chrono::steady_clock::now();
     result_.latency_us.push_back(r.latency_us);
     decisions_ << driver_kit::decision_json(r).dump() << "\n";
     if (o_.export_sft) result_.sft.add(r);
+    outcomes_.expect(r);
     result_.record_s += seconds_since(start);
+  }
+  // The outcomes resolved since the last call, kept for resolved() and written to outcomes.jsonl.
+  void write_resolved() {
+    resolved_ = outcomes_.take();
+    for (const navigate::DecisionOutcome& outcome : resolved_) {
+      outcomes_file_ << outcome_json(net_, tg_, outcome).dump() << "\n";
+    }
   }
 
   SumoSimulator<Api>& sim_;
+  const road::TurnGraph& tg_;
+  const road::RoadNetwork& net_;
   Policy policy_;
   const DriveOptions& o_;
   DriveResult& result_;
   std::ofstream decisions_;
+  navigate::DecisionOutcomes outcomes_;
+  std::ofstream outcomes_file_;
+  std::vector<navigate::DecisionOutcome> resolved_;  // in the last step
   std::optional<navigate::Navigator<SumoSimulator<Api>, Policy>> nav_;
 };
 
@@ -312,6 +361,7 @@ class LlmStepper : public Stepper {
         result_(result),
         inner_(net, tg, sim, true, o, result, backend_, decision::RuleBasedPolicy{}, o.llm) {}
   void step() override { inner_.step(); }
+  std::span<const navigate::DecisionOutcome> resolved() const override { return inner_.resolved(); }
   void record() override {
     inner_.record();
     const llm::LlmStats stats = inner_.policy().stats();
@@ -349,7 +399,7 @@ std::unique_ptr<Stepper> make_stepper(const road::RoadNetwork& net, const road::
 // KeyboardInterrupt and other Python errors): Api::Passthrough. None for libsumo and libtraci.
 template <class Api>
 struct PassthroughOf {
-  struct None {};
+  struct None : std::exception {};
   using type = None;
 };
 template <class Api>
@@ -388,6 +438,12 @@ class DriveSession {
   // Ends the run: the pending vehicles (unless noted when the run ran out), SUMO closed.
   DriveResult finish();
   SumoSimulator<Api>& simulator() { return sim_; }
+  // The decisions' outcomes resolved in the last advance() (Stepper::resolved); none if it did
+  // not step (the run had ended).
+  std::span<const navigate::DecisionOutcome> resolved() const {
+    return stepper_ && stepped_ ? stepper_->resolved()
+                                : std::span<const navigate::DecisionOutcome>{};
+  }
 
  private:
   template <class Body>
@@ -412,6 +468,7 @@ class DriveSession {
   double next_sample_ = 0;
   std::size_t window_start_ = 0;  // the first decision latency of the current window
   bool failed_ = false, pending_noted_ = false;
+  bool stepped_ = false;  // the last advance() stepped
 };
 
 template <class Api>
@@ -443,8 +500,8 @@ void DriveSession<Api>::guarded(const Body& body) {
   };
   try {
     body();
-  } catch (const typename PassthroughOf<Api>::type&) {
-    stop_progress();
+  } catch (const typename PassthroughOf<Api>::type& e) {
+    fail(std::string("interrupted: ") + e.what());  // the run ends: a later step does nothing
     throw;
   } catch (const dynroute::Error& e) {
     fail(std::string("dynroute: ") + e.what());
@@ -459,6 +516,7 @@ void DriveSession<Api>::guarded(const Body& body) {
 
 template <class Api>
 void DriveSession<Api>::advance() {
+  stepped_ = !failed_;
   if (failed_) return;
   guarded([&] {
     stepper_->step();

@@ -140,38 +140,40 @@ inline nlohmann::json metrics_json(const Options& o, const Provenance& from, con
                                    const std::vector<std::pair<std::string, GroupMetrics>>& rows) {
   nlohmann::json groups;
   for (const auto& [name, g] : rows) groups[name] = group_json(g);
-  return {{"provenance",
-           {{"dynroute_commit", from.commit},
-            {"sumo_version", r.sumo_version},
-            {"command", o.command}}},
-          {"policy", o.policy},
-          {"request", o.request.empty() ? nlohmann::json() : nlohmann::json(o.request)},
-          {"coordination", o.coordination},
-          {"penetration", o.penetration},
-          {"seed", o.seed},
-          {"rerouting_period", o.rerouting_period},
-          {"complete", r.complete},
-          {"end", r.end_time},
-          {"groups", groups},
-          {"decisions", driver_kit::decisions_json(r.stats)},
-          {"released", driver_kit::released_json(r.stats, r.errors)},
-          {"llm", r.llm},
-          {"python_policy", r.python_policy},
-          {"sft", o.export_sft.empty()
-                      ? nlohmann::json()
-                      : nlohmann::json{{"file", o.export_sft}, {"records", r.sft.size()}}},
-          {"timing",
-           {{"wall_s", r.wall_s},
-            {"llm_latency_ms", driver_kit::percentiles(r.llm_latency_ms)},
-            {"sumo_steps_s", r.step_s - r.observe_s},
-            {"observe_s", r.observe_s},
-            {"navigator_s", r.navigator_s},
-            {"record_s", r.record_s},
-            {"navigator_step_us", driver_kit::percentiles(r.update_us)},
-            {"threads", o.threads},
-            {"backend", from.backend},
-            {"latency_us", driver_kit::percentiles(r.latency_us)},
-            {"samples", r.samples}}}};
+  return {
+      {"provenance",
+       {{"dynroute_commit", from.commit},
+        {"sumo_version", r.sumo_version},
+        {"command", o.command}}},
+      {"policy", o.policy},
+      {"request", o.request.empty() ? nlohmann::json() : nlohmann::json(o.request)},
+      {"coordination", o.coordination},
+      {"penetration", o.penetration},
+      {"seed", o.seed},
+      {"rerouting_period", o.rerouting_period},
+      {"complete", r.complete},
+      {"end", r.end_time},
+      {"groups", groups},
+      {"decisions", driver_kit::decisions_json(r.stats)},
+      {"released", driver_kit::released_json(r.stats, r.errors)},
+      {"outcomes", navigated(o.policy) ? driver_kit::outcomes_json(r.outcomes) : nlohmann::json()},
+      {"llm", r.llm},
+      {"python_policy", r.python_policy},
+      {"sft", o.export_sft.empty()
+                  ? nlohmann::json()
+                  : nlohmann::json{{"file", o.export_sft}, {"records", r.sft.size()}}},
+      {"timing",
+       {{"wall_s", r.wall_s},
+        {"llm_latency_ms", driver_kit::percentiles(r.llm_latency_ms)},
+        {"sumo_steps_s", r.step_s - r.observe_s},
+        {"observe_s", r.observe_s},
+        {"navigator_s", r.navigator_s},
+        {"record_s", r.record_s},
+        {"navigator_step_us", driver_kit::percentiles(r.update_us)},
+        {"threads", o.threads},
+        {"backend", from.backend},
+        {"latency_us", driver_kit::percentiles(r.latency_us)},
+        {"samples", r.samples}}}};
 }
 
 // The requested vehicles (--request). The demand is read only to rewrite it (--request or
@@ -267,6 +269,7 @@ inline DriveOptions drive_options(const Options& o, const Scenario& scenario,
   d.navigator.keep_turn_occupancy = o.keep_turn_occupancy;
   d.sample_period = o.sample_period;
   d.decisions_path = (fs::path(o.out) / "decisions.jsonl").string();
+  d.outcomes_path = (fs::path(o.out) / "outcomes.jsonl").string();
   d.navigator.coordination.enabled = o.coordination == "on";
   d.export_sft = !o.export_sft.empty();
 #if defined(DYNROUTE_SUMO_LLM)

@@ -23,20 +23,24 @@
 //   latest closed interval (negative: unknown). observe_turn(turn): the library's
 //   traffic::TurnQueueEstimator (traffic/turn_queues.hpp), fed every step with SUMO's halting
 //   vehicles in the car lanes of the edges it observes (those holding vehicles), closed with the
-//   same interval. signal_wait(turn): 0 while the turn's link shows green, else the seconds to the
-//   light's next switch (a lower bound); nothing for an unsignalised turn. set_route(v, route):
-//   SUMO's setRoute, skipped (true) when the route is the rest of the one position() last read
-//   (a decision that keeps the plan; the same outcomes, a Grid 4x4 and an Ingolstadt21 run
-//   compared); false (nothing changed) when SUMO refuses it (counted in refused_routes()).
-//   Checked: a SUMO error while starting or stepping propagates as libsumo::TraCIException or
-//   libsumo::FatalTraCIError (the caller reports it); an edge id SUMO reports that the net does not
-//   have throws dynroute::UnknownId.
+//   same interval. on_vehicle_edges(listener): while observing, every step calls listener(vehicle,
+//   edge) for each vehicle SUMO runs, with the edge Vehicle::getRoadID names (invalid for an
+//   internal edge or while teleporting), from the reads the observation makes anyway (the
+//   driver's DecisionOutcomes). signal_wait(turn): 0 while the turn's link shows green, else the
+//   seconds to the light's next switch (a lower bound); nothing for an unsignalised turn.
+//   set_route(v, route): SUMO's setRoute, skipped (true) when the route is the rest of the one
+//   position() last read (a decision that keeps the plan; the same outcomes, a Grid 4x4 and an
+//   Ingolstadt21 run compared); false (nothing changed) when SUMO refuses it (counted in
+//   refused_routes()). Checked: a SUMO error while starting or stepping propagates as
+//   libsumo::TraCIException or libsumo::FatalTraCIError (the caller reports it); an edge id SUMO
+//   reports that the net does not have throws dynroute::UnknownId.
 #pragma once
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -99,6 +103,8 @@ class SumoSimulator {
   std::optional<double> observe_turn(ArcId turn) const { return queues_.excess(turn); }
   std::optional<double> signal_wait(ArcId turn) const;
   bool set_route(const std::string& vehicle, std::span<const NodeId> route);
+  using EdgeListener = std::function<void(const std::string& vehicle, NodeId edge)>;
+  void on_vehicle_edges(EdgeListener listener) { edge_listener_ = std::move(listener); }
   // SUMO's Vehicle::setParameter (e.g. "device.rerouting.period" for one vehicle).
   void set_parameter(const std::string& vehicle, const std::string& key, const std::string& value) {
     Api::Vehicle::setParameter(vehicle, key, value);
@@ -169,6 +175,7 @@ class SumoSimulator {
     }
   };
   mutable std::unordered_map<std::string, CachedRoute> routes_;
+  EdgeListener edge_listener_;
   std::vector<std::uint32_t> occupied_;       // this step's nodes holding a vehicle
   std::vector<std::uint32_t> occupied_mark_;  // by node: the stamp of the step that listed it
   std::uint32_t occupied_stamp_ = 1;
@@ -257,6 +264,9 @@ void SumoSimulator<Api>::find_occupied() {
   for (const std::string& vehicle : Api::Vehicle::getIDList()) {
     const std::string road = Api::Vehicle::getRoadID(vehicle);
     const auto it = node_by_edge_.find(road);  // internal edges and "" (teleporting) are none
+    if (edge_listener_) {
+      edge_listener_(vehicle, it == node_by_edge_.end() ? NodeId::invalid() : it->second);
+    }
     if (it == node_by_edge_.end()) continue;
     const std::uint32_t v = it->second.index();
     if (occupied_mark_[v] == occupied_stamp_) continue;

@@ -22,9 +22,10 @@
 //        as they stand now added, the policy decides, the route becomes the chosen candidate and
 //        the plan beyond the target (VehicleTracker::splice), is set and booked unless the
 //        do-no-harm rule keeps the plan (keeps_plan: held), and the sink (if any) gets the
-//        context, the decision, whether the simulator took the route and the decision's own
-//        time (latency_us: phases a and b, not the sink). Phase a calls no simulator member and
-//        phase b runs in a fixed order: the decisions are the same for any thread count.
+//        context, the decision, whether the simulator took the route, the decision's own time
+//        (latency_us: phases a and b, not the sink) and the vehicle's destination. Phase a calls
+//        no simulator member and phase b runs in a fixed order: the decisions are the same for
+//        any thread count.
 //   Routes set are turn-graph paths from the vehicle's edge to its destination; a refused route
 //   leaves the vehicle on its own (refused); a vehicle the simulator no longer knows, or lists as
 //   vanished, is dropped (vanished). A choice predicted slower than the plan counts a detour.
@@ -281,7 +282,10 @@ void Navigator<S, P>::apply(DueDecision& d, const decision::Decision& choice) {
     coordinator_->restore(v.booking);
   }
   ++stats_.decisions;  // (counted once set_route returned: a throw there records no decision)
-  if (sink_) sink_(DecisionRecord{*d.name, sim_->time(), d.context, choice, applied, d.own_us()});
+  if (sink_) {
+    sink_(DecisionRecord{*d.name, sim_->time(), d.context, choice, applied, d.own_us(),
+                         d.at.destination()});
+  }
 }
 
 }  // namespace dynroute::navigate

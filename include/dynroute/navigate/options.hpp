@@ -116,6 +116,7 @@ struct DecisionRecord {
   // The decision's own time, us: its candidates (search, prediction, features) in phase a, then
   // its load delays, the policy, the splice and set_route in phase b; not the sink's.
   double latency_us;
+  NodeId destination;  // the vehicle's (the last edge of its route)
 };
 
 // Why the navigator released a vehicle from control before it arrived.
