@@ -15,7 +15,7 @@ endif()
 find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3 CONFIG QUIET)
 set(DYNROUTE_PYTHON_SOURCES src/module.cpp src/bind_graph.cpp src/bind_search.cpp src/bind_road.cpp
-                            src/bind_traffic.cpp)
+                            src/bind_traffic.cpp src/bind_travel_time.cpp)
 if(TARGET CLI11::CLI11 AND TARGET nlohmann_json::nlohmann_json)
   list(APPEND DYNROUTE_PYTHON_SOURCES src/bind_sumo.cpp src/bind_decision.cpp)
   set(DYNROUTE_PYTHON_SUMO ON)
@@ -48,6 +48,10 @@ if(DYNROUTE_PYTHON_SUMO)
                              "${PROJECT_SOURCE_DIR}/examples")
   target_link_libraries(dynroute_python PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_definitions(dynroute_python PRIVATE DYNROUTE_PYTHON_SUMO=1)
+  if(TARGET dynroute::llm)  # policy="llm", as dynroute-sumo --policy llm
+    target_link_libraries(dynroute_python PRIVATE dynroute::llm)
+    target_compile_definitions(dynroute_python PRIVATE DYNROUTE_SUMO_LLM=1)
+  endif()
 endif()
 
 # The package's Python files beside the module in the build tree, copied at every build.

@@ -330,7 +330,7 @@ TEST_CASE("turn travel times: free flow, smoothing as SUMO's rerouting, signal w
   CHECK_THROWS_AS(model.observe_turn(turn, INFINITY), InvalidArgument);
   CHECK_THROWS_WITH_AS(model.observe_turn(turn, std::nan("")),
                        ("TravelTimeModel::observe_turn: arc " + std::to_string(turn.value()) +
-                        ": excess nan is not finite")
+                        ": excess NaN is not finite")
                            .c_str(),
                        InvalidArgument);
   CHECK_THROWS_WITH_AS(

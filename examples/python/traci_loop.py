@@ -6,7 +6,8 @@
 
 It is the loop of `dynroute-sumo --sumocfg SCENARIO ...` written in Python: the same options give
 the same decisions.jsonl and metrics.json. Between simulationStep() and nav.step() is where your
-own code goes (read what you like; your subscriptions are left alone).
+own code goes (read what you like; your subscriptions are left alone). nav.step() returns what
+became of the decisions that resolved in the step: a learning policy's rewards.
 """
 
 import argparse
@@ -32,16 +33,21 @@ def main():
                                   penetration=args.penetration, seed=args.seed, out=args.out,
                                   **options)
     sumo.start(["sumo"] + nav.sumo_args())
-    steps = 0
+    steps, reached = 0, []
     while not nav.finished:
         sumo.simulationStep()
-        nav.step()
+        for outcome in nav.step():
+            if outcome["status"] == "reached":
+                reached.append(outcome["realised_s"])
         steps += 1
     sumo.close()
     metrics = nav.close()
     controlled = metrics["groups"]["controlled"]
     print(f"{steps} steps; {metrics['decisions']['count']} decisions; controlled vehicles: "
           f"{controlled['arrived']} arrived, mean time loss {controlled['time_loss']:.1f} s")
+    if reached:
+        print(f"{len(reached)} decisions reached their targets, {sum(reached) / len(reached):.1f} s "
+              "after the decision on average")
     if nav.failure:
         raise SystemExit(f"the run stopped early: {nav.failure}")
 

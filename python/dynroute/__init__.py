@@ -1,10 +1,10 @@
 """dynroute: dynamic route planning on road networks, from Python.
 
 Graphs and SUMO nets, shortest paths, exact k shortest paths and alternatives that differ, as
-reusable query objects over dynroute's C++ core; the Markov travel-time predictor; the decision
-layer's policies and contexts, and
-your own policy (CallablePolicy); dynroute.sumo.Navigator, the navigator in your own TraCI loop. docs/python.md is the guide; help(dynroute.X)
-documents each name.
+reusable query objects over dynroute's C++ core; the real-time turn travel times (TravelTimes) and
+the Markov travel-time predictor; the decision layer's policies and contexts, and your own policy
+(CallablePolicy); dynroute.sumo.Navigator, the navigator in your own TraCI loop. docs/python.md is
+the guide; help(dynroute.X) documents each name.
 
 >>> import dynroute
 >>> net = dynroute.read_sumo_net("grid.net.xml")          # doctest: +SKIP
@@ -36,8 +36,10 @@ from ._dynroute import (
     ShortestPaths,
     SumoNet,
     SumoRun,
+    TravelTimes,
     UnknownId,
     __version__,
+    expected_red_wait,
     grid,
     random_reachable_pairs,
     read_dimacs,
@@ -70,8 +72,10 @@ __all__ = [
     "ShortestPaths",
     "SumoNet",
     "SumoRun",
+    "TravelTimes",
     "UnknownId",
     "__version__",
+    "expected_red_wait",
     "grid",
     "random_reachable_pairs",
     "read_dimacs",

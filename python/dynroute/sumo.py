@@ -56,8 +56,9 @@ class Navigator:
     `module` is `traci` or libsumo's Python module: every SUMO query goes through it, so the
     navigator shares your connection (Debian's Python libsumo embeds its own SUMO: use that
     module, not a second one). `scenario` is a .sumocfg file or "manhattan" (the built-in
-    scenario). `policy` is "bayes", "rules", "argmin", or "static" and "sumo-rerouting" for
-    SUMO's own routes and device, or a callable: your own policy. It is called at each decision
+    scenario). `policy` is "bayes", "rules", "argmin", "llm" (a language model server: the
+    llm_url, llm_model, llm_timeout options), or "static" and "sumo-rerouting" for SUMO's own
+    routes and device, or a callable: your own policy. It is called at each decision
     with a dynroute.PolicyInput (the candidates and their features, the Bayesian posterior, the
     rankings, the admissible candidates) and returns an index, (index, reason) or
     {"choice": index, "reason": text}. A policy that raises or returns an index out of range or
@@ -69,7 +70,16 @@ class Navigator:
     The lifecycle is explicit: start SUMO with `["sumo"] + nav.sumo_args()`; after each
     simulationStep() call nav.step(); stop when nav.finished; close SUMO, then nav.close(), which
     writes metrics.json (and prints dynroute-sumo's table) and returns it as a dict.
-    decisions.jsonl is written as the decisions are made. Your own subscriptions and other TraCI
+    decisions.jsonl is written as the decisions are made, outcomes.jsonl as they resolve.
+
+    Each decision's outcome is what became of it: nav.step() returns those resolved in the step,
+    as dicts with outcomes.jsonl's keys. "decision" is the decision's line in decisions.jsonl (from
+    0), "status" is "reached" (the vehicle left the decision's target edge), "superseded" (a newer
+    decision for the vehicle came first), "arrived" (without passing the target), "vanished"
+    (a teleport began, or TraCI removed it) or "unfinished" (the run ended first: written at close()).
+    "realised_s" is the time from the decision until then, a learning policy's reward; for
+    "reached", "travel_s" (from leaving the decision edge) is what the chosen candidate's
+    "expected_s" predicted. Your own subscriptions and other TraCI
     clients are left alone: the navigator subscribes to nothing.
 
     >>> dynroute.sumo.Navigator(object(), "manhattan", out="/tmp/x")
@@ -99,7 +109,7 @@ class Navigator:
 
     @property
     def out(self):
-        """The output folder: decisions.jsonl, tripinfo.xml, metrics.json."""
+        """The output folder: decisions.jsonl, outcomes.jsonl, tripinfo.xml, metrics.json."""
         return self._run.out
 
     def sumo_args(self):
@@ -113,8 +123,9 @@ class Navigator:
         return self._run.finished
 
     def step(self):
-        """The navigator's step: call it after each simulationStep()."""
-        self._run.step()
+        """The navigator's step: call it after each simulationStep(). Returns the decisions'
+        outcomes resolved in this step (a list of dicts, usually empty)."""
+        return self._run.step()
 
     def close(self):
         """After you closed SUMO: reads its outputs, writes metrics.json and returns it."""

@@ -55,6 +55,7 @@ class PythonStepper : public sumo_driver::Stepper {
                 sumo_driver::DriveResult& result, py::object callable, std::string name)
       : result_(result), inner_(p.net, p.tg, sim, true, p.drive, result, callable, name) {}
   void step() override { inner_.step(); }
+  std::span<const navigate::DecisionOutcome> resolved() const override { return inner_.resolved(); }
   void record() override {
     inner_.record();
     result_.python_policy = stats_json(inner_.policy());
@@ -123,12 +124,14 @@ class SumoRun {
     return !session_->running();
   }
 
-  void step() {
+  // The decisions' outcomes resolved in this step, as outcomes.jsonl's lines (dicts).
+  py::list step() {
     if (closed_) throw InvalidArgument("SumoRun.step: the run is closed");
     const Busy busy(busy_, "step");
     traci_api::Bind bound(module_);
     begin();
     session_->advance();
+    return resolved();
   }
 
   // Ends the run (after the user closed SUMO, which writes tripinfo.xml) and writes metrics.json;
@@ -150,6 +153,15 @@ class SumoRun {
   const std::string& failure() const { return failure_; }
 
  private:
+  py::list resolved() const {
+    nlohmann::json lines = nlohmann::json::array();
+    for (const navigate::DecisionOutcome& o : session_->resolved()) {
+      lines.push_back(sumo_driver::outcome_json(prepared_->net, prepared_->tg, o));
+    }
+    if (lines.empty()) return py::list();
+    return py::list(py::module_::import("json").attr("loads")(lines.dump()));
+  }
+
   // The session starts at the first call after the user started SUMO.
   void begin() {
     if (started_) return;
@@ -201,7 +213,9 @@ dynroute.InvalidArgument: the TraCI module has no simulation: pass the traci mod
       .def_property_readonly("finished", &SumoRun::finished,
                              "Whether the run is over: SUMO expects no more vehicles, the end "
                              "time is reached, or it failed.")
-      .def("step", &SumoRun::step, "Call after each simulationStep(): the navigator's step.")
+      .def("step", &SumoRun::step,
+           "Call after each simulationStep(): the navigator's step. Returns the decisions' "
+           "outcomes resolved in it, as dicts (the lines of outcomes.jsonl).")
       .def("close", &SumoRun::close,
            "After closing SUMO: reads its outputs, prints the table, writes metrics.json; the "
            "exit status dynroute-sumo would give (0, or 3 if the run stopped early).")

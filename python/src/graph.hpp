@@ -182,6 +182,7 @@ void bind_graph(py::module_& m);
 void bind_search(py::module_& m);
 void bind_road(py::module_& m);
 void bind_traffic(py::module_& m);
+void bind_travel_time(py::module_& m);
 void bind_sumo(py::module_& m);      // when built with DYNROUTE_PYTHON_SUMO
 void bind_decision(py::module_& m);  // (the Python policy's input: with dynroute.sumo)
 

@@ -98,6 +98,7 @@ PYBIND11_MODULE(_dynroute, m) {
   dynroute::python::bind_search(m);
   dynroute::python::bind_road(m);
   dynroute::python::bind_traffic(m);
+  dynroute::python::bind_travel_time(m);
 #if defined(DYNROUTE_PYTHON_SUMO)
   dynroute::python::bind_sumo(m);
   dynroute::python::bind_decision(m);

@@ -44,7 +44,8 @@ def metrics_outside_timing(out):
 
 
 def assert_same_run(tool_out, py_out, backend):
-    assert (py_out / "decisions.jsonl").read_bytes() == (tool_out / "decisions.jsonl").read_bytes()
+    for name in ("decisions.jsonl", "outcomes.jsonl"):
+        assert (py_out / name).read_bytes() == (tool_out / name).read_bytes(), name
     tool_metrics, _, tool_command = metrics_outside_timing(tool_out)
     py_metrics, py_timing, py_command = metrics_outside_timing(py_out)
     assert py_metrics == tool_metrics
@@ -111,6 +112,8 @@ try:
         nav.step()
 except ZeroDivisionError as e:
     print("passed through:", e)
+    # The run ended there: a later step does nothing, and the run is finished.
+    print("after:", nav.step(), nav.finished)
 libsumo.close()
 m = nav.close()
 print("complete", m["complete"], "failure", nav.failure)
@@ -128,6 +131,13 @@ def run_proxy(scenario, kind, out):
 def test_a_python_error_in_the_module_passes_through_the_step(scenario, tmp_path):
     out = run_proxy(scenario, "python-error", tmp_path / "run")
     assert "passed through: a bug in the user's module" in out
+    assert "after: [] True" in out
+    assert "complete False failure interrupted: ZeroDivisionError: a bug in the user's module" in out
+    m = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    decisions = (tmp_path / "run" / "decisions.jsonl").read_text().splitlines()
+    outcomes = [json.loads(line) for line in (tmp_path / "run" / "outcomes.jsonl").open()]
+    assert m["complete"] is False and len(decisions) == m["decisions"]["count"] > 0
+    assert sorted(o["decision"] for o in outcomes) == list(range(len(decisions)))
 
 
 def test_a_fatal_traci_error_mid_run_ends_the_run_and_keeps_its_metrics(scenario, tmp_path):

@@ -142,15 +142,9 @@ def test_no_candidates_is_an_invalid_argument():
             policy.decide(ctx)
 
 
-RUN = """
-import sys, libsumo, dynroute
-kind = sys.argv[2]
-def quickest(decision):
-    if kind == "raises" and decision.time > 120:
-        raise RuntimeError("my model is not loaded")
-    i = min(decision.admissible, key=lambda i: decision.candidates[i].expected_time)
-    return {"choice": i, "reason": "quickest"} if kind != "out-of-range" else 99
-nav = dynroute.sumo.Navigator(libsumo, sys.argv[1], policy=quickest, out=sys.argv[3])
+# A whole run in a libsumo loop, in its own process (one SUMO per process): a script's head makes
+# `nav`, then this loop.
+LOOP = """
 libsumo.start(["sumo"] + nav.sumo_args())
 while not nav.finished:
     libsumo.simulationStep()
@@ -160,12 +154,28 @@ nav.close()
 """
 
 
-@pytest.mark.parametrize("kind", ["quickest", "raises", "out-of-range"])
-def test_a_python_policy_drives_a_whole_run(scenario, tmp_path, kind):
+def run_script(head, *args):
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
-    done = subprocess.run([sys.executable, "-c", RUN, str(scenario), kind, str(tmp_path)],
+    done = subprocess.run([sys.executable, "-c", head + LOOP, *map(str, args)],
                           capture_output=True, text=True, env=env, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
+
+
+RUN = """
+import sys, libsumo, dynroute
+kind = sys.argv[2]
+def quickest(decision):
+    if kind == "raises" and decision.time > 120:
+        raise RuntimeError("my model is not loaded")
+    i = min(decision.admissible, key=lambda i: decision.candidates[i].expected_time)
+    return {"choice": i, "reason": "quickest"} if kind != "out-of-range" else 99
+nav = dynroute.sumo.Navigator(libsumo, sys.argv[1], policy=quickest, out=sys.argv[3])
+"""
+
+
+@pytest.mark.parametrize("kind", ["quickest", "raises", "out-of-range"])
+def test_a_python_policy_drives_a_whole_run(scenario, tmp_path, kind):
+    run_script(RUN, scenario, kind, tmp_path)
     m = json.loads((tmp_path / "metrics.json").read_text())
     stats = m["python_policy"]
     assert m["complete"] and m["policy"] == "python:quickest"
@@ -176,6 +186,11 @@ def test_a_python_policy_drives_a_whole_run(scenario, tmp_path, kind):
         assert stats["by_policy"] == stats["decisions"] and stats["fallback_total"] == 0
         assert all(d["policy"] == "python:quickest" for d in decisions)
         assert all(d["model_reason"] == "quickest" for d in decisions)
+        # The navigator took the callable's answer: the quickest candidate (each decision's
+        # candidates here are all admissible: no preferences), as decisions.jsonl lists them.
+        for d in decisions:
+            times = [c["expected_time"] for c in d["candidates"]]
+            assert d["chosen"] == times.index(min(times))
     elif kind == "raises":
         late = [d for d in decisions if d["time"] > 120]
         assert late and stats["fallbacks"]["raised"] == len(late)
@@ -183,3 +198,22 @@ def test_a_python_policy_drives_a_whole_run(scenario, tmp_path, kind):
                    ["python: raised: my model is not loaded"] for d in late)
     else:
         assert stats["fallbacks"]["out_of_range"] == stats["decisions"]
+
+
+LLM_DOWN = """
+import sys, libsumo, dynroute
+nav = dynroute.sumo.Navigator(libsumo, sys.argv[1], policy="llm", out=sys.argv[2],
+                              llm_url="http://127.0.0.1:9/v1", llm_timeout=1)
+"""
+
+
+def test_the_llm_policy_without_its_server_falls_back_and_counts_why(scenario, tmp_path):
+    run_script(LLM_DOWN, scenario, tmp_path)
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    llm = m["llm"]
+    assert m["complete"] and m["policy"] == "llm" and llm["url"] == "http://127.0.0.1:9/v1"
+    assert llm["decisions"] == m["decisions"]["count"] > 20
+    assert llm["by_model"] == 0 and llm["fallback_total"] == llm["decisions"]
+    assert sum(llm["fallbacks"].values()) == llm["decisions"] and llm["fallbacks"]["unreachable"] > 0
+    decisions = [json.loads(line) for line in (tmp_path / "decisions.jsonl").open()]
+    assert all(d["policy"] == "rules" and d["fallbacks"][0].startswith("llm: ") for d in decisions)

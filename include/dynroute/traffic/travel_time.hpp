@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "dynroute/core/error.hpp"
+#include "dynroute/core/format.hpp"
 #include "dynroute/road/road_network.hpp"
 #include "dynroute/road/turn_graph.hpp"
 #include "dynroute/traffic/observation.hpp"
@@ -177,7 +178,7 @@ inline void TravelTimeModel::observe_turn(ArcId a, std::optional<double> excess)
   }
   if (excess && !std::isfinite(*excess)) {
     throw InvalidArgument("TravelTimeModel::observe_turn: arc " + to_string(a) + ": excess " +
-                          std::to_string(*excess) + " is not finite");
+                          dynroute::detail::number_to_string(*excess) + " is not finite");
   }
   const double now = std::max(0.0, excess.value_or(0.0));
   const double w = turn_observed_[a] ? o_.adaptation_weight : 0.0;
@@ -191,7 +192,8 @@ inline void TravelTimeModel::set_live_signal_wait(ArcId a, double seconds) {
                           " is out of range");
   }
   if (!std::isfinite(seconds)) {
-    throw InvalidArgument("TravelTimeModel::set_live_signal_wait: wait is not finite");
+    throw InvalidArgument("TravelTimeModel::set_live_signal_wait: arc " + to_string(a) + ": wait " +
+                          std::to_string(seconds) + " is not finite");
   }
   live_wait_[a] = seconds;
 }
