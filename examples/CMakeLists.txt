@@ -7,20 +7,26 @@ if(NOT TARGET CLI11::CLI11 OR NOT TARGET nlohmann_json::nlohmann_json OR NOT TAR
   return()
 endif()
 
-add_executable(dynroute-ksp ksp/dynroute_ksp.cpp)
-target_include_directories(dynroute-ksp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dynroute-ksp PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
-                      CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
+# Under the sanitizers (the test command's second pass) these three are not built: their tests
+# run in the first pass, and under the sanitizers their library code runs in the unit tests
+# (test_ksp, test_prediction, test_replay, test_queue_sim) and dynroute-ksp's command line in the
+# fuzzers (tests/fuzz). That saves 3 of the pass's 17 CPU minutes of compiling.
+if(NOT DYNROUTE_SANITIZE)
+  add_executable(dynroute-ksp ksp/dynroute_ksp.cpp)
+  target_include_directories(dynroute-ksp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(dynroute-ksp PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
+                        CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
 
-add_executable(dynroute-predict predict/dynroute_predict.cpp)
-target_include_directories(dynroute-predict PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dynroute-predict PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
-                      CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
+  add_executable(dynroute-predict predict/dynroute_predict.cpp)
+  target_include_directories(dynroute-predict PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(dynroute-predict PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
+                        CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
 
-add_executable(dynroute-queue-sim queue_sim/dynroute_queue_sim.cpp)
-target_include_directories(dynroute-queue-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dynroute-queue-sim PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
-                      CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
+  add_executable(dynroute-queue-sim queue_sim/dynroute_queue_sim.cpp)
+  target_include_directories(dynroute-queue-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(dynroute-queue-sim PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
+                        CLI11::CLI11 nlohmann_json::nlohmann_json dynroute_dev_flags)
+endif()
 
 # dynroute-sumo: the navigator in SUMO through libsumo (in-process) or libtraci (TCP). SUMO ships
 # no CMake config: its headers and libraries are looked for by name (Debian: apt-get install sumo).

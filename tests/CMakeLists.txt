@@ -28,10 +28,11 @@ function(dynroute_add_test name)
     target_link_libraries(${name} PRIVATE dynroute_test_main)
   endif()
   target_link_libraries(${name} PRIVATE dynroute::dynroute doctest::doctest dynroute_dev_flags ${T_LIBS})
-  # -O2, not Release's -O3, for the test suites: a fifth less compile time (the test command's
-  # budget), the same outcomes; the tools, benchmarks and the Python module keep -O3.
+  # -O1, not Release's -O3, for the test suites: 40 % less compile time (the test command's
+  # budget), the same outcomes, a few seconds more to run; the tools, benchmarks and the Python
+  # module keep -O3, so the library's headers still compile warning-free where it matters.
   if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT DYNROUTE_SANITIZE)
-    target_compile_options(${name} PRIVATE -O2)
+    target_compile_options(${name} PRIVATE -O1)
   endif()
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
@@ -227,10 +228,14 @@ elseif(TARGET dynroute-sumo)
     set_tests_properties(soak_ingolstadt21 PROPERTIES ENVIRONMENT "SUMO_HOME=/usr/share/sumo"
                          SKIP_RETURN_CODE 77 TIMEOUT 600)
   endif()
+  set(_driver_pass "")
+  if(DYNROUTE_SANITIZE)
+    set(_driver_pass --sanitized)  # the runs that only repeat the first pass's are left out
+  endif()
   add_test(NAME sumo_driver
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/sumo_driver.py
                    $<TARGET_FILE:dynroute-sumo> ${CMAKE_CURRENT_BINARY_DIR}/sumo_driver
-                   ${DYNROUTE_SHARED_DIR})
+                   ${DYNROUTE_SHARED_DIR} ${_driver_pass})
   # SUMO's own library leaks at exit; that is not ours to fix, and not hidden for our code.
   # Without ../shared the Grid 4x4 part prints SKIPPED (the Manhattan part still runs): ctest
   # then lists the test as skipped, not passed.

@@ -9,8 +9,13 @@ SUMO killed mid-run (libtraci) ends the run with exit 3, a message saying so and
 gathered so far, marked "complete": false. On Grid 4x4 (../shared; skipped without it, failed
 under CI=true): all controlled vehicles arrive, every decision's route was applied and none
 refused, and a second run and a libtraci run give the same metrics.json and decisions.jsonl.
+Every navigated run's outcomes.jsonl has one line per decision, each resolved (the vehicles all
+arrive), counted as metrics.json's "outcomes" says.
 
-    sumo_driver.py SIM OUT_DIR SHARED_DIR
+    sumo_driver.py SIM OUT_DIR SHARED_DIR [--sanitized]
+
+--sanitized (the sanitizer pass): the runs that only repeat what the first pass compared (the
+modes without a navigator, Grid 4x4's second and libtraci runs) are left out.
 """
 import json
 import os
@@ -44,6 +49,21 @@ def load(out):
 def check(condition, message):
     if not condition:
         sys.exit("FAILED: " + message)
+
+
+def check_outcomes(out, metrics, decisions, where):
+    with open(os.path.join(out, "outcomes.jsonl")) as f:
+        outcomes = [json.loads(line) for line in f]
+    numbers = sorted(o["decision"] for o in outcomes)
+    check(numbers == list(range(len(decisions.splitlines()))),
+          f"{where}: outcomes.jsonl does not hold each decision once")
+    statuses = [o["status"] for o in outcomes]
+    check(statuses.count("unfinished") == 0, f"{where}: decisions unresolved though all arrived")
+    check(metrics["outcomes"]["by_status"] == {s: statuses.count(s) for s in metrics["outcomes"][
+        "by_status"]}, f"{where}: metrics.json's outcomes disagree with outcomes.jsonl")
+    resolved = statuses.count("reached") + statuses.count("superseded")
+    check(statuses.count("reached") > 0 and resolved > 0.9 * len(statuses),
+          f"{where}: few decisions reached their targets: {metrics['outcomes']['by_status']}")
 
 
 def check_navigated(metrics, decisions, where):
@@ -80,6 +100,7 @@ def manhattan(sim, out):
     m2, d2, _ = load(again)
     m3, d3, t3 = load(traci)
     check_navigated(m1, d1, "manhattan")
+    check_outcomes(first, m1, d1, "manhattan")
     check(m1 == m2 and d1 == d2, "manhattan: two runs (1 and 2 threads) differ outside timing")
     check(m1 == m3 and d1 == d3, "manhattan: libtraci and libsumo differ")
     check(t1["backend"] == "libsumo" and t3["backend"] == "libtraci", "backends not as asked")
@@ -93,6 +114,9 @@ def manhattan(sim, out):
     check(0 < latency["p50"] <= latency["max"] <= step["max"],
           f"manhattan: decision latency not inside the updates: {latency} against {step}")
     check(os.path.getsize(os.path.join(first, "tripinfo.xml")) > 0, "no tripinfo.xml")
+    if SANITIZED:
+        print(f"manhattan: {m1['decisions']['count']} decisions; repeatable, libtraci = libsumo")
+        return
     rerouting = os.path.join(out, "sumo-rerouting")
     run(sim, "--scenario", "manhattan", "--policy", "sumo-rerouting", "--seed", "3", "--out", rerouting)
     mr, _, _ = load(rerouting)
@@ -168,12 +192,19 @@ def grid(sim, out, shared):
                                                                   "grid4x4-traci"))
     common = ["--sumocfg", cfg, "--policy", "bayes"]
     run(sim, *common, "--out", first)
+    if SANITIZED:
+        metrics, decisions, _ = load(first)
+        check_navigated(metrics, decisions, "grid4x4")
+        check_outcomes(first, metrics, decisions, "grid4x4")
+        print(f"grid4x4: {metrics['decisions']['count']} decisions, all controlled vehicles arrived")
+        return
     run(sim, *common, "--out", again)
     run(sim, *common, "--traci", "--out", traci)
     metrics, decisions, _ = load(first)
     m2, d2, _ = load(again)
     m3, d3, t3 = load(traci)
     check_navigated(metrics, decisions, "grid4x4")
+    check_outcomes(first, metrics, decisions, "grid4x4")
     check(metrics == m2 and decisions == d2, "grid4x4: two runs with the same seed differ")
     check(metrics == m3 and decisions == d3, "grid4x4: libtraci and libsumo differ")
     check(t3["backend"] == "libtraci", "grid4x4: --traci did not use libtraci")
@@ -232,6 +263,9 @@ def killed_sumo(sim, out):
           "killed: no decisions, or decisions.jsonl disagrees with metrics.json")
     print(f"killed: exit 3 ({stderr.strip().splitlines()[-1]}), "
           f"{metrics['decisions']['count']} decisions written, complete false")
+
+
+SANITIZED = "--sanitized" in sys.argv[4:]
 
 
 def main():
