@@ -274,30 +274,35 @@ TEST_CASE("a vanished vehicle is skipped and counted; a failing policy falls bac
   CHECK_THROWS_AS(nav.control(demand[1].id), InvalidArgument);  // controlled twice
 }
 
-// The Bayesian policy, slowed by 20 ms on every other call.
+// The sleeps of the latency tests below: long against a decision's own work, which under the
+// sanitizers on a busy machine has taken 30 ms, so that what they check is where time is
+// counted, not how fast the machine is.
+constexpr int kPolicyMs = 80, kPrefetchMs = 40, kSinkMs = 250;
+
+// The Bayesian policy, slowed by kPolicyMs on every other call.
 struct SlowEveryOther {
   decision::BayesianPolicy bayes;
   std::size_t calls = 0;
   decision::Decision decide(const decision::DecisionContext& context) {
-    if (calls++ % 2 == 1) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (calls++ % 2 == 1) std::this_thread::sleep_for(std::chrono::milliseconds(kPolicyMs));
     return bayes.decide(context);
   }
 };
 
-// A batch policy whose prefetch takes 8 ms for each context it is given.
+// A batch policy whose prefetch takes kPrefetchMs for each context it is given.
 struct SlowPrefetch {
   decision::BayesianPolicy bayes;
   std::size_t prefetched = 0;
   void prefetch(std::span<const decision::DecisionContext* const> batch) {
     prefetched += batch.size();
-    std::this_thread::sleep_for(std::chrono::milliseconds(8) * batch.size());
+    std::this_thread::sleep_for(std::chrono::milliseconds(kPrefetchMs) * batch.size());
   }
   decision::Decision decide(const decision::DecisionContext& context) {
     return bayes.decide(context);
   }
 };
 
-// The latencies of the first 40 decisions of a Grid 4x4 run, with a sink that takes 40 ms.
+// The latencies of the first 24 decisions of a Grid 4x4 run, with a sink that takes kSinkMs.
 template <class Policy>
 std::vector<double> first_latencies(Policy& policy, navigate::NavigatorStats& stats) {
   const Grid g;
@@ -306,9 +311,9 @@ std::vector<double> first_latencies(Policy& policy, navigate::NavigatorStats& st
   std::vector<double> latency_us;
   navigate::Navigator nav(g.net, g.tg, queue, policy, {}, [&](const navigate::DecisionRecord& r) {
     latency_us.push_back(r.latency_us);
-    std::this_thread::sleep_for(std::chrono::milliseconds(40));  // a sink writing slowly
+    std::this_thread::sleep_for(std::chrono::milliseconds(kSinkMs));  // a sink writing slowly
   });
-  while (!queue.finished() && queue.time() < 20000 && latency_us.size() < 40) {
+  while (!queue.finished() && queue.time() < 20000 && latency_us.size() < 24) {
     queue.step();
     for (const std::string& name : queue.departed()) nav.control(name);
     nav.update();
@@ -328,8 +333,9 @@ TEST_CASE("a decision's latency is its own: a slow policy shows in it, a slow si
     CHECK(stats.batches < stats.decisions);
     for (std::size_t i = 0; i < latency_us.size(); ++i) {
       CAPTURE(i);
-      if (i % 2 == 1) CHECK(latency_us[i] >= 20000);  // the policy's sleep is the decision's time
-      if (i % 2 == 0) CHECK(latency_us[i] < 10000);   // and neither it nor the sink's leaks over
+      // The policy's sleep is the decision's time, and neither it nor the sink's leaks over.
+      if (i % 2 == 1) CHECK(latency_us[i] >= 1000 * kPolicyMs);
+      if (i % 2 == 0) CHECK(latency_us[i] < 1000 * kPolicyMs);
     }
   }
   SUBCASE("a batch policy's prefetch is shared out among the decisions it prepared") {
@@ -339,8 +345,8 @@ TEST_CASE("a decision's latency is its own: a slow policy shows in it, a slow si
     REQUIRE(latency_us.size() >= 20);
     CHECK(policy.prefetched >= latency_us.size());
     for (const double us : latency_us) {
-      CHECK(us >= 8000);         // its share: 8 ms a context
-      CHECK(us < 8000 + 10000);  // not the sink's 40 ms
+      CHECK(us >= 1000 * kPrefetchMs);                 // its share: kPrefetchMs a context
+      CHECK(us < 1000 * (kPrefetchMs + kSinkMs / 2));  // not the sink's kSinkMs
     }
   }
 }
