@@ -33,13 +33,16 @@ build_and_test() {
   ctest --test-dir "$dir" --output-on-failure -j "$jobs"
 }
 
+fuzz_seconds="${DYNROUTE_FUZZ_SECONDS:-2}"
+# The fuzzing step replays every corpus under the sanitizers: the first pass then needs no replays.
+replay=ON
+[ "$fuzz_seconds" != "0" ] && replay=OFF
 phase "warnings as errors"
-build_and_test "$root/build/werror"
+build_and_test "$root/build/werror" "-DDYNROUTE_FUZZ_REPLAY=$replay"
 if [ -f "$root/build/werror/tests/llm_server/summary.txt" ]; then
   phase "the LLM policy against the local model (tests/scripts/llm_server.py)"
   cat "$root/build/werror/tests/llm_server/summary.txt"
 fi
-fuzz_seconds="${DYNROUTE_FUZZ_SECONDS:-2}"
 if [ "$fuzz_seconds" != "0" ]; then
   phase "fuzzing, ${fuzz_seconds} s per harness (tests/fuzz/run_fuzzers.sh)"
   bash "$root/tests/fuzz/run_fuzzers.sh" "$fuzz_seconds"

@@ -4,11 +4,18 @@
 #   fuzz_NAME         with Clang and -DDYNROUTE_BUILD_FUZZERS=ON: a libFuzzer binary
 #                     (-fsanitize=fuzzer,address,undefined), run by tests/fuzz/run_fuzzers.sh.
 option(DYNROUTE_BUILD_FUZZERS "Build the libFuzzer harnesses (needs Clang and libFuzzer)" OFF)
+# The test command turns the replays off when its fuzzing step runs: that step replays every
+# corpus under the sanitizers before it fuzzes.
+option(DYNROUTE_FUZZ_REPLAY "Build the corpus replays fuzz_replay_NAME and their tests" ON)
 
 set(_fuzz_net "${PROJECT_SOURCE_DIR}/tests/scripts/tiny.net.xml")
 
 # The replay driver's main, compiled once for every harness.
-if(NOT DYNROUTE_SANITIZE)
+set(_fuzz_replay OFF)
+if(DYNROUTE_FUZZ_REPLAY AND NOT DYNROUTE_SANITIZE)
+  set(_fuzz_replay ON)
+endif()
+if(_fuzz_replay)
   add_library(dynroute_fuzz_replay_main OBJECT replay_main.cpp)
   target_link_libraries(dynroute_fuzz_replay_main PRIVATE dynroute_dev_flags)
 endif()
@@ -17,7 +24,7 @@ function(dynroute_add_fuzz_harness name)
   cmake_parse_arguments(F "" "" "LIBS" ${ARGN})
   set(common_includes ${CMAKE_CURRENT_SOURCE_DIR}/..)
   # Not in the sanitizer pass: the libFuzzer binaries run every corpus input under ASan + UBSan.
-  if(NOT DYNROUTE_SANITIZE)
+  if(_fuzz_replay)
     add_executable(fuzz_replay_${name} fuzz_${name}.cpp $<TARGET_OBJECTS:dynroute_fuzz_replay_main>)
     target_include_directories(fuzz_replay_${name} PRIVATE ${common_includes})
     target_compile_definitions(fuzz_replay_${name} PRIVATE DYNROUTE_FUZZ_NET="${_fuzz_net}")

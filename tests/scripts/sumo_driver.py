@@ -8,14 +8,15 @@ and `compare` prints the modes and writes a PNG; --request rewrites the drawn sh
 SUMO killed mid-run (libtraci) ends the run with exit 3, a message saying so and the metrics
 gathered so far, marked "complete": false. On Grid 4x4 (../shared; skipped without it, failed
 under CI=true): all controlled vehicles arrive, every decision's route was applied and none
-refused, and a second run and a libtraci run give the same metrics.json and decisions.jsonl.
+refused, and a second run gives the same metrics.json and decisions.jsonl (libtraci against
+libsumo is Manhattan's comparison: on Grid 4x4 its TCP round trips took 150 s).
 Every navigated run's outcomes.jsonl has one line per decision, each resolved (the vehicles all
 arrive), counted as metrics.json's "outcomes" says.
 
     sumo_driver.py SIM OUT_DIR SHARED_DIR [--sanitized]
 
 --sanitized (the sanitizer pass): the runs that only repeat what the first pass compared (the
-modes without a navigator, Grid 4x4's second and libtraci runs) are left out.
+modes without a navigator, Grid 4x4's second run) are left out.
 """
 import json
 import os
@@ -103,6 +104,9 @@ def manhattan(sim, out):
     check_outcomes(first, m1, d1, "manhattan")
     check(m1 == m2 and d1 == d2, "manhattan: two runs (1 and 2 threads) differ outside timing")
     check(m1 == m3 and d1 == d3, "manhattan: libtraci and libsumo differ")
+    outcomes = [open(os.path.join(d, "outcomes.jsonl")).read() for d in (first, again, traci)]
+    check(outcomes[0] == outcomes[1] == outcomes[2],
+          "manhattan: outcomes.jsonl differs between the runs (threads, libtraci)")
     check(t1["backend"] == "libsumo" and t3["backend"] == "libtraci", "backends not as asked")
     # The wall time's parts: SUMO's steps, the adapter's edge reads, the navigator's updates.
     parts = t1["sumo_steps_s"] + t1["observe_s"] + t1["navigator_s"]
@@ -188,8 +192,7 @@ def grid(sim, out, shared):
             sys.exit(f"FAILED: CI=true but the shared data is missing: {cfg}")
         print(f"SKIPPED: Grid 4x4 needs the shared data sets ({cfg})")
         return
-    first, again, traci = (os.path.join(out, name) for name in ("grid4x4", "grid4x4-again",
-                                                                  "grid4x4-traci"))
+    first, again = (os.path.join(out, name) for name in ("grid4x4", "grid4x4-again"))
     common = ["--sumocfg", cfg, "--policy", "bayes"]
     run(sim, *common, "--out", first)
     if SANITIZED:
@@ -199,17 +202,13 @@ def grid(sim, out, shared):
         print(f"grid4x4: {metrics['decisions']['count']} decisions, all controlled vehicles arrived")
         return
     run(sim, *common, "--out", again)
-    run(sim, *common, "--traci", "--out", traci)
     metrics, decisions, _ = load(first)
     m2, d2, _ = load(again)
-    m3, d3, t3 = load(traci)
     check_navigated(metrics, decisions, "grid4x4")
     check_outcomes(first, metrics, decisions, "grid4x4")
     check(metrics == m2 and decisions == d2, "grid4x4: two runs with the same seed differ")
-    check(metrics == m3 and decisions == d3, "grid4x4: libtraci and libsumo differ")
-    check(t3["backend"] == "libtraci", "grid4x4: --traci did not use libtraci")
     print(f"grid4x4: {metrics['decisions']['count']} decisions, all controlled vehicles arrived, "
-          "the same with a second run and with libtraci")
+          "the same with a second run")
 
 
 def sumo_server(target):
