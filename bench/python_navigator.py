@@ -4,7 +4,7 @@
 Both run the same bayes run (the same options; the Python loop is examples/python/traci_loop.py's
 with libsumo); rounds alternate tool and Python, and the table gives each side's median wall time
 of the rounds, their spread, and the ratio. The Python run's decisions must be the tool's (it
-checks decisions.jsonl), or the timing compares different work.
+checks decisions.jsonl and outcomes.jsonl), or the timing compares different work.
 
     PYTHONPATH=build/werror/python python3 bench/python_navigator.py --build build/werror \
         --sumocfg ../shared/data/resco/ingolstadt21/ingolstadt21.sumocfg [--rounds 3]
@@ -62,10 +62,9 @@ def main():
     for r in range(args.rounds):
         tool_s.append(tool_wall_s(tool, args.sumocfg, work / f"tool{r}"))
         py_s.append(python_wall_s(args.sumocfg, str(work / f"py{r}")))
-        same = ((work / f"tool{r}" / "decisions.jsonl").read_bytes() ==
-                (work / f"py{r}" / "decisions.jsonl").read_bytes())
-        if not same:
-            sys.exit(f"round {r + 1}: the Python run's decisions differ from the tool's")
+        for name in ("decisions.jsonl", "outcomes.jsonl"):
+            if (work / f"tool{r}" / name).read_bytes() != (work / f"py{r}" / name).read_bytes():
+                sys.exit(f"round {r + 1}: the Python run's {name} differs from the tool's")
         print(f"round {r + 1}/{args.rounds}: tool {tool_s[-1]:.1f} s, Python {py_s[-1]:.1f} s",
               file=sys.stderr, flush=True)
     t, p = statistics.median(tool_s), statistics.median(py_s)
@@ -73,7 +72,8 @@ def main():
         f"# The navigator from Python (bench/python_navigator.py, commit {commit()})",
         "",
         f"`{pathlib.Path(args.sumocfg).name}`, bayes, penetration 0.3, seed 1; wall seconds, "
-        f"median of {args.rounds} alternating rounds [min, max]; the decisions identical.",
+        f"median of {args.rounds} alternating rounds [min, max]; the decisions and their outcomes "
+        "identical.",
         "",
         "| dynroute-sumo (libsumo) | Python loop (libsumo module) | Python / tool |",
         "|---|---|---|",

@@ -149,12 +149,12 @@ def test_an_edge_the_class_may_not_use_is_named(tmp_path):
 
 
 @pytest.mark.parametrize("reader,text,line,message", [
-    (dynroute.read_dimacs, "p sp 2 1\na 1 3 4\n", 2, "3"),
+    (dynroute.read_dimacs, "p sp 2 1\na 1 3 4\n", 2, "node id 3 is out of range [1, 2]"),
     (dynroute.read_dimacs, "p sp 2 1\na 1 2\n", 2, "malformed"),
-    (dynroute.read_dimacs, "a 1 2 3\n", 1, ""),
+    (dynroute.read_dimacs, "a 1 2 3\n", 1, "'a' line before the problem line"),
     (dynroute.read_dimacs, "p sp 2 1\na 1 2 -4\n", 2, "-4"),
     (dynroute.read_pace, "p tw 2 1\n1 2 3\n", 2, "malformed edge line"),
-    (dynroute.read_sumo_net, "<net><edge id='e' from='a'>", 1, ""),
+    (dynroute.read_sumo_net, "<net><edge id='e' from='a'>", 1, "malformed XML"),
 ])
 def test_malformed_files_raise_parse_error_with_file_and_line(tmp_path, reader, text, line,
                                                               message):

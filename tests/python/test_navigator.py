@@ -59,6 +59,11 @@ def test_a_libsumo_loop_gives_dynroute_sumos_run(scenario, tmp_path):
     out = python_loop(scenario, tmp_path / "py")
     assert_same_run(tmp_path / "tool", tmp_path / "py", "python:libsumo")
     assert "decisions; controlled vehicles:" in out
+    # The example's reward line sums what nav.step() returned: outcomes.jsonl's reached ones.
+    lines = (tmp_path / "py" / "outcomes.jsonl").read_text().splitlines()
+    reached = [o["realised_s"] for o in map(json.loads, lines) if o["status"] == "reached"]
+    assert (f"{len(reached)} decisions reached their targets, {sum(reached) / len(reached):.1f} s "
+            "after the decision on average") in out
 
 
 def test_a_libsumo_loop_gives_dynroute_sumos_run_on_grid4x4(shared, tmp_path):

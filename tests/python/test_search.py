@@ -2,6 +2,7 @@
 with metrics given in input order and placed by arc id through Graph.arc_of_input."""
 
 import math
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -163,6 +164,21 @@ def test_weights_are_read_in_place_not_copied():
     # Other dtypes and sequences are converted (a copy): the result is the same.
     assert sp.path(0, 2, weights=[1, 0, 1]).cost == 0.0
     assert sp.path(0, 2, weights=np.array([3, 1, 3], dtype=np.int64)).cost == 1.0
+
+
+def test_a_float64_metric_is_not_copied_and_a_strided_one_is():
+    g = dynroute.grid(200, 200)
+    sp = dynroute.ShortestPaths(g)
+    contiguous = g.weights.astype(np.float64)
+    strided = np.repeat(contiguous, 2)[::2]  # the same values, not contiguous: converted
+    size = contiguous.nbytes
+    peaks = []
+    for w in (contiguous, strided):
+        tracemalloc.start()
+        sp.path(0, g.num_nodes - 1, weights=w)
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    assert peaks[0] < size // 10 and peaks[1] >= size  # numpy's copy shows in the traced memory
 
 
 def test_uint32_weights_are_read_in_place_too():

@@ -96,8 +96,9 @@ def test_for_net_takes_sumo_edge_ids(grid_net_file):
      "travel_time NaN"),
     (lambda: dynroute.MarkovPredictor([10.0]).observe_all([1.0, 2.0]),
      "expected one number per edge (1)"),
-    (lambda: dynroute.MarkovPredictor([10.0]).expected_time(0, -1), "h"),
-    (lambda: dynroute.MarkovPredictor([10.0]).predict_path([0], delays=[1.0, 2.0]), "delays"),
+    (lambda: dynroute.MarkovPredictor([10.0]).expected_time(0, -1), "h -1 < 0"),
+    (lambda: dynroute.MarkovPredictor([10.0]).predict_path([0], delays=[1.0, 2.0]),
+     "1 edges but 2 delays"),
     (lambda: dynroute.MarkovPredictor.for_net(dynroute.grid(2, 2)), "expected a SumoNet"),
 ])
 def test_bad_input_is_named(call, message):
