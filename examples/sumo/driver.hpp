@@ -291,6 +291,9 @@ class NavigatedStepper : public Stepper {
       outcomes_.seen(vehicle, edge, sim_.time());
     });
   }
+  ~NavigatedStepper() override { sim_.on_vehicle_edges({}); }  // the listener points here
+  NavigatedStepper(const NavigatedStepper&) = delete;
+  NavigatedStepper& operator=(const NavigatedStepper&) = delete;
   void step() override {
     step_once(sim_, nav_ ? &*nav_ : nullptr, o_, result_);
     if (!nav_) return;
