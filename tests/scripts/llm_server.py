@@ -160,6 +160,9 @@ def without_server(sim, out):
 
 
 def server_dies(sim, serve, model, out):
+    # --llm-timeout 15: before the kill the model must answer. On a busy machine its replies took
+    # up to 6 s; with 2 s every request timed out and the breaker opened before any answer. Once
+    # the server is dead, connections are refused at once, whatever the timeout.
     port = free_port()
     server = start_server(serve, model, port, os.path.join(out, "dying-server.log"))
     target = os.path.join(out, "llm-dies")
@@ -167,7 +170,8 @@ def server_dies(sim, serve, model, out):
     with open(log_path, "w") as log:
         driver = subprocess.Popen(
             [sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", "0.3", "--seed",
-             "1", "--llm-url", f"http://127.0.0.1:{port}/v1", "--llm-timeout", "2", "--out", target],
+             "1", "--llm-url", f"http://127.0.0.1:{port}/v1", "--llm-timeout", "15",
+             "--out", target],
             stdout=subprocess.DEVNULL, stderr=log)
         deadline = time.monotonic() + 300
         while time.monotonic() < deadline and driver.poll() is None:
