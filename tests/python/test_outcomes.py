@@ -11,7 +11,12 @@ import sys
 
 import pytest
 
-pytest.importorskip("libsumo")
+from conftest import needs
+
+try:
+    import libsumo  # noqa: F401  (the traced runs import it in their own process)
+except ImportError:
+    libsumo = None
 
 TRACE = """
 import json, sys, libsumo, dynroute
@@ -45,6 +50,7 @@ def traced_run(scenario, out, policy, disturbed=False):
     """The navigator in a libsumo loop (its own process: one SUMO per process) that records, after
     each step, every vehicle's road and its route's last edge, the arrivals and the teleports, and
     what nav.step() returned with the step's time."""
+    needs("SUMO's Python libsumo (apt-get install sumo)", libsumo is not None)
     out.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
     done = subprocess.run([sys.executable, "-c", TRACE, str(scenario), policy, str(out),

@@ -9,11 +9,17 @@ import pytest
 
 import dynroute
 
-sumolib = pytest.importorskip("sumolib")
+from conftest import needs
+
+try:
+    import sumolib
+except ImportError:
+    sumolib = None
 
 
 @pytest.fixture(scope="module")
 def grid(grid_net_file):
+    needs("sumolib (apt-get install sumo-tools)", sumolib is not None)
     return dynroute.read_sumo_net(str(grid_net_file)), sumolib.net.readNet(
         str(grid_net_file), withInternal=True, withPrograms=True)
 
