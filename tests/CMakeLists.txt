@@ -16,9 +16,9 @@ add_library(dynroute_shared_main OBJECT support/shared_data_main.cpp)
 target_link_libraries(dynroute_shared_main PUBLIC doctest::doctest)
 target_compile_definitions(dynroute_shared_main PUBLIC DYNROUTE_SHARED_DIR="${DYNROUTE_SHARED_DIR}")
 
-# dynroute_add_test(name SOURCES ... [SHARED] [LIBS ...]): SHARED tests need ../shared; they are
-# skipped (exit 77) when it is absent, and fail under CI=true.
-function(dynroute_add_test name)
+# dynroute_test_program(name SOURCES ... [SHARED] [LIBS ...]): a doctest program. SHARED programs
+# need ../shared; they exit 77 (skipped) when it is absent, and fail under CI=true.
+function(dynroute_test_program name)
   cmake_parse_arguments(T "SHARED" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -28,24 +28,40 @@ function(dynroute_add_test name)
     target_link_libraries(${name} PRIVATE dynroute_test_main)
   endif()
   target_link_libraries(${name} PRIVATE dynroute::dynroute doctest::doctest dynroute_dev_flags ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
   # -O1, not Release's -O3, for the test suites: 40 % less compile time (the test command's
   # budget), the same outcomes, a few seconds more to run; the tools, benchmarks and the Python
   # module keep -O3, so the library's headers still compile warning-free where it matters.
   if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT DYNROUTE_SANITIZE)
     target_compile_options(${name} PRIVATE -O1)
   endif()
-  add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
 endfunction()
 
-dynroute_add_test(test_graph_io SOURCES test_graph_io.cpp)
-dynroute_add_test(test_search SOURCES test_search.cpp)
-dynroute_add_test(test_time_dependent SOURCES test_time_dependent.cpp)
-dynroute_add_test(test_landmarks SOURCES test_landmarks.cpp)
-dynroute_add_test(test_sumo_parse SOURCES test_sumo_parse.cpp LIBS dynroute::sumo)
-dynroute_add_test(test_sumo_nets SHARED SOURCES test_sumo_nets.cpp LIBS dynroute::sumo dynroute::gzip)
-target_compile_definitions(test_sumo_nets PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
-dynroute_add_test(test_roadgraphs SHARED SOURCES test_roadgraphs.cpp)
+# dynroute_add_test_suite(program SOURCES ... [SHARED] [LIBS ...] [BATCH n]): the test files of one
+# layer built as one program, n files to a compilation unit (a unity build: the header-only
+# library's code is compiled once per unit, not once per file; each file keeps to the namespace
+# named after it). Each file is still its own ctest test, named after it, which runs that file's
+# test cases only (doctest's --source-file) and fails if there are none.
+function(dynroute_add_test_suite program)
+  cmake_parse_arguments(T "SHARED" "BATCH" "SOURCES;LIBS" ${ARGN})
+  set(shared)
+  if(T_SHARED)
+    set(shared SHARED)
+  endif()
+  dynroute_test_program(${program} ${shared} SOURCES ${T_SOURCES} LIBS ${T_LIBS})
+  set_target_properties(${program} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${T_BATCH})
+  foreach(source ${T_SOURCES})
+    get_filename_component(test ${source} NAME_WE)
+    add_test(NAME ${test} COMMAND ${program} --source-file=*tests/${source})
+    set_tests_properties(${test} PROPERTIES SKIP_RETURN_CODE 77
+                         FAIL_REGULAR_EXPRESSION "test cases: +0 [|]")
+  endforeach()
+endfunction()
+
+# The search layer: graphs, searches, landmarks, k shortest paths, the query objects.
+dynroute_add_test_suite(tests_search BATCH 0 SOURCES
+                        test_graph_io.cpp test_search.cpp test_ksp.cpp
+                        test_time_dependent.cpp test_landmarks.cpp test_queries.cpp)
 
 # Tests whose outcome does not depend on the build's flags (the compiler run on purpose-made files,
 # CMake configures and consumer builds with their own flags, Python on text) run in the first pass;
@@ -303,9 +319,10 @@ else()
                                  -DCLANG_FORMAT=${DYNROUTE_CLANG_FORMAT}
                                  -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_format.cmake)
 endif()
-dynroute_add_test(test_ksp SOURCES test_ksp.cpp)
-dynroute_add_test(test_queries SOURCES test_queries.cpp)
-dynroute_add_test(test_allocations SOURCES test_allocations.cpp)
+# Its own program: it replaces the global operator new (which would hide every other file's
+# allocations from AddressSanitizer).
+dynroute_test_program(test_allocations SOURCES test_allocations.cpp)
+add_test(NAME test_allocations COMMAND test_allocations)
 
 # io/file.hpp built with and without zlib in one program (the one-definition rule).
 if(TARGET dynroute::gzip)
@@ -319,35 +336,33 @@ if(TARGET dynroute::gzip)
   add_test(NAME test_read_file_odr COMMAND test_read_file_odr)
 endif()
 
-dynroute_add_test(test_decision SOURCES test_decision.cpp)
-dynroute_add_test(test_llm SOURCES test_llm.cpp)
+# The decision layer, the navigator's parts and the coordinator (the LLM client's HTTP test where
+# the llm component was built).
+set(_dynroute_decision_tests test_decision.cpp test_llm.cpp test_coordination.cpp
+    parts/test_turn_queues.cpp parts/test_route_timing.cpp parts/test_traffic_state.cpp
+    parts/test_vehicle_tracker.cpp parts/test_candidate_builder.cpp parts/test_coordinator.cpp
+    parts/test_rationale.cpp parts/test_decision_outcomes.cpp)
+set(_dynroute_decision_libs dynroute::sumo)
 if(TARGET dynroute::llm)
-  dynroute_add_test(test_llm_http SOURCES test_llm_http.cpp LIBS dynroute::llm)
+  list(APPEND _dynroute_decision_tests test_llm_http.cpp)
+  list(APPEND _dynroute_decision_libs dynroute::llm)
 else()
   dynroute_skip("test_llm_http and llm_server skipped: the llm component needs cpp-httplib and "
                 "nlohmann_json (apt-get install libcpp-httplib-dev nlohmann-json3-dev)")
 endif()
-dynroute_add_test(test_decision_nets SHARED SOURCES test_decision_nets.cpp LIBS dynroute::sumo dynroute::gzip)
-dynroute_add_test(test_prediction SHARED SOURCES test_prediction.cpp LIBS dynroute::sumo dynroute::gzip)
-target_link_libraries(test_prediction PRIVATE dynroute_example_predict)
-dynroute_add_test(test_replay SOURCES test_replay.cpp LIBS dynroute::sumo dynroute::gzip)
-dynroute_add_test(test_queue_sim SOURCES test_queue_sim.cpp LIBS dynroute::sumo)
-dynroute_add_test(test_queue_sim_nets SHARED SOURCES test_queue_sim_nets.cpp LIBS dynroute::sumo)
-dynroute_add_test(test_navigator SHARED SOURCES test_navigator.cpp LIBS dynroute::sumo)
-# The navigator's parts and the estimators and rationale they use, one test file each, compiled as
-# one unit (they share their headers; each file keeps to its own namespace).
-dynroute_add_test(test_parts LIBS dynroute::sumo SOURCES
-                  parts/test_turn_queues.cpp parts/test_route_timing.cpp parts/test_traffic_state.cpp
-                  parts/test_vehicle_tracker.cpp parts/test_candidate_builder.cpp
-                  parts/test_coordinator.cpp parts/test_rationale.cpp parts/test_decision_outcomes.cpp)
-set_target_properties(test_parts PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
-dynroute_add_test(test_sumo_adapter SOURCES test_sumo_adapter.cpp LIBS dynroute::sumo)
-target_link_libraries(test_sumo_adapter PRIVATE dynroute_example_sumo)
-dynroute_add_test(test_coordination SOURCES test_coordination.cpp LIBS dynroute::sumo)
-target_link_libraries(test_replay PRIVATE dynroute_example_predict)
-target_compile_definitions(test_replay PRIVATE DYNROUTE_TEST_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+dynroute_add_test_suite(tests_decision BATCH 0 SOURCES ${_dynroute_decision_tests}
+                        LIBS ${_dynroute_decision_libs})
+# Readers, replays, the queue simulator, the SUMO adapter and bad input everywhere.
+dynroute_add_test_suite(tests_io BATCH 0 SOURCES
+                        test_sumo_parse.cpp test_replay.cpp test_queue_sim.cpp
+                        test_bad_input.cpp test_sumo_adapter.cpp
+                        LIBS dynroute::sumo dynroute::gzip dynroute_example_predict dynroute_example_sumo)
+# Everything that reads ../shared: the real networks, their decisions and predictions, the navigator.
+dynroute_add_test_suite(tests_shared SHARED BATCH 0 SOURCES
+                        test_sumo_nets.cpp test_roadgraphs.cpp test_queue_sim_nets.cpp
+                        test_decision_nets.cpp test_prediction.cpp test_navigator.cpp
+                        LIBS dynroute::sumo dynroute::gzip dynroute_example_predict)
 add_subdirectory(fuzz)
-dynroute_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS dynroute::sumo dynroute::gzip)
 
 # The Python module's tests (pytest, tests/python), against the module in the build tree. They
 # read ../shared where the C++ tests do, and skip (fail under CI=true) the same way.

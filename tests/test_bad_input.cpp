@@ -31,6 +31,8 @@
 #include "dynroute/road/turn_graph.hpp"
 #include "dynroute/search/dijkstra.hpp"
 
+namespace test_bad_input {
+
 using namespace dynroute;
 namespace fs = std::filesystem;
 
@@ -426,3 +428,5 @@ TEST_CASE("a policy that throws something other than PolicyFailure: it reaches t
   CHECK(nav.stats().decisions == 1);
   CHECK(sim.routes_set.size() == routes_before + 2);  // w's plan, then its decided route
 }
+
+}  // namespace test_bad_input

@@ -20,6 +20,8 @@
 #include "dynroute/sim/queue_simulator.hpp"
 #include "support/small_nets.hpp"
 
+namespace test_coordination {
+
 using namespace dynroute;
 
 namespace {
@@ -252,3 +254,5 @@ TEST_CASE("a destination cut off by an avoided edge: an error for that vehicle, 
   CHECK(nav.stats().arrived == 5);  // the others, still under control, arrived
   CHECK(sim.finished());
 }
+
+}  // namespace test_coordination

@@ -13,6 +13,8 @@
 #include "dynroute/traffic/markov.hpp"
 #include "dynroute/traffic/travel_time.hpp"
 
+namespace test_decision {
+
 using namespace dynroute;
 using namespace dynroute::decision;
 using namespace dynroute::traffic;
@@ -930,3 +932,5 @@ TEST_CASE("the fallback chain takes the first policy that succeeds and says why"
                        "decide: vehicle 'v1' at junction 'J9' has no candidate routes",
                        InvalidArgument);
 }
+
+}  // namespace test_decision

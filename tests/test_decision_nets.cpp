@@ -19,6 +19,8 @@
 #include "dynroute/io/sumo_net.hpp"
 #include "support/shared_data.hpp"
 
+namespace test_decision_nets {
+
 using namespace dynroute;
 using namespace dynroute::decision;
 namespace fs = std::filesystem;
@@ -354,3 +356,5 @@ TEST_CASE("turn travel times: free flow, smoothing as SUMO's rerouting, signal w
   Dijkstra<StaticDigraph, double> d(tg.graph);
   CHECK(d.shortest_path(model, tg.node_of(net, "top1B3"), tg.node_of(net, "D2right2")).has_value());
 }
+
+}  // namespace test_decision_nets

@@ -9,6 +9,8 @@
 #include "dynroute/dynroute.hpp"
 #include "support/random_graphs.hpp"
 
+namespace test_graph_io {
+
 using namespace dynroute;
 
 static_assert(Digraph<StaticDigraph>);
@@ -216,3 +218,5 @@ TEST_CASE("bad-input matrix for the text readers: each error names file:line and
         40);
   CHECK_THROWS_AS(io::parse_pace("p tw 41 1\n1 2\n", "g.gr", {.max_nodes = 40}), ParseError);
 }
+
+}  // namespace test_graph_io

@@ -14,6 +14,8 @@
 #include "dynroute/ksp/yen.hpp"
 #include "support/random_graphs.hpp"
 
+namespace test_ksp {
+
 using namespace dynroute;
 
 namespace {
@@ -526,3 +528,5 @@ TEST_CASE("alternatives: bad options throw, naming the value") {
       k_shortest_paths_through(wg.graph, wg.weight, NodeId(0), {ArcId(99)}, NodeId(8), 2),
       "mandatory arc #0 (99) is out of range: the graph has 24 arcs", InvalidArgument);
 }
+
+}  // namespace test_ksp

@@ -8,6 +8,8 @@
 #include "dynroute/dynroute.hpp"
 #include "support/random_graphs.hpp"
 
+namespace test_landmarks {
+
 using namespace dynroute;
 using dynroute::testing::unreachable;
 
@@ -181,3 +183,5 @@ TEST_CASE("Landmarks refuses a bad count, node or weight, naming it") {
   negative[ArcId(3)] = -1;
   CHECK_THROWS_AS((Landmarks<StaticDigraph, double>(wg.graph, negative, 2)), InvalidArgument);
 }
+
+}  // namespace test_landmarks

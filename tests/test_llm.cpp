@@ -16,6 +16,8 @@
 #include "dynroute/llm/prompt.hpp"
 #include "dynroute/llm/reply.hpp"
 
+namespace test_llm {
+
 using namespace dynroute;
 using namespace dynroute::llm;
 using decision::Candidate;
@@ -560,3 +562,5 @@ TEST_CASE("a late reply of one batch does not count for the next; unsent ones ar
   CHECK(backend.calls == 2);  // veh_never was dropped, never sent
   CHECK(s.latency_ms.size() == 2);
 }
+
+}  // namespace test_llm

@@ -20,6 +20,8 @@
 #include "dynroute/llm/openai_backend.hpp"
 #include "dynroute/llm/policy.hpp"
 
+namespace test_llm_http {
+
 using namespace dynroute;
 using namespace dynroute::llm;
 using nlohmann::json;
@@ -373,3 +375,5 @@ TEST_CASE("OpenAiBackend rejects options it cannot use, naming them") {
   o.breaker_failures = 0;
   CHECK_THROWS_AS(OpenAiBackend{o}, InvalidArgument);
 }
+
+}  // namespace test_llm_http

@@ -26,6 +26,8 @@
 #include "dynroute/sim/queue_simulator.hpp"
 #include "support/shared_data.hpp"
 
+namespace test_navigator {
+
 using namespace dynroute;
 
 namespace {
@@ -666,3 +668,5 @@ TEST_CASE("a turn queue the simulator reports keeps contested choices off that t
   CHECK(queued.ranked_first.count(busiest) == 0);
   CHECK(queued.queue_held == doctest::Approx(600.0));
 }
+
+}  // namespace test_navigator

@@ -19,6 +19,8 @@
 #include "predict/replay.hpp"
 #include "support/shared_data.hpp"
 
+namespace test_prediction {
+
 using namespace dynroute;
 namespace fs = std::filesystem;
 
@@ -120,3 +122,5 @@ TEST_CASE("the posterior is calibrated: Brier below the uniform posterior and th
     }
   }
 }
+
+}  // namespace test_prediction

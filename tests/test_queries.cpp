@@ -13,6 +13,8 @@
 #include "dynroute/dynroute.hpp"
 #include "support/random_graphs.hpp"
 
+namespace test_queries {
+
 using namespace dynroute;
 using dynroute::testing::all_segment_paths;
 using dynroute::testing::all_simple_paths;
@@ -523,3 +525,5 @@ TEST_CASE("ESX never excludes its way into a cut: a bridge stays, every path cro
   }
   CHECK(got.searches < 20);
 }
+
+}  // namespace test_queries

@@ -8,6 +8,8 @@
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/sim/queue_simulator.hpp"
 
+namespace test_queue_sim {
+
 using namespace dynroute;
 
 namespace {
@@ -141,3 +143,5 @@ TEST_CASE("observations close every 30 s: mean time of the vehicles that left, v
   CHECK(obs.mean_speed == doctest::Approx(10.0));
   CHECK(sim.observe(l.tg.node_of(l.net, "E2")).travel_time == -1.0);  // nobody
 }
+
+}  // namespace test_queue_sim

@@ -11,6 +11,8 @@
 #include "dynroute/sim/queue_simulator.hpp"
 #include "support/shared_data.hpp"
 
+namespace test_queue_sim_nets {
+
 using namespace dynroute;
 
 namespace {
@@ -85,3 +87,5 @@ TEST_CASE("every vehicle arrives, none faster than free flow, and the run is det
                    << " not drivable by cars, last arrival at " << sim.time() << " s");
   }
 }
+
+}  // namespace test_queue_sim_nets

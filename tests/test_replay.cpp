@@ -9,6 +9,8 @@
 #include "dynroute/io/sumo_net.hpp"
 #include "predict/replay.hpp"
 
+namespace test_replay {
+
 using namespace dynroute;
 
 namespace {
@@ -96,3 +98,5 @@ TEST_CASE("a replay needs back-to-back intervals of one period and horizons >= 1
                        (scripts + "/tiny.edgedata.xml: the edgeData file has no interval").c_str(),
                        InvalidArgument);
 }
+
+}  // namespace test_replay

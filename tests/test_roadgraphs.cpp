@@ -11,6 +11,8 @@
 #include "dynroute/dynroute.hpp"
 #include "support/shared_data.hpp"
 
+namespace test_roadgraphs {
+
 using namespace dynroute;
 namespace fs = std::filesystem;
 
@@ -63,3 +65,5 @@ TEST_CASE("NY: k = 10 from 1 to 84336 gives the issue's cost list") {
   CHECK(r.costs == std::vector<std::int64_t>{294715, 294724, 294733, 294737, 294742, 294742, 294746,
                                              294751, 294754, 294755});
 }
+
+}  // namespace test_roadgraphs

@@ -7,6 +7,8 @@
 #include "dynroute/dynroute.hpp"
 #include "support/random_graphs.hpp"
 
+namespace test_search {
+
 using namespace dynroute;
 using dynroute::testing::unreachable;
 
@@ -482,3 +484,5 @@ TEST_CASE("grid 300x300 from corner to corner costs 142825 with every search") {
   rt.build(wg.weight, NodeId(89999));
   CHECK(rt.distance_to_target(NodeId(0)) == 142825);
 }
+
+}  // namespace test_search

@@ -19,6 +19,8 @@
 #include "sumo/tripinfo.hpp"
 #include "support/small_nets.hpp"
 
+namespace test_sumo_adapter {
+
 using namespace dynroute;
 
 namespace {
@@ -376,3 +378,5 @@ TEST_CASE("a lane's index from SUMO's lane id") {
   CHECK_FALSE(sumo_driver::lane_index("E0_x").has_value());
   CHECK_FALSE(sumo_driver::lane_index("E0_99999999999").has_value());
 }
+
+}  // namespace test_sumo_adapter

@@ -26,6 +26,8 @@
 #include "dynroute/io/sumo_routes.hpp"
 #include "support/shared_data.hpp"
 
+namespace test_sumo_nets {
+
 using namespace dynroute;
 using namespace dynroute::road;
 namespace fs = std::filesystem;
@@ -391,3 +393,5 @@ TEST_CASE("the shared demand files read whole, and their routes are paths of the
     MESSAGE(c.routes << ": " << demand.size() << " vehicles, " << trips << " trips");
   }
 }
+
+}  // namespace test_sumo_nets

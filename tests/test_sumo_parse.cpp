@@ -9,6 +9,8 @@
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/io/sumo_routes.hpp"
 
+namespace test_sumo_parse {
+
 using namespace dynroute;
 using namespace dynroute::road;
 
@@ -440,3 +442,5 @@ TEST_CASE("the files of one demand share vTypes and routes, and no vehicle id re
   CHECK_THROWS_WITH_AS(io::parse_sumo_demand({{additional, "a.xml"}, {additional, "a2.xml"}}, net),
                        "a2.xml:2: vType id 'coach' appears twice", ParseError);
 }
+
+}  // namespace test_sumo_parse

@@ -12,6 +12,8 @@
 #include "dynroute/dynroute.hpp"
 #include "support/random_graphs.hpp"
 
+namespace test_time_dependent {
+
 using namespace dynroute;
 
 namespace {
@@ -343,3 +345,5 @@ TEST_CASE("time-dependent Dijkstra: bad input throws, naming the value") {
   REQUIRE(q.run(one, NodeId(0), NodeId(8), 0.0));
   CHECK(q.arrival() == 4.0);
 }
+
+}  // namespace test_time_dependent
