@@ -27,6 +27,8 @@ pybind11_add_module(dynroute_python MODULE NO_EXTRAS ${DYNROUTE_PYTHON_SOURCES})
 set_target_properties(dynroute_python PROPERTIES
   OUTPUT_NAME _dynroute
   LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/dynroute")
+# One compilation unit: the bindings share the library's headers, which then compile once.
+set_target_properties(dynroute_python PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 target_include_directories(dynroute_python PRIVATE src)
 target_link_libraries(dynroute_python PRIVATE dynroute::dynroute dynroute::sumo)
 if(TARGET dynroute::gzip)
