@@ -36,6 +36,12 @@ find_library(SUMO_LIBTRACI tracicpp)
 if(SUMO_INCLUDE_DIR AND SUMO_LIBSUMO AND SUMO_LIBTRACI)
   add_executable(dynroute-sumo sumo/dynroute_sumo.cpp sumo/backend_libsumo.cpp
                  sumo/backend_libtraci.cpp)
+  # libsumo's and libtraci's headers cannot meet in one unit; the tool's main goes with libsumo,
+  # so the library's headers compile twice, not three times.
+  set_target_properties(dynroute-sumo PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(sumo/dynroute_sumo.cpp sumo/backend_libsumo.cpp
+                              PROPERTIES UNITY_GROUP libsumo)
+  set_source_files_properties(sumo/backend_libtraci.cpp PROPERTIES UNITY_GROUP libtraci)
   target_include_directories(dynroute-sumo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(dynroute-sumo SYSTEM PRIVATE ${SUMO_INCLUDE_DIR})
   # The commit at build time, for metrics.json's provenance (cmake/git_commit.cmake).
