@@ -4,8 +4,9 @@
 
 - the server answers OpenAI's wire format: a chat completion whose content, forced by the JSON
   schema, is {"choice": integer in range, "reason": string}, with token usage;
-- dynroute-sumo --policy llm on the generated Manhattan (penetration 0.3): every controlled vehicle
-  arrives, SUMO took every route, decisions by the model and by each fallback cause add up to all
+- dynroute-sumo --policy llm on the generated Manhattan (PENETRATION 0.1: about 15 controlled
+  vehicles and 50 decisions, as the model's answers take most of the test's time): every controlled
+  vehicle arrives, SUMO took every route, decisions by the model and by each fallback cause add up to all
   decisions, the model decided some, and the latency percentiles are reported;
 - a server that dies mid-run (killed once the run is under way): the decisions after it fall back,
   none is lost, the model's earlier ones stay counted, and every controlled vehicle arrives;
@@ -35,6 +36,7 @@ import time
 import urllib.request
 
 
+PENETRATION = "0.1"  # of the generated Manhattan's 150 vehicles, in every run with a model
 SUMMARY = []  # what the test saw, also written to OUT_DIR/summary.txt (run_tests.sh prints it)
 
 
@@ -117,11 +119,11 @@ def check_arrivals(metrics, where):
 
 
 def llm_run(sim, out, name, url, *options):
-    # The generated Manhattan at penetration 0.3 with --policy llm; every controlled vehicle must
+    # The generated Manhattan at PENETRATION with --policy llm; every controlled vehicle must
     # arrive. Returns the run's directory and metrics.
     target = os.path.join(out, name)
-    run(sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", "0.3", "--seed", "1",
-        "--llm-url", url, *options, "--out", target)
+    run(sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", PENETRATION, "--seed",
+        "1", "--llm-url", url, *options, "--out", target)
     metrics = load(target)
     check_arrivals(metrics, name)
     return target, metrics
@@ -169,8 +171,8 @@ def server_dies(sim, serve, model, out):
     log_path = os.path.join(out, "llm-dies.stderr")
     with open(log_path, "w") as log:
         driver = subprocess.Popen(
-            [sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", "0.3", "--seed",
-             "1", "--llm-url", f"http://127.0.0.1:{port}/v1", "--llm-timeout", "15",
+            [sim, "--scenario", "manhattan", "--policy", "llm", "--penetration", PENETRATION,
+             "--seed", "1", "--llm-url", f"http://127.0.0.1:{port}/v1", "--llm-timeout", "15",
              "--out", target],
             stdout=subprocess.DEVNULL, stderr=log)
         deadline = time.monotonic() + 300
