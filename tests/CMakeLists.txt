@@ -320,9 +320,12 @@ else()
                                  -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_format.cmake)
 endif()
 # Its own program: it replaces the global operator new (which would hide every other file's
-# allocations from AddressSanitizer).
-dynroute_test_program(test_allocations SOURCES test_allocations.cpp)
-add_test(NAME test_allocations COMMAND test_allocations)
+# allocations from AddressSanitizer). In the first pass only: what it counts does not depend on
+# the flags, and the query objects it runs run under the sanitizers in test_queries.
+if(NOT DYNROUTE_SANITIZE)
+  dynroute_test_program(test_allocations SOURCES test_allocations.cpp)
+  add_test(NAME test_allocations COMMAND test_allocations)
+endif()
 
 # io/file.hpp built with and without zlib in one program (the one-definition rule).
 if(TARGET dynroute::gzip)
