@@ -261,7 +261,7 @@ def write_doc(page):
                " section -->", "",
                f"Measured by `tests/scripts/llm_server.py` at commit {commit_stamp()}, {day}, on "
                f"{platform.machine()} with {os.cpu_count()} cores (the generated Manhattan, seed 1, "
-               "stories260K on one thread):", ""]
+               f"penetration {PENETRATION}, stories260K on one thread):", ""]
     section += ["- " + line for line in SUMMARY] + ["", end]
     head, rest = text.split(start, 1)
     tail = rest.split(end, 1)[1]
