@@ -341,10 +341,7 @@ endif()
 
 # The decision layer, the navigator's parts and the coordinator (the LLM client's HTTP test where
 # the llm component was built).
-set(_dynroute_decision_tests test_decision.cpp test_llm.cpp test_coordination.cpp
-    parts/test_turn_queues.cpp parts/test_route_timing.cpp parts/test_traffic_state.cpp
-    parts/test_vehicle_tracker.cpp parts/test_candidate_builder.cpp parts/test_coordinator.cpp
-    parts/test_rationale.cpp parts/test_decision_outcomes.cpp)
+set(_dynroute_decision_tests test_decision.cpp test_llm.cpp test_coordination.cpp)
 set(_dynroute_decision_libs dynroute::sumo)
 if(TARGET dynroute::llm)
   list(APPEND _dynroute_decision_tests test_llm_http.cpp)
@@ -353,6 +350,11 @@ else()
   dynroute_skip("test_llm_http and llm_server skipped: the llm component needs cpp-httplib and "
                 "nlohmann_json (apt-get install libcpp-httplib-dev nlohmann-json3-dev)")
 endif()
+# The parts last: their files share some names at global scope (using-declarations).
+list(APPEND _dynroute_decision_tests
+     parts/test_turn_queues.cpp parts/test_route_timing.cpp parts/test_traffic_state.cpp
+     parts/test_vehicle_tracker.cpp parts/test_candidate_builder.cpp parts/test_coordinator.cpp
+     parts/test_rationale.cpp parts/test_decision_outcomes.cpp)
 dynroute_add_test_suite(tests_decision BATCH 0 SOURCES ${_dynroute_decision_tests}
                         LIBS ${_dynroute_decision_libs})
 # Readers, replays, the queue simulator, the SUMO adapter and bad input everywhere.
