@@ -350,7 +350,6 @@ else()
   dynroute_skip("test_llm_http and llm_server skipped: the llm component needs cpp-httplib and "
                 "nlohmann_json (apt-get install libcpp-httplib-dev nlohmann-json3-dev)")
 endif()
-# The parts last: their files share some names at global scope (using-declarations).
 list(APPEND _dynroute_decision_tests
      parts/test_turn_queues.cpp parts/test_route_timing.cpp parts/test_traffic_state.cpp
      parts/test_vehicle_tracker.cpp parts/test_candidate_builder.cpp parts/test_coordinator.cpp

@@ -18,9 +18,9 @@
 #include "dynroute/navigate/candidate_builder.hpp"
 #include "support/small_nets.hpp"
 
-using namespace dynroute;
-
 namespace candidate_builder_test {
+
+using namespace dynroute;
 
 // The diamond, or another small net with the same edge names (in, n1, n2, s1, s2, out).
 struct Diamond {

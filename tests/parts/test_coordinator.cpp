@@ -12,9 +12,9 @@
 #include "dynroute/navigate/coordinator.hpp"
 #include "support/small_nets.hpp"
 
-using namespace dynroute;
-
 namespace coordinator_test {
+
+using namespace dynroute;
 
 struct Diamond {
   road::RoadNetwork net = io::parse_sumo_net(testing::diamond_net, "diamond.net.xml");

@@ -12,12 +12,12 @@
 
 #include "dynroute/navigate/decision_outcomes.hpp"
 
+namespace outcomes_test {
+
 using namespace dynroute;
 using navigate::DecisionOutcome;
 using navigate::DecisionOutcomes;
 using navigate::OutcomeStatus;
-
-namespace outcomes_test {
 
 // What happens to the vehicles in one step: their edges (invalid: between edges), then
 // arrivals, removals and decisions, in that order (as a simulator loop feeds them).
@@ -161,10 +161,6 @@ void check_same(const DecisionOutcome& got, const DecisionOutcome& want) {
   if (!std::isnan(want.left_at)) CHECK(got.left_at == want.left_at);
 }
 
-}  // namespace outcomes_test
-
-using namespace outcomes_test;
-
 TEST_CASE("DecisionOutcomes: every decision's outcome as the whole trace says, 300 random traces") {
   std::size_t by_status[navigate::outcome_status_count] = {};
   for (std::uint64_t seed = 1; seed <= 300; ++seed) {
@@ -273,3 +269,5 @@ TEST_CASE("DecisionOutcomes: a clock that runs back is refused, naming both time
   CHECK_THROWS_WITH_AS(outcomes.seen("v", NodeId(0), 4.5),
                        doctest::Contains("4.500000 s runs back from 5.000000 s"), InvalidArgument);
 }
+
+}  // namespace outcomes_test

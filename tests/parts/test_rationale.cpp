@@ -7,9 +7,9 @@
 
 #include "dynroute/decision/rationale.hpp"
 
-using namespace dynroute;
-
 namespace rationale_test {
+
+using namespace dynroute;
 
 decision::Candidate candidate(double time, int lights, std::vector<std::string> forbidden,
                               std::vector<std::string> mandatory) {

@@ -11,9 +11,9 @@
 #include "dynroute/navigate/route_timing.hpp"
 #include "support/small_nets.hpp"
 
-using namespace dynroute;
-
 namespace route_timing_test {
+
+using namespace dynroute;
 
 struct Net {
   road::RoadNetwork net = io::parse_sumo_net(testing::signal_net, "signal.net.xml");

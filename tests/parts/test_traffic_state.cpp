@@ -13,9 +13,9 @@
 #include "dynroute/navigate/traffic_state.hpp"
 #include "support/small_nets.hpp"
 
-using namespace dynroute;
-
 namespace traffic_state_test {
+
+using namespace dynroute;
 
 struct Net {
   road::RoadNetwork net = io::parse_sumo_net(testing::fork_net, "fork.net.xml");

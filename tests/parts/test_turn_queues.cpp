@@ -10,9 +10,9 @@
 #include "dynroute/traffic/turn_queues.hpp"
 #include "support/small_nets.hpp"
 
-using namespace dynroute;
-
 namespace turn_queues_test {
+
+using namespace dynroute;
 
 struct Net {
   road::RoadNetwork net = io::parse_sumo_net(testing::signal_net, "signal.net.xml");

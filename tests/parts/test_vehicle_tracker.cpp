@@ -13,9 +13,9 @@
 #include "dynroute/navigate/vehicle_tracker.hpp"
 #include "support/small_nets.hpp"
 
-using namespace dynroute;
-
 namespace vehicle_tracker_test {
+
+using namespace dynroute;
 
 using Readiness = navigate::Readiness;
 
