@@ -204,6 +204,31 @@ def change(ours, theirs):
     return 100 * (ours - theirs) / theirs if theirs else float("nan")
 
 
+# Student's t, 97.5 % quantile, by degrees of freedom (1-30); beyond, the normal's 1.96.
+T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060,
+        2.056, 2.052, 2.048, 2.045, 2.042]
+
+
+def paired_interval(differences):
+    """The mean of paired differences (one per seed) and its 95 % t interval: (mean, low, high);
+    low and high are None for fewer than two seeds."""
+    n = len(differences)
+    centre = mean(differences)
+    if n < 2:
+        return centre, None, None
+    sd = (sum((d - centre) ** 2 for d in differences) / (n - 1)) ** 0.5
+    half = (T975[n - 2] if n - 1 <= len(T975) else 1.96) * sd / n ** 0.5
+    return centre, centre - half, centre + half
+
+
+def paired_text(differences):
+    centre, low, high = paired_interval(differences)
+    if low is None:
+        return f"{centre:+.1f} (one seed)"
+    return f"{centre:+.1f} [{low:+.1f}, {high:+.1f}]"
+
+
 def released_total(run):
     """Vehicles the navigator released from control in one run (0 for runs before the count)."""
     return sum(run.get("released", {}).get("by_cause", {}).values())
@@ -250,9 +275,10 @@ def verdict3(metrics, net, seeds, mode):
 
 def summary3(metrics, seeds):
     lines = ["| network | mode | controlled arrived (device) | uncontrolled arrived (device) | "
-             "controlled time loss vs sumo-rerouting (per seed) | uncontrolled vs sumo-rerouting | "
+             "controlled time loss vs sumo-rerouting (per seed) | "
+             "paired mean of the seeds' changes [95 % interval] | uncontrolled vs sumo-rerouting | "
              "targets (-15 %, +2 %, arrivals) | paper: dynamic Dijkstra -> DynamicRouteGPT |",
-             "|---" * 8 + "|"]
+             "|---" * 9 + "|"]
     for net in NETWORKS:
         for mode in ("bayes", "bayes+coord"):
             if ("3", net["name"], mode, seeds[0], None) not in metrics:
@@ -267,7 +293,7 @@ def summary3(metrics, seeds):
             lines.append(f"| {net['name']} | {mode} | {counts(mode, 'controlled')} "
                          f"({counts('sumo-rerouting', 'controlled')}) | "
                          f"{counts(mode, 'uncontrolled')} ({counts('sumo-rerouting', 'uncontrolled')})"
-                         f" | {c:+.1f} % ({seeds_text}) | {u:+.1f} % | "
+                         f" | {c:+.1f} % ({seeds_text}) | {paired_text(per_seed)} | {u:+.1f} % | "
                          f"{'met' if met else 'missed'}{'' if arrived else ' (fewer arrived)'} | "
                          f"{paper_text} |")
     return lines
@@ -485,6 +511,14 @@ def runs_note(runs_dir, name):
         return "unknown"
 
 
+def targets_section(metrics, seeds):
+    return ["## Targets at penetration 0.3 (Table 3)", "",
+            "The change is that of the mean over every seed's arrived vehicles; beside it each "
+            "seed's own change, and their mean with its 95 % t interval (the seeds as paired "
+            "samples: the same vehicles controlled in both modes).", ""] + \
+        summary3(metrics, seeds) + [""]
+
+
 def write_doc(metrics, seeds, args, jobs, path):
     written_at = commit_text()  # (before the chart changes the tree)
     png = os.path.splitext(path)[0] + ".png"
@@ -510,7 +544,7 @@ def write_doc(metrics, seeds, args, jobs, path):
            "(../shared/notes/SUMO.md); they stand beside ours for reference only.", ""]
     if has_chart:
         out += [f"![results]({os.path.basename(png)})", ""]
-    out += ["## Targets at penetration 0.3 (Table 3)", ""] + summary3(metrics, seeds) + [""]
+    out += targets_section(metrics, seeds)
     headroom = headroom_lines(jobs, seeds)
     if headroom:
         out += ["### Room for routing", "",

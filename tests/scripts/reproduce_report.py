@@ -185,6 +185,23 @@ def overhead(reproduce):
           all(" 1 x " in r or "1.00 x" in r for r in rows), "planned keys read back:\n" + "\n".join(rows))
 
 
+def paired(reproduce, key):
+    """Three seeds, the device at 100 s each, bayes at 90, 80, 70 s: changes -10, -20, -30 %, their
+    mean -20, standard deviation 10, so the 95 % interval is -20 +- 4.303 x 10 / sqrt(3) = +- 24.8:
+    [-44.8, +4.8]. One seed: its change, no interval."""
+    seeds = [1, 2, 3]
+    metrics = {key("sumo-rerouting", s): table3_run(100, 10) for s in seeds}
+    metrics.update({key("bayes", s): table3_run(100 - 10 * s, 10) for s in seeds})
+    row = reproduce.summary3(metrics, seeds)[2]
+    check("| -20.0 % (-10, -20, -30) | -20.0 [-44.8, +4.8] |" in row, f"paired interval: {row}")
+    row = reproduce.summary3(metrics, [2])[2]
+    check("| -20.0 % (-20) | -20.0 (one seed) |" in row, f"one seed: {row}")
+    centre, low, high = reproduce.paired_interval([1.0] * 40)
+    check((centre, low, high) == (1.0, 1.0, 1.0), f"40 equal seeds: {centre} [{low}, {high}]")
+    centre, low, high = reproduce.paired_interval([0.0, 2.0] * 20)  # sd 1.013, normal quantile
+    check(abs(high - 1 - 1.96 * 1.0127 / 40 ** 0.5) < 1e-3, f"40 seeds: [{low}, {high}]")
+
+
 def verdicts(reproduce):
     """Grid 4x4: bayes loses 20 % less time than the device (80 against 100 s) and arrives as
     many: met. Then one controlled vehicle fewer arrives on seed 2: missed, saying why."""
@@ -192,9 +209,12 @@ def verdicts(reproduce):
     metrics = {key("sumo-rerouting", s): table3_run(100, 10) for s in SEEDS}
     metrics.update({key("bayes", s): table3_run(80, 10) for s in SEEDS})
     rows = reproduce.summary3(metrics, SEEDS)[2:]
-    want = ("| Grid 4x4 | bayes | 20/20 (20/20) | 40/40 (40/40) | -20.0 % (-20, -20) | +0.0 % | met"
-            " | 28.0 -> 7.4 (-74 %) |")
+    want = ("| Grid 4x4 | bayes | 20/20 (20/20) | 40/40 (40/40) | -20.0 % (-20, -20) | "
+            "-20.0 [-20.0, -20.0] | +0.0 % | met | 28.0 -> 7.4 (-74 %) |")
     check(rows == [want], "summary3:\n" + "\n".join(rows) + "\nwant\n" + want)
+    check(all(line.count("|") == 10 for line in reproduce.summary3(metrics, SEEDS)),
+          "summary3: nine columns in every line")
+    paired(reproduce, key)
     metrics[key("bayes", 2)] = table3_run(80, 9)
     rows = reproduce.summary3(metrics, SEEDS)[2:]
     check(len(rows) == 1 and "| 19/20 (20/20) |" in rows[0] and "missed (fewer arrived)" in rows[0],
