@@ -53,7 +53,8 @@ if(SUMO_INCLUDE_DIR AND SUMO_LIBSUMO AND SUMO_LIBTRACI)
   add_dependencies(dynroute-sumo dynroute_git_commit)
   target_include_directories(dynroute-sumo PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_compile_definitions(dynroute-sumo PRIVATE
-    DYNROUTE_SUMO_CHART_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/sumo/chart.py")
+    DYNROUTE_SUMO_CHART_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/sumo/chart.py"
+    DYNROUTE_SUMO_MAP_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/sumo/edge_map.py")
   target_link_libraries(dynroute-sumo PRIVATE dynroute::dynroute dynroute::sumo dynroute::gzip
                         ${SUMO_LIBSUMO} ${SUMO_LIBTRACI} CLI11::CLI11 nlohmann_json::nlohmann_json
                         dynroute_dev_flags)

@@ -3,7 +3,8 @@
 # needs, builds dynroute-sumo and runs it on the paper's Manhattan grid, which it generates itself
 # with SUMO's tools (no downloads, no data files): SUMO's static routes, SUMO's own rerouting device,
 # and dynroute's Bayesian navigator, each for the same 30 % of the vehicles (seed 1). Then it prints
-# the three side by side, writes the bar chart and shows three decisions' rationales.
+# the three side by side, writes the bar chart and the map of where the navigator's vehicles spent
+# more or less time than on their static routes, and shows three decisions' rationales.
 #   bash examples/run_demo.sh [--seed N] [--penetration P]    (extra options go to every run)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,4 +23,5 @@ for policy in static sumo-rerouting bayes; do
   "$sim" --scenario manhattan --policy "$policy" --penetration 0.3 --seed 1 --out "$runs/$policy" "$@"
 done
 echo "== comparison"
-"$sim" compare "$runs/static" "$runs/sumo-rerouting" "$runs/bayes" --chart "$runs/comparison.png"
+"$sim" compare "$runs/static" "$runs/sumo-rerouting" "$runs/bayes" --chart "$runs/comparison.png" \
+  --map "$runs/map.png"

@@ -227,6 +227,11 @@ else()
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_report.py
                    ${PROJECT_SOURCE_DIR}/examples/sumo/reproduce.py
                    ${CMAKE_CURRENT_BINARY_DIR}/reproduce_report)
+  # dynroute-sumo compare --map's edge map (examples/sumo/edge_map.py) on hand-made runs.
+  add_test(NAME edge_map
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/edge_map_test.py
+                   ${PROJECT_SOURCE_DIR}/examples/sumo/edge_map.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/edge_map)
 endif()
 
 # dynroute-sumo in SUMO (libsumo and libtraci): tests/scripts/sumo_driver.py says what it checks.

@@ -1,5 +1,6 @@
 // dynroute-sumo compare DIR...: the runs' metrics side by side, a bar chart drawn by chart.py
-// (matplotlib, run as a process on the metrics files), and three decisions' rationales.
+// (matplotlib, run as a process on the metrics files), and three decisions' rationales; with
+// --map FILE, edge_map.py's map of where the last run spent more or less time than the first.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,9 @@
 
 #ifndef DYNROUTE_SUMO_CHART_SCRIPT
 #define DYNROUTE_SUMO_CHART_SCRIPT "chart.py"
+#endif
+#ifndef DYNROUTE_SUMO_MAP_SCRIPT
+#define DYNROUTE_SUMO_MAP_SCRIPT "edge_map.py"
 #endif
 
 namespace sumo_driver {
@@ -90,10 +94,7 @@ inline std::string python() {
   return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
 }
 
-inline int compare_runs(const std::vector<std::string>& dirs, std::string chart) {
-  std::vector<Run> runs;
-  for (const auto& dir : dirs) runs.push_back(read_run(dir));
-  print_side_by_side(runs);
+inline void draw_chart(const std::vector<std::string>& dirs, std::string chart) {
   if (chart.empty())
     chart = (std::filesystem::path(dirs[0]).parent_path() / "comparison.png").string();
   std::string command = python() + " \"" DYNROUTE_SUMO_CHART_SCRIPT "\" --out \"" + chart + "\"";
@@ -103,8 +104,32 @@ inline int compare_runs(const std::vector<std::string>& dirs, std::string chart)
   } else {
     std::printf("\nchart: %s\n", chart.c_str());
   }
+}
+
+// The edge map of the last run against the first (edge_map.py prints its table and says what
+// failed); false if it failed.
+inline bool draw_map(const std::vector<std::string>& dirs, const std::string& map) {
+  std::printf("\n");
+  std::fflush(stdout);  // (the script's lines come after the table)
+  const std::string command = python() + " \"" DYNROUTE_SUMO_MAP_SCRIPT "\" --out \"" + map +
+                              "\" \"" + dirs.front() + "\" \"" + dirs.back() + "\"";
+  return std::system(command.c_str()) == 0;
+}
+
+// Exit status 0, or 2 when the map was asked for and could not be drawn.
+inline int compare_runs(const std::vector<std::string>& dirs, const std::string& chart,
+                        const std::string& map = "") {
+  if (!map.empty() && dirs.size() < 2) {
+    throw dynroute::InvalidArgument("dynroute-sumo compare --map needs two runs or more, got " +
+                                    std::to_string(dirs.size()));
+  }
+  std::vector<Run> runs;
+  for (const auto& dir : dirs) runs.push_back(read_run(dir));
+  print_side_by_side(runs);
+  draw_chart(dirs, chart);
+  const bool mapped = map.empty() || draw_map(dirs, map);
   print_rationales(runs);
-  return 0;
+  return mapped ? 0 : 2;
 }
 
 }  // namespace sumo_driver

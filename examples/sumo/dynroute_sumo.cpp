@@ -3,6 +3,7 @@
 //   dynroute-sumo --scenario manhattan --policy bayes --penetration 0.3 --seed 1 --out runs/bayes
 //   dynroute-sumo --sumocfg grid4x4.sumocfg --policy sumo-rerouting --rerouting-period 60 ...
 //   dynroute-sumo compare runs/static runs/sumo-rerouting runs/bayes [--chart chart.png]
+//                         [--map map.png]
 //
 // SUMO reads the scenario's demand itself; dynroute-sumo reads only the net. The controlled
 // vehicles are chosen at departure by a seeded hash of their id (probability --penetration; only
@@ -62,10 +63,14 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   compare->add_option("--chart", chart,
                       "write the bar chart here (default DIR1/../comparison.png)");
+  std::string map;
+  compare->add_option("--map", map,
+                      "write a map of the net here: each edge coloured by the vehicle-seconds the "
+                      "last run spent on it minus the first's, its decisions marked");
   return driver_kit::cli_main(
       app, argc, argv, "dynroute-sumo",
       [&] {
         if (!compare->parsed()) check_run_options(o);
       },
-      [&] { return compare->parsed() ? compare_runs(compare_dirs, chart) : run(o); });
+      [&] { return compare->parsed() ? compare_runs(compare_dirs, chart, map) : run(o); });
 }

@@ -55,9 +55,9 @@ inline double end_of(const Options& o, const Scenario& s) {
   return std::isfinite(s.end) ? s.end + 1800 : s.begin + 86400;
 }
 
-// The file the user asked SUMO to write its warnings and errors to (--error-log), if any.
-inline std::optional<std::string> users_error_log(const Options& o) {
-  const std::string option = "--error-log";
+// The value of a SUMO option the user passed after --, if any ("--option value" or
+// "--option=value").
+inline std::optional<std::string> users_sumo_option(const Options& o, const std::string& option) {
   for (std::size_t i = 0; i < o.sumo_args.size(); ++i) {
     const std::string& arg = o.sumo_args[i];
     if (arg == option && i + 1 < o.sumo_args.size()) return o.sumo_args[i + 1];
@@ -66,10 +66,24 @@ inline std::optional<std::string> users_error_log(const Options& o) {
   return std::nullopt;
 }
 
+// The file the user asked SUMO to write its warnings and errors to (--error-log), if any.
+inline std::optional<std::string> users_error_log(const Options& o) {
+  return users_sumo_option(o, "--error-log");
+}
+
 // Where SUMO writes its warnings, and so the teleports' causes: the user's file, else
 // DIR/sumo-warnings.log.
 inline std::string error_log(const Options& o) {
   return users_error_log(o).value_or((fs::path(o.out) / "sumo-warnings.log").string());
+}
+
+// Where SUMO writes each vehicle's last route with the time it left each edge (vehroutes.xml;
+// `dynroute-sumo compare A B --map` draws the differences in the time spent on each edge): the
+// user's --vehroute-output, else DIR/vehroutes.xml. (Not SUMO's edgedata: with it, Debian's SUMO
+// 1.15 stopped on an assertion in MSMeanData for a rerouted vehicle in Ingolstadt21.)
+inline std::string vehroutes_file(const Options& o) {
+  return users_sumo_option(o, "--vehroute-output")
+      .value_or((fs::path(o.out) / "vehroutes.xml").string());
 }
 
 inline std::vector<std::string> sumo_command(const Options& o, const Scenario& s) {
@@ -94,6 +108,11 @@ inline std::vector<std::string> sumo_command(const Options& o, const Scenario& s
                                             "true"};
   cmd.insert(cmd.end(), options.begin(), options.end());
   if (!users_error_log(o)) cmd.insert(cmd.end(), {"--error-log", error_log(o)});
+  if (!users_sumo_option(o, "--vehroute-output")) {
+    cmd.insert(cmd.end(), {"--vehroute-output", vehroutes_file(o), "--vehroute-output.exit-times",
+                           "true", "--vehroute-output.last-route", "true",
+                           "--vehroute-output.write-unfinished", "true"});
+  }
   if (s.routes_on_command_line) {  // (a rewritten demand overrides the configuration's)
     std::vector<std::string> routes;
     for (const fs::path& file : s.routes) routes.push_back(file.string());
@@ -134,6 +153,7 @@ inline void print_table(const Options& o,
 struct Provenance {
   std::string commit;
   std::string backend;
+  std::string net = {};  // the net file the run read (report_run fills it in)
 };
 
 inline nlohmann::json metrics_json(const Options& o, const Provenance& from, const DriveResult& r,
@@ -144,7 +164,9 @@ inline nlohmann::json metrics_json(const Options& o, const Provenance& from, con
       {"provenance",
        {{"dynroute_commit", from.commit},
         {"sumo_version", r.sumo_version},
-        {"command", o.command}}},
+        {"command", o.command},
+        {"net", from.net},
+        {"vehroutes", vehroutes_file(o)}}},
       {"policy", o.policy},
       {"request", o.request.empty() ? nlohmann::json() : nlohmann::json(o.request)},
       {"coordination", o.coordination},
@@ -382,7 +404,9 @@ inline int report_run(const PreparedRun& p, const Provenance& from, const DriveR
       {"controlled", group(g.controlled, g.waiting_controlled)},
       {"uncontrolled", group(g.uncontrolled, g.waiting_all - g.waiting_controlled)}};
   if (!o.request.empty()) rows.emplace_back("requested", group(g.requested, g.waiting_requested));
-  report(o, from, r, rows);
+  Provenance with_net = from;
+  with_net.net = fs::absolute(p.scenario.net).string();
+  report(o, with_net, r, rows);
   if (!r.complete) {
     std::fprintf(stderr,
                  "dynroute-sumo: the run stopped at %.0f s on an error of %s (metrics so far "

@@ -40,6 +40,9 @@ def metrics_outside_timing(out):
     m = json.loads((out / "metrics.json").read_text())
     timing = m.pop("timing")
     command = m["provenance"].pop("command")
+    # SUMO's routes with exit times (for compare --map), in the run's own folder
+    assert m["provenance"].pop("vehroutes") == str(out / "vehroutes.xml")
+    assert (out / "vehroutes.xml").stat().st_size > 0
     return m, timing, command
 
 

@@ -4,7 +4,8 @@ vehicle arrives, SUMO took every route, decisions were made with rationales nami
 two runs with the same seed write identical metrics.json (outside "timing" and "provenance", which
 names the commit, SUMO's version and the command) and decisions.jsonl, the timing's parts add up
 and each decision's own latency lies inside its step's update, libtraci gives what libsumo gives, the sumo-rerouting mode equips exactly the controlled vehicles,
-and `compare` prints the modes and writes a PNG; --request rewrites the drawn share of the demand;
+and `compare` prints the modes and writes a PNG, and with --map the edge map of the two runs
+(from the vehroutes.xml SUMO wrote) with their totals; --request rewrites the drawn share of the demand;
 SUMO killed mid-run (libtraci) ends the run with exit 3, a message saying so and the metrics
 gathered so far, marked "complete": false. On Grid 4x4 (../shared; skipped without it, failed
 under CI=true): all controlled vehicles arrive, every decision's route was applied and none
@@ -26,6 +27,7 @@ import signal
 import subprocess
 import sys
 import time
+import xml.etree.ElementTree as ET
 
 
 def run(sim, *args):
@@ -134,7 +136,40 @@ def manhattan(sim, out):
     with open(chart, "rb") as f:
         check(f.read(8) == b"\x89PNG\r\n\x1a\n", "compare: the chart is not a PNG")
     check("Why (bayes+coord" in table, "compare: no sample rationales:\n" + table)
+    edge_map(sim, rerouting, first, out)
     print(f"manhattan: {m1['decisions']['count']} decisions; repeatable, libtraci = libsumo")
+
+
+def vehicle_seconds(run):
+    """Each edge's seconds in the run's vehroutes.xml: from leaving the previous edge (or
+    departing) to leaving it, along each vehicle's last route."""
+    seconds = {}
+    for vehicle in ET.parse(os.path.join(run, "vehroutes.xml")).getroot().iter("vehicle"):
+        route = [r for r in vehicle.iter("route") if r.get("exitTimes")][-1]
+        before = float(vehicle.get("depart"))
+        exits = map(float, route.get("exitTimes").split())
+        for edge, leave in zip(route.get("edges").split(), exits):
+            seconds[edge] = seconds.get(edge, 0) + leave - before
+            before = leave
+    return seconds
+
+
+def edge_map(sim, first, last, out):
+    """compare --map on two real runs: SUMO wrote each run's routes and exit times, the map is a
+    PNG, and the totals and the largest difference printed are those of the two vehroutes.xml."""
+    path = os.path.join(out, "map.png")
+    table = run(sim, "compare", first, last, "--chart", os.path.join(out, "chart.png"),
+                "--map", path)
+    with open(path, "rb") as f:
+        check(f.read(8) == b"\x89PNG\r\n\x1a\n", "compare --map: the map is not a PNG")
+    a, b = vehicle_seconds(first), vehicle_seconds(last)
+    check(sum(a.values()) > 0, "compare --map: no vehicle-seconds in vehroutes.xml")
+    total = f"sumo-rerouting {sum(a.values()):.0f}, bayes+coord {sum(b.values()):.0f}"
+    check(total in table, f"compare --map: want {total!r} in\n{table}")
+    diff = {e: b.get(e, 0) - a.get(e, 0) for e in set(a) | set(b)}
+    largest = min(diff, key=lambda e: (-abs(diff[e]), e))  # (ties: the first id)
+    check(f"| {largest} | " in table.split("| edge |")[1].splitlines()[2],
+          f"compare --map: the largest difference is {largest}'s:\n{table}")
 
 
 def load_static_reroutes(sim, out):
@@ -147,7 +182,6 @@ def load_static_reroutes(sim, out):
 
 def trip_ends(tripinfo):
     # {id: (departure edge, arrival edge)} from SUMO's tripinfo (lane ids are EDGE_INDEX).
-    import xml.etree.ElementTree as ET
     ends = {}
     for t in ET.parse(tripinfo).getroot().iter("tripinfo"):
         ends[t.get("id")] = (t.get("departLane").rsplit("_", 1)[0], t.get("arrivalLane").rsplit("_", 1)[0])

@@ -1,0 +1,204 @@
+#!/usr/bin/env python3
+"""Where two dynroute-sumo runs differ, edge by edge: the vehicle-seconds spent on each edge in run
+B minus run A, drawn on the net (red: B spent more time there, blue: less), with the places where
+B's navigator decided marked. Prints the totals and the edges that differ most. The seconds come
+from SUMO's vehroutes.xml (each vehicle's last route with the time it left each edge; an edge's
+time runs from leaving the previous edge, or departing, so the junction before it counts with it).
+
+    edge_map.py --out map.png [--net NET] [--top N] RUN_A RUN_B
+
+The net is the one RUN_A's metrics.json names (provenance.net) unless --net is given; both runs
+must have read the same net. Exit status 2, with the file named, for a missing or unreadable
+input."""
+import argparse
+import gzip
+import json
+import os
+import sys
+import xml.etree.ElementTree as ET
+
+
+class InputError(Exception):
+    pass
+
+
+def open_xml(path):
+    try:
+        return gzip.open(path, "rb") if path.endswith(".gz") else open(path, "rb")
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}") from e
+
+
+def parse_xml(path, tags):
+    """The elements of these tags, read as the file streams by."""
+    with open_xml(path) as f:
+        try:
+            for _, element in ET.iterparse(f):
+                if element.tag in tags:
+                    yield element
+        except ET.ParseError as e:
+            raise InputError(f"{path}: not XML ({e})") from e
+
+
+def read_metrics(run):
+    path = os.path.join(run, "metrics.json")
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}") from e
+    except ValueError as e:
+        raise InputError(f"{path}: not JSON ({e})") from e
+
+
+def vehroutes_path(run, metrics):
+    path = metrics.get("provenance", {}).get("vehroutes") or os.path.join(run, "vehroutes.xml")
+    if not os.path.exists(path):
+        raise InputError(f"{path} is missing: the run's SUMO wrote no vehicle routes "
+                         "(dynroute-sumo writes them since the edge map came; rerun the run)")
+    return path
+
+
+def vehicle_seconds(path):
+    """{edge id: seconds summed over the vehicles}, from each vehicle's route and exit times."""
+    seconds = {}
+    for vehicle in parse_xml(path, {"vehicle"}):
+        routes = [r for r in vehicle.iter("route") if r.get("exitTimes")]
+        if routes:
+            try:
+                before = float(vehicle.get("depart"))
+                exits = [float(t) for t in routes[-1].get("exitTimes").split()]
+            except (TypeError, ValueError) as e:
+                raise InputError(f"{path}: vehicle {vehicle.get('id')}'s depart or exit times "
+                                 f"cannot be read ({e})") from e
+            for edge, leave in zip(routes[-1].get("edges", "").split(), exits):
+                seconds[edge] = seconds.get(edge, 0.0) + leave - before
+                before = leave
+        vehicle.clear()
+    return seconds
+
+
+def edge_shapes(net_path):
+    """{edge id: [(x, y), ...]}, each normal edge's first lane's shape."""
+    shapes = {}
+    for edge in parse_xml(net_path, {"edge"}):
+        if edge.get("function") == "internal":
+            continue
+        lane = edge.find("lane")
+        if lane is not None and lane.get("shape"):
+            points = [tuple(map(float, p.split(",")[:2])) for p in lane.get("shape").split()]
+            shapes[edge.get("id")] = points
+        edge.clear()
+    if not shapes:
+        raise InputError(f"{net_path}: no edges with shapes (is it a SUMO .net.xml?)")
+    return shapes
+
+
+def decision_edges(run):
+    """{edge id: decisions made there} from the run's decisions.jsonl (empty if it has none)."""
+    counts = {}
+    path = os.path.join(run, "decisions.jsonl")
+    if not os.path.exists(path):
+        return counts
+    with open(path) as f:
+        for number, line in enumerate(f, 1):
+            try:
+                edge = json.loads(line)["edge"]
+            except (ValueError, KeyError) as e:
+                raise InputError(f"{path}:{number}: not a decision record ({e})") from e
+            counts[edge] = counts.get(edge, 0) + 1
+    return counts
+
+
+def differences(a, b):
+    """[(edge, a, b, b - a)] for every edge either run counted, largest |b - a| first."""
+    rows = [(e, a.get(e, 0.0), b.get(e, 0.0), b.get(e, 0.0) - a.get(e, 0.0))
+            for e in set(a) | set(b)]
+    return sorted(rows, key=lambda r: (-abs(r[3]), r[0]))
+
+
+def report(rows, names, top):
+    total_a = sum(r[1] for r in rows)
+    total_b = sum(r[2] for r in rows)
+    print(f"vehicle-seconds on the net's edges: {names[0]} {total_a:.0f}, {names[1]} {total_b:.0f},"
+          f" {names[1]} - {names[0]} {total_b - total_a:+.0f}")
+    print(f"| edge | {names[0]} s | {names[1]} s | difference s |")
+    print("|---|---|---|---|")
+    for edge, a, b, d in rows[:top]:
+        print(f"| {edge} | {a:.0f} | {b:.0f} | {d:+.0f} |")
+
+
+def draw(shapes, rows, decided, names, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import TwoSlopeNorm
+
+    diff = {r[0]: r[3] for r in rows}
+    largest = max([abs(d) for d in diff.values()] + [1.0])
+    fig, ax = plt.subplots(figsize=(9, 8))
+    ax.add_collection(LineCollection(list(shapes.values()), colors="0.85", linewidths=0.6))
+    changed = [e for e in shapes if diff.get(e, 0.0) != 0.0]
+    lines = LineCollection([shapes[e] for e in changed], cmap="RdBu_r",
+                           norm=TwoSlopeNorm(0.0, -largest, largest),
+                           linewidths=[0.8 + 3.2 * abs(diff[e]) / largest for e in changed])
+    lines.set_array([diff[e] for e in changed])
+    ax.add_collection(lines)
+    points = [(shapes[e][-1], n) for e, n in decided.items() if e in shapes]
+    if points:
+        ax.scatter([p[0] for p, _ in points], [p[1] for p, _ in points],
+                   s=[6 + 2 * n ** 0.5 for _, n in points], c="k", marker="o", zorder=3,
+                   label=f"{names[1]}'s decisions (at the end of the vehicle's edge)")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), fontsize=8, frameon=False)
+    fig.colorbar(lines, ax=ax, shrink=0.7,
+                 label=f"vehicle-seconds, {names[1]} - {names[0]} (red: more in {names[1]})")
+    ax.autoscale()
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    ax.set_title(f"Where {names[1]} spent more (red) or less (blue) time than {names[0]}")
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
+    plt.close(fig)
+
+
+def run_name(run, metrics):
+    name = metrics.get("policy", os.path.basename(os.path.normpath(run)))
+    return name + ("+coord" if metrics.get("coordination") == "on" else "")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True, help="the PNG to write")
+    parser.add_argument("--net", help="the SUMO net (default: the one RUN_A's metrics.json names)")
+    parser.add_argument("--top", type=int, default=10, help="edges listed (default 10)")
+    parser.add_argument("run_a")
+    parser.add_argument("run_b")
+    args = parser.parse_args()
+    try:
+        metrics = [read_metrics(args.run_a), read_metrics(args.run_b)]
+        nets = [m.get("provenance", {}).get("net") for m in metrics]
+        net = args.net or nets[0]
+        if not net:
+            raise InputError(f"{args.run_a}/metrics.json names no net: give --net")
+        shapes = edge_shapes(net)
+        other = nets[1] if not args.net and nets[1] else net
+        if os.path.abspath(other) != os.path.abspath(net) and edge_shapes(other) != shapes:
+            # (each run of a generated scenario has its own copy of the net)
+            raise InputError(f"the runs read different nets: {net} and {other}")
+        seconds = [vehicle_seconds(vehroutes_path(r, m))
+                   for r, m in zip((args.run_a, args.run_b), metrics)]
+        names = [run_name(r, m) for r, m in zip((args.run_a, args.run_b), metrics)]
+        if names[0] == names[1]:
+            names = ["A", "B"]
+        rows = differences(*seconds)
+        report(rows, names, args.top)
+        draw(shapes, rows, decision_edges(args.run_b), names, args.out)
+    except InputError as e:
+        print(f"edge_map.py: {e}", file=sys.stderr)
+        sys.exit(2)
+    print(f"map: {args.out}")
+
+
+if __name__ == "__main__":
+    main()
