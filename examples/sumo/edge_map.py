@@ -117,15 +117,14 @@ def differences(a, b):
     return sorted(rows, key=lambda r: (-abs(r[3]), r[0]))
 
 
-def report(rows, names, top):
+def report_lines(rows, names, top):
     total_a = sum(r[1] for r in rows)
     total_b = sum(r[2] for r in rows)
-    print(f"vehicle-seconds on the net's edges: {names[0]} {total_a:.0f}, {names[1]} {total_b:.0f},"
-          f" {names[1]} - {names[0]} {total_b - total_a:+.0f}")
-    print(f"| edge | {names[0]} s | {names[1]} s | difference s |")
-    print("|---|---|---|---|")
-    for edge, a, b, d in rows[:top]:
-        print(f"| {edge} | {a:.0f} | {b:.0f} | {d:+.0f} |")
+    lines = [f"vehicle-seconds on the net's edges: {names[0]} {total_a:.0f}, {names[1]} "
+             f"{total_b:.0f}, {names[1]} - {names[0]} {total_b - total_a:+.0f}",
+             f"| edge | {names[0]} s | {names[1]} s | difference s |", "|---|---|---|---|"]
+    lines += [f"| {edge} | {a:.0f} | {b:.0f} | {d:+.0f} |" for edge, a, b, d in rows[:top]]
+    return lines
 
 
 def draw(shapes, rows, decided, names, out):
@@ -167,6 +166,29 @@ def run_name(run, metrics):
     return name + ("+coord" if metrics.get("coordination") == "on" else "")
 
 
+def edge_map(run_a, run_b, out, net=None, top=10):
+    """Draws the map of run_b against run_a into out; returns the totals line and the table of the
+    `top` edges that differ most. Raises InputError for a missing or unreadable input."""
+    metrics = [read_metrics(run_a), read_metrics(run_b)]
+    nets = [m.get("provenance", {}).get("net") for m in metrics]
+    chosen = net or nets[0]
+    if not chosen:
+        raise InputError(f"{run_a}/metrics.json names no net: give --net")
+    shapes = edge_shapes(chosen)
+    other = nets[1] if not net and nets[1] else chosen
+    if os.path.abspath(other) != os.path.abspath(chosen) and edge_shapes(other) != shapes:
+        # (each run of a generated scenario has its own copy of the net)
+        raise InputError(f"the runs read different nets: {chosen} and {other}")
+    runs = (run_a, run_b)
+    seconds = [vehicle_seconds(vehroutes_path(r, m)) for r, m in zip(runs, metrics)]
+    names = [run_name(r, m) for r, m in zip(runs, metrics)]
+    if names[0] == names[1]:
+        names = ["A", "B"]
+    rows = differences(*seconds)
+    draw(shapes, rows, decision_edges(run_b), names, out)
+    return report_lines(rows, names, top)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="the PNG to write")
@@ -176,27 +198,11 @@ def main():
     parser.add_argument("run_b")
     args = parser.parse_args()
     try:
-        metrics = [read_metrics(args.run_a), read_metrics(args.run_b)]
-        nets = [m.get("provenance", {}).get("net") for m in metrics]
-        net = args.net or nets[0]
-        if not net:
-            raise InputError(f"{args.run_a}/metrics.json names no net: give --net")
-        shapes = edge_shapes(net)
-        other = nets[1] if not args.net and nets[1] else net
-        if os.path.abspath(other) != os.path.abspath(net) and edge_shapes(other) != shapes:
-            # (each run of a generated scenario has its own copy of the net)
-            raise InputError(f"the runs read different nets: {net} and {other}")
-        seconds = [vehicle_seconds(vehroutes_path(r, m))
-                   for r, m in zip((args.run_a, args.run_b), metrics)]
-        names = [run_name(r, m) for r, m in zip((args.run_a, args.run_b), metrics)]
-        if names[0] == names[1]:
-            names = ["A", "B"]
-        rows = differences(*seconds)
-        report(rows, names, args.top)
-        draw(shapes, rows, decision_edges(args.run_b), names, args.out)
+        lines = edge_map(args.run_a, args.run_b, args.out, args.net, args.top)
     except InputError as e:
         print(f"edge_map.py: {e}", file=sys.stderr)
         sys.exit(2)
+    print("\n".join(lines))
     print(f"map: {args.out}")
 
 

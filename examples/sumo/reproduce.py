@@ -27,6 +27,7 @@ DATA_DIR is ../shared/data (the nets' folders as its README lists them).
 """
 import argparse
 import concurrent.futures
+import importlib.util
 import json
 import os
 import platform
@@ -564,6 +565,7 @@ def write_doc(metrics, seeds, args, jobs, path):
     out += ["## Request experiment at 15 % (Table 5)", ""] + verdict5(metrics, seeds) + [""]
     out += ["What the figures mean, where a target is missed and what we learnt: "
             "[results-discussion.md](results-discussion.md).", ""]
+    out += maps_section(jobs, seeds[0], path)
     out += ["## Table 3 by network", ""]
     for net in NETWORKS:
         out += [f"### {net['name']}", ""] + table3_rows(metrics, net["name"], seeds) + [""]
@@ -578,6 +580,47 @@ def write_doc(metrics, seeds, args, jobs, path):
     with open(path, "w") as f:
         f.write("\n".join(out))
     print(f"reproduce: wrote {path}", file=sys.stderr)
+
+
+def load_edge_map():
+    """examples/sumo/edge_map.py, beside this script, as a module."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "edge_map.py")
+    spec = importlib.util.spec_from_file_location("edge_map", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def maps_section(jobs, seed, page):
+    """For each network, the map of seed's bayes run against the device's (edge_map.py), drawn
+    into PAGE-maps/NETWORK.png beside the page, with its five edges that differ most. A network
+    whose runs cannot be mapped says why; no map at all, no section."""
+    edge_map = load_edge_map()
+    outs = {job["key"]: job["out"] for job in jobs}
+    folder = os.path.splitext(page)[0] + "-maps"
+    lines, drawn = [], 0
+    for net in NETWORKS:
+        device, bayes = (outs.get(("3", net["name"], mode, seed, None))
+                         for mode in ("sumo-rerouting", "bayes"))
+        if not device or not bayes:
+            continue
+        png = os.path.join(folder, slug(net["name"]) + ".png")
+        os.makedirs(folder, exist_ok=True)
+        try:
+            table = edge_map.edge_map(device, bayes, png, top=5)
+        except edge_map.InputError as e:
+            lines += [f"### {net['name']}", "", f"No map: {e}.", ""]
+            continue
+        drawn += 1
+        picture = os.path.relpath(png, os.path.dirname(os.path.abspath(page)))
+        lines += [f"### {net['name']}", "", f"![{net['name']}]({picture})", ""] + table + [""]
+    if drawn == 0:
+        return []
+    return [f"## Where time is won and lost (seed {seed}, bayes against the device)", "",
+            "Each edge coloured by the vehicle-seconds all vehicles spent on it in the bayes run "
+            "minus the device's run (red: more under bayes), from SUMO's vehroutes.xml; the dots "
+            "are where bayes decided (`dynroute-sumo compare DEVICE BAYES --map FILE`).", ""] + \
+        lines
 
 
 # The sections other scripts write into the page (soak.py, stress.py), kept as they are.

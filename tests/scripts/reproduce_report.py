@@ -119,7 +119,54 @@ def main():
     check(reproduce.headroom_lines(jobs, SEEDS) == [], "no rows left: the table must go")
     verdicts(reproduce)
     overhead(reproduce)
+    maps(reproduce, os.path.join(work, "maps"))
     print("reproduce_report: ok")
+
+
+def mapped_run(path, policy, exits):
+    """A run over tests/scripts/tiny.net.xml whose one vehicle departs at 0 and leaves E0 and E1
+    at these times; no vehroutes.xml for exits None."""
+    os.makedirs(path, exist_ok=True)
+    net = os.path.join(os.path.dirname(os.path.abspath(__file__)), "tiny.net.xml")
+    with open(os.path.join(path, "metrics.json"), "w") as f:
+        json.dump({"policy": policy, "provenance": {"net": net}}, f)
+    if exits:
+        with open(os.path.join(path, "vehroutes.xml"), "w") as f:
+            f.write(f'<routes><vehicle id="v" depart="0"><route edges="E0 E1" exitTimes="{exits}"/>'
+                    "</vehicle></routes>\n")
+
+
+def maps(reproduce, work):
+    """Grid 4x4, seed 1: the device's vehicle leaves E0 at 10 and E1 at 30 (10 s, 20 s), bayes's
+    at 10 and 25 (10 s, 15 s): E1 -5, E0 0. Cologne3's device run has no vehroutes.xml: said so.
+    Without any mappable network the section goes."""
+    runs = {("Grid 4x4", "sumo-rerouting"): "10 30", ("Grid 4x4", "bayes"): "10 25",
+            ("Cologne3", "sumo-rerouting"): None, ("Cologne3", "bayes"): "5 9"}
+    jobs = []
+    for (net, mode), exits in runs.items():
+        out = os.path.join(work, slug_of(net), mode)
+        mapped_run(out, mode, exits)
+        jobs.append({"key": ("3", net, mode, 1, None), "out": out})
+    page = os.path.join(work, "page.md")
+    lines = reproduce.maps_section(jobs, 1, page)
+    check(lines[0] == "## Where time is won and lost (seed 1, bayes against the device)",
+          f"maps: {lines[:1]}")
+    grid = lines.index("### Grid 4x4")
+    want = ["### Grid 4x4", "", "![Grid 4x4](page-maps/grid4x4.png)", "",
+            "vehicle-seconds on the net's edges: sumo-rerouting 30, bayes 25, "
+            "bayes - sumo-rerouting -5", "| edge | sumo-rerouting s | bayes s | difference s |",
+            "|---|---|---|---|", "| E1 | 20 | 15 | -5 |", "| E0 | 10 | 10 | +0 |", ""]
+    check(lines[grid:grid + len(want)] == want, "maps, Grid 4x4:\n" + "\n".join(lines))
+    check(os.path.getsize(os.path.join(work, "page-maps", "grid4x4.png")) > 0, "no Grid 4x4 map")
+    cologne = lines.index("### Cologne3")
+    missing = os.path.join(work, "cologne3", "sumo-rerouting", "vehroutes.xml")
+    check(lines[cologne + 2].startswith(f"No map: {missing} is missing"), f"maps: {lines}")
+    check(reproduce.maps_section([j for j in jobs if "Cologne3" in j["key"]], 1, page) == [],
+          "no network mapped: no section")
+
+
+def slug_of(name):
+    return name.lower().replace(" ", "")
 
 
 def table3_run(loss, arrived, count=10, uncontrolled_arrived=20):
