@@ -127,6 +127,16 @@ def report_lines(rows, names, top):
     return lines
 
 
+def colour_limit(differences):
+    """Where the colour scale ends: the 95th percentile of the edges' |differences| (at least 1),
+    so that one edge with a huge difference does not wash out all the others; the edges beyond
+    get the scale's last colour, and the table lists them."""
+    sizes = sorted(abs(d) for d in differences if d != 0)
+    if not sizes:
+        return 1.0
+    return max(1.0, sizes[min(len(sizes) - 1, int(0.95 * len(sizes)))])
+
+
 def draw(shapes, rows, decided, names, out):
     import matplotlib
     matplotlib.use("Agg")
@@ -135,13 +145,14 @@ def draw(shapes, rows, decided, names, out):
     from matplotlib.colors import TwoSlopeNorm
 
     diff = {r[0]: r[3] for r in rows}
-    largest = max([abs(d) for d in diff.values()] + [1.0])
+    largest = colour_limit(list(diff.values()))
     fig, ax = plt.subplots(figsize=(9, 8))
     ax.add_collection(LineCollection(list(shapes.values()), colors="0.85", linewidths=0.6))
     changed = [e for e in shapes if diff.get(e, 0.0) != 0.0]
     lines = LineCollection([shapes[e] for e in changed], cmap="RdBu_r",
                            norm=TwoSlopeNorm(0.0, -largest, largest),
-                           linewidths=[0.8 + 3.2 * abs(diff[e]) / largest for e in changed])
+                           linewidths=[0.8 + 3.2 * min(abs(diff[e]) / largest, 1.0)
+                                       for e in changed])
     lines.set_array([diff[e] for e in changed])
     ax.add_collection(lines)
     points = [(shapes[e][-1], n) for e, n in decided.items() if e in shapes]
@@ -150,8 +161,10 @@ def draw(shapes, rows, decided, names, out):
                    s=[6 + 2 * n ** 0.5 for _, n in points], c="k", marker="o", zorder=3,
                    label=f"{names[1]}'s decisions (at the end of the vehicle's edge)")
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), fontsize=8, frameon=False)
-    fig.colorbar(lines, ax=ax, shrink=0.7,
-                 label=f"vehicle-seconds, {names[1]} - {names[0]} (red: more in {names[1]})")
+    clipped = max([abs(d) for d in diff.values()] + [0.0]) > largest
+    fig.colorbar(lines, ax=ax, shrink=0.7, extend="both" if clipped else "neither",
+                 label=f"vehicle-seconds, {names[1]} - {names[0]} (red: more in {names[1]})"
+                 + (f"; the scale ends at \u00b1{largest:.0f}" if clipped else ""))
     ax.autoscale()
     ax.set_aspect("equal")
     ax.set_axis_off()

@@ -10,6 +10,7 @@ Then each bad input: exit 2 and the file named.
 
     edge_map_test.py EDGE_MAP_PY WORK_DIR
 """
+import importlib.util
 import json
 import os
 import shutil
@@ -99,7 +100,21 @@ def main():
                  "a bad exit time")
     expect_error(script, ["--out", out, a, os.path.join(work, "none")],
                  f"cannot read {work}/none/metrics.json", "no such run")
+    colour_scale(script)
     print("edge_map: ok")
+
+
+def colour_scale(script):
+    """The colour scale ends at the 95th percentile of the non-zero |differences|: of 1..100 s (in
+    either sign) at 96, the sorted list's 96th; of five, at the largest; never below 1."""
+    spec = importlib.util.spec_from_file_location("edge_map", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    hundred = [(-1) ** d * d for d in range(1, 101)] + [0.0] * 50
+    checks = [(hundred, 96), ([3, -5, 1, 2, 4], 5), ([0.2, -0.1], 1.0), ([], 1.0), ([0, 0], 1.0)]
+    for values, want in checks:
+        got = module.colour_limit(values)
+        check(got == want, f"colour_limit({values[:6]}...) = {got}, want {want}")
 
 
 if __name__ == "__main__":
