@@ -61,9 +61,11 @@ def vehroutes_path(run, metrics):
 
 def vehicle_seconds(path):
     """{edge id: seconds summed over the vehicles}, from each vehicle's route and exit times."""
-    seconds = {}
+    seconds, vehicles, timed = {}, 0, 0
     for vehicle in parse_xml(path, {"vehicle"}):
         routes = [r for r in vehicle.iter("route") if r.get("exitTimes")]
+        vehicles += 1
+        timed += bool(routes)
         if routes:
             try:
                 before = float(vehicle.get("depart"))
@@ -75,6 +77,9 @@ def vehicle_seconds(path):
                 seconds[edge] = seconds.get(edge, 0.0) + leave - before
                 before = leave
         vehicle.clear()
+    if vehicles and not timed:
+        raise InputError(f"{path}: none of its {vehicles} vehicles has exit times (SUMO writes "
+                         "them with --vehroute-output.exit-times true)")
     return seconds
 
 

@@ -98,6 +98,12 @@ def main():
     expect_error(script, ["--out", out, a, os.path.join(work, "d")],
                  f"{work}/d/vehroutes.xml: vehicle v1's depart or exit times cannot be read",
                  "a bad exit time")
+    untimed = os.path.join(work, "e")
+    write_run(untimed, "bayes", [])
+    with open(os.path.join(untimed, "vehroutes.xml"), "w") as f:
+        f.write('<routes><vehicle id="v1" depart="0"><route edges="E0"/></vehicle></routes>\n')
+    expect_error(script, ["--out", out, a, untimed],
+                 f"{untimed}/vehroutes.xml: none of its 1 vehicles has exit times", "no exit times")
     expect_error(script, ["--out", out, a, os.path.join(work, "none")],
                  f"cannot read {work}/none/metrics.json", "no such run")
     colour_scale(script)
