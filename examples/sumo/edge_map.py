@@ -2,8 +2,10 @@
 """Where two dynroute-sumo runs differ, edge by edge: the vehicle-seconds spent on each edge in run
 B minus run A, drawn on the net (red: B spent more time there, blue: less), with the places where
 B's navigator decided marked. Prints the totals and the edges that differ most. The seconds come
-from SUMO's vehroutes.xml (each vehicle's last route with the time it left each edge; an edge's
-time runs from leaving the previous edge, or departing, so the junction before it counts with it).
+from SUMO's vehroutes.xml: each vehicle's last route with the time it left each edge, an edge's
+time running from the previous exit (or the departure: the wait to be inserted is not in it) to
+its own; the junctions between edges count with one of their neighbours, and a teleport's time
+with the edges it skipped.
 
     edge_map.py --out map.png [--net NET] [--top N] RUN_A RUN_B
 
@@ -52,35 +54,49 @@ def read_metrics(run):
 
 
 def vehroutes_path(run, metrics):
-    path = metrics.get("provenance", {}).get("vehroutes") or os.path.join(run, "vehroutes.xml")
+    """The run's own DIR/vehroutes.xml, else the file its metrics.json names (a user's
+    --vehroute-output)."""
+    path = os.path.join(run, "vehroutes.xml")
+    if not os.path.exists(path):
+        path = metrics.get("provenance", {}).get("vehroutes") or path
     if not os.path.exists(path):
         raise InputError(f"{path} is missing: the run's SUMO wrote no vehicle routes "
                          "(dynroute-sumo writes them since the edge map came; rerun the run)")
     return path
 
 
-def vehicle_seconds(path):
-    """{edge id: seconds summed over the vehicles}, from each vehicle's route and exit times."""
+def vehicle_seconds(path, end=None):
+    """{edge id: seconds summed over the vehicles}, from each vehicle's route and exit times. SUMO
+    pads the exit times of the edges a vehicle had not left when the run ended with -1: the first
+    of those is the edge it was on, credited up to `end` (the run's end; left out without it)."""
     seconds, vehicles, timed = {}, 0, 0
     for vehicle in parse_xml(path, {"vehicle"}):
         routes = [r for r in vehicle.iter("route") if r.get("exitTimes")]
         vehicles += 1
         timed += bool(routes)
         if routes:
-            try:
-                before = float(vehicle.get("depart"))
-                exits = [float(t) for t in routes[-1].get("exitTimes").split()]
-            except (TypeError, ValueError) as e:
-                raise InputError(f"{path}: vehicle {vehicle.get('id')}'s depart or exit times "
-                                 f"cannot be read ({e})") from e
-            for edge, leave in zip(routes[-1].get("edges", "").split(), exits):
-                seconds[edge] = seconds.get(edge, 0.0) + leave - before
-                before = leave
+            add_route_seconds(path, vehicle, routes[-1], end, seconds)
         vehicle.clear()
     if vehicles and not timed:
         raise InputError(f"{path}: none of its {vehicles} vehicles has exit times (SUMO writes "
                          "them with --vehroute-output.exit-times true)")
     return seconds
+
+
+def add_route_seconds(path, vehicle, route, end, seconds):
+    try:
+        before = float(vehicle.get("depart"))
+        exits = [float(t) for t in route.get("exitTimes").split()]
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{path}: vehicle {vehicle.get('id')}'s depart or exit times cannot be "
+                         f"read ({e})") from e
+    for edge, leave in zip(route.get("edges", "").split(), exits):
+        if leave < 0:  # still on this edge at the end
+            if end is not None:
+                seconds[edge] = seconds.get(edge, 0.0) + max(0.0, end - before)
+            return
+        seconds[edge] = seconds.get(edge, 0.0) + leave - before
+        before = leave
 
 
 def edge_shapes(net_path):
@@ -198,7 +214,7 @@ def edge_map(run_a, run_b, out, net=None, top=10):
         # (each run of a generated scenario has its own copy of the net)
         raise InputError(f"the runs read different nets: {chosen} and {other}")
     runs = (run_a, run_b)
-    seconds = [vehicle_seconds(vehroutes_path(r, m)) for r, m in zip(runs, metrics)]
+    seconds = [vehicle_seconds(vehroutes_path(r, m), m.get("end")) for r, m in zip(runs, metrics)]
     names = [run_name(r, m) for r, m in zip(runs, metrics)]
     if names[0] == names[1]:
         names = ["A", "B"]

@@ -205,10 +205,18 @@ def change(ours, theirs):
     return 100 * (ours - theirs) / theirs if theirs else float("nan")
 
 
-# Student's t, 97.5 % quantile, by degrees of freedom (1-30); beyond, the normal's 1.96.
+# Student's t, 97.5 % quantile, by degrees of freedom (1-30, then 40, 60, 120); between two rows
+# the lower one's (the wider interval).
 T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
         2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060,
         2.056, 2.052, 2.048, 2.045, 2.042]
+T975_BEYOND = [(120, 1.980), (60, 2.000), (40, 2.021), (30, 2.042)]
+
+
+def t975(df):
+    if df <= len(T975):
+        return T975[df - 1]
+    return next(t for low, t in T975_BEYOND if df >= low)
 
 
 def paired_interval(differences):
@@ -219,11 +227,13 @@ def paired_interval(differences):
     if n < 2:
         return centre, None, None
     sd = (sum((d - centre) ** 2 for d in differences) / (n - 1)) ** 0.5
-    half = (T975[n - 2] if n - 1 <= len(T975) else 1.96) * sd / n ** 0.5
+    half = t975(n - 1) * sd / n ** 0.5
     return centre, centre - half, centre + half
 
 
 def paired_text(differences):
+    if not differences:
+        return "no seed with both runs"
     centre, low, high = paired_interval(differences)
     if low is None:
         return f"{centre:+.1f} (one seed)"
@@ -608,7 +618,7 @@ def maps_section(jobs, seed, page):
         os.makedirs(folder, exist_ok=True)
         try:
             table = edge_map.edge_map(device, bayes, png, top=5)
-        except edge_map.InputError as e:
+        except (edge_map.InputError, ImportError, ValueError) as e:  # (no matplotlib, a bad shape)
             lines += [f"### {net['name']}", "", f"No map: {e}.", ""]
             continue
         drawn += 1

@@ -55,7 +55,7 @@ inline double end_of(const Options& o, const Scenario& s) {
   return std::isfinite(s.end) ? s.end + 1800 : s.begin + 86400;
 }
 
-// The value of a SUMO option the user passed after --, if any ("--option value" or
+// The value of a SUMO option the user passed with --sumo-arg, if any ("--option value" or
 // "--option=value").
 inline std::optional<std::string> users_sumo_option(const Options& o, const std::string& option) {
   for (std::size_t i = 0; i < o.sumo_args.size(); ++i) {
@@ -108,10 +108,12 @@ inline std::vector<std::string> sumo_command(const Options& o, const Scenario& s
                                             "true"};
   cmd.insert(cmd.end(), options.begin(), options.end());
   if (!users_error_log(o)) cmd.insert(cmd.end(), {"--error-log", error_log(o)});
-  if (!users_sumo_option(o, "--vehroute-output")) {
-    cmd.insert(cmd.end(), {"--vehroute-output", vehroutes_file(o), "--vehroute-output.exit-times",
-                           "true", "--vehroute-output.last-route", "true",
-                           "--vehroute-output.write-unfinished", "true"});
+  if (!users_sumo_option(o, "--vehroute-output")) {  // (the user's own file is left as asked)
+    cmd.insert(cmd.end(), {"--vehroute-output", vehroutes_file(o)});
+    for (const char* option : {"--vehroute-output.exit-times", "--vehroute-output.last-route",
+                               "--vehroute-output.write-unfinished"}) {
+      if (!users_sumo_option(o, option)) cmd.insert(cmd.end(), {option, "true"});
+    }
   }
   if (s.routes_on_command_line) {  // (a rewritten demand overrides the configuration's)
     std::vector<std::string> routes;

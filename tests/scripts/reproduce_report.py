@@ -235,7 +235,8 @@ def overhead(reproduce):
 def paired(reproduce, key):
     """Three seeds, the device at 100 s each, bayes at 90, 80, 70 s: changes -10, -20, -30 %, their
     mean -20, standard deviation 10, so the 95 % interval is -20 +- 4.303 x 10 / sqrt(3) = +- 24.8:
-    [-44.8, +4.8]. One seed: its change, no interval."""
+    [-44.8, +4.8]. One seed: its change, no interval. Beyond 30 degrees of freedom the quantile
+    of the table's row at or below them."""
     seeds = [1, 2, 3]
     metrics = {key("sumo-rerouting", s): table3_run(100, 10) for s in seeds}
     metrics.update({key("bayes", s): table3_run(100 - 10 * s, 10) for s in seeds})
@@ -245,8 +246,12 @@ def paired(reproduce, key):
     check("| -20.0 % (-20) | -20.0 (one seed) |" in row, f"one seed: {row}")
     centre, low, high = reproduce.paired_interval([1.0] * 40)
     check((centre, low, high) == (1.0, 1.0, 1.0), f"40 equal seeds: {centre} [{low}, {high}]")
-    centre, low, high = reproduce.paired_interval([0.0, 2.0] * 20)  # sd 1.013, normal quantile
-    check(abs(high - 1 - 1.96 * 1.0127 / 40 ** 0.5) < 1e-3, f"40 seeds: [{low}, {high}]")
+    for n, t in ((40, 2.042), (41, 2.021), (61, 2.000), (200, 1.980)):  # df 39, 40, 60, 199
+        values = [0.0, 2.0] * (n // 2) + [1.0] * (n % 2)
+        sd = (sum((v - 1) ** 2 for v in values) / (n - 1)) ** 0.5
+        centre, low, high = reproduce.paired_interval(values)
+        check(abs(high - 1 - t * sd / n ** 0.5) < 1e-9, f"{n} seeds: [{low}, {high}], t {t}")
+    check(reproduce.paired_text([]) == "no seed with both runs", "no paired seed")
 
 
 def verdicts(reproduce):

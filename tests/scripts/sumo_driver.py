@@ -140,36 +140,35 @@ def manhattan(sim, out):
     print(f"manhattan: {m1['decisions']['count']} decisions; repeatable, libtraci = libsumo")
 
 
-def vehicle_seconds(run):
-    """Each edge's seconds in the run's vehroutes.xml: from leaving the previous edge (or
-    departing) to leaving it, along each vehicle's last route."""
-    seconds = {}
-    for vehicle in ET.parse(os.path.join(run, "vehroutes.xml")).getroot().iter("vehicle"):
-        route = [r for r in vehicle.iter("route") if r.get("exitTimes")][-1]
-        before = float(vehicle.get("depart"))
-        exits = map(float, route.get("exitTimes").split())
-        for edge, leave in zip(route.get("edges").split(), exits):
-            seconds[edge] = seconds.get(edge, 0) + leave - before
-            before = leave
-    return seconds
+def trip_seconds(run):
+    """The vehicles' time in the net by SUMO's tripinfo.xml: the sum of their durations (every
+    vehicle of these runs arrives)."""
+    trips = ET.parse(os.path.join(run, "tripinfo.xml")).getroot().iter("tripinfo")
+    return sum(float(t.get("duration")) for t in trips)
 
 
 def edge_map(sim, first, last, out):
-    """compare --map on two real runs: SUMO wrote each run's routes and exit times, the map is a
-    PNG, and the totals and the largest difference printed are those of the two vehroutes.xml."""
+    """compare --map on two real runs: the map is a PNG; each run's total vehicle-seconds (from
+    the vehroutes.xml SUMO wrote) is its vehicles' time in tripinfo.xml; each listed edge's
+    difference is its two figures' and the list runs from the largest difference down."""
     path = os.path.join(out, "map.png")
     table = run(sim, "compare", first, last, "--chart", os.path.join(out, "chart.png"),
                 "--map", path)
     with open(path, "rb") as f:
         check(f.read(8) == b"\x89PNG\r\n\x1a\n", "compare --map: the map is not a PNG")
-    a, b = vehicle_seconds(first), vehicle_seconds(last)
-    check(sum(a.values()) > 0, "compare --map: no vehicle-seconds in vehroutes.xml")
-    total = f"sumo-rerouting {sum(a.values()):.0f}, bayes+coord {sum(b.values()):.0f}"
-    check(total in table, f"compare --map: want {total!r} in\n{table}")
-    diff = {e: b.get(e, 0) - a.get(e, 0) for e in set(a) | set(b)}
-    largest = min(diff, key=lambda e: (-abs(diff[e]), e))  # (ties: the first id)
-    check(f"| {largest} | " in table.split("| edge |")[1].splitlines()[2],
-          f"compare --map: the largest difference is {largest}'s:\n{table}")
+    totals = re.search(r"vehicle-seconds on the net's edges: sumo-rerouting (\d+), "
+                       r"bayes\+coord (\d+)", table)
+    check(totals is not None and abs(int(totals[1]) - trip_seconds(first)) <= 1
+          and abs(int(totals[2]) - trip_seconds(last)) <= 1,
+          f"compare --map: want the totals {trip_seconds(first):.0f} and "
+          f"{trip_seconds(last):.0f} (tripinfo.xml) in\n{table}")
+    rows = [line.split("|")[1:5] for line in table.split("| edge |")[1].splitlines()[2:]
+            if line.startswith("| ")]
+    check(len(rows) == 10, f"compare --map: {len(rows)} edges listed, not 10:\n{table}")
+    diffs = [float(d) for _, _, _, d in rows]
+    check(all(abs(float(b) - float(a) - d) <= 1 for (_, a, b, _), d in zip(rows, diffs))
+          and diffs[0] != 0 and [abs(d) for d in diffs] == sorted(map(abs, diffs), reverse=True),
+          f"compare --map: the listed differences:\n{table}")
 
 
 def load_static_reroutes(sim, out):
