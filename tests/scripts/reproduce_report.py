@@ -144,7 +144,7 @@ def maps(reproduce, work):
             ("Cologne3", "sumo-rerouting"): None, ("Cologne3", "bayes"): "5 9"}
     jobs = []
     for (net, mode), exits in runs.items():
-        out = os.path.join(work, slug_of(net), mode)
+        out = os.path.join(work, reproduce.slug(net), mode)
         mapped_run(out, mode, exits)
         jobs.append({"key": ("3", net, mode, 1, None), "out": out})
     page = os.path.join(work, "page.md")
@@ -163,10 +163,6 @@ def maps(reproduce, work):
     check(lines[cologne + 2].startswith(f"No map: {missing} is missing"), f"maps: {lines}")
     check(reproduce.maps_section([j for j in jobs if "Cologne3" in j["key"]], 1, page) == [],
           "no network mapped: no section")
-
-
-def slug_of(name):
-    return name.lower().replace(" ", "")
 
 
 def table3_run(loss, arrived, count=10, uncontrolled_arrived=20):
