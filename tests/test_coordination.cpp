@@ -1,5 +1,5 @@
-// Coordination, on a diamond net written here: the ledger's counts and BPR delays worked out by
-// hand; herding (50 vehicles, one origin and destination, leaving together: without coordination
+// Coordination, on a diamond net written here: the ledger's counts and queue delays worked out
+// by hand; herding (50 vehicles, one origin and destination, leaving together: without coordination
 // they all take one branch, with it they spread and arrive sooner, as the queue simulator
 // measures); decisions identical for 1 and 2 threads; a vehicle whose destination its avoided
 // edge cuts off gets an error naming it, and the others still arrive.
@@ -109,13 +109,12 @@ std::size_t branches(const HerdRun& r) {
 }
 
 navigate::OccupancyLedger ledger_of(const Diamond& g, navigate::CoordinationOptions o = {}) {
-  return navigate::OccupancyLedger(NodeArray<double>(road::edge_free_flow_times(g.net, g.tg)),
-                                   navigate::lane_capacities(g.net, g.tg, o), o);
+  return navigate::OccupancyLedger(traffic::discharge_capacities(g.net, g.tg, o.discharge), o);
 }
 
 }  // namespace
 
-TEST_CASE("the ledger counts booked entries per bucket, releases what is passed, prices by BPR") {
+TEST_CASE("the ledger counts booked entries per bucket, releases what is passed, notes entries") {
   const Diamond g;
   navigate::OccupancyLedger ledger = ledger_of(g);
   const std::vector<NodeId> route = {g.node("in"), g.node("n1"), g.node("n2"), g.node("out")};
@@ -150,38 +149,89 @@ TEST_CASE("the ledger counts booked entries per bucket, releases what is passed,
   CHECK_THROWS_AS(ledger.book(route, std::vector<double>{1, 2}), InvalidArgument);
   CHECK_THROWS_AS(ledger.book(route, std::vector<double>{1, NAN, 3}), InvalidArgument);
 
-  // BPR by hand: n1 is 200 m at 13.9 m/s (t0 = 14.388 s), one lane of 13.9 / (13.9 * 1.5 + 7.5)
-  // = 0.48944 vehicles per second: c = 29.366 per 60 s bucket.
+  // Entries noted as passed: b has not moved, a entered n1 and n2 (noted once, however often
+  // pass() sees it on n2), the rest is untouched.
+  CHECK(ledger.take_entries(g.node("n1")) == 1);
+  CHECK(ledger.take_entries(g.node("n1")) == 0);  // taken
+  ledger.pass(a, g.node("n2"));
+  CHECK(ledger.take_entries(g.node("n2")) == 1);
+  CHECK(ledger.take_entries(g.node("out")) == 0);
+  ledger.pass(b, g.node("out"));  // b skipped to its last edge: n1, n2 and out entered
+  CHECK(ledger.take_entries(g.node("n1")) == 1);
+  CHECK(ledger.take_entries(g.node("n2")) == 1);
+  CHECK(ledger.take_entries(g.node("out")) == 1);
+  CHECK(ledger.total() == 3);  // a's n2 and out entries, b's out
+}
+
+TEST_CASE("the ledger prices a booking by the queue delay it adds, to itself and to the others") {
+  const Diamond g;
+  navigate::OccupancyLedger ledger = ledger_of(g);
+  // n1: one lane at a priority junction, one vehicle per 2 s: K = 30 vehicles per 60 s bucket.
+  // The incremental delay d(q) = 15 ((x - 1) + sqrt((x - 1)^2 + 4 x / 30)), x = q / 30.
   const NodeId n1 = g.node("n1");
-  const double t0 = 200 / 13.9, c = 60 * 13.9 / (13.9 * 1.5 + 7.5);
+  CHECK(ledger.queue_delay(n1, 30) == doctest::Approx(15 * std::sqrt(4.0 / 30)).epsilon(1e-12));
+  CHECK(ledger.queue_delay(n1, 30) == doctest::Approx(5.477226).epsilon(1e-6));
+  CHECK(ledger.queue_delay(n1, 60) == doctest::Approx(31.881943).epsilon(1e-6));
+  CHECK(ledger.queue_delay(n1, 0) == doctest::Approx(0.0));
+  // Far above capacity: a queue growing over the bucket, T (x - 1) / 2 = 30 s per unit of x.
+  CHECK(ledger.queue_delay(n1, 3000) == doctest::Approx(30 * 99).epsilon(1e-3));
+  const auto d = [](double q) {
+    const double x = q / 30;
+    return 15 * ((x - 1) + std::sqrt((x - 1) * (x - 1) + 4 * x / 30));
+  };
   CHECK(ledger.delay(n1, 0) == 0);
-  CHECK(ledger.delay(n1, 30) == doctest::Approx(t0 * 0.15 * std::pow(30 / c, 4)).epsilon(1e-9));
-  // With 0.2 vehicles per second seen already (12 a bucket), 10 booked cost f(22) - f(12).
+  // 20 booked: one more waits d(21) - d(1) longer, and adds d(21) - d(20) to each of the 20.
+  CHECK(ledger.delay(n1, 20) ==
+        doctest::Approx(d(21) - d(1) + 20 * (d(21) - d(20))).epsilon(1e-12));
+  // Without the others' share (externality 0) only its own wait counts.
+  navigate::CoordinationOptions selfish;
+  selfish.externality = 0;
+  CHECK(ledger_of(g, selfish).delay(n1, 20) == doctest::Approx(d(21) - d(1)).epsilon(1e-12));
+  // With 0.2 vehicles per second not booked (12 a bucket), 10 booked cost d(23) - d(13) and
+  // 10 (d(23) - d(22)): more than on an empty edge.
   ledger.set_background(n1, 0.2);
-  const auto f = [&](double x) { return t0 * 0.15 * std::pow(x / c, 4); };
-  CHECK(ledger.delay(n1, 10) == doctest::Approx(f(22) - f(12)).epsilon(1e-9));
-  CHECK(ledger.delay(n1, 10) > f(10));  // a busy edge prices a booking higher
+  CHECK(ledger.delay(n1, 10) ==
+        doctest::Approx(d(23) - d(13) + 10 * (d(23) - d(22))).epsilon(1e-12));
+  CHECK(ledger.delay(n1, 10) > d(11) - d(1) + 10 * (d(11) - d(10)));
   CHECK_THROWS_AS(ledger.set_background(n1, -1), InvalidArgument);
-  // Peak over a window: b's n1 entry is in bucket 1 (60-120 s).
+  // Peak over a window: one entry in bucket 1 (60-120 s), three in bucket 2.
+  const std::vector<NodeId> route = {g.node("in"), n1, g.node("n2"), g.node("out")};
+  navigate::Booking b = ledger.book(route, std::vector<double>{70, 130, 190});
+  ledger.hold(b);
   CHECK(ledger.peak_delay(n1, 0, 59) == 0);
   CHECK(ledger.peak_delay(n1, 0, 60) == doctest::Approx(ledger.delay(n1, 1)));
   CHECK(ledger.delay_at(n1, 100) == doctest::Approx(ledger.delay(n1, 1)));
-  // Three more in bucket 2: the peak over buckets 1 and 2 is bucket 2's load (3), not their sum.
-  navigate::Booking c1 = ledger.book(route, std::vector<double>{130, 190, 250});
-  navigate::Booking c2 = ledger.book(route, std::vector<double>{140, 190, 250});
-  navigate::Booking c3 = ledger.book(route, std::vector<double>{150, 190, 250});
-  ledger.hold(c1);
-  ledger.hold(c2);
-  ledger.hold(c3);
+  std::vector<navigate::Booking> later;
+  for (double t : {130.0, 140.0, 150.0})
+    later.push_back(ledger.book(route, std::vector<double>{t, 190, 250}));
+  for (navigate::Booking& c : later) ledger.hold(c);
+  // The peak over buckets 1 and 2 is bucket 2's load (3), not their sum.
   CHECK(ledger.peak_delay(n1, 60, 179) == doctest::Approx(ledger.delay(n1, 3)));
-  // "in" has two lanes: twice the capacity of a one-lane edge of the same speed.
-  const NodeArray<double> capacity = navigate::lane_capacities(g.net, g.tg);
-  CHECK(capacity[g.node("in")] == doctest::Approx(2 * capacity[n1]));
-  CHECK(capacity[n1] == doctest::Approx(13.9 / (13.9 * 1.5 + 7.5)));
+  // "in" has two lanes, each used by a turn: twice n1's capacity.
+  const NodeArray<double> capacity = traffic::discharge_capacities(g.net, g.tg);
+  CHECK(capacity[n1] == doctest::Approx(0.5));
+  CHECK(capacity[g.node("in")] == doctest::Approx(1.0));
+  CHECK(capacity[g.node("out")] == doctest::Approx(0.5));  // the end of the net: all its lanes
 
-  navigate::CoordinationOptions bad;
-  bad.bucket = 0;
-  CHECK_THROWS_AS(ledger_of(g, bad), InvalidArgument);
+  const auto with = [](auto set) {
+    navigate::CoordinationOptions o;
+    set(o);
+    return o;
+  };
+  for (const navigate::CoordinationOptions& bad :
+       {with([](auto& o) { o.bucket = 0; }), with([](auto& o) { o.lookahead = -1; }),
+        with([](auto& o) { o.externality = -1; }),
+        with([](auto& o) { o.externality = INFINITY; })}) {
+    CHECK_THROWS_AS(ledger_of(g, bad), InvalidArgument);
+  }
+  navigate::CoordinationOptions slow;
+  slow.discharge.discharge_headway = 0;
+  CHECK_THROWS_WITH_AS(navigate::OccupancyLedger(capacity, slow),
+                       doctest::Contains("discharge_headway > 0"), InvalidArgument);
+  NodeArray<double> none = capacity;
+  none[n1] = 0;
+  CHECK_THROWS_WITH_AS(navigate::OccupancyLedger{none}, doctest::Contains("capacity 0"),
+                       InvalidArgument);
 }
 
 TEST_CASE("herding: 50 vehicles from one origin to one destination spread with coordination") {

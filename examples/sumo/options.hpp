@@ -20,6 +20,7 @@ namespace sumo_driver {
 struct Options {
   std::string sumocfg, scenario, policy = "bayes", out = "dynroute-sumo-out";
   std::string coordination = "off";
+  double coordination_externality = dynroute::navigate::CoordinationOptions{}.externality;
   std::string earliest_way = dynroute::navigate::NavigatorOptions{}.earliest_way ? "on" : "off";
   std::string request;                        // FROM_EDGE:TO_EDGE:SHARE, see request.hpp
   std::string command;                        // the command line, for metrics.json's provenance
@@ -92,6 +93,10 @@ inline void add_control_options(CLI::App& app, Options& o) {
       ->check(driver_kit::positive());
   app.add_option("--coordination", o.coordination, "on or off (default off)")
       ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--coordination-externality", o.coordination_externality,
+                 "with coordination, the weight of the wait a vehicle adds to the vehicles booked "
+                 "on its way, beside its own (default 1; 0: its own wait only)")
+      ->check(driver_kit::non_negative());
   app.add_option("--threads", o.threads, "threads per batch of decisions (default 1)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
 }

@@ -295,6 +295,7 @@ inline DriveOptions drive_options(const Options& o, const Scenario& scenario,
   d.decisions_path = (fs::path(o.out) / "decisions.jsonl").string();
   d.outcomes_path = (fs::path(o.out) / "outcomes.jsonl").string();
   d.navigator.coordination.enabled = o.coordination == "on";
+  d.navigator.coordination.externality = o.coordination_externality;
   d.export_sft = !o.export_sft.empty();
 #if defined(DYNROUTE_SUMO_LLM)
   d.llm_server.base_url = o.llm_url;

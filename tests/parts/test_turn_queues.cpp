@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dynroute/io/sumo_net.hpp"
+#include "dynroute/traffic/capacity.hpp"
 #include "dynroute/traffic/turn_queues.hpp"
 #include "support/small_nets.hpp"
 
@@ -88,6 +89,29 @@ TEST_CASE("turn queues: bad input names the value") {
                        doctest::Contains("discharge_headway > 0 (got 0.0"), InvalidArgument);
   CHECK_THROWS_AS(traffic::TurnQueueEstimator(n.net, n.tg, {.min_green_share = 1.5}),
                   InvalidArgument);
+}
+
+TEST_CASE("discharge capacities: car lanes' green shares over the headway") {
+  const Net n;
+  // E0: lane 1 green 30 of 60 s, lane 2 shared by 30 s and 15 s turns (0.375), the bus lane
+  // not counted: (0.5 + 0.375) / 2 s.
+  const NodeArray<double> capacity = traffic::discharge_capacities(n.net, n.tg);
+  CHECK(capacity[n.edge("E0")] == doctest::Approx(0.4375));
+  CHECK(capacity[n.edge("E4")] == doctest::Approx(0.5));  // one lane, no signal
+  CHECK(capacity[n.edge("E1")] == doctest::Approx(0.5));  // a dead end: its one lane
+  const ArcArray<std::uint64_t> lanes = road::turn_lanes(n.net, n.tg);
+  const traffic::DischargeOptions o;
+  CHECK(traffic::lane_green_share(n.net, n.tg, lanes, n.edge("E0"), 2, o) ==
+        doctest::Approx(0.375));
+  CHECK(traffic::lane_green_share(n.net, n.tg, lanes, n.edge("E0"), 0, o) == 1.0);  // no turn
+  CHECK(traffic::turn_green_share(n.net, n.tg, n.turn("E0", "E2")) == doctest::Approx(0.25));
+  CHECK(traffic::turn_green_share(n.net, n.tg, n.turn("E4", "E0")) == 1.0);
+  // A longer headway and a floor on the share: lane 2's 0.375 becomes 0.6, lane 1's 0.5 too.
+  const NodeArray<double> floored = traffic::discharge_capacities(
+      n.net, n.tg, {.discharge_headway = 3.0, .min_green_share = 0.6});
+  CHECK(floored[n.edge("E0")] == doctest::Approx(1.2 / 3.0));
+  CHECK_THROWS_WITH_AS(traffic::discharge_capacities(n.net, n.tg, {.min_green_share = 0}),
+                       doctest::Contains("discharge_capacities: need"), InvalidArgument);
 }
 
 }  // namespace turn_queues_test

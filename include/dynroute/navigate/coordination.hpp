@@ -1,32 +1,38 @@
 // Multi-vehicle coordination: a ledger of the routes the navigator has set, as the predicted
-// number of vehicles entering each edge per time bucket, and the load-dependent delay those
-// entries add to the next decisions, so that vehicles stop herding onto one alternative.
+// number of vehicles entering each edge per time bucket, and the delay those entries add to the
+// next decisions at the edges' ends, so that vehicles stop herding onto one alternative.
 //
 // Contract
-//   OccupancyLedger(free_flow, capacity, options): per turn-graph node, its free-flow time (s)
-//   and capacity (vehicles per second).
+//   OccupancyLedger(capacity, options): per turn-graph node, the rate (vehicles per second) at
+//   which vehicles can leave it (traffic::discharge_capacities: lanes, saturation flow, green).
 //     book(route, entry_times)  a Booking: the vehicle's predicted entry of each later edge of
 //                               its route (route[0] is the edge it is on), in bucket
 //                               floor(time / options.bucket); not yet counted;
 //     hold(b) / drop(b)         count / uncount b's entries not yet passed (hold twice or drop
 //                               what is not held: InvalidArgument);
 //     pass(b, edge)             uncounts (for good) the entries before the first entry of `edge`
-//                               not yet passed: the vehicle has left those edges;
+//                               not yet passed: the vehicle has left those edges; and notes one
+//                               booked entry of each edge up to `edge` not noted before;
 //     load(v, bucket)           entries counted for node v in that bucket;
-//     set_background(v, rate)   the flow (vehicles per second) the simulator last observed
-//                               entering v, all vehicles (0 until set);
-//     delay(v, load)            the delay the booked vehicles add on top of that flow, by the
-//                               BPR function f(x) = free_flow(v) * alpha * (x / c)^beta with
-//                               c = capacity(v) * bucket: f(background + load) - f(background),
-//                               background = rate * bucket (so a booked vehicle costs more on an
-//                               edge that is busy already);
+//     take_entries(v)           the booked entries of v that pass() noted since the last call;
+//     set_background(v, rate)   the flow (vehicles per second) of the vehicles the ledger does
+//                               not book, entering v (0 until set);
+//     queue_delay(v, vehicles)  the mean delay (s) of `vehicles` arriving in one bucket at v's
+//                               end: the incremental delay of the Highway Capacity Manual with
+//                               the bucket as its analysis period T, capacity K = capacity(v) T
+//                               vehicles and x = vehicles / K: T / 4 ((x - 1) + sqrt((x - 1)^2 +
+//                               4 x / K)) (k = 0.5, I = 1). It grows smoothly below capacity and
+//                               as T (x - 1) / 2 (a queue growing over the bucket) above it;
+//     delay(v, load)            what `load` booked vehicles cost one more vehicle arriving with
+//                               them and the background b = rate x T: its own added wait
+//                               d(b + load + 1) - d(b + 1), plus options.externality x the wait
+//                               it adds to the booked ones, load (d(b + load + 1) -
+//                               d(b + load)), d = queue_delay(v, .); 0 for load 0;
 //     delay_at(v, time)         delay(v, load(v, bucket of time));
 //     peak_delay(v, from, to)   the largest delay_at over the buckets that meet [from, to].
-//   lane_capacities(net, tg, options): per node, lanes * v / (v * headway + space), v its speed
-//   limit: one vehicle per headway plus the time to cover its own length and gap; about 1760
-//   vehicles per hour and lane at 50 km/h.
-//   Checked (InvalidArgument): options (bucket > 0, alpha >= 0, beta >= 1, headway > 0,
-//   space > 0), array sizes, capacities > 0, entry times finite and as many as later edges.
+//   Checked (InvalidArgument): options (bucket > 0, lookahead >= 0, externality >= 0, the
+//   discharge options), capacities finite and > 0, entry times finite and as many as later
+//   edges, backgrounds finite and >= 0.
 //   Complexity: book O(route); hold, drop, pass O(entries * entries per node and edge);
 //   load O(buckets held on the node).
 #pragma once
@@ -40,32 +46,33 @@
 #include <vector>
 
 #include "dynroute/core/error.hpp"
+#include "dynroute/core/format.hpp"
+#include "dynroute/core/ids.hpp"
 #include "dynroute/road/road_network.hpp"
 #include "dynroute/road/turn_graph.hpp"
+#include "dynroute/traffic/capacity.hpp"
 
 namespace dynroute::navigate {
 
 struct CoordinationOptions {
   bool enabled = false;
-  double bucket = 60;      // s per time bucket
-  double alpha = 0.15;     // BPR coefficients (the Bureau of Public Roads' defaults)
-  double beta = 4;         //
+  double bucket = 60;      // s per time bucket (the queue delay's analysis period)
   double lookahead = 300;  // s ahead of now whose peak load the alternatives search sees
-  double headway = 1.5;    // s, for lane_capacities
-  double space = 7.5;      // m per vehicle (length and gap), for lane_capacities
+  double externality = 1;  // weight of the wait a vehicle adds to the vehicles booked with it
+  traffic::DischargeOptions discharge;  // the edges' capacities
 };
 
 // One vehicle's predicted entries, in route order.
 struct Booking {
   std::vector<std::pair<NodeId, std::int64_t>> entries;  // (edge, bucket)
   std::size_t passed = 0;  // entries before this index are behind the vehicle
+  std::size_t noted = 0;   // entries before this index were noted as entered (take_entries)
   bool held = false;
 };
 
 class OccupancyLedger {
  public:
-  OccupancyLedger(NodeArray<double> free_flow, NodeArray<double> capacity,
-                  CoordinationOptions options = {});
+  explicit OccupancyLedger(NodeArray<double> capacity, CoordinationOptions options = {});
 
   Booking book(std::span<const NodeId> route, std::span<const double> entry_times) const;
   void hold(Booking& b);
@@ -76,12 +83,18 @@ class OccupancyLedger {
     return static_cast<std::int64_t>(std::floor(time / o_.bucket));
   }
   std::uint32_t load(NodeId v, std::int64_t bucket) const noexcept;
+  std::uint32_t take_entries(NodeId v) noexcept { return std::exchange(entered_[v], 0u); }
   void set_background(NodeId v, double vehicles_per_second);
+  double queue_delay(NodeId v, double vehicles) const noexcept {
+    const double k = capacity_[v] * o_.bucket, x = vehicles / k;
+    return o_.bucket / 4 * ((x - 1) + std::sqrt((x - 1) * (x - 1) + 4 * x / k));
+  }
   double delay(NodeId v, double load) const noexcept {
     if (load <= 0) return 0;
-    const double c = capacity_[v] * o_.bucket, background = background_[v] * o_.bucket;
-    const auto bpr = [&](double x) { return free_flow_[v] * o_.alpha * std::pow(x / c, o_.beta); };
-    return bpr(background + load) - bpr(background);
+    const double with = background_[v] * o_.bucket + load;
+    const double one_more = queue_delay(v, with + 1);
+    return one_more - queue_delay(v, with - load + 1) +
+           o_.externality * load * (one_more - queue_delay(v, with));
   }
   double delay_at(NodeId v, double time) const noexcept {
     return delay(v, load(v, bucket_of(time)));
@@ -94,53 +107,36 @@ class OccupancyLedger {
  private:
   void count(NodeId v, std::int64_t bucket, int change);
 
-  NodeArray<double> free_flow_, capacity_, background_;
+  NodeArray<double> capacity_, background_;
   CoordinationOptions o_;
   NodeArray<std::vector<std::pair<std::int64_t, std::uint32_t>>> counts_;  // (bucket, vehicles)
+  NodeArray<std::uint32_t> entered_;  // booked entries pass() noted, by node, since take_entries
   std::size_t total_ = 0;
 };
-
-inline NodeArray<double> lane_capacities(const road::RoadNetwork& net, const road::TurnGraph& tg,
-                                         const CoordinationOptions& o = {}) {
-  if (!(o.headway > 0) || !(o.space > 0)) {
-    throw InvalidArgument("lane_capacities: headway " + std::to_string(o.headway) +
-                          " s and space " + std::to_string(o.space) + " m must be > 0");
-  }
-  NodeArray<double> capacity(tg.graph.num_nodes());
-  for (std::uint32_t i = 0; i < tg.graph.num_nodes(); ++i) {
-    const road::EdgeId e = tg.edge[NodeId(i)];
-    const double speed = net.edge_speed(e, tg.classes);
-    const double lanes = std::max<std::uint32_t>(1, net.edges[e].lane_count);
-    capacity[NodeId(i)] = lanes * speed / (speed * o.headway + o.space);
-  }
-  return capacity;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Implementation
 
-inline OccupancyLedger::OccupancyLedger(NodeArray<double> free_flow, NodeArray<double> capacity,
-                                        CoordinationOptions options)
-    : free_flow_(std::move(free_flow)), capacity_(std::move(capacity)), o_(options) {
-  if (!(o_.bucket > 0) || !(o_.alpha >= 0) || !(o_.beta >= 1) || !(o_.lookahead >= 0)) {
-    throw InvalidArgument("OccupancyLedger: need bucket > 0 (got " + std::to_string(o_.bucket) +
-                          "), alpha >= 0 (" + std::to_string(o_.alpha) + "), beta >= 1 (" +
-                          std::to_string(o_.beta) + ") and lookahead >= 0");
+inline OccupancyLedger::OccupancyLedger(NodeArray<double> capacity, CoordinationOptions options)
+    : capacity_(std::move(capacity)), o_(options) {
+  if (!(o_.bucket > 0) || !std::isfinite(o_.bucket) || !(o_.lookahead >= 0) ||
+      !(o_.externality >= 0) || !std::isfinite(o_.externality)) {
+    throw InvalidArgument("OccupancyLedger: need bucket > 0 (got " +
+                          dynroute::detail::number_to_string(o_.bucket) + "), lookahead >= 0 (" +
+                          dynroute::detail::number_to_string(o_.lookahead) +
+                          ") and a finite externality >= 0 (" +
+                          dynroute::detail::number_to_string(o_.externality) + ")");
   }
-  if (free_flow_.size() != capacity_.size()) {
-    throw InvalidArgument("OccupancyLedger: " + std::to_string(free_flow_.size()) +
-                          " free-flow times but " + std::to_string(capacity_.size()) +
-                          " capacities");
-  }
+  traffic::check(o_.discharge, "OccupancyLedger");
   for (std::uint32_t i = 0; i < capacity_.size(); ++i) {
-    if (!(capacity_[NodeId(i)] > 0) || !(free_flow_[NodeId(i)] >= 0)) {
+    if (!(capacity_[NodeId(i)] > 0) || !std::isfinite(capacity_[NodeId(i)])) {
       throw InvalidArgument("OccupancyLedger: node " + std::to_string(i) + " has capacity " +
-                            std::to_string(capacity_[NodeId(i)]) + " and free-flow time " +
-                            std::to_string(free_flow_[NodeId(i)]) +
-                            " (need capacity > 0, time >= 0)");
+                            dynroute::detail::number_to_string(capacity_[NodeId(i)]) +
+                            " vehicles per second (need a finite capacity > 0)");
     }
   }
   counts_.resize(capacity_.size());
+  entered_.assign(capacity_.size(), 0);
   background_.assign(capacity_.size(), 0.0);
 }
 
@@ -203,6 +199,7 @@ inline void OccupancyLedger::pass(Booking& b, NodeId edge) {
     }
   }
   b.passed = upto;
+  for (; b.noted <= upto; ++b.noted) ++entered_[b.entries[b.noted].first];
 }
 
 inline std::uint32_t OccupancyLedger::load(NodeId v, std::int64_t bucket) const noexcept {

@@ -6,8 +6,10 @@
 //   make_coordinator(net, tg, options, timing) gives a LedgerCoordinator when options.enabled,
 //   else a Coordinator; both build and check the same ledger (so bad options throw either way),
 //   and ledger() is empty while nothing is booked. A LedgerCoordinator:
-//     observe(edge, obs, interval)  the ledger's background flow on the edge: obs.entered over
-//                                   the interval (unknown counts leave it as it was);
+//     observe(edge, obs, interval)  the ledger's background flow on the edge: obs.entered less
+//                                   the booked entries the ledger noted since the last
+//                                   observation, over the interval (unknown counts leave it as
+//                                   it was; the noted entries are forgotten either way);
 //     snapshot(now, delay)          delay[v] = the ledger's peak delay on v over
 //                                   [now, now + lookahead]: the alternatives searches' extra
 //                                   metric for a batch;
@@ -26,6 +28,7 @@
 //   Complexity: as the ledger's operations; snapshot O(nodes * buckets held per node).
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <span>
 #include <vector>
@@ -34,7 +37,7 @@
 #include "dynroute/decision/context.hpp"
 #include "dynroute/navigate/coordination.hpp"
 #include "dynroute/navigate/route_timing.hpp"
-#include "dynroute/road/edge_attributes.hpp"
+#include "dynroute/traffic/capacity.hpp"
 #include "dynroute/traffic/markov.hpp"
 #include "dynroute/traffic/observation.hpp"
 
@@ -44,8 +47,7 @@ class Coordinator {
  public:
   Coordinator(const road::RoadNetwork& net, const road::TurnGraph& tg,
               const CoordinationOptions& options)
-      : ledger_(NodeArray<double>(road::edge_free_flow_times(net, tg)),
-                lane_capacities(net, tg, options), options) {}
+      : ledger_(traffic::discharge_capacities(net, tg, options.discharge), options) {}
   virtual ~Coordinator() = default;
   Coordinator(const Coordinator&) = delete;
   Coordinator& operator=(const Coordinator&) = delete;
@@ -72,7 +74,9 @@ class LedgerCoordinator final : public Coordinator {
       : Coordinator(net, tg, options), timing_(&timing) {}
 
   void observe(NodeId edge, const traffic::EdgeObservation& obs, double interval) override {
-    if (obs.entered >= 0) ledger_.set_background(edge, obs.entered / interval);
+    const double booked = ledger_.take_entries(edge);
+    if (obs.entered >= 0)
+      ledger_.set_background(edge, std::max(0.0, obs.entered - booked) / interval);
   }
   void snapshot(double now, NodeArray<double>& delay) const override {
     const double until = now + ledger_.options().lookahead;

@@ -33,19 +33,14 @@
 #include "dynroute/core/ids.hpp"
 #include "dynroute/road/road_network.hpp"
 #include "dynroute/road/turn_graph.hpp"
+#include "dynroute/traffic/capacity.hpp"
 
 namespace dynroute::traffic {
-
-struct TurnQueueOptions {
-  // s of green per discharged vehicle and lane (1,800 vehicles an hour, the usual saturation flow)
-  double discharge_headway = 2.0;
-  double min_green_share = 0.1;  // a lane's green share is taken as at least this
-};
 
 class TurnQueueEstimator {
  public:
   TurnQueueEstimator(const road::RoadNetwork& net, const road::TurnGraph& tg,
-                     TurnQueueOptions options = {});
+                     DischargeOptions options = {});
 
   bool observed(NodeId edge) const noexcept { return first_slot_[edge.index()] >= 0; }
   // Bit i set: lane i of the edge is a car lane (0 for an edge that is not observed).
@@ -59,12 +54,11 @@ class TurnQueueEstimator {
   }
 
  private:
-  double green_share(NodeId edge, std::uint32_t lane) const;
   double closed_excess(ArcId turn) const;
 
   const road::RoadNetwork* net_;
   const road::TurnGraph* tg_;
-  TurnQueueOptions o_;
+  DischargeOptions o_;
   ArcArray<std::uint64_t> turn_lanes_;
   std::vector<std::int32_t> first_slot_;  // by node: its first lane slot (-1: not observed)
   std::vector<std::uint64_t> car_lanes_;  // by node
@@ -78,14 +72,9 @@ class TurnQueueEstimator {
 // Implementation
 
 inline TurnQueueEstimator::TurnQueueEstimator(const road::RoadNetwork& net,
-                                              const road::TurnGraph& tg, TurnQueueOptions options)
+                                              const road::TurnGraph& tg, DischargeOptions options)
     : net_(&net), tg_(&tg), o_(options), turn_lanes_(road::turn_lanes(net, tg)) {
-  if (!(o_.discharge_headway > 0) || !(o_.min_green_share > 0) || o_.min_green_share > 1) {
-    throw InvalidArgument("TurnQueueEstimator: need discharge_headway > 0 (got " +
-                          dynroute::detail::number_to_string(o_.discharge_headway) +
-                          ") and 0 < min_green_share <= 1 (got " +
-                          dynroute::detail::number_to_string(o_.min_green_share) + ")");
-  }
+  check(o_, "TurnQueueEstimator");
   const std::size_t n = tg.graph.num_nodes();
   first_slot_.assign(n, -1);
   car_lanes_.assign(n, 0);
@@ -98,28 +87,12 @@ inline TurnQueueEstimator::TurnQueueEstimator(const road::RoadNetwork& net,
     car_lanes_[v] = all;
     first_slot_[v] = static_cast<std::int32_t>(discharge_.size());
     for (std::uint32_t i = 0; i < net.edges[tg.edge[NodeId(v)]].lane_count; ++i) {
-      discharge_.push_back(o_.discharge_headway / green_share(NodeId(v), i));
+      discharge_.push_back(o_.discharge_headway /
+                           lane_green_share(net, tg, turn_lanes_, NodeId(v), i, o_));
     }
   }
   halting_steps_.assign(discharge_.size(), 0.0);
   closed_.assign(tg.graph.num_arcs(), std::nan(""));
-}
-
-inline double TurnQueueEstimator::green_share(NodeId edge, std::uint32_t lane) const {
-  double share = 0, turns = 0;
-  for (ArcId a : tg_->graph.out_arcs(edge)) {
-    if (lane >= 64 || (turn_lanes_[a] >> lane & 1u) == 0) continue;
-    const road::Connection& c = net_->connections[tg_->connection[a]];
-    double green = 1;
-    if (c.traffic_light.valid()) {
-      const road::TrafficLight& light = net_->traffic_lights[c.traffic_light];
-      const auto link = static_cast<std::size_t>(c.link_index);
-      if (light.cycle > 0 && link < light.green.size()) green = light.green[link] / light.cycle;
-    }
-    share += green;
-    turns += 1;
-  }
-  return turns > 0 ? std::max(share / turns, o_.min_green_share) : 1.0;
 }
 
 inline void TurnQueueEstimator::add_halting(NodeId edge, std::uint32_t lane, double vehicles) {
