@@ -71,6 +71,16 @@ TABLE5_MODES = [("static", []), ("sumo-rerouting", []), ("bayes", ["--coordinati
                 ("bayes+coord", ["--coordination", "on"])]
 SHARES = [0.01, 0.05, 0.10, 0.15]
 PENETRATION = 0.3
+# The evaluation protocol (the traffic issue): the defaults are tuned on --seeds (1-3); every
+# verdict against the device comes from these seeds, which no choice was made on. The stronger
+# device is a sensitivity row only: rerouting every 10 s on times split by turn, with SUMO's
+# penalty for the signals' red time.
+EVALUATION_SEEDS = list(range(301, 311))
+STRONGER_DEVICE = ["--rerouting-period", "10", "--sumo-arg=--weights.separate-turns",
+                   "--sumo-arg=1", "--sumo-arg=--weights.tls-penalty", "--sumo-arg=1"]
+EVALUATION_MODES = [("sumo-rerouting", "sumo-rerouting", []),
+                    ("stronger device", "sumo-rerouting", STRONGER_DEVICE),
+                    ("bayes", "bayes", [])]
 # A decision offers a close alternative when its second-best candidate's expected time is at most
 # this many times the best's (the room-for-routing table).
 CLOSE_ALTERNATIVE = 1.25
@@ -102,6 +112,22 @@ def plan(data_dir, runs_dir, sim, seeds):
                     jobs.append({"key": ("5", net["name"], mode, seed, share), "out": out,
                                  "argv": argv})
     jobs.sort(key=lambda j: j["key"][0])
+    return jobs
+
+
+def plan_evaluation(data_dir, runs_dir, sim, seeds):
+    """The evaluation runs: every network, EVALUATION_MODES at PENETRATION, each seed."""
+    jobs = []
+    for net in NETWORKS:
+        base = [sim, "--sumocfg", os.path.join(data_dir, net["cfg"]), *net["extra"]]
+        for seed in seeds:
+            for mode, policy, options in EVALUATION_MODES:
+                out = os.path.join(runs_dir, "evaluation", slug(net["name"]),
+                                   f"{slug(mode)}-s{seed}")
+                argv = [*base, "--policy", policy, *options, "--penetration", str(PENETRATION),
+                        "--seed", str(seed), "--out", out]
+                jobs.append({"key": ("E", net["name"], mode, seed, None), "out": out,
+                             "argv": argv})
     return jobs
 
 
@@ -240,6 +266,46 @@ def paired_text(differences):
     return f"{centre:+.1f} [{low:+.1f}, {high:+.1f}]"
 
 
+def evaluation_verdict(metrics, net, seeds):
+    """Whether bayes meets the traffic issue's evaluation targets on the net, and if not why."""
+    centre, _, high = paired_interval(seed_changes(metrics, "E", net, "bayes", "sumo-rerouting",
+                                                   seeds))
+    others = mean(seed_changes(metrics, "E", net, "bayes", "sumo-rerouting", seeds,
+                               "uncontrolled"))
+    runs = [metrics[("E", net, "bayes", s, None)] for s in seeds if ("E", net, "bayes", s, None)
+            in metrics]
+    misses = [why for why, ok in (
+        ("above -15 %", centre <= -15), ("interval not below 0", high is not None and high < 0),
+        ("uncontrolled above +2 %", others <= 2),
+        ("not all controlled arrived", all(r["groups"]["controlled"]["arrived"] ==
+                                           r["groups"]["controlled"]["count"] for r in runs)))
+        if not ok]
+    return "met" if not misses else "missed: " + ", ".join(misses)
+
+
+def evaluation_lines(metrics, seeds):
+    """The evaluation table: per network, bayes against the device as paired differences."""
+    if not any(k[0] == "E" for k in metrics):
+        return []
+    lines = ["| network | controlled arrived: bayes (device) | bayes vs device, paired "
+             "[95 % interval] | uncontrolled vs device, paired | verdict (-15 %, interval < 0, "
+             "+2 %, all arrive) | bayes vs the stronger device | the stronger device vs the "
+             "device |", "|---" * 7 + "|"]
+    for net in (n["name"] for n in NETWORKS):
+        if not seed_changes(metrics, "E", net, "bayes", "sumo-rerouting", seeds):
+            continue
+        pairs = lambda mode, base, group="controlled": paired_text(
+            seed_changes(metrics, "E", net, mode, base, seeds, group))
+        counts = lambda mode: arrived_text(metrics, "E", net, mode, seeds, "controlled")
+        lines.append(f"| {net} | {counts('bayes')} ({counts('sumo-rerouting')}) | "
+                     f"{pairs('bayes', 'sumo-rerouting')} | "
+                     f"{pairs('bayes', 'sumo-rerouting', 'uncontrolled')} | "
+                     f"{evaluation_verdict(metrics, net, seeds)} | "
+                     f"{pairs('bayes', 'stronger device')} | "
+                     f"{pairs('stronger device', 'sumo-rerouting')} |")
+    return lines
+
+
 def released_total(run):
     """Vehicles the navigator released from control in one run (0 for runs before the count)."""
     return sum(run.get("released", {}).get("by_cause", {}).values())
@@ -265,6 +331,16 @@ def table3_rows(metrics, net, seeds):
     return lines
 
 
+def seed_changes(metrics, table, net, mode, base, seeds, group="controlled"):
+    """Per seed with both runs: the % change of the group's mean time loss, mode against base."""
+    out = []
+    for s in seeds:
+        a, b = metrics.get((table, net, mode, s, None)), metrics.get((table, net, base, s, None))
+        if a and b:
+            out.append(change(a["groups"][group]["time_loss"], b["groups"][group]["time_loss"]))
+    return out
+
+
 def verdict3(metrics, net, seeds, mode):
     """(controlled change %, uncontrolled change %, whether every seed's run arrived at least as
     many controlled and uncontrolled vehicles as the device's, per-seed controlled changes)."""
@@ -272,15 +348,13 @@ def verdict3(metrics, net, seeds, mode):
     device = group_mean(metrics, "3", net, "sumo-rerouting", seeds, "controlled", "time_loss")
     ours_u = group_mean(metrics, "3", net, mode, seeds, "uncontrolled", "time_loss")
     device_u = group_mean(metrics, "3", net, "sumo-rerouting", seeds, "uncontrolled", "time_loss")
-    per_seed = []
     arrived = True
     for s in seeds:
         a, b = metrics.get(("3", net, mode, s, None)), metrics.get(("3", net, "sumo-rerouting", s, None))
         if a and b:
-            per_seed.append(change(a["groups"]["controlled"]["time_loss"],
-                                   b["groups"]["controlled"]["time_loss"]))
             arrived = arrived and all(a["groups"][g]["arrived"] >= b["groups"][g]["arrived"]
                                       for g in ("controlled", "uncontrolled"))
+    per_seed = seed_changes(metrics, "3", net, mode, "sumo-rerouting", seeds)
     return change(ours, device), change(ours_u, device_u), arrived, per_seed
 
 
@@ -522,11 +596,21 @@ def runs_note(runs_dir, name):
         return "unknown"
 
 
-def targets_section(metrics, seeds):
-    return ["## Targets at penetration 0.3 (Table 3)", "",
-            "The change is that of the mean over every seed's arrived vehicles; beside it each "
-            "seed's own change, and their mean with its 95 % t interval (the seeds as paired "
-            "samples: the same vehicles controlled in both modes).", ""] + \
+def targets_section(metrics, seeds, evaluation_seeds):
+    out = []
+    evaluation = evaluation_lines(metrics, evaluation_seeds)
+    if evaluation:
+        out += ["## Verdicts on the evaluation seeds (penetration 0.3)", "",
+                f"Seeds {evaluation_seeds[0]}-{evaluation_seeds[-1]} "
+                f"({len(evaluation_seeds)}), on which no default was chosen: each seed's change "
+                "of the mean time loss against SUMO's device (the same vehicles controlled in "
+                "both), their mean and its 95 % t interval. The stronger device reroutes every "
+                f"10 s on turn-split times with a signal penalty (`{shlex.join(STRONGER_DEVICE)}`): "
+                "a sensitivity row; the target stays the default device.", ""] + evaluation + [""]
+    return out + ["## Targets at penetration 0.3 (Table 3, the tuning seeds)", "",
+                  "The change is that of the mean over every seed's arrived vehicles; beside it "
+                  "each seed's own change, and their mean with its 95 % t interval (the seeds as "
+                  "paired samples: the same vehicles controlled in both modes).", ""] + \
         summary3(metrics, seeds) + [""]
 
 
@@ -555,7 +639,7 @@ def write_doc(metrics, seeds, args, jobs, path):
            "(../shared/notes/SUMO.md); they stand beside ours for reference only.", ""]
     if has_chart:
         out += [f"![results]({os.path.basename(png)})", ""]
-    out += targets_section(metrics, seeds)
+    out += targets_section(metrics, seeds, args.evaluation_seeds)
     headroom = headroom_lines(jobs, seeds)
     if headroom:
         out += ["### Room for routing", "",
@@ -677,7 +761,11 @@ def main():
     parser.add_argument("--sim", default=default_sim(), help="the dynroute-sumo binary")
     parser.add_argument("--runs", default=os.path.join(ROOT, "build", "reproduce"),
                         help="where the runs' output directories go")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3],
+                        help="the tuning seeds of Tables 3 and 5 (default 1 2 3)")
+    parser.add_argument("--evaluation-seeds", type=int, nargs="*", default=EVALUATION_SEEDS,
+                        help="the seeds of the verdicts against the device (default 301-310; "
+                             "none: no evaluation runs)")
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time (default 2)")
     parser.add_argument("--emit-jobs", metavar="FILE", help="write the command lines, run nothing")
     parser.add_argument("--report-only", action="store_true", help="only write the doc")
@@ -689,6 +777,8 @@ def main():
         if not os.path.exists(cfg):
             sys.exit(f"reproduce: {cfg} is missing (DATA_DIR is ../shared/data)")
     jobs = plan(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim, args.seeds)
+    jobs += plan_evaluation(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim,
+                            args.evaluation_seeds)
     alone = plan_overhead(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim,
                           args.seeds[0])
     if args.emit_jobs:

@@ -118,6 +118,7 @@ def main():
         os.remove(os.path.join(work, "Cologne3", f"bayes-s{seed}", "decisions.jsonl"))
     check(reproduce.headroom_lines(jobs, SEEDS) == [], "no rows left: the table must go")
     verdicts(reproduce)
+    evaluation(reproduce)
     overhead(reproduce)
     maps(reproduce, os.path.join(work, "maps"))
     print("reproduce_report: ok")
@@ -226,6 +227,62 @@ def overhead(reproduce):
     rows = reproduce.overhead_lines(planned, seed)[2:]
     check(len(rows) == len(reproduce.OVERHEAD_PENETRATIONS) * len(modes) and
           all(" 1 x " in r or "1.00 x" in r for r in rows), "planned keys read back:\n" + "\n".join(rows))
+
+
+def evaluation(reproduce):
+    """The evaluation table, worked out by hand on three seeds. Grid 4x4: the device at 100 s,
+    bayes at 80, 85, 90 s: -20, -15, -10 %, mean -15, sd 5, half-width 4.303 x 5 / sqrt(3) =
+    12.42: [-27.4, -2.6], met at exactly -15 %; the stronger device at 95 s: bayes against it
+    -15.79, -10.53, -5.26 % (mean -10.5, sd 5.26, half-width 13.07), it against the device -5 %.
+    Cologne3: bayes at 95, 105, 100 s, mean 0, interval [-12.4, +12.4]: missed twice.
+    Then Grid 4x4's seed 8 with one controlled vehicle short and the uncontrolled 15 % slower
+    (+5 % over the seeds): missed for those two."""
+    seeds = [7, 8, 9]
+    key = lambda net, mode, seed: ("E", net, mode, seed, None)
+    metrics = {}
+    for i, s in enumerate(seeds):
+        metrics[key("Grid 4x4", "sumo-rerouting", s)] = table3_run(100, 10)
+        metrics[key("Grid 4x4", "stronger device", s)] = table3_run(95, 10)
+        metrics[key("Grid 4x4", "bayes", s)] = table3_run(80 + 5 * i, 10)
+        metrics[key("Cologne3", "sumo-rerouting", s)] = table3_run(100, 10)
+        metrics[key("Cologne3", "bayes", s)] = table3_run((95, 105, 100)[i], 10)
+    lines = reproduce.evaluation_lines(metrics, seeds)
+    want = ["| Grid 4x4 | 30/30 (30/30) | -15.0 [-27.4, -2.6] | +0.0 [+0.0, +0.0] | met | "
+            "-10.5 [-23.6, +2.5] | -5.0 [-5.0, -5.0] |",
+            "| Cologne3 | 30/30 (30/30) | +0.0 [-12.4, +12.4] | +0.0 [+0.0, +0.0] | "
+            "missed: above -15 %, interval not below 0 | no seed with both runs | "
+            "no seed with both runs |"]
+    check(lines[2:] == want, "evaluation rows:\n" + "\n".join(lines[2:]) + "\nwant\n" +
+          "\n".join(want))
+    check(all(line.count("|") == 8 for line in lines), f"evaluation columns: {lines}")
+    short = table3_run(85, 9)
+    short["groups"]["uncontrolled"]["time_loss"] = 57.5  # +15 %: +5 % over the seeds
+    metrics[key("Grid 4x4", "bayes", 8)] = short
+    row = reproduce.evaluation_lines(metrics, seeds)[2]
+    check("| 29/30 (30/30) |" in row and "uncontrolled above +2 %, not all controlled arrived"
+          in row, f"evaluation misses: {row}")
+    check(reproduce.evaluation_lines({k: v for k, v in metrics.items() if k[1] != "Grid 4x4"},
+                                     seeds)[2:] == [want[1]], "a net without runs has no row")
+    check(reproduce.evaluation_lines({}, seeds) == [], "no evaluation runs: no table")
+    check(reproduce.targets_section({}, [1], seeds)[0].startswith("## Targets"),
+          "without evaluation runs the targets section comes first")
+    # The planned runs: every network, mode and seed, each in its own directory, the stronger
+    # device's options on its runs alone, and the keys the report reads.
+    jobs = reproduce.plan_evaluation("DATA", "RUNS", "sim", seeds)
+    modes = reproduce.EVALUATION_MODES
+    check(len(jobs) == len(reproduce.NETWORKS) * len(seeds) * len(modes) and
+          len({j["out"] for j in jobs}) == len(jobs), f"{len(jobs)} evaluation jobs")
+    for job in jobs:
+        argv, mode = job["argv"], job["key"][2]
+        stronger = " ".join(reproduce.STRONGER_DEVICE) in " ".join(argv)
+        check(stronger == (mode == "stronger device"), f"{mode}: {argv}")
+        check(argv[argv.index("--seed") + 1] == str(job["key"][3]), f"seed of {argv}")
+        check(argv[argv.index("--policy") + 1] == ("bayes" if mode == "bayes" else
+                                                   "sumo-rerouting"), f"policy of {argv}")
+    planned = {j["key"]: table3_run(100, 10) for j in jobs}
+    rows = reproduce.evaluation_lines(planned, seeds)[2:]
+    check(len(rows) == len(reproduce.NETWORKS) and all("| +0.0 [+0.0, +0.0] |" in r for r in rows),
+          "planned keys read back:\n" + "\n".join(rows))
 
 
 def paired(reproduce, key):
