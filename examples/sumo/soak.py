@@ -3,8 +3,10 @@
 arrives) with 30 % of the vehicles under dynroute's bayes policy with coordination, sampling the
 driver's memory and its decision latency every 15 simulated minutes (metrics.json,
 timing.samples). Fails if the resident set at the end of the hour exceeds the one at 15 minutes by
-more than 256 bytes per decision made in between, if a window has no decisions, or if a window's
-decision latency p95 exceeds the first window's by more than 50 %.
+more than 256 bytes per decision made in between, plus 16 KiB for each vehicle more running at the
+busiest sample than at 15 minutes (the simulator's own state, see BYTES_PER_VEHICLE), if a window
+has no decisions, or if a window's decision latency p95 exceeds the first window's by more than
+50 %.
 
     soak.py DATA_DIR [--sim BIN] [--out DIR] [--doc docs/results.md] [--memory-only]
 
@@ -30,6 +32,12 @@ BEGIN, END = SOAK
 # Memory may grow by at most this many bytes per decision between the first and the last sample of
 # the hour (SUMO's own records of the vehicles grow too; measured: about 130 B a decision).
 BYTES_PER_DECISION, LATENCY_GROWTH = 256, 1.50
+# The resident set keeps the simulator's high-water mark, and each vehicle on the road holds its
+# own state (measured: two runs of the hour, coordination on and off, grew by 1.47 and 1.26 MiB
+# from 15 to 45 minutes with 108 and 93 more vehicles running and the same number of decisions:
+# 14.7 KB per vehicle). Growth up to this many bytes per vehicle of the rise in the most vehicles
+# running, over the first sample's, is the simulator's, not a leak.
+BYTES_PER_VEHICLE = 16 * 1024
 
 
 def run(args):
@@ -58,11 +66,14 @@ def verdict(samples, latency=True):
     first, last = hour[0], hour[-1]
     decisions = sum(s["decisions"] for s in hour[1:])
     growth = (last["rss_mib"] - first["rss_mib"]) * 2**20
+    more_running = max(0, max(s["running"] for s in hour) - first["running"])
     if any(s["decisions"] == 0 for s in hour):
         failures.append("a window without decisions")
-    elif growth > BYTES_PER_DECISION * decisions:
+    elif growth > BYTES_PER_DECISION * decisions + BYTES_PER_VEHICLE * more_running:
         failures.append(f"resident set grew from {first['rss_mib']:.1f} to {last['rss_mib']:.1f} MiB, "
-                        f"{growth / decisions:.0f} B per decision")
+                        f"{(growth - BYTES_PER_VEHICLE * more_running) / decisions:.0f} B per "
+                        f"decision beyond {BYTES_PER_VEHICLE // 1024} KiB for each of the "
+                        f"{more_running} more vehicles running at the busiest sample")
     base = first["latency_us"]["p95"]
     for s in hour[1:] if latency else []:
         if s["decisions"] > 0 and s["latency_us"]["p95"] > LATENCY_GROWTH * base:
@@ -84,7 +95,8 @@ def section(command, metrics, wall, failures):
     verdict_text = ("stable: " if not failures else "NOT stable: ") + (
         "; ".join(failures) if failures else
         f"the resident set grew by at most {BYTES_PER_DECISION} bytes per decision from 15 to 60 "
-        f"minutes, and no window's latency p95 is above {LATENCY_GROWTH:.1f} x the first's")
+        f"minutes beyond {BYTES_PER_VEHICLE // 1024} KiB per vehicle more running at the busiest "
+        f"sample, and no window's latency p95 is above {LATENCY_GROWTH:.1f} x the first's")
     return [BEGIN, "", "## Soak: Ingolstadt21, the whole hour, controller on", "",
             f"Written by `examples/sumo/soak.py` at commit {commit_text()}, "
             f"{time.strftime('%Y-%m-%d')}, on {machine()}.", "", "```", " ".join(command), "```",
