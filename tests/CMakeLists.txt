@@ -227,6 +227,10 @@ else()
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_report.py
                    ${PROJECT_SOURCE_DIR}/examples/sumo/reproduce.py
                    ${CMAKE_CURRENT_BINARY_DIR}/reproduce_report)
+  # The soak run's verdict (examples/sumo/soak.py) on hand-made samples.
+  add_test(NAME soak_verdict
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/soak_verdict_test.py
+                   ${PROJECT_SOURCE_DIR}/examples/sumo/soak.py)
   # dynroute-sumo compare --map's edge map (examples/sumo/edge_map.py) on hand-made runs.
   add_test(NAME edge_map
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/edge_map_test.py

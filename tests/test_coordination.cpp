@@ -194,6 +194,20 @@ TEST_CASE("the ledger prices a booking by the queue delay it adds, to itself and
         doctest::Approx(d(23) - d(13) + 10 * (d(23) - d(22))).epsilon(1e-12));
   CHECK(ledger.delay(n1, 10) > d(11) - d(1) + 10 * (d(11) - d(10)));
   CHECK_THROWS_AS(ledger.set_background(n1, -1), InvalidArgument);
+  // 30 s buckets (K = 15) and half the externality: 0.2 vehicles per second are 6 a bucket, and
+  // 10 booked cost d30(17) - d30(7) + 0.5 x 10 (d30(17) - d30(16)).
+  navigate::CoordinationOptions short_half;
+  short_half.bucket = 30;
+  short_half.externality = 0.5;
+  navigate::OccupancyLedger shorter = ledger_of(g, short_half);
+  shorter.set_background(n1, 0.2);
+  const auto d30 = [](double q) {
+    const double x = q / 15;
+    return 7.5 * ((x - 1) + std::sqrt((x - 1) * (x - 1) + 4 * x / 15));
+  };
+  CHECK(shorter.queue_delay(n1, 15) == doctest::Approx(7.5 * std::sqrt(4.0 / 15)).epsilon(1e-12));
+  CHECK(shorter.delay(n1, 10) ==
+        doctest::Approx(d30(17) - d30(7) + 0.5 * 10 * (d30(17) - d30(16))).epsilon(1e-12));
   // Peak over a window: one entry in bucket 1 (60-120 s), three in bucket 2.
   const std::vector<NodeId> route = {g.node("in"), n1, g.node("n2"), g.node("out")};
   navigate::Booking b = ledger.book(route, std::vector<double>{70, 130, 190});

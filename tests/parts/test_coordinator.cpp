@@ -10,6 +10,7 @@
 
 #include "dynroute/io/sumo_net.hpp"
 #include "dynroute/navigate/coordinator.hpp"
+#include "dynroute/traffic/capacity.hpp"
 #include "support/small_nets.hpp"
 
 namespace coordinator_test {
@@ -114,6 +115,41 @@ TEST_CASE("coordinator on: load delays at each candidate's entries, and the sear
   NodeArray<double> busy(d.tg.graph.num_nodes(), 0.0);
   on->snapshot(0, busy);
   CHECK(busy[north[1]] > delay[north[1]]);
+}
+
+TEST_CASE("coordinator on: the background is the observed inflow less the booked entries seen") {
+  const Diamond d;
+  const auto on = d.make(true);
+  const auto north = d.route({"in", "n1", "n2", "out"});
+  const NodeId n1 = north[1];
+  // A ledger told the background directly, to read the coordinator's back through delay().
+  navigate::OccupancyLedger told(traffic::discharge_capacities(d.net, d.tg));
+  const auto background_is = [&](double rate) {
+    told.set_background(n1, rate);
+    return on->ledger().delay(n1, 10) == doctest::Approx(told.delay(n1, 10)).epsilon(1e-12);
+  };
+  std::vector<navigate::Booking> cars(8);
+  for (auto& b : cars) on->book(b, north, 0);
+  for (std::size_t i = 0; i < 5; ++i) on->pass(cars[i], n1);  // five booked cars entered n1
+  on->withdraw(cars[5]);
+  on->pass(cars[5], n1);  // a car deciding (its booking out of the ledger) still enters
+  const traffic::EdgeObservation seen{
+      .mean_speed = 10, .vehicles = 5, .travel_time = -1, .entered = 30};
+  on->observe(n1, seen, 30);
+  CHECK(background_is((30.0 - 6) / 30));
+  on->observe(n1, seen, 30);  // nothing noted since: all 30 are background
+  CHECK(background_is(1.0));
+  for (std::size_t i = 0; i < 5; ++i) on->pass(cars[i], north[2]);  // on n2: n1 noted once only
+  for (std::size_t i = 6; i < 8; ++i) on->pass(cars[i], n1);
+  on->observe(n1, {.mean_speed = 10, .vehicles = 5, .travel_time = -1, .entered = 1}, 60);
+  CHECK(background_is(0.0));  // more booked entries than the simulator counted: none, no throw
+  navigate::Booking late;
+  on->book(late, north, 60);
+  on->pass(late, n1);
+  on->observe(n1, {.mean_speed = 10, .vehicles = 5, .travel_time = -1, .entered = -1}, 30);
+  CHECK(background_is(0.0));  // an unknown count keeps the background ...
+  on->observe(n1, seen, 30);
+  CHECK(background_is(1.0));  // ... and forgets the entry noted meanwhile
 }
 
 TEST_CASE("coordinator: bad options throw whether coordination is on or off") {

@@ -110,6 +110,26 @@ TEST_CASE("discharge capacities: car lanes' green shares over the headway") {
   const NodeArray<double> floored = traffic::discharge_capacities(
       n.net, n.tg, {.discharge_headway = 3.0, .min_green_share = 0.6});
   CHECK(floored[n.edge("E0")] == doctest::Approx(1.2 / 3.0));
+  // The floor applies to a lane's mean share, not to each turn's: lane 2's 0.375 becomes 0.4
+  // (not the mean of 0.5 and 0.4).
+  const NodeArray<double> floor4 =
+      traffic::discharge_capacities(n.net, n.tg, {.min_green_share = 0.4});
+  CHECK(floor4[n.edge("E0")] == doctest::Approx((0.5 + 0.4) / 2));
+  // A dead end discharges all its lanes: two here.
+  const road::RoadNetwork two = io::parse_sumo_net(R"(<net version="1.9">
+    <edge id="a" from="J0" to="J1"><lane id="a_0" index="0" speed="10" length="50"/></edge>
+    <edge id="b" from="J1" to="J2"><lane id="b_0" index="0" speed="10" length="50"/>
+                                    <lane id="b_1" index="1" speed="10" length="50"/></edge>
+    <junction id="J0" type="dead_end" x="0" y="0"/>
+    <junction id="J1" type="priority" x="50" y="0"/>
+    <junction id="J2" type="dead_end" x="100" y="0"/>
+    <connection from="a" to="b" fromLane="0" toLane="0" dir="s" state="M"/>
+</net>)",
+                                                   "two.net.xml");
+  const road::TurnGraph two_tg = road::build_turn_graph(two);
+  const NodeArray<double> ends = traffic::discharge_capacities(two, two_tg);
+  CHECK(ends[two_tg.node_of(two, "b")] == doctest::Approx(1.0));
+  CHECK(ends[two_tg.node_of(two, "a")] == doctest::Approx(0.5));
   CHECK_THROWS_WITH_AS(traffic::discharge_capacities(n.net, n.tg, {.min_green_share = 0}),
                        doctest::Contains("discharge_capacities: need"), InvalidArgument);
 }

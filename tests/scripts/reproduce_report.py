@@ -259,8 +259,21 @@ def evaluation(reproduce):
     short["groups"]["uncontrolled"]["time_loss"] = 57.5  # +15 %: +5 % over the seeds
     metrics[key("Grid 4x4", "bayes", 8)] = short
     row = reproduce.evaluation_lines(metrics, seeds)[2]
-    check("| 29/30 (30/30) |" in row and "uncontrolled above +2 %, not all controlled arrived"
-          in row, f"evaluation misses: {row}")
+    check(row == "| Grid 4x4 | 29/30 (30/30) | -15.0 [-27.4, -2.6] | +5.0 [-16.5, +26.5] | "
+          "missed: uncontrolled above +2 %, not all controlled arrived | -10.5 [-23.6, +2.5] | "
+          "-5.0 [-5.0, -5.0] |", f"evaluation misses: {row}")
+    # At exactly +2 % the uncontrolled pass; one seed has no interval, so it cannot be below 0.
+    short["groups"]["uncontrolled"]["time_loss"] = 53
+    short["groups"]["controlled"]["arrived"] = 10
+    check(reproduce.evaluation_verdict(metrics, "Grid 4x4", seeds) == "met", "at +2 %: met")
+    check(reproduce.evaluation_verdict(metrics, "Grid 4x4", [7]) ==
+          "missed: interval not below 0", "one seed: no interval")
+    evaluated = reproduce.targets_section(metrics, [1], seeds)
+    check(evaluated[0] == "## Verdicts on the evaluation seeds (penetration 0.3)" and
+          "Seeds 7-9 (3)," in evaluated[2] and evaluated[4:8] == lines[:2] + [
+              reproduce.evaluation_lines(metrics, seeds)[2], want[1]] and
+          evaluated[9].startswith("## Targets"), "targets_section with evaluation rows:\n" +
+          "\n".join(evaluated[:10]))
     check(reproduce.evaluation_lines({k: v for k, v in metrics.items() if k[1] != "Grid 4x4"},
                                      seeds)[2:] == [want[1]], "a net without runs has no row")
     check(reproduce.evaluation_lines({}, seeds) == [], "no evaluation runs: no table")
@@ -279,6 +292,13 @@ def evaluation(reproduce):
         check(argv[argv.index("--seed") + 1] == str(job["key"][3]), f"seed of {argv}")
         check(argv[argv.index("--policy") + 1] == ("bayes" if mode == "bayes" else
                                                    "sumo-rerouting"), f"policy of {argv}")
+        net = next(n for n in reproduce.NETWORKS if n["name"] == job["key"][1])
+        check(argv[argv.index("--sumocfg") + 1] == os.path.join("DATA", net["cfg"]) and
+              all(x in argv for x in net["extra"]), f"net of {argv}")
+        check(argv[argv.index("--penetration") + 1] == "0.3", f"penetration of {argv}")
+    tables = reproduce.plan("DATA", "RUNS", "sim", seeds)
+    check(not {j["out"] for j in jobs} & {j["out"] for j in tables},
+          "evaluation and table directories are apart")
     planned = {j["key"]: table3_run(100, 10) for j in jobs}
     rows = reproduce.evaluation_lines(planned, seeds)[2:]
     check(len(rows) == len(reproduce.NETWORKS) and all("| +0.0 [+0.0, +0.0] |" in r for r in rows),
