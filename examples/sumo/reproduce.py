@@ -5,7 +5,9 @@ Table 3: on each of the five networks, 30 % of the vehicles controlled, every mo
 routes, SUMO's rerouting device every 60 s, dynroute's argmin, rules and bayes policies, bayes with
 coordination), three seeds. Table 5: the request experiment, 1 / 5 / 10 / 15 % of the vehicles
 travelling the paper's origin-destination pair (SUMO.md), those vehicles alone controlled, with
-static, sumo-rerouting and bayes with coordination off and on.
+static, sumo-rerouting and bayes with coordination off and on. The verdicts: on ten evaluation
+seeds (301-310, --evaluation-seeds) that no default was chosen on, bayes against the device and a
+stronger device at 30 %, and bayes with coordination on against off at 60 % and 100 %.
 
 Every run is one independent command line:
 
@@ -81,6 +83,11 @@ STRONGER_DEVICE = ["--rerouting-period", "10", "--sumo-arg=--weights.separate-tu
 EVALUATION_MODES = [("sumo-rerouting", "sumo-rerouting", []),
                     ("stronger device", "sumo-rerouting", STRONGER_DEVICE),
                     ("bayes", "bayes", [])]
+# Coordination where it must matter (the traffic issue): bayes with coordination on and off at
+# these penetrations, on the evaluation seeds; the verdict wants -5 % on three networks at 1.0 and
+# never more than +1 %.
+COORDINATION_PENETRATIONS = [0.6, 1.0]
+COORDINATION_MODES = [("bayes", ["--coordination", "off"]), ("bayes+coord", ["--coordination", "on"])]
 # A decision offers a close alternative when its second-best candidate's expected time is at most
 # this many times the best's (the room-for-routing table).
 CLOSE_ALTERNATIVE = 1.25
@@ -128,6 +135,23 @@ def plan_evaluation(data_dir, runs_dir, sim, seeds):
                         "--seed", str(seed), "--out", out]
                 jobs.append({"key": ("E", net["name"], mode, seed, None), "out": out,
                              "argv": argv})
+    return jobs
+
+
+def plan_coordination(data_dir, runs_dir, sim, seeds):
+    """Coordination on and off at COORDINATION_PENETRATIONS: every network, each seed."""
+    jobs = []
+    for net in NETWORKS:
+        base = [sim, "--sumocfg", os.path.join(data_dir, net["cfg"]), *net["extra"]]
+        for penetration in COORDINATION_PENETRATIONS:
+            for seed in seeds:
+                for mode, options in COORDINATION_MODES:
+                    out = os.path.join(runs_dir, "coordination", slug(net["name"]),
+                                       f"{slug(mode)}-p{penetration:g}-s{seed}")
+                    argv = [*base, "--policy", "bayes", *options, "--penetration",
+                            str(penetration), "--seed", str(seed), "--out", out]
+                    jobs.append({"key": ("C", net["name"], mode, seed, penetration), "out": out,
+                                 "argv": argv})
     return jobs
 
 
@@ -303,6 +327,44 @@ def evaluation_lines(metrics, seeds):
                      f"{evaluation_verdict(metrics, net, seeds)} | "
                      f"{pairs('bayes', 'stronger device')} | "
                      f"{pairs('stronger device', 'sumo-rerouting')} |")
+    return lines
+
+
+def coordination_changes(metrics, net, penetration, seeds):
+    """Per seed with both runs: the % change of all vehicles' mean time loss, on against off."""
+    out = []
+    for s in seeds:
+        on = metrics.get(("C", net, "bayes+coord", s, penetration))
+        off = metrics.get(("C", net, "bayes", s, penetration))
+        if on and off:
+            out.append(change(on["groups"]["all"]["time_loss"], off["groups"]["all"]["time_loss"]))
+    return out
+
+
+def coordination_lines(metrics, seeds):
+    """Per network and penetration: coordination on against off, paired, and the verdict."""
+    if not any(k[0] == "C" for k in metrics):
+        return []
+    lines = ["| network | penetration | all vehicles' time loss, on vs off: paired [95 % interval] "
+             "(per seed) | arrived: on (off) |", "|---" * 4 + "|"]
+    lowered = 0
+    raised = []
+    for net in (n["name"] for n in NETWORKS):
+        for penetration in COORDINATION_PENETRATIONS:
+            changes = coordination_changes(metrics, net, penetration, seeds)
+            if not changes:
+                continue
+            counts = lambda mode: arrived_text(metrics, "C", net, mode, seeds, "all", penetration)
+            per_seed = ", ".join(f"{x:+.0f}" for x in changes)
+            lines.append(f"| {net} | {penetration:g} | {paired_text(changes)} ({per_seed}) | "
+                         f"{counts('bayes+coord')} ({counts('bayes')}) |")
+            if penetration == 1.0:
+                lowered += mean(changes) <= -5
+                raised += [net] if mean(changes) > 1 else []
+    met = lowered >= 3 and not raised
+    lines += ["", f"Verdict at penetration 1: {'met' if met else 'missed'}: {lowered} network"
+              f"{'' if lowered == 1 else 's'} at -5 % or lower (3 needed), "
+              f"{'raised above +1 % on ' + ', '.join(raised) if raised else 'none raised above +1 %'}."]
     return lines
 
 
@@ -614,6 +676,29 @@ def targets_section(metrics, seeds, evaluation_seeds):
         summary3(metrics, seeds) + [""]
 
 
+def overhead_section(metrics, seed):
+    overhead = overhead_lines(metrics, seed)
+    if not overhead:
+        return []
+    return ["## Controller overhead (Ingolstadt21)", "",
+            f"Seed {seed}: static, bayes and bayes+coord one run at a time, "
+            f"{OVERHEAD_ROUNDS} rounds in turn at each penetration, after the tables' runs; "
+            "each round's run against the same round's static run (this VM's speed drifts, "
+            "see the script's docstring).", ""] + overhead + [""]
+
+
+def coordination_section(metrics, seeds):
+    lines = coordination_lines(metrics, seeds)
+    if not lines:
+        return []
+    return ["## Coordination on against off (evaluation seeds)", "",
+            "Bayes with the coordinator's ledger (`--coordination on`) against without it, at "
+            "penetrations where many vehicles are routed: each seed's change of all vehicles' "
+            "mean time loss, their mean and its 95 % t interval. The traffic issue's target: at "
+            "1.0, -5 % or lower on at least three networks and above +1 % on none.", ""] + \
+        lines + [""]
+
+
 def write_doc(metrics, seeds, args, jobs, path):
     written_at = commit_text()  # (before the chart changes the tree)
     png = os.path.splitext(path)[0] + ".png"
@@ -649,13 +734,8 @@ def write_doc(metrics, seeds, args, jobs, path):
                 "device's controlled time loss that those same vehicles lost under it; the cut in "
                 "their time loss that would bring the controlled total 15 % below the device's "
                 "with nothing gained elsewhere; and what bayes did for them.", ""] + headroom + [""]
-    overhead = overhead_lines(metrics, seeds[0])
-    if overhead:
-        out += ["## Controller overhead (Ingolstadt21)", "",
-                f"Seed {seeds[0]}: static, bayes and bayes+coord one run at a time, "
-                f"{OVERHEAD_ROUNDS} rounds in turn at each penetration, after the tables' runs; "
-                "each round's run against the same round's static run (this VM's speed drifts, "
-                "see the script's docstring).", ""] + overhead + [""]
+    out += overhead_section(metrics, seeds[0])
+    out += coordination_section(metrics, args.evaluation_seeds)
     out += ["## Request experiment at 15 % (Table 5)", ""] + verdict5(metrics, seeds) + [""]
     out += ["What the figures mean, where a target is missed and what we learnt: "
             "[results-discussion.md](results-discussion.md).", ""]
@@ -779,6 +859,8 @@ def main():
     jobs = plan(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim, args.seeds)
     jobs += plan_evaluation(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim,
                             args.evaluation_seeds)
+    jobs += plan_coordination(os.path.abspath(args.data_dir), os.path.abspath(args.runs),
+                              args.sim, args.evaluation_seeds)
     alone = plan_overhead(os.path.abspath(args.data_dir), os.path.abspath(args.runs), args.sim,
                           args.seeds[0])
     if args.emit_jobs:

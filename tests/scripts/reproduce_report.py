@@ -119,6 +119,7 @@ def main():
     check(reproduce.headroom_lines(jobs, SEEDS) == [], "no rows left: the table must go")
     verdicts(reproduce)
     evaluation(reproduce)
+    coordination(reproduce)
     overhead(reproduce)
     maps(reproduce, os.path.join(work, "maps"))
     print("reproduce_report: ok")
@@ -303,6 +304,57 @@ def evaluation(reproduce):
     rows = reproduce.evaluation_lines(planned, seeds)[2:]
     check(len(rows) == len(reproduce.NETWORKS) and all("| +0.0 [+0.0, +0.0] |" in r for r in rows),
           "planned keys read back:\n" + "\n".join(rows))
+
+
+def coordination(reproduce):
+    """Coordination on against off, worked out by hand on three seeds, off at 100 s each. At 1.0
+    Grid 4x4, Hangzhou 4x4 and Ingolstadt21 on at 90, 95, 94 s: -10, -5, -6 %, mean -7, sd 2.646,
+    half-width 4.303 x 2.646 / sqrt(3) = 6.57: [-13.6, -0.4]; Cologne3 +1 % exactly (not raised);
+    Grid 4x4 at 0.6 too (a row, not in the verdict): met. Then Cologne3 at +2 %: missed."""
+    seeds = [7, 8, 9]
+    run = lambda loss: {"groups": {"all": {"count": 30, "arrived": 30, "time_loss": loss}}}
+    metrics = {}
+    for i, s in enumerate(seeds):
+        for net in ("Grid 4x4", "Hangzhou 4x4", "Ingolstadt21"):
+            metrics[("C", net, "bayes", s, 1.0)] = run(100)
+            metrics[("C", net, "bayes+coord", s, 1.0)] = run((90, 95, 94)[i])
+        metrics[("C", "Cologne3", "bayes", s, 1.0)] = run(100)
+        metrics[("C", "Cologne3", "bayes+coord", s, 1.0)] = run(101)
+        metrics[("C", "Grid 4x4", "bayes", s, 0.6)] = run(100)
+        metrics[("C", "Grid 4x4", "bayes+coord", s, 0.6)] = run(100)
+    lines = reproduce.coordination_lines(metrics, seeds)
+    lowered = "| -7.0 [-13.6, -0.4] (-10, -5, -6) | 90/90 (90/90) |"
+    want = ["| Grid 4x4 | 0.6 | +0.0 [+0.0, +0.0] (+0, +0, +0) | 90/90 (90/90) |",
+            "| Grid 4x4 | 1 " + lowered, "| Hangzhou 4x4 | 1 " + lowered,
+            "| Cologne3 | 1 | +1.0 [+1.0, +1.0] (+1, +1, +1) | 90/90 (90/90) |",
+            "| Ingolstadt21 | 1 " + lowered, "",
+            "Verdict at penetration 1: met: 3 networks at -5 % or lower (3 needed), none raised "
+            "above +1 %."]
+    check(lines[2:] == want, "coordination rows:\n" + "\n".join(lines[2:]) + "\nwant\n" +
+          "\n".join(want))
+    check(all(line.count("|") == 5 for line in lines[:-2]), f"coordination columns: {lines}")
+    for s in seeds:
+        metrics[("C", "Cologne3", "bayes+coord", s, 1.0)] = run(102)
+    check(reproduce.coordination_lines(metrics, seeds)[-1] ==
+          "Verdict at penetration 1: missed: 3 networks at -5 % or lower (3 needed), raised above "
+          "+1 % on Cologne3.", "raised on one network")
+    del metrics[("C", "Ingolstadt21", "bayes", 7, 1.0)]
+    rows = [r for r in reproduce.coordination_lines(metrics, seeds) if "Ingolstadt21" in r]
+    check(rows == ["| Ingolstadt21 | 1 | -5.5 [-11.9, +0.9] (-5, -6) | 90/90 (60/60) |"],
+          f"a seed without its off run is left out of the pairs: {rows}")
+    check(reproduce.coordination_lines({}, seeds) == [], "no coordination runs: no table")
+    check(reproduce.coordination_section({}, seeds) == [], "no coordination runs: no section")
+    jobs = reproduce.plan_coordination("DATA", "RUNS", "sim", seeds)
+    check(len(jobs) == len(reproduce.NETWORKS) * len(reproduce.COORDINATION_PENETRATIONS) *
+          len(seeds) * 2 and len({j["out"] for j in jobs}) == len(jobs), f"{len(jobs)} jobs")
+    for job in jobs:
+        argv, mode = job["argv"], job["key"][2]
+        check(argv[argv.index("--coordination") + 1] == ("on" if mode == "bayes+coord" else "off")
+              and float(argv[argv.index("--penetration") + 1]) == job["key"][4] and
+              argv[argv.index("--policy") + 1] == "bayes", f"{job['key']}: {argv}")
+    planned = {j["key"]: run(100) for j in jobs}
+    check(len(reproduce.coordination_lines(planned, seeds)) == 2 + 10 + 2,
+          "planned keys read back: a row per network and penetration")
 
 
 def paired(reproduce, key):
