@@ -91,10 +91,10 @@ class OccupancyLedger {
   }
   double delay(NodeId v, double load) const noexcept {
     if (load <= 0) return 0;
-    const double with = background_[v] * o_.bucket + load;
-    const double one_more = queue_delay(v, with + 1);
-    return one_more - queue_delay(v, with - load + 1) +
-           o_.externality * load * (one_more - queue_delay(v, with));
+    const double background = background_[v] * o_.bucket, arrivals = background + load;
+    const double one_more = queue_delay(v, arrivals + 1);
+    return one_more - queue_delay(v, background + 1) +
+           o_.externality * load * (one_more - queue_delay(v, arrivals));
   }
   double delay_at(NodeId v, double time) const noexcept {
     return delay(v, load(v, bucket_of(time)));
