@@ -87,7 +87,8 @@ EVALUATION_MODES = [("sumo-rerouting", "sumo-rerouting", []),
 # these penetrations, on the evaluation seeds; the verdict wants -5 % on three networks at 1.0 and
 # never more than +1 %.
 COORDINATION_PENETRATIONS = [0.6, 1.0]
-COORDINATION_MODES = [("bayes", ["--coordination", "off"]), ("bayes+coord", ["--coordination", "on"])]
+COORDINATION_MODES = [("bayes", "bayes", ["--coordination", "off"]),
+                      ("bayes+coord", "bayes", ["--coordination", "on"])]
 # A decision offers a close alternative when its second-best candidate's expected time is at most
 # this many times the best's (the room-for-routing table).
 CLOSE_ALTERNATIVE = 1.25
@@ -95,6 +96,14 @@ CLOSE_ALTERNATIVE = 1.25
 
 def slug(text):
     return text.lower().replace(" ", "").replace("+", "-")
+
+
+def job(key, out, base, policy, options, penetration):
+    """One run: base (the binary and the net's options), the policy and its options, the
+    penetration and the seed (key[3]), written to out."""
+    argv = [*base, "--policy", policy, *options, "--penetration", str(penetration), "--seed",
+            str(key[3]), "--out", out]
+    return {"key": key, "out": out, "argv": argv}
 
 
 def plan(data_dir, runs_dir, sim, seeds):
@@ -106,9 +115,8 @@ def plan(data_dir, runs_dir, sim, seeds):
         for seed in seeds:
             for mode, options in TABLE3_MODES:
                 out = os.path.join(runs_dir, "table3", slug(net["name"]), f"{slug(mode)}-s{seed}")
-                argv = [*base, "--policy", mode.split("+")[0], *options, "--penetration",
-                        str(PENETRATION), "--seed", str(seed), "--out", out]
-                jobs.append({"key": ("3", net["name"], mode, seed, None), "out": out, "argv": argv})
+                jobs.append(job(("3", net["name"], mode, seed, None), out, base,
+                                mode.split("+")[0], options, PENETRATION))
             for share in SHARES:
                 request = f"{net['od'][0]}:{net['od'][1]}:{share}"
                 for mode, options in TABLE5_MODES:
@@ -122,37 +130,35 @@ def plan(data_dir, runs_dir, sim, seeds):
     return jobs
 
 
-def plan_evaluation(data_dir, runs_dir, sim, seeds):
-    """The evaluation runs: every network, EVALUATION_MODES at PENETRATION, each seed."""
+def plan_matrix(data_dir, runs_dir, sim, seeds, table, modes, penetrations):
+    """Every network x penetration x seed x (mode, policy, options) under runs_dir/table.
+    With more than one penetration it is in the key (index 4) and the directory's name."""
+    by_penetration = len(penetrations) > 1
     jobs = []
     for net in NETWORKS:
         base = [sim, "--sumocfg", os.path.join(data_dir, net["cfg"]), *net["extra"]]
-        for seed in seeds:
-            for mode, policy, options in EVALUATION_MODES:
-                out = os.path.join(runs_dir, "evaluation", slug(net["name"]),
-                                   f"{slug(mode)}-s{seed}")
-                argv = [*base, "--policy", policy, *options, "--penetration", str(PENETRATION),
-                        "--seed", str(seed), "--out", out]
-                jobs.append({"key": ("E", net["name"], mode, seed, None), "out": out,
-                             "argv": argv})
+        for penetration in penetrations:
+            tag = f"-p{penetration:g}" if by_penetration else ""
+            for seed in seeds:
+                for mode, policy, options in modes:
+                    out = os.path.join(runs_dir, table, slug(net["name"]),
+                                       f"{slug(mode)}{tag}-s{seed}")
+                    key = (table[0].upper(), net["name"], mode, seed,
+                           penetration if by_penetration else None)
+                    jobs.append(job(key, out, base, policy, options, penetration))
     return jobs
+
+
+def plan_evaluation(data_dir, runs_dir, sim, seeds):
+    """The evaluation runs: every network, EVALUATION_MODES at PENETRATION, each seed."""
+    return plan_matrix(data_dir, runs_dir, sim, seeds, "evaluation", EVALUATION_MODES,
+                       [PENETRATION])
 
 
 def plan_coordination(data_dir, runs_dir, sim, seeds):
     """Coordination on and off at COORDINATION_PENETRATIONS: every network, each seed."""
-    jobs = []
-    for net in NETWORKS:
-        base = [sim, "--sumocfg", os.path.join(data_dir, net["cfg"]), *net["extra"]]
-        for penetration in COORDINATION_PENETRATIONS:
-            for seed in seeds:
-                for mode, options in COORDINATION_MODES:
-                    out = os.path.join(runs_dir, "coordination", slug(net["name"]),
-                                       f"{slug(mode)}-p{penetration:g}-s{seed}")
-                    argv = [*base, "--policy", "bayes", *options, "--penetration",
-                            str(penetration), "--seed", str(seed), "--out", out]
-                    jobs.append({"key": ("C", net["name"], mode, seed, penetration), "out": out,
-                                 "argv": argv})
-    return jobs
+    return plan_matrix(data_dir, runs_dir, sim, seeds, "coordination", COORDINATION_MODES,
+                       COORDINATION_PENETRATIONS)
 
 
 def plan_overhead(data_dir, runs_dir, sim, seed):
