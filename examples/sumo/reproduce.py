@@ -221,7 +221,7 @@ def run_all(jobs, workers, note):
                   f"ETA {eta / 60:.0f} min", file=sys.stderr)
     if not todo:
         return failed
-    with open(note, "w") as f:
+    with open(note, "a") as f:  # one line per invocation: a resumed set keeps its earlier parts
         f.write(f"{(time.monotonic() - started) / 60:.1f} min for {len(todo)} runs, "
                 f"{workers} at a time\n")
     for job in failed:
@@ -655,11 +655,18 @@ def run_commits(metrics):
     return ", ".join(f"{c} ({n} run{'s' if n != 1 else ''})" for c, n in sorted(counts.items()))
 
 
+def remove_quietly(path):
+    try:
+        os.remove(path)
+    except OSError:
+        pass
+
+
 def runs_note(runs_dir, name):
-    """What the runs noted in runs_dir/name: the commit when they started, their wall time."""
+    """The wall times the invocations noted in runs_dir/name, in order, joined by "; then "."""
     try:
         with open(os.path.join(runs_dir, name)) as f:
-            return f.read().strip()
+            return "; then ".join(line.strip() for line in f if line.strip()) or "unknown"
     except OSError:
         return "unknown"
 
@@ -880,12 +887,10 @@ def main():
         return 0
     failed = []
     if not args.report_only:
-        if args.force:
-            for job in jobs + alone:
-                try:
-                    os.remove(os.path.join(job["out"], "metrics.json"))
-                except OSError:
-                    pass
+        if args.force:  # every run again, and its wall times noted afresh
+            for path in ([os.path.join(args.runs, n) for n in ("elapsed.txt", "elapsed-overhead.txt")]
+                         + [os.path.join(j["out"], "metrics.json") for j in jobs + alone]):
+                remove_quietly(path)
         os.makedirs(args.runs, exist_ok=True)
         failed = []
         for runs, workers, elapsed in ((jobs, args.jobs, "elapsed.txt"),

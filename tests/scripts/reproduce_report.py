@@ -122,7 +122,21 @@ def main():
     coordination(reproduce)
     overhead(reproduce)
     maps(reproduce, os.path.join(work, "maps"))
+    notes(reproduce, work)
     print("reproduce_report: ok")
+
+
+def notes(reproduce, work):
+    """The wall times noted by each invocation of a resumed set, in order; none: unknown."""
+    with open(os.path.join(work, "elapsed.txt"), "w") as f:
+        f.write("21.4 min for 480 runs, 2 at a time\n\n10.2 min for 200 runs, 2 at a time\n")
+    got = reproduce.runs_note(work, "elapsed.txt")
+    check(got == "21.4 min for 480 runs, 2 at a time; then 10.2 min for 200 runs, 2 at a time",
+          f"runs_note: {got}")
+    check(reproduce.runs_note(work, "absent.txt") == "unknown", "no note: unknown")
+    reproduce.remove_quietly(os.path.join(work, "elapsed.txt"))
+    reproduce.remove_quietly(os.path.join(work, "elapsed.txt"))  # gone already: no error
+    check(not os.path.exists(os.path.join(work, "elapsed.txt")), "removed")
 
 
 def mapped_run(path, policy, exits):
