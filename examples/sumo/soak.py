@@ -33,10 +33,11 @@ BEGIN, END = SOAK
 # the hour (SUMO's own records of the vehicles grow too; measured: about 130 B a decision).
 BYTES_PER_DECISION, LATENCY_GROWTH = 256, 1.50
 # The resident set keeps the simulator's high-water mark, and each vehicle on the road holds its
-# own state (measured: two runs of the hour, coordination on and off, grew by 1.47 and 1.26 MiB
-# from 15 to 45 minutes with 108 and 93 more vehicles running and the same number of decisions:
-# 14.7 KB per vehicle). Growth up to this many bytes per vehicle of the rise in the most vehicles
-# running, over the first sample's, is the simulator's, not a leak.
+# own state. Measured: two runs of the hour, coordination on and off, grew by 1.47 and 1.26 MiB
+# from 15 to 45 minutes with 108 and 93 more vehicles running and the same number of decisions;
+# the difference, 0.21 MiB for 15 vehicles, is 14.3 KiB a vehicle (each run's growth alone over
+# its vehicles gives about 14 KiB too). Growth up to this many bytes per vehicle of the rise in
+# the most vehicles running, over the first sample's, is the simulator's, not a leak.
 BYTES_PER_VEHICLE = 16 * 1024
 
 

@@ -292,6 +292,8 @@ def evaluation(reproduce):
     check(reproduce.evaluation_lines({k: v for k, v in metrics.items() if k[1] != "Grid 4x4"},
                                      seeds)[2:] == [want[1]], "a net without runs has no row")
     check(reproduce.evaluation_lines({}, seeds) == [], "no evaluation runs: no table")
+    check([reproduce.seeds_text(x) for x in ([301, 302, 303], [7, 8, 9, 11], [1, 2], [])] ==
+          ["301-303", "7, 8, 9, 11", "1, 2", "none"], "seeds_text")
     check(reproduce.targets_section({}, [1], seeds)[0].startswith("## Targets"),
           "without evaluation runs the targets section comes first")
     # The planned runs: every network, mode and seed, each in its own directory, the stronger

@@ -39,7 +39,7 @@ def main():
           f"just over the allowance: {over}")
     # The allowance follows the busiest sample, not the last; fewer running than at first: none.
     check(verdict(samples([100, 100, 100, 100 + 1.0], [300, 300, 300, 500])) == [],
-          "the last sample is the busiest: 200 vehicles, 3.1 MiB allowed")
+          "the last sample is the busiest: 200 vehicles and 3000 decisions, 3.9 MiB allowed")
     fewer = verdict(samples([100, 100, 100, 100 + 1.0], [300, 200, 100, 50]))
     check(len(fewer) == 1 and "350 B per decision beyond 16 KiB for each of the 0 more" in fewer[0],
           f"no vehicle more running: 256 B per decision alone: {fewer}")
