@@ -193,7 +193,12 @@ TEST_CASE("the ledger prices a booking by the queue delay it adds, to itself and
   CHECK(ledger.delay(n1, 10) ==
         doctest::Approx(d(23) - d(13) + 10 * (d(23) - d(22))).epsilon(1e-12));
   CHECK(ledger.delay(n1, 10) > d(11) - d(1) + 10 * (d(11) - d(10)));
-  CHECK_THROWS_AS(ledger.set_background(n1, -1), InvalidArgument);
+  CHECK_THROWS_WITH_AS(ledger.set_background(n1, -1), doctest::Contains("flow -1.0"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(ledger.set_background(NodeId(), 1), doctest::Contains("node <invalid>"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(ledger.set_background(n1, NAN), doctest::Contains("flow NaN"),
+                       InvalidArgument);
   // 30 s buckets (K = 15) and half the externality: 0.2 vehicles per second are 6 a bucket, and
   // 10 booked cost d30(17) - d30(7) + 0.5 x 10 (d30(17) - d30(16)).
   navigate::CoordinationOptions short_half;
@@ -239,9 +244,9 @@ TEST_CASE("the ledger prices a booking by the queue delay it adds, to itself and
     CHECK_THROWS_AS(ledger_of(g, bad), InvalidArgument);
   }
   navigate::CoordinationOptions slow;
-  slow.discharge.discharge_headway = 0;
-  CHECK_THROWS_WITH_AS(navigate::OccupancyLedger(capacity, slow),
-                       doctest::Contains("discharge_headway > 0"), InvalidArgument);
+  slow.discharge.discharge_headway = 0;  // checked where the capacities are worked out
+  CHECK_THROWS_WITH_AS(ledger_of(g, slow), doctest::Contains("discharge_headway > 0"),
+                       InvalidArgument);
   NodeArray<double> none = capacity;
   none[n1] = 0;
   CHECK_THROWS_WITH_AS(navigate::OccupancyLedger{none}, doctest::Contains("capacity 0"),

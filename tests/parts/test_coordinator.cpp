@@ -124,10 +124,11 @@ TEST_CASE("coordinator on: the background is the observed inflow less the booked
   const NodeId n1 = north[1];
   // A ledger told the background directly, to read the coordinator's back through delay().
   navigate::OccupancyLedger told(traffic::discharge_capacities(d.net, d.tg));
-  const auto background_is = [&](double rate) {
+  const auto told_delay = [&](double rate) {
     told.set_background(n1, rate);
-    return on->ledger().delay(n1, 10) == doctest::Approx(told.delay(n1, 10)).epsilon(1e-12);
+    return told.delay(n1, 10);
   };
+  const auto delay = [&] { return on->ledger().delay(n1, 10); };
   std::vector<navigate::Booking> cars(8);
   for (auto& b : cars) on->book(b, north, 0);
   for (std::size_t i = 0; i < 5; ++i) on->pass(cars[i], n1);  // five booked cars entered n1
@@ -136,20 +137,23 @@ TEST_CASE("coordinator on: the background is the observed inflow less the booked
   const traffic::EdgeObservation seen{
       .mean_speed = 10, .vehicles = 5, .travel_time = -1, .entered = 30};
   on->observe(n1, seen, 30);
-  CHECK(background_is((30.0 - 6) / 30));
+  CHECK(delay() == doctest::Approx(told_delay((30.0 - 6) / 30)).epsilon(1e-12));
   on->observe(n1, seen, 30);  // nothing noted since: all 30 are background
-  CHECK(background_is(1.0));
+  CHECK(delay() == doctest::Approx(told_delay(1.0)).epsilon(1e-12));
   for (std::size_t i = 0; i < 5; ++i) on->pass(cars[i], north[2]);  // on n2: n1 noted once only
   for (std::size_t i = 6; i < 8; ++i) on->pass(cars[i], n1);
   on->observe(n1, {.mean_speed = 10, .vehicles = 5, .travel_time = -1, .entered = 1}, 60);
-  CHECK(background_is(0.0));  // more booked entries than the simulator counted: none, no throw
+  // More booked entries than the simulator counted: no background, and no throw.
+  CHECK(delay() == doctest::Approx(told_delay(0.0)).epsilon(1e-12));
+  on->observe(n1, {.mean_speed = 10, .vehicles = 5, .travel_time = -1, .entered = 15}, 30);
+  CHECK(delay() == doctest::Approx(told_delay(0.5)).epsilon(1e-12));
   navigate::Booking late;
   on->book(late, north, 60);
   on->pass(late, n1);
   on->observe(n1, {.mean_speed = 10, .vehicles = 5, .travel_time = -1, .entered = -1}, 30);
-  CHECK(background_is(0.0));  // an unknown count keeps the background ...
+  CHECK(delay() == doctest::Approx(told_delay(0.5)).epsilon(1e-12));  // an unknown count keeps it
   on->observe(n1, seen, 30);
-  CHECK(background_is(1.0));  // ... and forgets the entry noted meanwhile
+  CHECK(delay() == doctest::Approx(told_delay(1.0)).epsilon(1e-12));  // and forgets the entry
 }
 
 TEST_CASE("coordinator: bad options throw whether coordination is on or off") {

@@ -30,9 +30,9 @@
 //                               d(b + load)), d = queue_delay(v, .); 0 for load 0;
 //     delay_at(v, time)         delay(v, load(v, bucket of time));
 //     peak_delay(v, from, to)   the largest delay_at over the buckets that meet [from, to].
-//   Checked (InvalidArgument): options (bucket > 0, lookahead >= 0, externality >= 0, the
-//   discharge options), capacities finite and > 0, entry times finite and as many as later
-//   edges, backgrounds finite and >= 0.
+//   Checked (InvalidArgument): options (bucket > 0, lookahead >= 0, externality >= 0; the
+//   discharge options are discharge_capacities'), capacities finite and > 0, entry times finite
+//   and as many as later edges, backgrounds finite and >= 0.
 //   Complexity: book O(route); hold, drop, pass O(entries * entries per node and edge);
 //   load O(buckets held on the node).
 #pragma once
@@ -48,8 +48,6 @@
 #include "dynroute/core/error.hpp"
 #include "dynroute/core/format.hpp"
 #include "dynroute/core/ids.hpp"
-#include "dynroute/road/road_network.hpp"
-#include "dynroute/road/turn_graph.hpp"
 #include "dynroute/traffic/capacity.hpp"
 
 namespace dynroute::navigate {
@@ -127,7 +125,6 @@ inline OccupancyLedger::OccupancyLedger(NodeArray<double> capacity, Coordination
                           ") and a finite externality >= 0 (" +
                           dynroute::detail::number_to_string(o_.externality) + ")");
   }
-  traffic::check(o_.discharge, "OccupancyLedger");
   for (std::uint32_t i = 0; i < capacity_.size(); ++i) {
     if (!(capacity_[NodeId(i)] > 0) || !std::isfinite(capacity_[NodeId(i)])) {
       throw InvalidArgument("OccupancyLedger: node " + std::to_string(i) + " has capacity " +
@@ -143,10 +140,9 @@ inline OccupancyLedger::OccupancyLedger(NodeArray<double> capacity, Coordination
 inline void OccupancyLedger::set_background(NodeId v, double vehicles_per_second) {
   if (!v.valid() || v.index() >= background_.size() || !std::isfinite(vehicles_per_second) ||
       vehicles_per_second < 0) {
-    throw InvalidArgument("OccupancyLedger::set_background: node " +
-                          std::to_string(v.valid() ? v.value() : 0) + " with flow " +
-                          std::to_string(vehicles_per_second) +
-                          " (need a node in range and a finite flow >= 0)");
+    throw InvalidArgument("OccupancyLedger::set_background: node " + to_string(v) + " with flow " +
+                          dynroute::detail::number_to_string(vehicles_per_second) +
+                          " vehicles per second (need a node in range and a finite flow >= 0)");
   }
   background_[v] = vehicles_per_second;
 }
