@@ -680,17 +680,22 @@ def seeds_text(seeds):
     return ", ".join(map(str, seeds))
 
 
-def targets_section(metrics, seeds, evaluation_seeds):
-    out = []
+def evaluation_section(metrics, evaluation_seeds):
     evaluation = evaluation_lines(metrics, evaluation_seeds)
-    if evaluation:
-        out += ["## Verdicts on the evaluation seeds (penetration 0.3)", "",
-                f"Seeds {seeds_text(evaluation_seeds)} ({len(evaluation_seeds)}), on which no "
-                "default was chosen: each seed's change "
-                "of the mean time loss against SUMO's device (the same vehicles controlled in "
-                "both), their mean and its 95 % t interval. The stronger device reroutes every "
-                f"10 s on turn-split times with a signal penalty (`{shlex.join(STRONGER_DEVICE)}`): "
-                "a sensitivity row; the target stays the default device.", ""] + evaluation + [""]
+    if not evaluation:
+        return []
+    return ["## Verdicts on the evaluation seeds (penetration 0.3)", "",
+            f"Seeds {seeds_text(evaluation_seeds)} ({len(evaluation_seeds)}), on which no "
+            "default was chosen: each seed's change "
+            "of the mean time loss against SUMO's device (the same vehicles controlled in "
+            "both), their mean and its 95 % t interval. The stronger device reroutes every "
+            f"10 s on turn-split times with a signal penalty (`{shlex.join(STRONGER_DEVICE)}`): "
+            "a sensitivity row; the target stays the default device.", ""] + evaluation + [""]
+
+
+def targets_section(metrics, seeds, evaluation_seeds):
+    """The evaluation seeds' verdicts, if run, then the tuning seeds' Table 3 summary."""
+    out = evaluation_section(metrics, evaluation_seeds)
     return out + ["## Targets at penetration 0.3 (Table 3, the tuning seeds)", "",
                   "The change is that of the mean over every seed's arrived vehicles; beside it "
                   "each seed's own change, and their mean with its 95 % t interval (the seeds as "
